@@ -1,0 +1,61 @@
+// A calibrated pinhole camera with OpenCV's radial/tangential distortion.
+//
+// Frames and units: world points in millimetres; cam_from_world maps a world
+// point X to camera coordinates  X_cam = R * X + t  (OpenCV convention: x
+// right, y down, z forward); pixels with (0,0) at the centre of the top-left
+// pixel (OpenCV's convention).
+//
+// Distortion: OpenCV's 5-coefficient model (k1, k2, p1, p2, k3), so Project()
+// agrees with cv::projectPoints for the same K, distortion, rvec = Rodrigues(R), t.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace llctrack {
+
+struct Camera {
+  std::string name;
+  int width = 640;
+  int height = 480;
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  Eigen::Matrix<double, 5, 1> distortion = Eigen::Matrix<double, 5, 1>::Zero();  // k1 k2 p1 p2 k3
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // cam_from_world rotation
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();      // cam_from_world translation, mm
+
+  Eigen::Isometry3d CamFromWorld() const;
+  Eigen::Vector3d CenterInWorld() const;  // optical centre, mm
+
+  // Distorted pixel of a world point (the point must be in front: z_cam > 0).
+  Eigen::Vector2d Project(const Eigen::Vector3d& world_mm) const;
+  // Undistorted (ideal pinhole) pixel of a world point.
+  Eigen::Vector2d ProjectPinhole(const Eigen::Vector3d& world_mm) const;
+  // Undistorted pixel for a distorted one (iterative inverse of the distortion).
+  Eigen::Vector2d Undistort(const Eigen::Vector2d& distorted_px) const;
+  bool HasDistortion() const;
+
+  // Throws llctrack::Error naming `source` when K is singular or has
+  // non-positive focal lengths, R is not a rotation (orthonormal, det +1),
+  // the image size is not positive, or any value is not finite.
+  void Validate(const std::string& source) const;
+};
+
+// The same camera at another image size (K scaled; distortion unchanged),
+// e.g. 640x480 calibrations used for 160x120 likelihood images.
+Camera ScaleCamera(const Camera& camera, int width, int height);
+
+// A camera at `center_mm` looking at `target_mm`, world Y up, with the given
+// horizontal field of view; no distortion.
+Camera LookAtCamera(const Eigen::Vector3d& center_mm, const Eigen::Vector3d& target_mm,
+                    int width, int height, double horizontal_fov_deg);
+
+// OpenCV FileStorage YAML: keys image_width, image_height, camera_matrix (3x3),
+// distortion_coefficients (1x5), rotation (3x3, cam_from_world), translation
+// (3x1, mm), and optional name. Reading validates (see Camera::Validate) and
+// throws llctrack::Error "path: problem" on any missing key or bad value.
+Camera ReadCameraYaml(const std::string& path);
+void WriteCameraYaml(const std::string& path, const Camera& camera);  // atomic
+
+}  // namespace llctrack

@@ -1,0 +1,12 @@
+// Each subcommand of the `llctrack` executable lives in tools/<name>_command.cc
+// and is added to the app by one Add*Command function. Commands parse flags
+// and call the library; no algorithm lives here. They report user errors by
+// throwing llctrack::Error, which main() turns into one line and exit code 2.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace llctrack::tools {
+
+
+}  // namespace llctrack::tools
