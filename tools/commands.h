@@ -8,5 +8,6 @@
 
 namespace llctrack::tools {
 
+void AddEvalCommand(CLI::App& app);
 
 }  // namespace llctrack::tools
