@@ -29,7 +29,12 @@ find_package(nanoflann REQUIRED)
 find_package(Threads REQUIRED)
 
 set(LLCTRACK_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
-if(LLCTRACK_SANITIZE)
+if(LLCTRACK_FUZZ)
+  # Instrument the library for coverage; only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(LLCTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

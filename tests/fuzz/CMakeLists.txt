@@ -1,0 +1,13 @@
+# libFuzzer targets for every parser a user can feed llctrack. Configure with
+#   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DLLCTRACK_FUZZ=ON -DLLCTRACK_BUILD_TESTS=OFF
+# (scripts/run_fuzzers.sh does this). Each tests/fuzz/<name>_fuzz.cc becomes
+# the executable <name>_fuzz; its seed corpus is tests/fuzz/corpus/<name>/.
+file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
+foreach(src ${fuzz_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Parsers only: the renderer and trackers are not needed to fuzz file readers.
+  target_link_libraries(${name} PRIVATE llctrack_util llctrack_eval)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endforeach()
