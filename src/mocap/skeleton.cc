@@ -126,6 +126,43 @@ void SetJointLocalRotation(const Joint& joint, const Eigen::Matrix3d& local, dou
   }
 }
 
+namespace {
+// Adds the multiple of 360 deg that brings `angle` nearest `reference`.
+double NearestEquivalentAngle(double angle, double reference) {
+  return angle + 360.0 * std::round((reference - angle) / 360.0);
+}
+}  // namespace
+
+void SetJointLocalRotationNear(const Joint& joint, const Eigen::Matrix3d& local,
+                               const double* reference, double* values) {
+  std::vector<int> rot;
+  for (size_t c = 0; c < joint.channels.size(); ++c)
+    if (IsRotation(joint.channels[c])) rot.push_back(static_cast<int>(c));
+  if (rot.empty()) return;
+  SetJointLocalRotation(joint, local, values);
+  std::vector<double> first(rot.size());
+  for (size_t i = 0; i < rot.size(); ++i)
+    first[i] = NearestEquivalentAngle(values[rot[i]], reference[rot[i]]);
+  std::vector<double> best = first;
+  if (rot.size() == 3) {
+    // The second solution of the same rotation: (a + 180, 180 - b, c + 180)
+    // for Tait-Bryan orders, (a + 180, -b, c + 180) for proper Euler orders.
+    const bool proper = ChannelAxis(joint.channels[rot[0]]) == ChannelAxis(joint.channels[rot[2]]);
+    const double second_middle = proper ? -values[rot[1]] : 180.0 - values[rot[1]];
+    const std::vector<double> second = {
+        NearestEquivalentAngle(values[rot[0]] + 180.0, reference[rot[0]]),
+        NearestEquivalentAngle(second_middle, reference[rot[1]]),
+        NearestEquivalentAngle(values[rot[2]] + 180.0, reference[rot[2]])};
+    auto distance = [&](const std::vector<double>& v) {
+      double d = 0;
+      for (size_t i = 0; i < 3; ++i) d += (v[i] - reference[rot[i]]) * (v[i] - reference[rot[i]]);
+      return d;
+    };
+    if (distance(second) < distance(first)) best = second;
+  }
+  for (size_t i = 0; i < rot.size(); ++i) values[rot[i]] = best[i];
+}
+
 std::vector<Eigen::Isometry3d> ComputeJointTransforms(const Skeleton& skeleton,
                                                       const Eigen::VectorXd& frame) {
   LLCTRACK_CHECK(frame.size() == skeleton.NumChannels())

@@ -48,6 +48,11 @@ struct Joint {
 struct Skeleton {
   std::string name;
   std::vector<Joint> joints;
+  // Millimetres per length unit of the file the skeleton was read from
+  // (ASF: 25.4 / `:units length`; BVH: the unit chosen). The skeleton itself
+  // is always in mm; readers of companion files (AMC root translation) scale
+  // by this. 1 for skeletons built in code.
+  double file_unit_mm = 1.0;
 
   int JointIndex(const std::string& name) const;  // -1 when absent
   int NumChannels() const;
@@ -76,6 +81,14 @@ Eigen::Matrix3d JointLocalRotation(const Joint& joint, const double* channel_val
 // projection onto the joint's axes for joints with fewer. Translation channels
 // are left untouched.
 void SetJointLocalRotation(const Joint& joint, const Eigen::Matrix3d& local, double* channel_values);
+
+// As SetJointLocalRotation, but among the channel values that give the same
+// rotation (each angle +-360 deg; for three channels also the second Euler
+// solution) picks those nearest `reference_values` — a slice laid out like
+// channel_values, typically the previous frame — so angle curves stay
+// continuous over time. Translation channels are left untouched.
+void SetJointLocalRotationNear(const Joint& joint, const Eigen::Matrix3d& local,
+                               const double* reference_values, double* channel_values);
 
 // world_from_joint for every joint of one frame (size = number of joints).
 std::vector<Eigen::Isometry3d> ComputeJointTransforms(const Skeleton& skeleton,
