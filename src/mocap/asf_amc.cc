@@ -63,6 +63,31 @@ struct AsfFile {
   std::vector<AsfHierarchyLine> hierarchy;
 };
 
+// Rotation for angles (deg, by axis x, y, z) applied in `order`, the first
+// letter first: "XYZ" -> Rz * Ry * Rx.
+Eigen::Matrix3d RotationFromAngles(const Eigen::Vector3d& angles_deg, const std::string& order) {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  for (char c : order) {
+    const int axis = c - 'X';
+    r = Eigen::AngleAxisd(angles_deg[axis] / kDegPerRad, Eigen::Vector3d::Unit(axis)) * r;
+  }
+  return r;
+}
+
+// Reverses the order of the rotation channels, leaving translations in
+// their slots. Its own inverse; maps AMC column order <-> skeleton.h order.
+std::vector<ChannelType> ReverseRotationOrder(std::vector<ChannelType> channels) {
+  std::vector<ChannelType> rotations;
+  for (ChannelType type : channels)
+    if (IsRotation(type)) rotations.push_back(type);
+  for (ChannelType& type : channels) {
+    if (!IsRotation(type)) continue;
+    type = rotations.back();
+    rotations.pop_back();
+  }
+  return channels;
+}
+
 class AsfParser {
  public:
   explicit AsfParser(const std::string& path) : path_(path) {}
@@ -79,7 +104,7 @@ class AsfParser {
         ParseSectionLine(tokens);
       }
     }
-    line_ = last_line_ = std::max(line_, 1);
+    line_ = std::max(line_, 1);  // errors about missing parts: at the last line
     if (in_bone_) Fail("'end' of bone '" + file_.bones.back().name + "'", "end of file");
     if (in_block_) Fail("'end' of :hierarchy", "end of file");
     if (!file_.root.present) Fail("a :root section", "none");
@@ -218,8 +243,8 @@ class AsfParser {
     const std::string_view key = tokens[0];
     if (EqualsIgnoreCase(key, "end")) {
       in_bone_ = false;
-      if (bone.name.empty()) Fail("a 'name' in the bone that begins on line " +
-                                      std::to_string(bone.line), "'end'");
+      if (bone.name.empty())
+        Fail("a 'name' in the bone that begins on line " + std::to_string(bone.line), "'end'");
       if (!bone.has_direction) Fail("a 'direction' in bone '" + bone.name + "'", "'end'");
       if (!bone.has_length) Fail("a 'length' in bone '" + bone.name + "'", "'end'");
     } else if (EqualsIgnoreCase(key, "name")) {
@@ -261,35 +286,11 @@ class AsfParser {
     file_.hierarchy.push_back(std::move(entry));
   }
 
- public:
-  // Rotation for angles (deg, by axis x, y, z) applied in `order`, the first
-  // letter first: "XYZ" -> Rz * Ry * Rx.
-  static Eigen::Matrix3d RotationFromAngles(const Eigen::Vector3d& angles_deg,
-                                            const std::string& order) {
-    Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
-    for (char c : order) {
-      const int axis = c - 'X';
-      r = Eigen::AngleAxisd(angles_deg[axis] / kDegPerRad, Eigen::Vector3d::Unit(axis)) * r;
-    }
-    return r;
-  }
-
-  // Reverses the order of the rotation channels, leaving translations in
-  // their slots. Its own inverse; maps AMC column order <-> skeleton.h order.
-  static std::vector<ChannelType> ReverseRotationOrder(std::vector<ChannelType> channels) {
-    std::vector<size_t> slots;
-    for (size_t i = 0; i < channels.size(); ++i)
-      if (IsRotation(channels[i])) slots.push_back(i);
-    for (size_t i = 0, k = slots.size(); i + 1 < k - i; ++i)
-      std::swap(channels[slots[i]], channels[slots[k - 1 - i]]);
-    return channels;
-  }
-
  private:
   const std::string& path_;
   AsfFile file_;
   std::string section_;
-  int line_ = 1, last_line_ = 1;
+  int line_ = 1;
   bool in_bone_ = false, in_block_ = false;
 };
 
@@ -333,7 +334,7 @@ Skeleton BuildSkeleton(const AsfFile& asf, const std::string& path) {
   root.name = "root";
   root.channels = asf.root.channels;
   root.axis_from_rest =
-      AsfParser::RotationFromAngles(asf.root.orientation * asf.angle_to_deg, asf.root.axis_order);
+      RotationFromAngles(asf.root.orientation * asf.angle_to_deg, asf.root.axis_order);
   skeleton.joints.push_back(root);
   // Iterative depth-first walk; node 0 = root, node b + 1 = bone b. A joint
   // is numbered when popped, so parents come first and siblings keep their
@@ -365,9 +366,9 @@ Skeleton BuildSkeleton(const AsfFile& asf, const std::string& path) {
   }
   for (size_t b = 0; b < asf.bones.size(); ++b)
     if (!has_parent[b])
-      ThrowParseError(path, asf.bones[b].line,
-                      "expected bone " + Quote(asf.bones[b].name) +
-                          " in :hierarchy, got no parent for it");
+      ThrowParseError(
+          path, asf.bones[b].line,
+          "expected bone " + Quote(asf.bones[b].name) + " in :hierarchy, got no parent for it");
   skeleton.Validate(path);
   return skeleton;
 }
@@ -433,9 +434,9 @@ class AmcParser {
     FinishFrame();
     const long long number = ParseInteger(token, 0, 1000000000, path_, line_, "a frame number");
     if (!rows_.empty() && number != frame_number_ + 1)
-      ThrowParseError(path_, line_,
-                      "expected frame number " + std::to_string(frame_number_ + 1) + ", got " +
-                          Quote(token));
+      ThrowParseError(
+          path_, line_,
+          "expected frame number " + std::to_string(frame_number_ + 1) + ", got " + Quote(token));
     frame_number_ = number;
     frame_line_ = line_;
     rows_.emplace_back(num_channels_, 0.0);
@@ -453,11 +454,13 @@ class AmcParser {
   }
 
   void ParseJointLine(const Tokens& tokens) {
-    if (rows_.empty()) ThrowParseError(path_, line_, "expected a frame number, got " + Quote(tokens[0]));
+    if (rows_.empty())
+      ThrowParseError(path_, line_, "expected a frame number, got " + Quote(tokens[0]));
     const auto it = joint_index_.find(std::string(tokens[0]));
     if (it == joint_index_.end())
-      ThrowParseError(path_, line_,
-                      "expected a bone of skeleton '" + skeleton_.name + "', got " + Quote(tokens[0]));
+      ThrowParseError(
+          path_, line_,
+          "expected a bone of skeleton '" + skeleton_.name + "', got " + Quote(tokens[0]));
     const int j = it->second;
     const Joint& joint = skeleton_.joints[j];
     if (tokens.size() - 1 != joint.channels.size())
@@ -478,7 +481,8 @@ class AmcParser {
           IsRotation(joint.channels[channel]) ? angle_to_deg_ : skeleton_.file_unit_mm;
       row[channel_offset_[j] + channel] = value * scale;
       if (!std::isfinite(row[channel_offset_[j] + channel]))
-        ThrowParseError(path_, line_, "expected a value that fits in mm, got " + Quote(tokens[k + 1]));
+        ThrowParseError(path_, line_,
+                        "expected a value that fits in mm, got " + Quote(tokens[k + 1]));
     }
   }
 
@@ -525,7 +529,8 @@ std::string FindAsfForAmc(const std::string& amc_path) {
   std::vector<fs::path> candidates;
   std::error_code ec;
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))
-    if (HasExtension(it->path(), ".asf") && it->is_regular_file(ec)) candidates.push_back(it->path());
+    if (HasExtension(it->path(), ".asf") && it->is_regular_file(ec))
+      candidates.push_back(it->path());
   if (ec) ThrowFileError(amc_path, "cannot list its folder to find the ASF: " + ec.message());
   if (candidates.size() == 1) return candidates[0].string();
   const std::string stem = amc.stem().string();
@@ -534,8 +539,9 @@ std::string FindAsfForAmc(const std::string& amc_path) {
     if (candidate.stem().string() == subject) return candidate.string();
   if (candidates.empty())
     ThrowFileError(amc_path, "no .asf skeleton file beside it; pass the ASF path explicitly");
-  ThrowFileError(amc_path, std::to_string(candidates.size()) + " .asf files beside it and none named '" +
-                               subject + ".asf'; pass the ASF path explicitly");
+  ThrowFileError(amc_path, std::to_string(candidates.size()) +
+                               " .asf files beside it and none named '" + subject +
+                               ".asf'; pass the ASF path explicitly");
 }
 
 Motion ReadAsfAmc(const std::string& amc_path, const std::string& asf_path) {

@@ -81,8 +81,8 @@ class TokenCursor {
   void LoadLine(size_t index) {
     line_index_ = index;
     token_index_ = 0;
-    tokens_ = index < lines_.size() ? SplitTokens(lines_[index].text)
-                                    : std::vector<std::string_view>{};
+    tokens_ =
+        index < lines_.size() ? SplitTokens(lines_[index].text) : std::vector<std::string_view>{};
   }
   void SkipEmptyLines() {
     while (line_index_ < lines_.size() && token_index_ >= tokens_.size()) LoadLine(line_index_ + 1);
@@ -119,8 +119,8 @@ struct OpenJoint {
 };
 
 void ParseChannels(TokenCursor& in, const std::string& path, Joint* joint) {
-  const int count =
-      static_cast<int>(ParseInteger(in.Next("channel count"), 0, 6, path, in.line(), "channel count"));
+  const int count = static_cast<int>(
+      ParseInteger(in.Next("channel count"), 0, 6, path, in.line(), "channel count"));
   std::set<ChannelType> seen;
   for (int c = 0; c < count; ++c) {
     const std::string_view token = in.Next("channel name");
@@ -171,7 +171,8 @@ Skeleton ParseHierarchy(TokenCursor& in, const std::string& path) {
     const std::string_view token = in.Next(kItems);
     if (EqualsIgnoreCase(token, "OFFSET")) {
       if (top.has_offset)
-        ThrowParseError(path, in.line(), "expected one OFFSET in joint '" + joint.name + "', got two");
+        ThrowParseError(path, in.line(),
+                        "expected one OFFSET in joint '" + joint.name + "', got two");
       joint.offset_mm = ParseOffset(in);
       top.has_offset = true;
     } else if (EqualsIgnoreCase(token, "CHANNELS")) {
@@ -199,8 +200,7 @@ Skeleton ParseHierarchy(TokenCursor& in, const std::string& path) {
       ParseEndSite(in, path, &joint);
     } else if (token == "}") {
       if (!top.has_offset)
-        ThrowParseError(path, in.line(),
-                        "expected OFFSET in joint '" + joint.name + "', got '}'");
+        ThrowParseError(path, in.line(), "expected OFFSET in joint '" + joint.name + "', got '}'");
       open.pop_back();
     } else {
       ThrowParseError(path, in.line(), "expected " + kItems + ", got " + Quote(token));
@@ -236,8 +236,7 @@ MotionHeader ParseMotionHeader(const std::vector<TextLine>& lines, size_t index,
   int line = 0;
   auto tokens = next_tokens("'Frames: <count>'", &line);
   if (tokens.size() != 2 || !EqualsIgnoreCase(tokens[0], "Frames:"))
-    ThrowParseError(path, line,
-                    "expected 'Frames: <count>', got " + Quote(lines[index - 1].text));
+    ThrowParseError(path, line, "expected 'Frames: <count>', got " + Quote(lines[index - 1].text));
   header.frames = ParseInteger(tokens[1], 0, kMaxFrames, path, line, "a frame count");
   header.frames_line = line;
   tokens = next_tokens("'Frame Time: <seconds>'", &line);
@@ -375,7 +374,8 @@ Joint WithEulerChannels(const Joint& joint) {
   converted.channels.clear();
   for (ChannelType type : joint.channels)
     if (!IsRotation(type)) converted.channels.push_back(type);
-  for (ChannelType type : {ChannelType::kZRotation, ChannelType::kYRotation, ChannelType::kXRotation})
+  for (ChannelType type :
+       {ChannelType::kZRotation, ChannelType::kYRotation, ChannelType::kXRotation})
     converted.channels.push_back(type);
   return converted;
 }
@@ -510,7 +510,8 @@ void WriteBvh(const std::string& path, const Motion& motion) {
                              std::to_string(motion.skeleton.NumChannels()));
   if (!(motion.fps > 0) || !std::isfinite(motion.fps))
     ThrowFileError(path, "cannot write BVH: fps must be positive, got " + FormatNumber(motion.fps));
-  if (!motion.frames.allFinite()) ThrowFileError(path, "cannot write BVH: non-finite channel value");
+  if (!motion.frames.allFinite())
+    ThrowFileError(path, "cannot write BVH: non-finite channel value");
   for (const Joint& joint : motion.skeleton.joints)
     if (WritableName(joint.name).empty())
       ThrowFileError(path, "cannot write BVH: a joint has an empty name");

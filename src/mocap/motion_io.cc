@@ -20,8 +20,8 @@ Motion ReadMotionFile(const std::string& path, const MotionReadOptions& options)
   } else if (mocap_internal::EqualsIgnoreCase(extension, ".amc")) {
     motion = ReadAsfAmc(path, options.asf_path);
   } else {
-    ThrowFileError(path, "unsupported motion file extension '" + extension +
-                             "' (expected .bvh or .amc)");
+    ThrowFileError(path,
+                   "unsupported motion file extension '" + extension + "' (expected .bvh or .amc)");
   }
   if (options.target_fps > 0) motion = ResampleMotion(motion, options.target_fps);
   return motion;

@@ -53,9 +53,11 @@ Eigen::VectorXd InterpolateFrames(const Skeleton& skeleton, const Eigen::VectorX
 
 Motion ResampleMotion(const Motion& motion, double target_fps) {
   if (!(target_fps > 0) || !std::isfinite(target_fps))
-    throw Error("resampling: target frame rate must be positive, got " + std::to_string(target_fps));
+    throw Error("resampling: target frame rate must be positive, got " +
+                std::to_string(target_fps));
   if (!(motion.fps > 0) || !std::isfinite(motion.fps))
-    throw Error("resampling: source frame rate must be positive, got " + std::to_string(motion.fps));
+    throw Error("resampling: source frame rate must be positive, got " +
+                std::to_string(motion.fps));
   const int source_frames = motion.NumFrames();
   const double ratio = motion.fps / target_fps;  // source frames per output frame
   // ceil, tolerant of rounding in frames / ratio (316 / 4 must give 79, not 80).
@@ -70,12 +72,17 @@ Motion ResampleMotion(const Motion& motion, double target_fps) {
     const double source_time = k * ratio;  // in source frames
     const double nearest = std::round(source_time);
     if (std::abs(source_time - nearest) <= 1e-9 * std::max(1.0, source_time)) {
-      out.frames.row(k) = motion.frames.row(std::min<int>(static_cast<int>(nearest), source_frames - 1));
+      out.frames.row(k) =
+          motion.frames.row(std::min<int>(static_cast<int>(nearest), source_frames - 1));
       continue;
     }
     const int before = std::min(static_cast<int>(std::floor(source_time)), source_frames - 1);
-    const int after = std::min(before + 1, source_frames - 1);
-    const double w = before == after ? 0.0 : source_time - before;
+    if (before == source_frames - 1) {  // past the last frame: hold it
+      out.frames.row(k) = motion.frames.row(before);
+      continue;
+    }
+    const int after = before + 1;
+    const double w = source_time - before;
     out.frames.row(k) = InterpolateFrames(motion.skeleton, motion.frames.row(before).transpose(),
                                           motion.frames.row(after).transpose(), w)
                             .transpose();

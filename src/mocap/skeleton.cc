@@ -22,12 +22,18 @@ bool IsRotation(ChannelType type) {
 
 const char* BvhChannelName(ChannelType type) {
   switch (type) {
-    case ChannelType::kXPosition: return "Xposition";
-    case ChannelType::kYPosition: return "Yposition";
-    case ChannelType::kZPosition: return "Zposition";
-    case ChannelType::kXRotation: return "Xrotation";
-    case ChannelType::kYRotation: return "Yrotation";
-    case ChannelType::kZRotation: return "Zrotation";
+    case ChannelType::kXPosition:
+      return "Xposition";
+    case ChannelType::kYPosition:
+      return "Yposition";
+    case ChannelType::kZPosition:
+      return "Zposition";
+    case ChannelType::kXRotation:
+      return "Xrotation";
+    case ChannelType::kYRotation:
+      return "Yrotation";
+    case ChannelType::kZRotation:
+      return "Zrotation";
   }
   return "?";
 }
@@ -35,11 +41,14 @@ const char* BvhChannelName(ChannelType type) {
 int ChannelAxis(ChannelType type) {
   switch (type) {
     case ChannelType::kXPosition:
-    case ChannelType::kXRotation: return 0;
+    case ChannelType::kXRotation:
+      return 0;
     case ChannelType::kYPosition:
-    case ChannelType::kYRotation: return 1;
+    case ChannelType::kYRotation:
+      return 1;
     case ChannelType::kZPosition:
-    case ChannelType::kZRotation: return 2;
+    case ChannelType::kZRotation:
+      return 2;
   }
   return 0;
 }
@@ -78,14 +87,16 @@ void Skeleton::Validate(const std::string& source) const {
       ThrowFileError(source, "joint '" + joints[i].name + "' has no valid parent");
     if (!names.insert(joints[i].name).second)
       ThrowFileError(source, "joint name '" + joints[i].name + "' appears twice");
-    if (!joints[i].offset_mm.allFinite()) ThrowFileError(source, "joint '" + joints[i].name + "' has a non-finite offset");
+    if (!joints[i].offset_mm.allFinite())
+      ThrowFileError(source, "joint '" + joints[i].name + "' has a non-finite offset");
   }
 }
 
 Eigen::Matrix3d JointLocalRotation(const Joint& joint, const double* values) {
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   for (size_t c = 0; c < joint.channels.size(); ++c)
-    if (IsRotation(joint.channels[c])) r = r * AxisRotation(ChannelAxis(joint.channels[c]), values[c]);
+    if (IsRotation(joint.channels[c]))
+      r = r * AxisRotation(ChannelAxis(joint.channels[c]), values[c]);
   return joint.axis_from_rest * r * joint.axis_from_rest.transpose();
 }
 
@@ -120,7 +131,8 @@ void SetJointLocalRotation(const Joint& joint, const Eigen::Matrix3d& local, dou
   for (int c : rot) {
     const int axis = ChannelAxis(joint.channels[c]);
     const int i = (axis + 1) % 3, k = (axis + 2) % 3;
-    const double angle = std::atan2(remaining(k, i) - remaining(i, k), remaining(i, i) + remaining(k, k));
+    const double angle =
+        std::atan2(remaining(k, i) - remaining(i, k), remaining(i, i) + remaining(k, k));
     values[c] = angle / kDegToRad;
     remaining = AxisRotation(axis, -values[c]) * remaining;
   }
@@ -178,8 +190,8 @@ std::vector<Eigen::Isometry3d> ComputeJointTransforms(const Skeleton& skeleton,
     Eigen::Isometry3d parent_from_joint = Eigen::Isometry3d::Identity();
     parent_from_joint.translation() = translation;
     parent_from_joint.linear() = JointLocalRotation(joint, values);
-    world_from_joint[j] = joint.parent < 0 ? parent_from_joint
-                                           : world_from_joint[joint.parent] * parent_from_joint;
+    world_from_joint[j] =
+        joint.parent < 0 ? parent_from_joint : world_from_joint[joint.parent] * parent_from_joint;
     offset += static_cast<int>(joint.channels.size());
   }
   return world_from_joint;

@@ -14,14 +14,20 @@
 namespace llctrack {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::AssetPath;
+using ::testing::HasSubstr;
 
 constexpr double kCmuUnitMm = 25.4 / 0.45;
 
-Eigen::Matrix3d Rx(double deg) { return Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
-Eigen::Matrix3d Ry(double deg) { return Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
-Eigen::Matrix3d Rz(double deg) { return Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+Eigen::Matrix3d Rx(double deg) {
+  return Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+Eigen::Matrix3d Ry(double deg) {
+  return Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+}
+Eigen::Matrix3d Rz(double deg) {
+  return Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
 
 TEST(ReadAsf, BuildsCmuSkeleton) {
   const Skeleton skeleton = ReadAsf(AssetPath("cmu/amc/07/07.asf"));
@@ -31,9 +37,9 @@ TEST(ReadAsf, BuildsCmuSkeleton) {
   // 6 root channels + the dofs of 07.asf.
   EXPECT_EQ(skeleton.NumChannels(), 62);
   const Joint& root = skeleton.joints[0];
-  const std::vector<ChannelType> root_channels = {
-      ChannelType::kXPosition, ChannelType::kYPosition, ChannelType::kZPosition,
-      ChannelType::kZRotation, ChannelType::kYRotation, ChannelType::kXRotation};
+  const std::vector<ChannelType> root_channels = {ChannelType::kXPosition, ChannelType::kYPosition,
+                                                  ChannelType::kZPosition, ChannelType::kZRotation,
+                                                  ChannelType::kYRotation, ChannelType::kXRotation};
   EXPECT_EQ(root.channels, root_channels);
 
   // lfemur starts where lhipjoint ends: offset = lhipjoint direction * length.
@@ -111,8 +117,8 @@ TEST(ReadAsfAmc, KneePositionMatchesHandComputation) {
   const Eigen::Vector3d expected_knee = root_position + root * hip_bone + femur * femur_bone;
   const auto positions = ComputeJointPositions(motion.skeleton, motion.frames.row(0).transpose());
   const Eigen::Vector3d knee = positions[motion.skeleton.JointIndex("ltibia")];
-  EXPECT_LT((knee - expected_knee).norm(), 1e-9) << knee.transpose() << " vs "
-                                                 << expected_knee.transpose();
+  EXPECT_LT((knee - expected_knee).norm(), 1e-9)
+      << knee.transpose() << " vs " << expected_knee.transpose();
 }
 
 TEST(ReadAsfAmc, StandingHeightIsHuman) {
@@ -153,7 +159,8 @@ class AsfAmcErrors : public ::testing::Test {
     return ":version 1.10\n:name tiny\n:units\n  mass 1.0\n  length 0.45\n  angle deg\n"
            ":root\n   order TX TY TZ RX RY RZ\n   axis XYZ\n   position 0 0 0\n"
            "   orientation 0 0 0\n:bonedata\n"
-           "  begin\n   id 1\n   name hip\n   direction 1 0 0\n   length 2\n   axis 0 0 0 XYZ\n  end\n"
+           "  begin\n   id 1\n   name hip\n   direction 1 0 0\n   length 2\n   axis 0 0 0 XYZ\n  "
+           "end\n"
            "  begin\n   id 2\n   name knee\n   direction 0 -1 0\n   length 7\n   axis 0 0 20 XYZ\n"
            "   dof rx\n   limits (-10.0 170.0)\n  end\n"
            "  begin\n   id 3\n   name foot\n   direction 0 0 1\n   length 2\n   axis -90 0 20 XYZ\n"

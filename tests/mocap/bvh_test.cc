@@ -15,8 +15,8 @@
 namespace llctrack {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::AssetPath;
+using ::testing::HasSubstr;
 
 constexpr double kCmuUnitMm = 25.4 / 0.45;
 
@@ -46,8 +46,7 @@ double MaxJointDistance(const Motion& a, const Motion& b, int b_first_frame,
   double worst = 0;
   for (int f = 0; f < a.NumFrames(); ++f) {
     const auto pa = ComputeJointPositions(a.skeleton, a.frames.row(f).transpose());
-    const auto pb =
-        ComputeJointPositions(b.skeleton, b.frames.row(f + b_first_frame).transpose());
+    const auto pb = ComputeJointPositions(b.skeleton, b.frames.row(f + b_first_frame).transpose());
     for (const auto& [ja, jb] : joint_pairs) worst = std::max(worst, (pa[ja] - pb[jb]).norm());
   }
   return worst;
@@ -93,9 +92,9 @@ TEST_F(BvhTest, CgspeedLegsMatchAsfAmc) {
   const Motion bvh = ReadBvh(AssetPath("cmu/bvh/07_01.bvh"));
   const Motion amc = ReadAsfAmc(AssetPath("cmu/amc/07/07_01.amc"));
   ASSERT_EQ(bvh.NumFrames(), amc.NumFrames() + 1);
-  const char* pairs[][2] = {{"lfemur", "LeftUpLeg"},  {"ltibia", "LeftLeg"},
-                            {"lfoot", "LeftFoot"},    {"rfemur", "RightUpLeg"},
-                            {"rtibia", "RightLeg"},   {"rfoot", "RightFoot"}};
+  const char* pairs[][2] = {{"lfemur", "LeftUpLeg"}, {"ltibia", "LeftLeg"},
+                            {"lfoot", "LeftFoot"},   {"rfemur", "RightUpLeg"},
+                            {"rtibia", "RightLeg"},  {"rfoot", "RightFoot"}};
   std::vector<std::pair<int, int>> joints;
   for (const auto& p : pairs) {
     joints.push_back({amc.skeleton.JointIndex(p[0]), bvh.skeleton.JointIndex(p[1])});
@@ -158,8 +157,8 @@ TEST_F(BvhTest, ConvertedAnglesAreContinuous) {
     for (ChannelType type : joint.channels) {
       if (IsRotation(type))
         for (int f = 1; f < bvh.NumFrames(); ++f)
-          largest_step = std::max(largest_step, std::abs(bvh.frames(f, column) -
-                                                         bvh.frames(f - 1, column)));
+          largest_step =
+              std::max(largest_step, std::abs(bvh.frames(f, column) - bvh.frames(f - 1, column)));
       ++column;
     }
   }
@@ -240,8 +239,9 @@ TEST_F(BvhTest, GoodSmallFileReads) {
 }
 
 TEST_F(BvhTest, ErrorBadToken) {
-  const std::string path = Write("bad.bvh", "HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n"
-                                            "  CHANNELS 1 Xrotation\n  JIONT knee\n}\n");
+  const std::string path = Write("bad.bvh",
+                                 "HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n"
+                                 "  CHANNELS 1 Xrotation\n  JIONT knee\n}\n");
   ExpectBvhError(path, 6, "expected OFFSET, CHANNELS, JOINT, End Site or '}', got 'JIONT'");
 }
 
@@ -251,14 +251,16 @@ TEST_F(BvhTest, ErrorBadNumber) {
 }
 
 TEST_F(BvhTest, ErrorUnknownChannel) {
-  const std::string path = Write("bad.bvh", "HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n"
-                                            "  CHANNELS 2 Xrotation Wrotation\n}\n");
+  const std::string path = Write("bad.bvh",
+                                 "HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n"
+                                 "  CHANNELS 2 Xrotation Wrotation\n}\n");
   ExpectBvhError(path, 5, "expected a channel name (Xposition ... Zrotation), got 'Wrotation'");
 }
 
 TEST_F(BvhTest, ErrorHugeChannelCount) {
-  const std::string path = Write("bad.bvh", "HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n"
-                                            "  CHANNELS 99999999999 Xrotation\n}\n");
+  const std::string path = Write("bad.bvh",
+                                 "HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n"
+                                 "  CHANNELS 99999999999 Xrotation\n}\n");
   ExpectBvhError(path, 5, "expected channel count (an integer in [0, 6]), got '99999999999'");
 }
 
@@ -316,14 +318,13 @@ TEST_F(BvhTest, ErrorUnclosedJoint) {
 
 TEST_F(BvhTest, ErrorDuplicateJointName) {
   const std::string path =
-      Write("bad.bvh", "HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n  JOINT a\n  {\n    OFFSET 0 0 0\n"
-                       "  }\n  JOINT a\n  {\n    OFFSET 0 0 0\n  }\n}\n");
+      Write("bad.bvh",
+            "HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n  JOINT a\n  {\n    OFFSET 0 0 0\n"
+            "  }\n  JOINT a\n  {\n    OFFSET 0 0 0\n  }\n}\n");
   ExpectBvhError(path, 9, "expected unique joint names, got 'a' twice");
 }
 
-TEST_F(BvhTest, ErrorMissingFile) {
-  EXPECT_THROW(ReadBvh(Path("absent.bvh")), Error);
-}
+TEST_F(BvhTest, ErrorMissingFile) { EXPECT_THROW(ReadBvh(Path("absent.bvh")), Error); }
 
 TEST_F(BvhTest, DeepNestingDoesNotOverflowTheStack) {
   // 5000 nested joints: parsed iteratively, no recursion.

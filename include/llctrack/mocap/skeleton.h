@@ -80,7 +80,8 @@ Eigen::Matrix3d JointLocalRotation(const Joint& joint, const double* channel_val
 // JointLocalRotation for joints with three rotation channels (exact), and a
 // projection onto the joint's axes for joints with fewer. Translation channels
 // are left untouched.
-void SetJointLocalRotation(const Joint& joint, const Eigen::Matrix3d& local, double* channel_values);
+void SetJointLocalRotation(const Joint& joint, const Eigen::Matrix3d& local,
+                           double* channel_values);
 
 // As SetJointLocalRotation, but among the channel values that give the same
 // rotation (each angle +-360 deg; for three channels also the second Euler
