@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/util/error.h"
@@ -163,6 +165,51 @@ TEST_F(BvhTest, ConvertedAnglesAreContinuous) {
     }
   }
   EXPECT_LT(largest_step, 90.0);
+}
+
+// Blender's importer (io_anim_bvh) reads the hierarchy line by line: a
+// "ROOT/JOINT name" line, then "{", then an OFFSET line, then a CHANNELS line;
+// "End Site", "{", OFFSET; "MOTION" alone; "Frames: n"; "Frame Time: t".
+TEST_F(BvhTest, WrittenLayoutIsLineOrientedAsBlenderReadsIt) {
+  const Motion amc = ReadAsfAmc(AssetPath("cmu/amc/07/07_01.amc"));
+  WriteBvh(Path("walk.bvh"), amc);
+  std::ifstream in(Path("walk.bvh"));
+  std::vector<std::vector<std::string>> lines;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    lines.emplace_back(std::istream_iterator<std::string>(words),
+                       std::istream_iterator<std::string>());
+  }
+  ASSERT_EQ(lines[0], std::vector<std::string>{"HIERARCHY"});
+  size_t i = 1, joints = 0;
+  for (; lines[i] != std::vector<std::string>{"MOTION"}; ++i) {
+    ASSERT_FALSE(lines[i].empty());
+    const std::string& key = lines[i][0];
+    if (key == "ROOT" || key == "JOINT") {
+      ++joints;
+      ASSERT_EQ(lines[i].size(), 2u);
+      EXPECT_EQ(lines[i + 1], std::vector<std::string>{"{"});
+      ASSERT_EQ(lines[i + 2].size(), 4u);
+      EXPECT_EQ(lines[i + 2][0], "OFFSET");
+      ASSERT_GE(lines[i + 3].size(), 2u);
+      EXPECT_EQ(lines[i + 3][0], "CHANNELS");
+      EXPECT_EQ(lines[i + 3].size(), 2 + std::stoul(lines[i + 3][1]));
+    } else if (key == "End") {
+      EXPECT_EQ(lines[i], (std::vector<std::string>{"End", "Site"}));
+      EXPECT_EQ(lines[i + 1], std::vector<std::string>{"{"});
+      EXPECT_EQ(lines[i + 2][0], "OFFSET");
+    }
+  }
+  EXPECT_EQ(joints, amc.skeleton.joints.size());
+  EXPECT_EQ(lines[i + 1], (std::vector<std::string>{"Frames:", "316"}));
+  ASSERT_EQ(lines[i + 2].size(), 3u);
+  EXPECT_EQ(lines[i + 2][0] + " " + lines[i + 2][1], "Frame Time:");
+  EXPECT_EQ(lines.size(), i + 3 + 316);
+}
+
+TEST_F(BvhTest, WriteIntoMissingFolderFails) {
+  const Motion amc = ReadAsfAmc(AssetPath("cmu/amc/07/07_01.amc"));
+  EXPECT_THROW(WriteBvh(Path("no/such/folder/walk.bvh"), amc), Error);
 }
 
 TEST_F(BvhTest, DetectsUnits) {
