@@ -28,8 +28,8 @@
 namespace llctrack {
 
 struct CanonicalJoint {
-  const char* name;                   // CMU ASF bone name
-  std::vector<std::string> aliases;   // other spellings (cgspeed BVH first)
+  const char* name;                  // CMU ASF bone name
+  std::vector<std::string> aliases;  // other spellings (cgspeed BVH first)
   // Rotation channels the CMU ASF gives this joint ("dof"), in x, y, z order.
   // Empty for joints without degrees of freedom and for the root.
   std::vector<ChannelType> asf_dofs;

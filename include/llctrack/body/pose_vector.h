@@ -33,7 +33,7 @@
 //   rfemur.rx .ry .rz      rtibia.rx              4
 //   rfoot.rx .rz                                  2
 // The neck/head chain is dropped: over CMU walking its channels vary by less
-// than 2 deg (s.d.), which moves the head by under 1 cm, while every other
+// than 2 deg (s.d.), which moves the head by about 1 cm, while every other
 // candidate moves a limb or the shoulders more. Add "lowerneck" to
 // PoseParameterizationOptions::joints for D = 31.
 //
@@ -135,6 +135,7 @@ class PoseParameterization {
   // mean for rotation channels). Motions must match; at least one frame.
   void SetFixedValuesFromMotion(const Motion& motion);
   void SetFixedValuesFromMotions(const std::vector<const Motion*>& motions);
+  void SetFixedValuesFromMotions(const std::vector<Motion>& motions);
   // True for channels y or the root determines; false for fixed channels.
   bool IsDetermined(int channel_index) const;
 

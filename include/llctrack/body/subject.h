@@ -1,0 +1,70 @@
+// A subject's body shape: the radii of the tapered cylinders and the
+// skeleton they were made for (subject.json, docs/formats/subject.md).
+//
+// Cylinder lengths come from the skeleton's bones (body_model.h); the radii
+// live here. A Subject records its skeleton's name and bone lengths so that
+// using it with another skeleton is detected (Matches) rather than silently
+// giving a body of the wrong shape.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "llctrack/body/cylinder.h"
+#include "llctrack/mocap/skeleton.h"
+
+namespace llctrack {
+
+// Radii (mm) at a cylinder's proximal (start) and distal (end) caps.
+struct PartRadii {
+  double start_mm = 0.0;
+  double end_mm = 0.0;
+};
+
+struct Subject {
+  std::string skeleton_name;
+  // Per skeleton joint, in skeleton order: the distance (mm) from its parent
+  // joint, i.e. the length of the parent's bone (root: its offset from the
+  // origin); plus "<joint>.end" for each joint with an end site: the distance
+  // to it.
+  std::vector<std::pair<std::string, double>> bone_lengths_mm;
+  // Indexed by BodyPart; every entry > 0. Foot radii are kept (and checked)
+  // even when include_feet is false.
+  std::array<PartRadii, kNumBodyParts> radii;
+  bool include_feet = true;  // whether the body has the two foot cylinders
+
+  const PartRadii& Radii(BodyPart part) const { return radii[static_cast<int>(part)]; }
+  PartRadii& Radii(BodyPart part) { return radii[static_cast<int>(part)]; }
+
+  // True when `skeleton` has this subject's name and bone lengths (to
+  // tolerance_mm); otherwise false with a one-line reason in *why.
+  bool Matches(const Skeleton& skeleton, std::string* why, double tolerance_mm = 1e-3) const;
+};
+
+// bone_lengths_mm as Subject stores them, for `skeleton`.
+std::vector<std::pair<std::string, double>> BoneLengthsMm(const Skeleton& skeleton);
+
+// Height (mm) of the skeleton at rest (every channel zero): the vertical
+// extent of all joints and end sites. Less than the person's stature (a CMU
+// skeleton's head bone ends below the crown, its toes above the sole): CMU
+// adults measure 1.4-1.7 m, about 0.87 of their stature.
+double RestStatureMm(const Skeleton& skeleton);
+
+// A subject for `skeleton` with default radii: fixed fractions of
+// RestStatureMm from average adult proportions (for a 1.52 m CMU skeleton,
+// i.e. a 1.75 m adult: torso 140/150 mm, thigh 84/58 mm, upper arm
+// 52/44 mm). Derived from the skeleton only. Feet included.
+Subject DefaultSubject(const Skeleton& skeleton);
+
+// JSON (docs/formats/subject.md). SubjectFromJson throws llctrack::Error
+// "source: problem" for missing keys, wrong types or sizes, unknown parts,
+// non-finite or non-positive radii.
+nlohmann::json SubjectToJson(const Subject& subject);
+Subject SubjectFromJson(const nlohmann::json& json, const std::string& source);
+Subject ReadSubjectJson(const std::string& path);
+void WriteSubjectJson(const std::string& path, const Subject& subject);  // atomic
+
+}  // namespace llctrack
