@@ -53,11 +53,26 @@ int ReadImageSize(const cv::FileStorage& storage, const std::string& path, const
 
 cv::Mat ReadMatrix(const cv::FileStorage& storage, const std::string& path, const std::string& key) {
   const cv::FileNode node = RequiredNode(storage, path, key);
-  cv::Mat matrix;
-  if (node.isMap()) node >> matrix;  // an !!opencv-matrix is a map with rows/cols/dt/data
-  if (matrix.empty()) ThrowFileError(path, "'" + key + "' is not an OpenCV matrix");
-  if (matrix.channels() != 1) ThrowFileError(path, "'" + key + "' must have one channel");
-  matrix.convertTo(matrix, CV_64F);
+  // An !!opencv-matrix is a map with rows/cols/dt/data. It is read field by
+  // field rather than with `node >> cv::Mat`, which trusts rows/cols and can
+  // allocate gigabytes for a corrupted file (found by the camera_yaml fuzzer).
+  if (!node.isMap()) ThrowFileError(path, "'" + key + "' is not an OpenCV matrix");
+  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+  constexpr int kMaxSide = 16;  // calibration matrices are at most 3x3 / 1x14
+  if (!rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 1 || static_cast<int>(cols) < 1 ||
+      static_cast<int>(rows) > kMaxSide || static_cast<int>(cols) > kMaxSide)
+    ThrowFileError(path, "'" + key + "' needs integer rows and cols between 1 and 16");
+  if (!node["dt"].isString() || static_cast<std::string>(node["dt"]).size() != 1)
+    ThrowFileError(path, "'" + key + "' must have one channel (dt: d or f)");
+  const int n = static_cast<int>(rows) * static_cast<int>(cols);
+  if (!data.isSeq() || static_cast<int>(data.size()) != n)
+    ThrowFileError(path, "'" + key + "' data must list " + std::to_string(n) + " numbers");
+  cv::Mat matrix(static_cast<int>(rows), static_cast<int>(cols), CV_64F);
+  for (int i = 0; i < n; ++i) {
+    const cv::FileNode value = data[i];
+    if (!value.isReal() && !value.isInt()) ThrowFileError(path, "'" + key + "' data must be numbers");
+    matrix.at<double>(i / matrix.cols, i % matrix.cols) = static_cast<double>(value);
+  }
   return matrix;
 }
 
