@@ -74,7 +74,12 @@ struct Renderer::Impl {
   Impl(GlContext& context, const RenderOptions& options);
   ~Impl();
 
+  // Grows (never shrinks) the layered target to hold width x height x layers,
+  // so batches of varying size do not reallocate (and fault in) memory.
   void EnsureTarget(int width, int height, int layers);
+  // Copies the label layers of the last pass into `destination`, `layers`
+  // tiles of width x height stored top to bottom.
+  void ReadLabels(int width, int height, int layers, uchar* destination);
   void UploadInstances(const std::vector<TileRequest>& requests, size_t first, size_t last);
   void DrawPass(size_t instance_count);
 
@@ -92,6 +97,7 @@ struct Renderer::Impl {
   int target_width = 0;
   int target_height = 0;
   int target_layers = 0;
+  cv::Mat read_scratch;  // whole-target read-back when the pass is smaller than the target
   int max_layers = 0;
   int max_tile_size = 0;
   std::vector<Instance> instances;  // reused between calls
@@ -170,8 +176,14 @@ Renderer::Impl::~Impl() {
   glDeleteVertexArrays(1, &vertex_array);
 }
 
-void Renderer::Impl::EnsureTarget(int width, int height, int layers) {
-  if (width == target_width && height == target_height && layers == target_layers) return;
+void Renderer::Impl::EnsureTarget(int width_needed, int height_needed, int layers_needed) {
+  if (width_needed <= target_width && height_needed <= target_height &&
+      layers_needed <= target_layers) {
+    return;
+  }
+  const int width = std::max(width_needed, target_width);
+  const int height = std::max(height_needed, target_height);
+  const int layers = std::max(layers_needed, target_layers);
   glBindTexture(GL_TEXTURE_2D_ARRAY, label_layers);
   glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_R8UI, width, height, layers, 0, GL_RED_INTEGER,
                GL_UNSIGNED_BYTE, nullptr);
@@ -193,6 +205,25 @@ void Renderer::Impl::EnsureTarget(int width, int height, int layers) {
   target_width = width;
   target_height = height;
   target_layers = layers;
+}
+
+void Renderer::Impl::ReadLabels(int width, int height, int layers, uchar* destination) {
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glBindTexture(GL_TEXTURE_2D_ARRAY, label_layers);
+  const bool exact = width == target_width && height == target_height && layers == target_layers;
+  if (exact) {
+    glGetTexImage(GL_TEXTURE_2D_ARRAY, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, destination);
+  } else {
+    // glGetTexImage reads whole layers of the whole array; take each tile's
+    // top-left width x height block (tile pixel (0,0) is window pixel (0,0)).
+    read_scratch.create(target_layers * target_height, target_width, CV_8UC1);
+    glGetTexImage(GL_TEXTURE_2D_ARRAY, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, read_scratch.data);
+    for (int layer = 0; layer < layers; ++layer) {
+      cv::Mat tile(height, width, CV_8UC1, destination + std::size_t{1} * layer * width * height);
+      read_scratch(cv::Rect(0, layer * target_height, width, height)).copyTo(tile);
+    }
+  }
+  glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
 }
 
 void Renderer::Impl::UploadInstances(const std::vector<TileRequest>& requests, size_t first,
@@ -237,7 +268,15 @@ void Renderer::Impl::DrawPass(size_t instance_count) {
   // The context may be shared with other drawing code: set all state we use.
   glDisable(GL_SCISSOR_TEST);
   glDisable(GL_BLEND);
-  glDisable(GL_CULL_FACE);
+  if (options.cull_back_faces) {
+    // The mesh is counter-clockwise seen from outside; image rows run down
+    // window y (gl_context.h), a mirror, so front faces are clockwise here.
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glFrontFace(GL_CW);
+  } else {
+    glDisable(GL_CULL_FACE);
+  }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
@@ -310,17 +349,14 @@ TileAtlas Renderer::RenderTiles(const std::vector<TileRequest>& requests) {
   const std::int64_t layer_bytes = std::int64_t{width} * height * 5;  // R8UI + 32F depth
   const auto layers_per_pass = static_cast<size_t>(std::clamp<std::int64_t>(
       impl.options.max_pass_bytes / layer_bytes, 1, impl.max_layers));
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
   for (size_t first = 0; first < requests.size(); first += layers_per_pass) {
     const size_t last = std::min(requests.size(), first + layers_per_pass);
     impl.EnsureTarget(width, height, static_cast<int>(last - first));
     impl.UploadInstances(requests, first, last);
     impl.DrawPass(impl.instances.size());
-    // One read-back for all layers of the pass, straight into the atlas rows.
-    glBindTexture(GL_TEXTURE_2D_ARRAY, impl.label_layers);
-    glGetTexImage(GL_TEXTURE_2D_ARRAY, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
-                  atlas.labels.ptr(static_cast<int>(first) * height));
-    glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+    // One read-back for all layers of the pass, into the atlas rows.
+    impl.ReadLabels(width, height, static_cast<int>(last - first),
+                    atlas.labels.ptr(static_cast<int>(first) * height));
     ++atlas.passes;
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);

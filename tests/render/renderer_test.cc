@@ -100,6 +100,22 @@ TEST_F(RendererTest, NearerPartIsVisibleWhateverTheDrawOrder) {
   }
 }
 
+// Culling only skips faces hidden behind front faces of the same closed
+// cylinder: at most a pixel centre lying exactly on a silhouette edge changes.
+TEST_F(RendererTest, BackFaceCullingChangesNothingSeenFromOutside) {
+  RenderOptions no_culling;
+  no_culling.cull_back_faces = false;
+  Renderer culled(context_), unculled(context_, no_culling);
+  std::mt19937_64 rng(8);
+  for (const Camera& camera : TestCameras(320, 240)) {
+    const BodyGeometry body = PosedBody(rng, Eigen::Vector3d(0, 950, 0), 0.5);
+    const cv::Mat a = culled.Render(body, camera, 320, 240).labels;
+    const cv::Mat b = unculled.Render(body, camera, 320, 240).labels;
+    ASSERT_GT(cv::countNonZero(a), 2000);
+    EXPECT_LE(cv::countNonZero(a != b), 5);
+  }
+}
+
 TEST_F(RendererTest, EmptyBodyRendersBackground) {
   Renderer renderer(context_);
   const RenderedView view = renderer.Render(BodyGeometry{}, TestCameras(64, 48)[0], 64, 48);
@@ -226,8 +242,26 @@ TEST_F(RendererTest, SplittingIntoPassesChangesNothing) {
   EXPECT_EQ(DifferentPixels(one_pass.RenderTiles(requests).labels, a.labels), 0);
 }
 
+// The layered target only grows; a smaller batch after a larger one (fewer
+// layers, smaller tiles) reads back just its own tiles.
+TEST_F(RendererTest, SmallerBatchAfterLargerOneMatchesAFreshRenderer) {
+  std::mt19937_64 rng(9);
+  const std::vector<TileRequest> large = RandomRequests(rng, 17, /*varied_sizes=*/false);
+  std::vector<TileRequest> small = RandomRequests(rng, 5, /*varied_sizes=*/true);
+  Renderer reused(context_);
+  reused.RenderTiles(large);
+  const TileAtlas after_large = reused.RenderTiles(small);
+  Renderer fresh(context_);
+  const TileAtlas expected = fresh.RenderTiles(small);
+  EXPECT_EQ(after_large.tiles, expected.tiles);
+  EXPECT_EQ(DifferentPixels(after_large.labels, expected.labels), 0);
+  EXPECT_GT(cv::countNonZero(expected.labels), 0);
+}
+
 TEST_F(RendererTest, BodyCrossingTheCameraPlaneIsClippedNotGarbled) {
-  Renderer renderer(context_);
+  RenderOptions options;
+  options.cull_back_faces = false;  // the near plane cuts the leg open
+  Renderer renderer(context_, options);
   const Camera camera =
       LookAtCamera(Eigen::Vector3d(0, 1000, 0), Eigen::Vector3d(0, 1000, 1000), 160, 120, 60.0);
   BodyGeometry body;

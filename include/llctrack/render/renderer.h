@@ -16,7 +16,8 @@
 // BodyPart + 1; 0 is background. Silhouettes: 255 where any part is visible.
 //
 // Geometry nearer than near_mm (camera z) is clipped away, so a body partly
-// behind the camera renders its visible remainder correctly.
+// behind the camera renders its visible remainder correctly (with
+// RenderOptions::cull_back_faces off, see there).
 //
 // Determinism: a view's pixels depend only on its own request (body, camera,
 // region), never on the other requests of the batch, its position in the
@@ -43,8 +44,15 @@ struct RenderOptions {
   // Depth range, camera z in mm. Body parts nearer than near_mm are clipped.
   double near_mm = 50.0;
   double far_mm = 100000.0;
+  // Skip the faces turned away from the camera (about half the triangles,
+  // and the triangle count is what costs in llvmpipe). Each cylinder is a
+  // closed convex mesh, so this changes nothing when the camera is outside
+  // every part; turn it off if a part can contain the camera or be cut by the
+  // near plane, whose cut would otherwise show the (culled) interior as a hole.
+  bool cull_back_faces = true;
   // Memory for one pass (label + depth layers, 5 bytes per pixel); bigger
   // batches are split into several passes (each one draw + one read-back).
+  // The renderer keeps its largest target between calls (destroy it to free).
   std::int64_t max_pass_bytes = std::int64_t{512} << 20;
 
   bool Check(std::string* error) const;
