@@ -79,7 +79,8 @@ llctrack_module(render DEPS llctrack_body llctrack_camera PkgConfig::OSMESA glm:
                 EXTRA_SOURCES ${LLCTRACK_EMBEDDED_SHADERS})
 llctrack_module(learn DEPS llctrack_body nanoflann::nanoflann)
 llctrack_module(likelihood DEPS llctrack_render)
-llctrack_module(synth DEPS llctrack_render)
+llctrack_module(synth DEPS llctrack_render llctrack_eval)
+target_compile_definitions(llctrack_synth PRIVATE LLCTRACK_VERSION="${PROJECT_VERSION}")
 llctrack_module(track DEPS llctrack_likelihood llctrack_learn)
 llctrack_module(eval DEPS llctrack_util)
 
@@ -115,7 +116,13 @@ if(LLCTRACK_BUILD_TESTS)
     target_compile_definitions(${name}_test PRIVATE
       LLCTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       LLCTRACK_CLI="$<TARGET_FILE:llctrack_cli>")
-    target_link_libraries(${name}_test PRIVATE llctrack GTest::gtest GTest::gmock)
+    # Unit tests link only their module (and its dependencies) so a module's
+    # tests build without the rest; the integration-level modules link all.
+    if(name MATCHES "^(likelihood|synth|track|tools)$")
+      target_link_libraries(${name}_test PRIVATE llctrack GTest::gtest GTest::gmock)
+    else()
+      target_link_libraries(${name}_test PRIVATE llctrack_${name} GTest::gtest GTest::gmock)
+    endif()
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endfunction()
   foreach(m util mocap camera body render learn likelihood synth track eval tools)
