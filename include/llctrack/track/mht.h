@@ -1,0 +1,155 @@
+// The paper's modified multiple hypothesis tracker in the LLC latent space
+// (Sec. 3.3, Algorithm 2).
+//
+// The posterior p(X_t | Z_t) is a set of modes. Each mode is a local maximum
+// of the likelihood with a state X = (P, heading, g), a weight, a local
+// covariance, the latent velocity of its constant-velocity predictor and the
+// heading-frame motion of the global dynamics (track/global_dynamics.h).
+// One Update:
+//   Prediction    every mode passes through the constant-velocity predictor
+//                 (g += damped latent velocity) and the global dynamics' mean.
+//   Likelihood 1  seeds are sampled around each predicted mode: g from the
+//                 covariance of the mode's LLC cluster (Eq. 3), pelvis and
+//                 heading from the global dynamics (sampled jointly);
+//   Likelihood 2  a few rounds of local search per mode find the
+//                 likelihood's local maxima (every mode's proposals of a
+//                 round form one batch);
+//   Likelihood 3  each mode's local statistics (mean, covariance, likelihood)
+//                 are measured from its weighted samples;
+//   Posterior     Eq. (11): weight ∝ likelihood at the maximum x prior weight;
+//   Maintenance   modes that reach the same place are merged, negligible
+//                 ones pruned, and the free slots re-spawned at unoccupied
+//                 cluster centres, so a jump between clusters is caught.
+// The estimate is the heaviest mode's maximum.
+#pragma once
+
+#include <Eigen/Core>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "llctrack/learn/latent_model.h"  // LatentCluster: a latent Gaussian (Fig. 3)
+#include "llctrack/track/global_dynamics.h"
+#include "llctrack/track/tracker.h"
+
+namespace llctrack {
+
+struct MhtOptions {
+  // Number of modes kept (paper Sec. 4: 10).
+  int modes = 10;
+  // Seeds sampled around each predicted mode (Algorithm 2, step 1).
+  int seeds_per_mode = 16;
+  // Rounds of local search per mode after the seeds (step 2), each with
+  // `samples_per_round` proposals per mode around its `elites` best samples.
+  int search_rounds = 3;
+  int samples_per_round = 8;
+  int elites = 2;
+  // Seed spread in g: sd = seed_scale x the cluster's sd (cluster covariance
+  // scaled by seed_scale^2). Each search round multiplies every spread by
+  // search_shrink.
+  double seed_scale = 0.35;
+  double search_shrink = 0.5;
+  // Spread of the seeds' pelvis (mm) and heading (rad) around the dynamics'
+  // sample, and the first search round's pelvis/heading spread.
+  double pelvis_sd_mm = 20.0;
+  double heading_sd_rad = 0.06;
+  // Multiplies the global dynamics' noise when seeds sample it.
+  double dynamics_noise_scale = 1.0;
+  // Cost -> likelihood: p ∝ exp(-cost / temperature) (track/sampling.h);
+  // in cost units.
+  double temperature = 0.25;
+  // The constant-velocity predictor carries this fraction of the last
+  // frame's latent displacement (damping keeps a noisy maximum from flinging
+  // the mode off the manifold).
+  double velocity_damping = 0.6;
+  // The global motion after an update: this fraction of the measured motion
+  // (from the previous maximum to the new one), the rest the prediction.
+  double motion_gain = 0.5;
+  // Two modes merge when their latent points are closer than merge_distance
+  // (Mahalanobis, in the heavier mode's cluster covariance) and their pelvis
+  // positions closer than merge_pelvis_mm.
+  double merge_distance = 0.25;
+  double merge_pelvis_mm = 40.0;
+  // Modes lighter than prune_ratio x the heaviest are dropped.
+  double prune_ratio = 1e-4;
+  // Prior weight of a newly spawned mode, as a fraction of 1 / modes.
+  double spawn_weight = 0.5;
+  // Prior weights are mixed with the uniform distribution by this fraction
+  // before Eq. (11), so no surviving mode's prior is ever zero.
+  double weight_floor = 0.02;
+  // Floor of the variances of the local statistics.
+  double variance_floor = 1e-8;
+
+  bool Check(std::string* error) const;
+};
+
+// One mode as reported after a frame.
+struct MhtMode {
+  int id = 0;            // stable across frames; new modes take new ids
+  int cluster = 0;       // most responsible latent cluster of `state`'s g
+  double weight = 0;     // posterior weight (modes sum to one)
+  double cost = 0;       // cost at `state` (valid when evaluated)
+  bool evaluated = false;  // false for a mode spawned after the last measurement
+  Eigen::VectorXd state;   // the local maximum: pelvis, heading, g
+  Eigen::VectorXd latent_velocity;  // g per frame
+  Eigen::VectorXd motion;           // global dynamics motion (4)
+  Eigen::VectorXd local_mean;       // weighted mean of the mode's samples
+  Eigen::MatrixXd local_covariance;  // their weighted covariance
+};
+
+class MhtTracker : public Tracker {
+ public:
+  // clusters: at least one, all of the same latent dims. Throws llctrack::Error
+  // when the options fail Check() or a cluster is malformed.
+  MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clusters,
+             GlobalDynamics dynamics);
+
+  std::string method() const override { return "mht"; }
+  int pose_dims() const override { return latent_dims_; }
+
+  // The initial mode at `state` (e.g. the embedded frame-0 pose), the other
+  // modes at the cluster centres with the same pelvis and heading.
+  void Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) override;
+  FrameEstimate Update(const BatchCost& cost, std::mt19937_64& rng) override;
+  FrameEstimate Predict(std::mt19937_64& rng) override;
+
+  const std::vector<MhtMode>& modes() const { return modes_; }
+  // The cluster most responsible for latent point g (max P(s) N(g; kappa_s, Sigma_s)).
+  int MostLikelyCluster(const Eigen::VectorXd& g) const;
+
+ private:
+  struct ModeSamples;
+  struct ClusterCache {
+    Eigen::MatrixXd lower_factor;  // Cholesky factor of the covariance
+    Eigen::MatrixXd inverse;
+    double log_normaliser = 0;     // log P(s) - 0.5 log det(2 pi Sigma)
+  };
+
+  void PredictModes(std::mt19937_64& rng);
+  Eigen::MatrixXd SampleAround(int mode_index, const Eigen::VectorXd& center, double scale,
+                               int count, bool sample_dynamics, std::mt19937_64& rng) const;
+  void LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* samples,
+                   std::mt19937_64& rng) const;
+  void UpdatePosterior(const std::vector<ModeSamples>& samples);
+  void MergeAndPrune();
+  void Respawn();
+  MhtMode SpawnAt(int cluster, const MhtMode& template_mode);
+  FrameEstimate Report(int evaluations, bool measured) const;
+  double LatentDistance(const MhtMode& a, const MhtMode& b) const;
+
+  MhtOptions options_;
+  std::vector<LatentCluster> clusters_;
+  std::vector<ClusterCache> cache_;
+  GlobalDynamics dynamics_;
+  int latent_dims_ = 0;
+  std::vector<MhtMode> modes_;
+  // The state each mode had before the current prediction, for the motion
+  // measurement (same order as modes_ during an Update).
+  std::vector<Eigen::VectorXd> previous_states_;
+  int next_id_ = 0;
+};
+
+// nlohmann JSON of a mode for track.json (docs/formats/track.md).
+nlohmann::json ModeToJson(const MhtMode& mode);
+
+}  // namespace llctrack

@@ -1,0 +1,410 @@
+#include "llctrack/track/mht.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "llctrack/track/sampling.h"
+#include "llctrack/util/error.h"
+
+namespace llctrack {
+
+// Every hypothesis scored for one mode during one Update.
+struct MhtTracker::ModeSamples {
+  Eigen::MatrixXd states;  // StateDims x n
+  Eigen::VectorXd costs;   // n
+};
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+std::vector<double> VectorToStd(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+// Indices of the `count` lowest costs, lowest first (ties by index).
+std::vector<int> LowestCosts(const Eigen::VectorXd& costs, int count) {
+  std::vector<int> order(costs.size());
+  std::iota(order.begin(), order.end(), 0);
+  count = std::min<int>(count, static_cast<int>(order.size()));
+  std::partial_sort(order.begin(), order.begin() + count, order.end(),
+                    [&](int a, int b) { return costs[a] < costs[b] || (costs[a] == costs[b] && a < b); });
+  order.resize(count);
+  return order;
+}
+
+void AppendColumns(const Eigen::MatrixXd& extra, Eigen::MatrixXd* matrix) {
+  const Eigen::Index old_cols = matrix->cols();
+  matrix->conservativeResize(extra.rows(), old_cols + extra.cols());
+  matrix->rightCols(extra.cols()) = extra;
+}
+
+void AppendValues(const Eigen::VectorXd& extra, Eigen::VectorXd* vector) {
+  const Eigen::Index old_size = vector->size();
+  vector->conservativeResize(old_size + extra.size());
+  vector->tail(extra.size()) = extra;
+}
+
+}  // namespace
+
+bool MhtOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (modes < 1) return fail("mht: modes must be >= 1");
+  if (seeds_per_mode < 1) return fail("mht: seeds_per_mode must be >= 1");
+  if (search_rounds < 0) return fail("mht: search_rounds must be >= 0");
+  if (search_rounds > 0 && samples_per_round < 1) return fail("mht: samples_per_round must be >= 1");
+  if (elites < 1) return fail("mht: elites must be >= 1");
+  if (!(seed_scale > 0)) return fail("mht: seed_scale must be > 0");
+  if (!(search_shrink > 0 && search_shrink <= 1)) return fail("mht: search_shrink must be in (0, 1]");
+  if (!(pelvis_sd_mm >= 0) || !(heading_sd_rad >= 0) || !(dynamics_noise_scale >= 0)) {
+    return fail("mht: pelvis_sd_mm, heading_sd_rad and dynamics_noise_scale must be >= 0");
+  }
+  if (!(temperature > 0) || !std::isfinite(temperature)) return fail("mht: temperature must be > 0");
+  if (!(velocity_damping >= 0 && velocity_damping <= 1)) {
+    return fail("mht: velocity_damping must be in [0, 1]");
+  }
+  if (!(motion_gain >= 0 && motion_gain <= 1)) return fail("mht: motion_gain must be in [0, 1]");
+  if (!(merge_distance >= 0) || !(merge_pelvis_mm >= 0)) {
+    return fail("mht: merge_distance and merge_pelvis_mm must be >= 0");
+  }
+  if (!(prune_ratio >= 0 && prune_ratio < 1)) return fail("mht: prune_ratio must be in [0, 1)");
+  if (!(spawn_weight > 0 && spawn_weight <= 1)) return fail("mht: spawn_weight must be in (0, 1]");
+  if (!(weight_floor >= 0 && weight_floor < 1)) return fail("mht: weight_floor must be in [0, 1)");
+  if (!(variance_floor > 0)) return fail("mht: variance_floor must be > 0");
+  return true;
+}
+
+MhtTracker::MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clusters,
+                       GlobalDynamics dynamics)
+    : options_(options), clusters_(std::move(clusters)), dynamics_(std::move(dynamics)) {
+  std::string error;
+  if (!options_.Check(&error)) throw Error(error);
+  if (clusters_.empty()) throw Error("mht: the latent model has no clusters");
+  latent_dims_ = static_cast<int>(clusters_[0].mean.size());
+  if (latent_dims_ < 1) throw Error("mht: latent clusters have no dimensions");
+  for (size_t s = 0; s < clusters_.size(); ++s) {
+    const LatentCluster& c = clusters_[s];
+    if (c.mean.size() != latent_dims_ || c.covariance.rows() != latent_dims_ ||
+        c.covariance.cols() != latent_dims_ || !c.mean.allFinite() || !c.covariance.allFinite() ||
+        !(c.weight > 0)) {
+      throw Error("mht: latent cluster " + std::to_string(s) +
+                  " is malformed (dims, finite values, weight > 0)");
+    }
+    Eigen::LLT<Eigen::MatrixXd> llt(c.covariance);
+    if (llt.info() != Eigen::Success) {
+      throw Error("mht: latent cluster " + std::to_string(s) + " covariance is not positive definite");
+    }
+    ClusterCache cache;
+    cache.lower_factor = llt.matrixL();
+    cache.inverse = llt.solve(Eigen::MatrixXd::Identity(latent_dims_, latent_dims_));
+    const double log_det = 2.0 * cache.lower_factor.diagonal().array().log().sum();
+    cache.log_normaliser = std::log(c.weight) - 0.5 * (log_det + latent_dims_ * std::log(kTwoPi));
+    cache_.push_back(cache);
+  }
+}
+
+int MhtTracker::MostLikelyCluster(const Eigen::VectorXd& g) const {
+  int best = 0;
+  double best_log = -std::numeric_limits<double>::infinity();
+  for (size_t s = 0; s < clusters_.size(); ++s) {
+    const Eigen::VectorXd d = g - clusters_[s].mean;
+    const double log_density = cache_[s].log_normaliser - 0.5 * d.dot(cache_[s].inverse * d);
+    if (log_density > best_log) {
+      best_log = log_density;
+      best = static_cast<int>(s);
+    }
+  }
+  return best;
+}
+
+MhtMode MhtTracker::SpawnAt(int cluster, const MhtMode& template_mode) {
+  MhtMode mode;
+  mode.id = next_id_++;
+  mode.cluster = cluster;
+  mode.state = template_mode.state;
+  mode.state.tail(latent_dims_) = clusters_[cluster].mean;
+  mode.latent_velocity = Eigen::VectorXd::Zero(latent_dims_);
+  mode.motion = template_mode.motion;
+  mode.local_mean = mode.state;
+  mode.local_covariance = Eigen::MatrixXd::Zero(mode.state.size(), mode.state.size());
+  mode.evaluated = false;
+  return mode;
+}
+
+void MhtTracker::Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) {
+  LLCTRACK_CHECK(state.size() == StateDims(latent_dims_) && state.allFinite());
+  modes_.clear();
+  next_id_ = 0;
+  MhtMode first;
+  first.id = next_id_++;
+  first.state = state;
+  first.cluster = MostLikelyCluster(state.tail(latent_dims_));
+  first.latent_velocity = Eigen::VectorXd::Zero(latent_dims_);
+  first.motion = dynamics_.MeanMotion();
+  first.local_mean = state;
+  first.local_covariance = Eigen::MatrixXd::Zero(state.size(), state.size());
+  first.weight = 1.0;
+  modes_.push_back(first);
+  Respawn();
+}
+
+void MhtTracker::PredictModes(std::mt19937_64& rng) {
+  previous_states_.clear();
+  for (MhtMode& mode : modes_) {
+    previous_states_.push_back(mode.state);
+    // Algorithm 2, Prediction: the constant-velocity predictor in latent space ...
+    mode.state.tail(latent_dims_) += mode.latent_velocity;
+    // ... and the global dynamics' mean step for pelvis and heading.
+    Eigen::MatrixXd state = mode.state;
+    Eigen::MatrixXd motion = mode.motion;
+    dynamics_.Propagate(0.0, rng, &state, &motion);  // noise 0: draws nothing
+    mode.state = state.col(0);
+    mode.motion = motion.col(0);
+  }
+}
+
+// `count` hypotheses around `center`: g from the mode's cluster covariance
+// scaled by `scale` x seed_scale; pelvis/heading either freshly sampled from
+// the global dynamics (seeds) or perturbed around the center (search).
+Eigen::MatrixXd MhtTracker::SampleAround(int mode_index, const Eigen::VectorXd& center,
+                                         double scale, int count, bool sample_dynamics,
+                                         std::mt19937_64& rng) const {
+  const int cluster = MostLikelyCluster(center.tail(latent_dims_));
+  Eigen::MatrixXd states(center.size(), count);
+  states.colwise() = center;
+  states.bottomRows(latent_dims_) =
+      SampleGaussian(center.tail(latent_dims_), cache_[cluster].lower_factor,
+                     scale * options_.seed_scale, count, rng);
+  if (sample_dynamics) {
+    // Algorithm 2 step 1 with Sec. 4's global model: pelvis and heading are
+    // sampled jointly with g, from the dynamics, starting at the previous state.
+    Eigen::MatrixXd global(center.size(), count);
+    global.colwise() = previous_states_[mode_index];
+    Eigen::MatrixXd motion(GlobalDynamics::kMotionDims, count);
+    motion.colwise() = modes_[mode_index].motion;
+    dynamics_.Propagate(options_.dynamics_noise_scale, rng, &global, &motion);
+    states.topRows(kStateGlobalDims) = global.topRows(kStateGlobalDims);
+  }
+  Eigen::VectorXd sd = Eigen::VectorXd::Zero(center.size());
+  sd.segment<3>(kStatePelvisRow).setConstant(scale * options_.pelvis_sd_mm);
+  sd[kStateHeadingRow] = scale * options_.heading_sd_rad;
+  AddGaussianNoise(sd, rng, &states);
+  return states;
+}
+
+void MhtTracker::LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* samples,
+                             std::mt19937_64& rng) const {
+  const int num_modes = static_cast<int>(modes_.size());
+  double scale = 1.0;
+  for (int round = 0; round < options_.search_rounds; ++round) {
+    scale *= options_.search_shrink;
+    // One batch holds every mode's proposals of this round.
+    Eigen::MatrixXd batch(StateDims(latent_dims_), 0);
+    std::vector<int> owner;
+    for (int m = 0; m < num_modes; ++m) {
+      const ModeSamples& s = (*samples)[m];
+      const std::vector<int> elites = LowestCosts(s.costs, options_.elites);
+      for (size_t e = 0; e < elites.size(); ++e) {
+        // Proposals split evenly over the elites, the best taking the remainder.
+        const int share = options_.samples_per_round / static_cast<int>(elites.size()) +
+                          (e == 0 ? options_.samples_per_round % static_cast<int>(elites.size()) : 0);
+        if (share == 0) continue;
+        AppendColumns(SampleAround(m, s.states.col(elites[e]), scale, share, false, rng),
+                      &batch);
+        owner.insert(owner.end(), share, m);
+      }
+    }
+    const Eigen::VectorXd costs = EvaluateBatch(cost, batch);
+    for (size_t k = 0; k < owner.size(); ++k) {
+      ModeSamples& s = (*samples)[owner[k]];
+      AppendColumns(batch.col(static_cast<Eigen::Index>(k)), &s.states);
+      AppendValues(costs.segment(static_cast<Eigen::Index>(k), 1), &s.costs);
+    }
+  }
+}
+
+// Algorithm 2, step 3 and the posterior (Eq. 11): each mode moves to its
+// best sample (the local maximum), its local statistics are the moments of
+// its samples weighted by likelihood, and its weight is the prior weight
+// times the likelihood at the maximum.
+void MhtTracker::UpdatePosterior(const std::vector<ModeSamples>& samples) {
+  const int num_modes = static_cast<int>(modes_.size());
+  Eigen::VectorXd log_weights(num_modes);
+  const double uniform = 1.0 / num_modes;
+  for (int m = 0; m < num_modes; ++m) {
+    MhtMode& mode = modes_[m];
+    const ModeSamples& s = samples[m];
+    const int best = LowestCosts(s.costs, 1)[0];
+    const Eigen::VectorXd likelihood =
+        NormalizeLogWeights(CostsToLogWeights(s.costs, options_.temperature));
+    const WeightedMoments moments =
+        ComputeWeightedMoments(s.states, likelihood, options_.variance_floor);
+    const Eigen::VectorXd maximum = s.states.col(best);
+
+    const Eigen::VectorXd& before = previous_states_[m];
+    mode.latent_velocity =
+        options_.velocity_damping * (maximum.tail(latent_dims_) - before.tail(latent_dims_));
+    mode.motion = options_.motion_gain * dynamics_.MeasureMotion(before, maximum) +
+                  (1.0 - options_.motion_gain) * mode.motion;
+    mode.state = maximum;
+    mode.cost = s.costs[best];
+    mode.evaluated = std::isfinite(mode.cost);
+    if (!mode.evaluated) mode.cost = 0;
+    mode.cluster = MostLikelyCluster(maximum.tail(latent_dims_));
+    mode.local_mean = moments.mean;
+    mode.local_covariance = moments.covariance;
+
+    const double prior = (1.0 - options_.weight_floor) * mode.weight + options_.weight_floor * uniform;
+    log_weights[m] = std::log(prior) - s.costs[best] / options_.temperature;
+  }
+  const Eigen::VectorXd posterior = NormalizeLogWeights(log_weights);
+  for (int m = 0; m < num_modes; ++m) modes_[m].weight = posterior[m];
+}
+
+double MhtTracker::LatentDistance(const MhtMode& a, const MhtMode& b) const {
+  const Eigen::VectorXd d = a.state.tail(latent_dims_) - b.state.tail(latent_dims_);
+  return std::sqrt(std::max(0.0, d.dot(cache_[a.cluster].inverse * d)));
+}
+
+void MhtTracker::MergeAndPrune() {
+  std::vector<int> order(modes_.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return modes_[a].weight > modes_[b].weight; });
+  const double heaviest = modes_[order[0]].weight;
+  std::vector<MhtMode> kept;
+  for (int index : order) {
+    const MhtMode& mode = modes_[index];
+    bool merged = false;
+    for (MhtMode& heavier : kept) {
+      const double pelvis_gap =
+          (heavier.state.head<3>() - mode.state.head<3>()).norm();
+      if (LatentDistance(heavier, mode) < options_.merge_distance &&
+          pelvis_gap < options_.merge_pelvis_mm) {
+        heavier.weight += mode.weight;  // the heavier mode absorbs the lighter
+        merged = true;
+        break;
+      }
+    }
+    if (merged) continue;
+    if (mode.weight < options_.prune_ratio * heaviest) continue;
+    kept.push_back(mode);
+  }
+  modes_ = std::move(kept);
+  const int limit = options_.modes;
+  if (static_cast<int>(modes_.size()) > limit) modes_.resize(limit);
+  double total = 0;
+  for (const MhtMode& mode : modes_) total += mode.weight;
+  for (MhtMode& mode : modes_) mode.weight /= total;
+}
+
+// Free slots go to cluster centres that no mode occupies, most probable
+// cluster first; when every cluster is occupied, the centres are reused in
+// the same order. Spawns copy the heaviest mode's pelvis, heading and motion.
+void MhtTracker::Respawn() {
+  const int free_slots = options_.modes - static_cast<int>(modes_.size());
+  if (free_slots <= 0) return;
+  std::vector<int> by_weight(clusters_.size());
+  std::iota(by_weight.begin(), by_weight.end(), 0);
+  std::stable_sort(by_weight.begin(), by_weight.end(),
+                   [&](int a, int b) { return clusters_[a].weight > clusters_[b].weight; });
+  std::vector<int> candidates;
+  for (int s : by_weight) {
+    const bool occupied = std::any_of(modes_.begin(), modes_.end(),
+                                      [&](const MhtMode& m) { return m.cluster == s; });
+    if (!occupied) candidates.push_back(s);
+  }
+  for (int s : by_weight) {
+    if (std::find(candidates.begin(), candidates.end(), s) == candidates.end()) candidates.push_back(s);
+  }
+  const MhtMode heaviest = *std::max_element(
+      modes_.begin(), modes_.end(),
+      [](const MhtMode& a, const MhtMode& b) { return a.weight < b.weight; });
+  const double spawn = options_.spawn_weight / options_.modes;
+  for (int k = 0; k < free_slots; ++k) {
+    MhtMode mode = SpawnAt(candidates[k % candidates.size()], heaviest);
+    mode.weight = spawn;
+    modes_.push_back(mode);
+  }
+  double total = 0;
+  for (const MhtMode& mode : modes_) total += mode.weight;
+  for (MhtMode& mode : modes_) mode.weight /= total;
+}
+
+FrameEstimate MhtTracker::Update(const BatchCost& cost, std::mt19937_64& rng) {
+  LLCTRACK_CHECK(!modes_.empty()) << "Initialize() first";
+  PredictModes(rng);
+  // Algorithm 2, step 1: the seeds of every mode (its predicted state first)
+  // form one batch.
+  const int num_modes = static_cast<int>(modes_.size());
+  Eigen::MatrixXd batch(StateDims(latent_dims_), 0);
+  for (int m = 0; m < num_modes; ++m) {
+    AppendColumns(modes_[m].state, &batch);
+    if (options_.seeds_per_mode > 1) {
+      AppendColumns(SampleAround(m, modes_[m].state, 1.0, options_.seeds_per_mode - 1,
+                                 true, rng),
+                    &batch);
+    }
+  }
+  const Eigen::VectorXd costs = EvaluateBatch(cost, batch);
+  std::vector<ModeSamples> samples(num_modes);
+  for (int m = 0; m < num_modes; ++m) {
+    const Eigen::Index first = static_cast<Eigen::Index>(m) * options_.seeds_per_mode;
+    samples[m].states = batch.middleCols(first, options_.seeds_per_mode);
+    samples[m].costs = costs.segment(first, options_.seeds_per_mode);
+  }
+  LocalSearch(cost, &samples, rng);  // step 2
+  UpdatePosterior(samples);          // step 3 and Eq. (11)
+  int evaluations = 0;
+  for (const ModeSamples& s : samples) evaluations += static_cast<int>(s.costs.size());
+  FrameEstimate estimate = Report(evaluations, true);
+  MergeAndPrune();
+  Respawn();
+  return estimate;
+}
+
+FrameEstimate MhtTracker::Predict(std::mt19937_64& rng) {
+  LLCTRACK_CHECK(!modes_.empty()) << "Initialize() first";
+  PredictModes(rng);
+  for (MhtMode& mode : modes_) {
+    mode.cluster = MostLikelyCluster(mode.state.tail(latent_dims_));
+    mode.evaluated = false;
+  }
+  return Report(0, false);
+}
+
+FrameEstimate MhtTracker::Report(int evaluations, bool measured) const {
+  const auto heaviest = std::max_element(
+      modes_.begin(), modes_.end(),
+      [](const MhtMode& a, const MhtMode& b) { return a.weight < b.weight; });
+  FrameEstimate estimate;
+  estimate.state = heaviest->state;
+  estimate.cost = measured && heaviest->evaluated ? heaviest->cost : 0;
+  estimate.evaluations = evaluations;
+  estimate.measured = measured;
+  nlohmann::json modes = nlohmann::json::array();
+  for (const MhtMode& mode : modes_) modes.push_back(ModeToJson(mode));
+  estimate.summary["best_mode"] = heaviest->id;
+  estimate.summary["modes"] = modes;
+  return estimate;
+}
+
+nlohmann::json ModeToJson(const MhtMode& mode) {
+  nlohmann::json json;
+  json["id"] = mode.id;
+  json["cluster"] = mode.cluster;
+  json["weight"] = mode.weight;
+  if (mode.evaluated) json["cost"] = mode.cost;
+  json["latent"] = VectorToStd(mode.state.tail(mode.state.size() - kStateGlobalDims));
+  json["pelvis_mm"] = VectorToStd(mode.state.head<3>());
+  json["heading_rad"] = mode.state[kStateHeadingRow];
+  return json;
+}
+
+}  // namespace llctrack

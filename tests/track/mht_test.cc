@@ -1,0 +1,173 @@
+#include "llctrack/track/mht.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "llctrack/util/error.h"
+#include "toy_problem.h"
+
+namespace llctrack {
+namespace {
+
+using testing::ToyProblem;
+
+// Three clusters on a line in a 2-D latent space.
+std::vector<LatentCluster> LineClusters() {
+  std::vector<LatentCluster> clusters(3);
+  for (int s = 0; s < 3; ++s) {
+    clusters[s].mean = Eigen::Vector2d(4.0 * s, 0.0);
+    clusters[s].covariance = Eigen::Matrix2d::Identity();
+    clusters[s].weight = 1.0 / 3;
+  }
+  return clusters;
+}
+
+MhtOptions ToyOptions() {
+  MhtOptions options;
+  options.modes = 3;
+  options.temperature = 1.0;  // the toy cost is an exact negative log-likelihood
+  return options;
+}
+
+ToyProblem MakeProblem(const std::vector<Eigen::VectorXd>& poses) {
+  ToyProblem problem;
+  problem.targets = testing::WalkerTargets(testing::ToyWalkerDynamics(1.0 / 30), poses);
+  problem.scale = Eigen::VectorXd(StateDims(2));
+  problem.scale << 15, 15, 15, 0.04, 0.1, 0.1;
+  return problem;
+}
+
+struct RunResult {
+  std::vector<FrameEstimate> estimates;
+};
+
+RunResult RunTracker(MhtTracker& tracker, ToyProblem& problem, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  tracker.Initialize(problem.targets[0], rng);
+  RunResult result;
+  for (int f = 0; f < static_cast<int>(problem.targets.size()); ++f) {
+    result.estimates.push_back(tracker.Update(problem.CostAt(f), rng));
+  }
+  return result;
+}
+
+TEST(MhtTest, FollowsTargetMovingAcrossClusters) {
+  std::vector<Eigen::VectorXd> poses;
+  for (int f = 0; f < 60; ++f) poses.push_back(Eigen::Vector2d(0.13 * f, 0.5 * std::sin(0.2 * f)));
+  ToyProblem problem = MakeProblem(poses);
+  MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  const RunResult run = RunTracker(tracker, problem, 7);
+  double latent_error = 0, pelvis_error = 0, heading_error = 0;
+  for (int f = 0; f < 60; ++f) {
+    const Eigen::VectorXd d = run.estimates[f].state - problem.targets[f];
+    latent_error += d.tail(2).norm() / 60;
+    pelvis_error += d.head<3>().norm() / 60;
+    heading_error += std::abs(d[3]) / 60;
+  }
+  // The bowl's 1-sd radius is 0.1 latent, 15 mm, 0.04 rad; the tracker must
+  // stay within about one sd on average.
+  EXPECT_LT(latent_error, 0.1);
+  EXPECT_LT(pelvis_error, 20.0);
+  EXPECT_LT(heading_error, 0.04);
+  // Whole batches: one for the seeds and one per search round, every frame.
+  EXPECT_EQ(problem.batches, 60 * (1 + ToyOptions().search_rounds));
+}
+
+TEST(MhtTest, CatchesAJumpToAnotherCluster) {
+  std::vector<Eigen::VectorXd> poses;
+  for (int f = 0; f < 20; ++f) poses.push_back(Eigen::Vector2d(f < 10 ? 0.2 : 8.3, 0.1));
+  ToyProblem problem = MakeProblem(poses);
+  MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  const RunResult run = RunTracker(tracker, problem, 3);
+  EXPECT_LT((run.estimates[9].state.tail(2) - poses[9]).norm(), 0.15);
+  // A respawned mode sits at the far cluster's centre, so the jump is found
+  // at once; a single-mode local tracker would need many frames to cross.
+  EXPECT_LT((run.estimates[10].state.tail(2) - poses[10]).norm(), 0.3);
+  EXPECT_LT((run.estimates[12].state.tail(2) - poses[12]).norm(), 0.15);
+  EXPECT_EQ(tracker.MostLikelyCluster(run.estimates[12].state.tail(2)), 2);
+}
+
+TEST(MhtTest, SameSeedSameTrackDifferentSeedDifferentTrack) {
+  std::vector<Eigen::VectorXd> poses;
+  for (int f = 0; f < 15; ++f) poses.push_back(Eigen::Vector2d(0.1 * f, 0.0));
+  ToyProblem a = MakeProblem(poses), b = MakeProblem(poses), c = MakeProblem(poses);
+  MhtTracker ta(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  MhtTracker tb(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  MhtTracker tc(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  const RunResult ra = RunTracker(ta, a, 42), rb = RunTracker(tb, b, 42), rc = RunTracker(tc, c, 43);
+  bool differs = false;
+  for (int f = 0; f < 15; ++f) {
+    EXPECT_EQ(ra.estimates[f].state, rb.estimates[f].state);
+    EXPECT_EQ(ra.estimates[f].summary.dump(), rb.estimates[f].summary.dump());
+    differs = differs || ra.estimates[f].state != rc.estimates[f].state;
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(MhtTest, KeepsModeCountWeightsAndDistinctModes) {
+  std::vector<Eigen::VectorXd> poses;
+  for (int f = 0; f < 10; ++f) poses.push_back(Eigen::Vector2d(0.0, 0.0));
+  ToyProblem problem = MakeProblem(poses);
+  MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  std::mt19937_64 rng(1);
+  tracker.Initialize(problem.targets[0], rng);
+  FrameEstimate e;
+  for (int f = 0; f < 10; ++f) {
+    e = tracker.Update(problem.CostAt(f), rng);
+    EXPECT_EQ(e.evaluations, 3 * (16 + 3 * 8));
+    ASSERT_EQ(static_cast<int>(tracker.modes().size()), 3);
+    double total = 0;
+    std::set<int> ids;
+    for (const MhtMode& m : tracker.modes()) {
+      total += m.weight;
+      ids.insert(m.id);
+      EXPECT_TRUE(m.state.allFinite());
+    }
+    EXPECT_NEAR(total, 1.0, 1e-12);
+    EXPECT_EQ(ids.size(), 3u);
+    // No two modes sit at the same place: merging would have joined them.
+    for (size_t i = 0; i < tracker.modes().size(); ++i) {
+      for (size_t j = i + 1; j < tracker.modes().size(); ++j) {
+        EXPECT_GT((tracker.modes()[i].state.tail(2) - tracker.modes()[j].state.tail(2)).norm(),
+                  0.25 - 1e-9);
+      }
+    }
+  }
+  // After the measurement, the mode at the target holds all the posterior
+  // weight: the others sit at cluster centres 40 bowl-sds away.
+  double heaviest = 0;
+  for (const auto& mode : e.summary["modes"]) heaviest = std::max(heaviest, mode["weight"].get<double>());
+  EXPECT_GT(heaviest, 0.999);
+}
+
+TEST(MhtTest, PredictHoldsWithoutEvaluating) {
+  std::vector<Eigen::VectorXd> poses(5, Eigen::Vector2d(0.0, 0.0));
+  ToyProblem problem = MakeProblem(poses);
+  MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  std::mt19937_64 rng(1);
+  tracker.Initialize(problem.targets[0], rng);
+  tracker.Update(problem.CostAt(0), rng);
+  const int before = problem.evaluations;
+  const FrameEstimate held = tracker.Predict(rng);
+  EXPECT_EQ(problem.evaluations, before);
+  EXPECT_FALSE(held.measured);
+  EXPECT_EQ(held.evaluations, 0);
+  // The pelvis moves on by about one frame of forward walking, no more.
+  const double step = (held.state.head<3>() - problem.targets[0].head<3>()).norm();
+  EXPECT_GT(step, 20.0);
+  EXPECT_LT(step, 80.0);
+}
+
+TEST(MhtTest, InvalidOptionsAndClustersAreErrors) {
+  MhtOptions bad = ToyOptions();
+  bad.temperature = 0;
+  EXPECT_THROW(MhtTracker(bad, LineClusters(), testing::ToyWalkerDynamics(0.04)), Error);
+  std::vector<LatentCluster> clusters = LineClusters();
+  clusters[1].covariance(0, 0) = -1;
+  EXPECT_THROW(MhtTracker(ToyOptions(), clusters, testing::ToyWalkerDynamics(0.04)), Error);
+  EXPECT_THROW(MhtTracker(ToyOptions(), {}, testing::ToyWalkerDynamics(0.04)), Error);
+}
+
+}  // namespace
+}  // namespace llctrack
