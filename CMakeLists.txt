@@ -28,6 +28,7 @@ find_package(TBB REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(Threads REQUIRED)
 
+add_compile_definitions(LLCTRACK_VERSION="${PROJECT_VERSION}")
 set(LLCTRACK_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 if(LLCTRACK_FUZZ)
   # Instrument the library for coverage; only the fuzz targets link libFuzzer's main.
@@ -80,7 +81,6 @@ llctrack_module(render DEPS llctrack_body llctrack_camera PkgConfig::OSMESA glm:
 llctrack_module(learn DEPS llctrack_body nanoflann::nanoflann)
 llctrack_module(likelihood DEPS llctrack_render)
 llctrack_module(synth DEPS llctrack_render llctrack_eval)
-target_compile_definitions(llctrack_synth PRIVATE LLCTRACK_VERSION="${PROJECT_VERSION}")
 llctrack_module(track DEPS llctrack_likelihood llctrack_learn)
 llctrack_module(eval DEPS llctrack_util)
 
