@@ -1,0 +1,70 @@
+// The likelihood of likelihood.h by analytic projection, without rendering.
+//
+// Per hypothesis:
+//  1. Each tapered cylinder's outline is projected analytically
+//     (cylinder_outline.h): the two occluding contour generators and the two
+//     cap ellipses, whose convex hull is the part's image outline.
+//  2. Points are sampled along every outline edge every sample_spacing_px
+//     (in 3-D between the edge's world end points, then projected with the
+//     camera's distortion).
+//  3. Self-occlusion. The observation is a silhouette, so only the outer
+//     boundary of the union of the parts' projections can be matched; depth
+//     order does not matter (whichever part is in front, a point inside
+//     another part's projection is inside the union). A sample is therefore
+//     dropped when it lies at least half a pixel inside the union of the
+//     parts: more than that inside one other part's outline, or with all 8
+//     points at half a pixel around it inside some part (this catches points
+//     covered by two other parts together). Half a pixel, because the raster
+//     path's edge pixels are the union's inner boundary, within a pixel of it.
+//     Inner contours (an arm crossing the torso) are invisible to this path
+//     exactly as to the raster path.
+//     Samples outside the image are dropped too (the observation has no
+//     edges along the image border).
+//  4. model_to_obs: mean over the kept samples of the observed edge distance
+//     (bilinear). obs_to_model: for every observed edge pixel, the exact
+//     distance to the nearest kept outline segment (between consecutive kept
+//     samples; an isolated kept sample counts as a point), truncated; a
+//     uniform grid of cell size > T limits the search to 3x3 cells.
+//  5. silhouette (when weighted): the outlines filled into a mask over their
+//     bounding box, then 1 - IoU with the observed silhouette.
+// Hypotheses are scored in parallel (TBB), each independently: the result of
+// one never depends on the batch, its order or the number of threads.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "llctrack/likelihood/likelihood.h"
+
+namespace llctrack {
+namespace internal {
+class BatchParallelFor;
+}
+
+class AnalyticLikelihood : public Likelihood {
+ public:
+  // Throws llctrack::Error when the options fail Check().
+  explicit AnalyticLikelihood(const LikelihoodOptions& options);
+  ~AnalyticLikelihood() override;
+
+  std::string name() const override { return "analytic"; }
+  void Score(const Observation& observation, const std::vector<BodyGeometry>& batch,
+             std::vector<CostTerms>* costs) override;
+
+ private:
+  LikelihoodOptions options_;
+  std::unique_ptr<internal::BatchParallelFor> parallel_;
+};
+
+// One hypothesis, single-threaded (what Score runs per batch entry).
+CostTerms ScoreAnalytic(const Observation& observation, const BodyGeometry& geometry,
+                        const LikelihoodOptions& options);
+
+// The visible outline samples of a hypothesis (steps 1-3 above), in
+// likelihood pixels, for diagnostics and overlays.
+std::vector<Eigen::Vector2d> VisibleOutlineSamples(const Observation& observation,
+                                                   const BodyGeometry& geometry,
+                                                   const LikelihoodOptions& options);
+
+}  // namespace llctrack

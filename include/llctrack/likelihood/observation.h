@@ -1,0 +1,71 @@
+// What one video frame offers the likelihood, computed once per frame and
+// shared (read-only, so across threads too) by every hypothesis scored on it.
+//
+// Everything lives at the likelihood resolution chosen by the caller (e.g. a
+// 640x480 frame scored at 160x120): the silhouette is area-averaged down and
+// re-thresholded at one half, and `camera` is the frame's calibration scaled
+// to that size, so a model projected through it lands on the same pixels.
+// Lens distortion is removed here, once: a distorted frame's silhouette is
+// resampled to the undistorted pinhole image (the renderer draws pinhole
+// images) and `camera` has zero distortion.
+//
+// Edges are the silhouette's inner boundary: silhouette pixels with a
+// 4-neighbour outside it. The image border counts as "same as the pixel", so
+// a silhouette cut by the border has no edge along the border (the model is
+// clipped by the same border, see likelihood.h). Both likelihood paths extract
+// model edges by the same rule, so at the true pose the two edge sets coincide.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "llctrack/camera/camera.h"
+
+namespace llctrack {
+
+struct ObservationOptions {
+  // Likelihood resolution, pixels. Must have the frame's aspect ratio
+  // (within 1 %), so pixels stay square.
+  int width = 160;
+  int height = 120;
+  // Distances are truncated here (likelihood pixels): one far-off pixel
+  // (a missing hand, a segmentation blob) cannot dominate the chamfer cost.
+  int truncation_px = 10;
+
+  bool Check(std::string* error) const;
+};
+
+struct Observation {
+  Camera camera;          // the frame's camera scaled to width x height, undistorted
+  int truncation_px = 10;
+  cv::Mat silhouette;     // CV_8UC1 0/255, height x width
+  cv::Mat edges;          // CV_8UC1 0/255: the silhouette's inner boundary
+  std::vector<cv::Point> edge_points;  // the pixels of `edges`, row-major
+  cv::Mat edge_distance;  // CV_32F: min(distance to the nearest edge pixel, truncation)
+  cv::Mat silhouette_distance;  // CV_32F: min(distance to the silhouette, truncation); 0 inside
+  cv::Mat silhouette_integral;  // CV_32SC1 (height+1) x (width+1): integral of silhouette / 255
+  int silhouette_area_px = 0;
+
+  int width() const { return silhouette.cols; }
+  int height() const { return silhouette.rows; }
+  // Silhouette pixels inside `rect` (clipped to the image), O(1).
+  int SilhouetteAreaIn(cv::Rect rect) const;
+};
+
+// The inner-boundary edges of a CV_8UC1 mask (non-zero = inside), by the rule
+// above; 0/255.
+cv::Mat SilhouetteEdges(const cv::Mat& mask);
+
+// Builds the observation from a frame-resolution silhouette (CV_8UC1,
+// non-zero = person, the size of `frame_camera`). Throws llctrack::Error when
+// the options fail Check(), the silhouette's size differs from the camera's,
+// or the aspect ratios differ.
+Observation MakeObservation(const cv::Mat& frame_silhouette, const Camera& frame_camera,
+                            const ObservationOptions& options);
+
+// Parses "160x120" into width and height; throws llctrack::Error naming
+// `source` on anything else (non-numeric, zero, negative).
+cv::Size ParseResolution(const std::string& text, const std::string& source);
+
+}  // namespace llctrack

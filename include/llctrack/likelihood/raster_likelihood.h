@@ -1,0 +1,78 @@
+// The likelihood of likelihood.h by rasterisation (OSMesa).
+//
+// Per batch, in passes of at most max_tiles_per_pass hypotheses:
+//  1. Region of interest per hypothesis: the image bounding box of its
+//     cylinders (each cylinder lies inside the two spheres on its end caps,
+//     whose exact projected extents are cheap), grown by 2 pixels and clipped
+//     to the likelihood image. A hypothesis wholly outside the image is not
+//     rendered: it has no model edge.
+//  2. One instanced draw of every hypothesis of the pass into a tiled atlas
+//     (render/renderer.h RenderTiles: per-instance data in a buffer, one
+//     read-back).
+//  3. Per tile, on all cores (TBB): model edges (chamfer.h), the model-edge
+//     distance field (distance_transform.h ColumnDistanceField: only the
+//     vertical pass; the observed edge pixels finish it), the two chamfer
+//     terms and, when weighted, the silhouette overlap.
+// The renderer draws the undistorted pinhole model; the observation is made
+// undistorted for it (observation.h).
+//
+// Threads: the GL context is created on the first Score() call, on that
+// thread, and every later call must come from the same thread (checked);
+// scoring from several threads needs one RasterLikelihood per thread, each
+// with its own context. The CPU stages use num_threads threads; results do
+// not depend on the thread count, the batch size or the pass split.
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "llctrack/camera/camera.h"
+#include "llctrack/likelihood/likelihood.h"
+
+namespace llctrack {
+namespace internal {
+class BatchParallelFor;
+}
+class GlContext;
+class Renderer;
+struct RenderOptions;
+
+class RasterLikelihood : public Likelihood {
+ public:
+  // Throws llctrack::Error when the options fail Check().
+  explicit RasterLikelihood(const LikelihoodOptions& options);
+  ~RasterLikelihood() override;
+
+  std::string name() const override { return "raster"; }
+  // Throws llctrack::Error when no GL context can be made.
+  void Score(const Observation& observation, const std::vector<BodyGeometry>& batch,
+             std::vector<CostTerms>* costs) override;
+
+  // Wall time spent so far in each stage of Score (seconds), for benchmarks.
+  struct StageSeconds {
+    double render_and_read_back = 0.0;  // RenderTiles
+    double chamfer = 0.0;               // edges + distance field + chamfer, all tiles
+  };
+  const StageSeconds& stage_seconds() const { return stage_seconds_; }
+
+ private:
+  void EnsureRenderer();
+
+  LikelihoodOptions options_;
+  std::unique_ptr<internal::BatchParallelFor> parallel_;
+  std::unique_ptr<GlContext> context_;
+  std::unique_ptr<Renderer> renderer_;
+  std::thread::id render_thread_;
+  StageSeconds stage_seconds_;
+};
+
+// Step 1: the hypothesis's region of interest in `camera`'s image, grown by
+// margin_px and clipped to the image; empty when it misses the image. Parts
+// reaching in front of near_mm make it the whole image.
+cv::Rect HypothesisRegionOfInterest(const BodyGeometry& geometry, const Camera& camera,
+                                    int margin_px, double near_mm);
+
+}  // namespace llctrack

@@ -1,0 +1,56 @@
+#include "llctrack/likelihood/likelihood.h"
+
+#include <cmath>
+
+#include "llctrack/likelihood/analytic_likelihood.h"
+#include "llctrack/likelihood/raster_likelihood.h"
+#include "llctrack/util/error.h"
+
+namespace llctrack {
+
+bool LikelihoodOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    *error = message;
+    return false;
+  };
+  for (double weight : {model_to_obs_weight, obs_to_model_weight, silhouette_weight}) {
+    if (!(weight >= 0.0) || !std::isfinite(weight)) return fail("weights must be finite and >= 0");
+  }
+  if (model_to_obs_weight + obs_to_model_weight + silhouette_weight <= 0.0) {
+    return fail("at least one weight must be positive");
+  }
+  if (num_threads < 0) return fail("num_threads must be >= 0 (0 = all cores)");
+  if (!(sample_spacing_px >= 0.05 && sample_spacing_px <= 10.0)) {
+    return fail("sample_spacing_px must be in [0.05, 10]");
+  }
+  if (cap_circle_samples < 8 || cap_circle_samples > 256) {
+    return fail("cap_circle_samples must be in [8, 256]");
+  }
+  if (max_tiles_per_pass < 1 || max_tiles_per_pass > 4096) {
+    return fail("max_tiles_per_pass must be in [1, 4096]");
+  }
+  return true;
+}
+
+double TotalCost(const CostTerms& terms, const LikelihoodOptions& options) {
+  return options.model_to_obs_weight * terms.model_to_obs +
+         options.obs_to_model_weight * terms.obs_to_model +
+         options.silhouette_weight * terms.silhouette;
+}
+
+CostTerms Likelihood::ScoreOne(const Observation& observation, const BodyGeometry& geometry) {
+  std::vector<CostTerms> costs;
+  Score(observation, {geometry}, &costs);
+  return costs.front();
+}
+
+std::vector<std::string> LikelihoodNames() { return {"raster", "analytic"}; }
+
+std::unique_ptr<Likelihood> MakeLikelihood(const std::string& name,
+                                           const LikelihoodOptions& options) {
+  if (name == "raster") return std::make_unique<RasterLikelihood>(options);
+  if (name == "analytic") return std::make_unique<AnalyticLikelihood>(options);
+  throw Error("--likelihood: unknown likelihood '" + name + "' (expected raster or analytic)");
+}
+
+}  // namespace llctrack

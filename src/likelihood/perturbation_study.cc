@@ -1,0 +1,283 @@
+#include "llctrack/likelihood/perturbation_study.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "llctrack/util/error.h"
+
+namespace llctrack {
+namespace {
+
+double Mean(const std::vector<double>& values) {
+  if (values.empty()) return 0.0;
+  return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+}
+
+// Scores a batch, returning totals and adding the wall time to *seconds.
+std::vector<double> TimedTotals(Likelihood* likelihood, const Observation& observation,
+                                const std::vector<BodyGeometry>& batch, double* seconds) {
+  std::vector<CostTerms> costs;
+  const auto start = std::chrono::steady_clock::now();
+  likelihood->Score(observation, batch, &costs);
+  *seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::vector<double> totals(costs.size());
+  for (size_t i = 0; i < costs.size(); ++i) totals[i] = costs[i].total;
+  return totals;
+}
+
+}  // namespace
+
+bool PerturbationStudyOptions::Check(std::string* error) const {
+  if (levels.empty()) {
+    *error = "at least one perturbation level is needed";
+    return false;
+  }
+  for (const PerturbationLevel& level : levels) {
+    if (!(level.angle_sigma_deg >= 0.0 && level.pelvis_sigma_mm >= 0.0 &&
+          level.angle_sigma_deg + level.pelvis_sigma_mm > 0.0 &&
+          std::isfinite(level.angle_sigma_deg + level.pelvis_sigma_mm))) {
+      *error = "every level needs finite, non-negative sizes, not both zero";
+      return false;
+    }
+  }
+  if (samples_per_level < 1) {
+    *error = "samples_per_level must be >= 1";
+    return false;
+  }
+  return true;
+}
+
+std::vector<Eigen::VectorXd> PerturbChannels(const Eigen::VectorXd& truth_channels,
+                                             const BodyModel& model,
+                                             const PerturbationLevel& level, int count,
+                                             std::mt19937_64* rng) {
+  const Skeleton& skeleton = model.skeleton();
+  LLCTRACK_CHECK(truth_channels.size() == skeleton.NumChannels());
+  std::vector<int> angle_channels;
+  for (const PoseComponent& component : model.pose_parameterization().components()) {
+    if (component.channel_index >= 0) angle_channels.push_back(component.channel_index);
+  }
+  std::vector<int> pelvis_channels;
+  const Joint& root = skeleton.joints.front();
+  for (size_t c = 0; c < root.channels.size(); ++c) {
+    if (!IsRotation(root.channels[c])) pelvis_channels.push_back(skeleton.ChannelOffset(0) + c);
+  }
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Eigen::VectorXd> perturbed(count, truth_channels);
+  for (Eigen::VectorXd& channels : perturbed) {
+    for (int c : angle_channels) channels[c] += level.angle_sigma_deg * normal(*rng);
+    for (int c : pelvis_channels) channels[c] += level.pelvis_sigma_mm * normal(*rng);
+  }
+  return perturbed;
+}
+
+double MeanEndpointDistanceMm(const BodyGeometry& a, const BodyGeometry& b) {
+  LLCTRACK_CHECK(a.parts.size() == b.parts.size());
+  if (a.parts.empty()) return 0.0;
+  double sum = 0.0;
+  for (size_t i = 0; i < a.parts.size(); ++i) {
+    sum += (a.parts[i].start_mm - b.parts[i].start_mm).norm() +
+           (a.parts[i].end_mm - b.parts[i].end_mm).norm();
+  }
+  return sum / (2.0 * a.parts.size());
+}
+
+std::vector<double> AverageRanks(const std::vector<double>& values) {
+  std::vector<size_t> order(values.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t i, size_t j) { return values[i] < values[j]; });
+  std::vector<double> ranks(values.size());
+  for (size_t begin = 0; begin < order.size();) {
+    size_t end = begin + 1;
+    while (end < order.size() && values[order[end]] == values[order[begin]]) ++end;
+    const double mean_rank = 0.5 * (begin + end - 1) + 1.0;  // 1-based
+    for (size_t k = begin; k < end; ++k) ranks[order[k]] = mean_rank;
+    begin = end;
+  }
+  return ranks;
+}
+
+double PearsonCorrelation(const std::vector<double>& a, const std::vector<double>& b) {
+  LLCTRACK_CHECK(a.size() == b.size() && a.size() >= 2);
+  const double mean_a = Mean(a);
+  const double mean_b = Mean(b);
+  double ab = 0.0, aa = 0.0, bb = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ab += (a[i] - mean_a) * (b[i] - mean_b);
+    aa += (a[i] - mean_a) * (a[i] - mean_a);
+    bb += (b[i] - mean_b) * (b[i] - mean_b);
+  }
+  if (aa <= 0.0 || bb <= 0.0) return 0.0;
+  return ab / std::sqrt(aa * bb);
+}
+
+double SpearmanCorrelation(const std::vector<double>& a, const std::vector<double>& b) {
+  return PearsonCorrelation(AverageRanks(a), AverageRanks(b));
+}
+
+double FractionWorse(double truth, const std::vector<double>& perturbed) {
+  if (perturbed.empty()) return 0.0;
+  double worse = 0.0;
+  for (double cost : perturbed) worse += cost > truth ? 1.0 : (cost == truth ? 0.5 : 0.0);
+  return worse / static_cast<double>(perturbed.size());
+}
+
+PerturbationStudyReport RunPerturbationStudy(const std::vector<StudyFrame>& frames,
+                                             const BodyModel& model,
+                                             const PerturbationStudyOptions& options,
+                                             Likelihood* raster, Likelihood* analytic) {
+  std::string error;
+  if (!options.Check(&error)) throw Error("perturbation study: " + error);
+  if (frames.empty()) throw Error("perturbation study: no frames");
+  std::mt19937_64 rng(options.seed);
+  PerturbationStudyReport report;
+  report.resolution = cv::Size(frames.front().observation.width(),
+                               frames.front().observation.height());
+  report.num_frames = static_cast<int>(frames.size());
+  const size_t num_levels = options.levels.size();
+  std::vector<std::vector<double>> displacement(num_levels), level_raster(num_levels),
+      level_analytic(num_levels);
+  std::vector<double> ranks_raster, ranks_analytic, true_raster, true_analytic;
+  double raster_seconds = 0.0, analytic_seconds = 0.0;
+
+  for (const StudyFrame& frame : frames) {
+    std::vector<BodyGeometry> batch(1);
+    model.PoseChannels(frame.truth_channels, &batch.front(), nullptr);
+    std::vector<size_t> level_of;  // per perturbed hypothesis
+    for (size_t l = 0; l < num_levels; ++l) {
+      for (const Eigen::VectorXd& channels : PerturbChannels(
+               frame.truth_channels, model, options.levels[l], options.samples_per_level, &rng)) {
+        batch.emplace_back();
+        model.PoseChannels(channels, &batch.back(), nullptr);
+        level_of.push_back(l);
+        displacement[l].push_back(MeanEndpointDistanceMm(batch.front(), batch.back()));
+      }
+    }
+    const std::vector<double> r = TimedTotals(raster, frame.observation, batch, &raster_seconds);
+    const std::vector<double> a =
+        TimedTotals(analytic, frame.observation, batch, &analytic_seconds);
+    for (size_t h = 1; h < batch.size(); ++h) {
+      level_raster[level_of[h - 1]].push_back(r[h]);
+      level_analytic[level_of[h - 1]].push_back(a[h]);
+    }
+    ranks_raster.push_back(FractionWorse(r.front(), std::vector<double>(r.begin() + 1, r.end())));
+    ranks_analytic.push_back(
+        FractionWorse(a.front(), std::vector<double>(a.begin() + 1, a.end())));
+    true_raster.push_back(r.front());
+    true_analytic.push_back(a.front());
+    report.raster_costs.insert(report.raster_costs.end(), r.begin(), r.end());
+    report.analytic_costs.insert(report.analytic_costs.end(), a.begin(), a.end());
+  }
+
+  report.num_hypotheses = static_cast<int>(report.raster_costs.size());
+  report.pearson = PearsonCorrelation(report.raster_costs, report.analytic_costs);
+  report.spearman = SpearmanCorrelation(report.raster_costs, report.analytic_costs);
+  report.raster_hyp_per_s = report.num_hypotheses / std::max(raster_seconds, 1e-9);
+  report.analytic_hyp_per_s = report.num_hypotheses / std::max(analytic_seconds, 1e-9);
+  report.true_pose_rank_raster = Mean(ranks_raster);
+  report.true_pose_rank_analytic = Mean(ranks_analytic);
+  report.mean_true_cost_raster = Mean(true_raster);
+  report.mean_true_cost_analytic = Mean(true_analytic);
+  for (size_t l = 0; l < num_levels; ++l) {
+    report.levels.push_back(LevelSummary{options.levels[l], Mean(displacement[l]),
+                                         Mean(level_raster[l]), Mean(level_analytic[l])});
+  }
+  return report;
+}
+
+nlohmann::json PerturbationStudyReport::ToJson() const {
+  nlohmann::json level_rows = nlohmann::json::array();
+  for (const LevelSummary& summary : levels) {
+    level_rows.push_back({{"angle_sigma_deg", summary.level.angle_sigma_deg},
+                          {"pelvis_sigma_mm", summary.level.pelvis_sigma_mm},
+                          {"mean_displacement_mm", summary.mean_displacement_mm},
+                          {"mean_cost_raster", summary.mean_cost_raster},
+                          {"mean_cost_analytic", summary.mean_cost_analytic}});
+  }
+  return {{"pearson", pearson},
+          {"spearman", spearman},
+          {"raster_hyp_per_s", raster_hyp_per_s},
+          {"analytic_hyp_per_s", analytic_hyp_per_s},
+          {"true_pose_rank_raster", true_pose_rank_raster},
+          {"true_pose_rank_analytic", true_pose_rank_analytic},
+          {"resolution", {resolution.width, resolution.height}},
+          {"num_frames", num_frames},
+          {"num_hypotheses", num_hypotheses},
+          {"mean_true_cost_raster", mean_true_cost_raster},
+          {"mean_true_cost_analytic", mean_true_cost_analytic},
+          {"levels", level_rows}};
+}
+
+cv::Mat PlotCostVsPerturbation(const PerturbationStudyReport& report) {
+  const cv::Size size(720, 480);
+  const int left = 70, right = 20, top = 40, bottom = 60;
+  cv::Mat plot(size, CV_8UC3, cv::Scalar(255, 255, 255));
+  std::vector<LevelSummary> levels = report.levels;
+  std::sort(levels.begin(), levels.end(), [](const LevelSummary& a, const LevelSummary& b) {
+    return a.mean_displacement_mm < b.mean_displacement_mm;
+  });
+  double x_max = 1.0, y_max = 1e-6;
+  for (const LevelSummary& level : levels) {
+    x_max = std::max(x_max, level.mean_displacement_mm);
+    y_max = std::max({y_max, level.mean_cost_raster, level.mean_cost_analytic});
+  }
+  y_max = std::max({y_max, report.mean_true_cost_raster, report.mean_true_cost_analytic}) * 1.1;
+  x_max *= 1.05;
+  auto to_pixel = [&](double x, double y) {
+    return cv::Point(left + static_cast<int>(std::lround(x / x_max * (size.width - left - right))),
+                     size.height - bottom -
+                         static_cast<int>(std::lround(y / y_max * (size.height - top - bottom))));
+  };
+  const cv::Scalar black(0, 0, 0), grey(200, 200, 200);
+  for (int tick = 0; tick <= 5; ++tick) {
+    const double x = x_max * tick / 5, y = y_max * tick / 5;
+    cv::line(plot, to_pixel(x, 0), to_pixel(x, y_max), grey);
+    cv::line(plot, to_pixel(0, y), to_pixel(x_max, y), grey);
+    cv::putText(plot, cv::format("%.0f", x), to_pixel(x, 0) + cv::Point(-10, 20),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, black);
+    cv::putText(plot, cv::format("%.2f", y), to_pixel(0, y) + cv::Point(-60, 5),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, black);
+  }
+  cv::rectangle(plot, to_pixel(0, y_max), to_pixel(x_max, 0), black);
+  cv::putText(plot, "mean cylinder end-point displacement from the truth (mm)",
+              cv::Point(left + 80, size.height - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, black);
+  cv::putText(plot, "mean cost (px)", cv::Point(5, top - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, black);
+  struct Curve {
+    const char* name;
+    cv::Scalar color;
+    double truth;
+    double LevelSummary::*cost;
+  };
+  const Curve curves[] = {
+      {"raster", cv::Scalar(40, 40, 220), report.mean_true_cost_raster,
+       &LevelSummary::mean_cost_raster},
+      {"analytic", cv::Scalar(200, 90, 20), report.mean_true_cost_analytic,
+       &LevelSummary::mean_cost_analytic}};
+  int legend_y = top + 10;
+  for (const Curve& curve : curves) {
+    cv::Point previous = to_pixel(0, curve.truth);
+    cv::circle(plot, previous, 4, curve.color, cv::FILLED);
+    for (const LevelSummary& level : levels) {
+      const cv::Point p = to_pixel(level.mean_displacement_mm, level.*curve.cost);
+      cv::line(plot, previous, p, curve.color, 2, cv::LINE_AA);
+      cv::circle(plot, p, 4, curve.color, cv::FILLED);
+      previous = p;
+    }
+    cv::line(plot, cv::Point(size.width - 170, legend_y), cv::Point(size.width - 140, legend_y),
+             curve.color, 2);
+    cv::putText(plot, curve.name, cv::Point(size.width - 130, legend_y + 5),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, black);
+    legend_y += 20;
+  }
+  cv::putText(plot,
+              cv::format("%dx%d  spearman %.3f  pearson %.3f", report.resolution.width,
+                         report.resolution.height, report.spearman, report.pearson),
+              cv::Point(left, top - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, black);
+  return plot;
+}
+
+}  // namespace llctrack

@@ -1,0 +1,154 @@
+#include "llctrack/likelihood/raster_likelihood.h"
+
+#include <tbb/enumerable_thread_specific.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "likelihood/parallel_for.h"
+#include "llctrack/likelihood/chamfer.h"
+#include "llctrack/render/gl_context.h"
+#include "llctrack/render/renderer.h"
+#include "llctrack/util/error.h"
+
+namespace llctrack {
+namespace {
+
+constexpr int kRoiMarginPx = 2;
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Exact image extent along one axis of a sphere (camera-frame centre c,
+// radius r, fully in front): the tangent planes through the camera's other
+// axis, a = x or y. Returns the [low, high] normalised coordinate a/z.
+void SphereExtent(double a, double z, double r, double* low, double* high) {
+  const double denominator = z * z - r * r;
+  const double root = r * std::sqrt(std::max(0.0, a * a + z * z - r * r));
+  *low = (a * z - root) / denominator;
+  *high = (a * z + root) / denominator;
+}
+
+// Bounding box (pinhole pixels) of the spheres of the cylinders' caps, which
+// contain the cylinders; false when a sphere reaches in front of near_mm.
+bool SphereBounds(const BodyGeometry& geometry, const Camera& camera, double near_mm,
+                  cv::Rect2d* bounds) {
+  double u_min = INFINITY, u_max = -INFINITY, v_min = INFINITY, v_max = -INFINITY;
+  const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
+  for (const TaperedCylinder& part : geometry.parts) {
+    for (int end = 0; end < 2; ++end) {
+      const Eigen::Vector3d c = camera.R * (end == 0 ? part.start_mm : part.end_mm) + camera.t;
+      const double r = std::max(0.0, end == 0 ? part.start_radius_mm : part.end_radius_mm);
+      if (!(c.z() - r >= near_mm)) return false;
+      double low, high;
+      SphereExtent(c.x(), c.z(), r, &low, &high);
+      u_min = std::min(u_min, fx * low + cx);
+      u_max = std::max(u_max, fx * high + cx);
+      SphereExtent(c.y(), c.z(), r, &low, &high);
+      v_min = std::min(v_min, fy * low + cy);
+      v_max = std::max(v_max, fy * high + cy);
+    }
+  }
+  *bounds = cv::Rect2d(u_min, v_min, u_max - u_min, v_max - v_min);
+  return true;
+}
+
+}  // namespace
+
+cv::Rect HypothesisRegionOfInterest(const BodyGeometry& geometry, const Camera& camera,
+                                    int margin_px, double near_mm) {
+  const cv::Rect image(0, 0, camera.width, camera.height);
+  if (geometry.parts.empty()) return cv::Rect();
+  cv::Rect2d bounds;
+  // A skewed K breaks the per-axis extents; such a camera gets the whole image.
+  if (camera.K(0, 1) != 0.0 || !SphereBounds(geometry, camera, near_mm, &bounds)) return image;
+  if (!(std::isfinite(bounds.x) && std::isfinite(bounds.y) && std::isfinite(bounds.width) &&
+        std::isfinite(bounds.height))) {
+    return image;
+  }
+  // Clamp in floating point first: a far-off hypothesis must not overflow int.
+  const double x0 = std::clamp(std::floor(bounds.x) - margin_px, -1.0, image.width + 1.0);
+  const double y0 = std::clamp(std::floor(bounds.y) - margin_px, -1.0, image.height + 1.0);
+  const double x1 =
+      std::clamp(std::ceil(bounds.x + bounds.width) + margin_px + 1, -1.0, image.width + 1.0);
+  const double y1 =
+      std::clamp(std::ceil(bounds.y + bounds.height) + margin_px + 1, -1.0, image.height + 1.0);
+  return cv::Rect(cv::Point(int(x0), int(y0)), cv::Point(int(x1), int(y1))) & image;
+}
+
+RasterLikelihood::RasterLikelihood(const LikelihoodOptions& options) : options_(options) {
+  std::string error;
+  if (!options.Check(&error)) throw Error("likelihood options: " + error);
+  parallel_ = std::make_unique<internal::BatchParallelFor>(options.num_threads);
+}
+
+RasterLikelihood::~RasterLikelihood() {
+  renderer_.reset();  // GL objects before their context
+  context_.reset();
+}
+
+void RasterLikelihood::EnsureRenderer() {
+  if (!context_) {
+    context_ = std::make_unique<GlContext>();
+    renderer_ = std::make_unique<Renderer>(*context_);
+    render_thread_ = std::this_thread::get_id();
+  }
+  LLCTRACK_CHECK(render_thread_ == std::this_thread::get_id())
+      << "RasterLikelihood::Score called from another thread than its first call; use one "
+         "RasterLikelihood per thread";
+  if (!context_->IsCurrent()) context_->MakeCurrent();
+}
+
+void RasterLikelihood::Score(const Observation& observation,
+                             const std::vector<BodyGeometry>& batch,
+                             std::vector<CostTerms>* costs) {
+  EnsureRenderer();
+  costs->assign(batch.size(), CostTerms());
+  const double near_mm = renderer_->options().near_mm;
+  tbb::enumerable_thread_specific<TileChamferWorkspace> workspaces;
+  std::vector<TileRequest> requests;
+  std::vector<size_t> request_hypothesis;
+  for (size_t pass_begin = 0; pass_begin < batch.size();
+       pass_begin += static_cast<size_t>(options_.max_tiles_per_pass)) {
+    const size_t pass_end =
+        std::min(batch.size(), pass_begin + static_cast<size_t>(options_.max_tiles_per_pass));
+    requests.clear();
+    request_hypothesis.clear();
+    for (size_t i = pass_begin; i < pass_end; ++i) {
+      const cv::Rect roi =
+          HypothesisRegionOfInterest(batch[i], observation.camera, kRoiMarginPx, near_mm);
+      if (roi.empty()) {
+        // Nothing of the model in the image: the empty-set rule of likelihood.h.
+        CostTerms& terms = (*costs)[i];
+        terms.model_to_obs = observation.truncation_px;
+        terms.obs_to_model = observation.truncation_px;
+        terms.silhouette =
+            options_.silhouette_weight > 0.0 && observation.silhouette_area_px > 0 ? 1.0 : 0.0;
+        terms.total = TotalCost(terms, options_);
+        continue;
+      }
+      requests.push_back(TileRequest{batch[i], observation.camera, roi});
+      request_hypothesis.push_back(i);
+    }
+    if (requests.empty()) continue;
+
+    const auto render_start = std::chrono::steady_clock::now();
+    const TileAtlas atlas = renderer_->RenderTiles(requests);
+    stage_seconds_.render_and_read_back += SecondsSince(render_start);
+
+    const auto chamfer_start = std::chrono::steady_clock::now();
+    parallel_->Run(requests.size(), /*grain=*/4, [&](size_t begin, size_t end) {
+      TileChamferWorkspace& workspace = workspaces.local();
+      for (size_t r = begin; r < end; ++r) {
+        (*costs)[request_hypothesis[r]] =
+            ScoreMaskTile(observation, atlas.Tile(static_cast<int>(r)), requests[r].roi.tl(),
+                          options_, &workspace);
+      }
+    });
+    stage_seconds_.chamfer += SecondsSince(chamfer_start);
+  }
+}
+
+}  // namespace llctrack

@@ -1,0 +1,148 @@
+#include "llctrack/likelihood/background_subtraction.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "llctrack/util/error.h"
+
+namespace llctrack {
+namespace {
+
+// A textured background (smoothed noise around mid-grey).
+cv::Mat TexturedBackground(cv::Size size, std::mt19937_64* rng) {
+  cv::Mat noise(size, CV_8UC3);
+  std::uniform_int_distribution<int> value(60, 200);
+  for (int y = 0; y < size.height; ++y) {
+    for (int x = 0; x < size.width; ++x) {
+      noise.at<cv::Vec3b>(y, x) = cv::Vec3b(value(*rng), value(*rng), value(*rng));
+    }
+  }
+  cv::GaussianBlur(noise, noise, cv::Size(7, 7), 2.0);
+  return noise;
+}
+
+// The background with a "person" (a saturated blob) at `person`, a shadow
+// (the background darkened to 70 %) beside it, a distractor blob and pixel noise.
+cv::Mat SceneFrame(const cv::Mat& background, const cv::Rect& person, std::mt19937_64* rng) {
+  cv::Mat frame = background.clone();
+  const cv::Rect shadow(person.x + person.width, person.y + person.height - 20, 40, 20);
+  cv::Mat shadow_region = frame(shadow & cv::Rect(0, 0, frame.cols, frame.rows));
+  shadow_region.convertTo(shadow_region, -1, 0.7);
+  cv::ellipse(frame, cv::RotatedRect(cv::Point2f(person.x + person.width / 2.0f,
+                                                  person.y + person.height / 2.0f),
+                                     cv::Size2f(person.width, person.height), 0.0f),
+              cv::Scalar(20, 30, 230), cv::FILLED);
+  cv::circle(frame, cv::Point(15, 15), 2, cv::Scalar(250, 250, 250), cv::FILLED);  // distractor
+  std::normal_distribution<double> noise(0.0, 3.0);
+  for (int y = 0; y < frame.rows; ++y) {
+    for (int x = 0; x < frame.cols; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        uchar& v = frame.at<cv::Vec3b>(y, x)[c];
+        v = cv::saturate_cast<uchar>(v + noise(*rng));
+      }
+    }
+  }
+  return frame;
+}
+
+cv::Mat PersonMask(cv::Size size, const cv::Rect& person) {
+  cv::Mat mask(size, CV_8UC1, cv::Scalar(0));
+  cv::ellipse(mask, cv::RotatedRect(cv::Point2f(person.x + person.width / 2.0f,
+                                                 person.y + person.height / 2.0f),
+                                    cv::Size2f(person.width, person.height), 0.0f),
+              cv::Scalar(255), cv::FILLED);
+  return mask;
+}
+
+double Iou(const cv::Mat& a, const cv::Mat& b) {
+  const double intersection = cv::countNonZero(a & b);
+  const double union_area = cv::countNonZero(a | b);
+  return union_area > 0 ? intersection / union_area : 1.0;
+}
+
+TEST(SilhouetteExtractor, BackgroundImageFindsThePersonAndSuppressesTheShadow) {
+  std::mt19937_64 rng(5);
+  const cv::Size size(160, 120);
+  const cv::Mat background = TexturedBackground(size, &rng);
+  const cv::Rect person(60, 20, 24, 80);
+  const cv::Mat frame = SceneFrame(background, person, &rng);
+  SilhouetteExtractor extractor = SilhouetteExtractor::FromBackgroundImage(background, {});
+  const cv::Mat silhouette = extractor.Extract(frame);
+  ASSERT_EQ(silhouette.type(), CV_8UC1);
+  EXPECT_GT(Iou(silhouette, PersonMask(size, person)), 0.95);
+  EXPECT_EQ(silhouette.at<uchar>(15, 15), 0);  // the distractor is gone
+
+  // Without shadow suppression the shadow joins the person.
+  SilhouetteOptions no_shadow_suppression;
+  no_shadow_suppression.suppress_shadows = false;
+  SilhouetteExtractor naive =
+      SilhouetteExtractor::FromBackgroundImage(background, no_shadow_suppression);
+  const cv::Mat with_shadow = naive.Extract(frame);
+  EXPECT_GT(cv::countNonZero(with_shadow), cv::countNonZero(silhouette) + 400);
+}
+
+TEST(SilhouetteExtractor, LearnedModelsFindTheMovingPerson) {
+  for (BackgroundModelKind kind : {BackgroundModelKind::kMog2, BackgroundModelKind::kMedian}) {
+    std::mt19937_64 rng(9);
+    const cv::Size size(160, 120);
+    const cv::Mat background = TexturedBackground(size, &rng);
+    std::vector<cv::Mat> training;
+    for (int i = 0; i < 45; ++i) {  // the person walks across the image
+      training.push_back(SceneFrame(background, cv::Rect(3 * i - 10, 20, 24, 80), &rng));
+    }
+    SilhouetteExtractor extractor = SilhouetteExtractor::LearnedFromFrames(training, kind, {});
+    const cv::Rect person(70, 22, 24, 80);
+    const cv::Mat silhouette = extractor.Extract(SceneFrame(background, person, &rng));
+    EXPECT_GT(Iou(silhouette, PersonMask(size, person)), 0.85)
+        << (kind == BackgroundModelKind::kMog2 ? "mog2" : "median");
+    // Frozen model: extracting the same frame again gives the same mask.
+    const cv::Mat frame = SceneFrame(background, person, &rng);
+    const cv::Mat first = extractor.Extract(frame);
+    extractor.Extract(training.front());
+    EXPECT_EQ(cv::countNonZero(first != extractor.Extract(frame)), 0);
+  }
+}
+
+TEST(SilhouetteExtractor, EmptySceneGivesAnEmptySilhouette) {
+  std::mt19937_64 rng(2);
+  const cv::Mat background = TexturedBackground(cv::Size(80, 60), &rng);
+  SilhouetteExtractor extractor = SilhouetteExtractor::FromBackgroundImage(background, {});
+  EXPECT_EQ(cv::countNonZero(extractor.Extract(background)), 0);
+}
+
+TEST(CleanSilhouette, KeepsTheLargestComponentsAndFillsHoles) {
+  cv::Mat raw(100, 100, CV_8UC1, cv::Scalar(0));
+  raw(cv::Rect(10, 10, 30, 60)).setTo(255);
+  raw.at<uchar>(40, 25) = 0;                   // a hole
+  raw(cv::Rect(60, 10, 20, 40)).setTo(255);    // second, big enough
+  raw(cv::Rect(90, 90, 5, 5)).setTo(255);      // too small relative to the largest
+  SilhouetteOptions options;
+  const cv::Mat clean = CleanSilhouette(raw, options);
+  EXPECT_EQ(clean.at<uchar>(40, 25), 255);
+  EXPECT_EQ(clean.at<uchar>(30, 70), 255);
+  EXPECT_EQ(clean.at<uchar>(92, 92), 0);
+  options.max_components = 1;
+  EXPECT_EQ(CleanSilhouette(raw, options).at<uchar>(30, 70), 0);
+}
+
+TEST(SilhouetteExtractor, RejectsBadInput) {
+  const cv::Mat background(60, 80, CV_8UC3, cv::Scalar(100, 100, 100));
+  EXPECT_THROW(SilhouetteExtractor::FromBackgroundImage(cv::Mat(), {}), Error);
+  EXPECT_THROW(SilhouetteExtractor::FromBackgroundImage(cv::Mat(60, 80, CV_8UC1), {}), Error);
+  SilhouetteOptions bad;
+  bad.max_components = 0;
+  EXPECT_THROW(SilhouetteExtractor::FromBackgroundImage(background, bad), Error);
+  SilhouetteExtractor extractor = SilhouetteExtractor::FromBackgroundImage(background, {});
+  EXPECT_THROW(extractor.Extract(cv::Mat(61, 80, CV_8UC3, cv::Scalar(0))), Error);
+  EXPECT_THROW(SilhouetteExtractor::LearnedFromFrames({}, BackgroundModelKind::kMog2, {}), Error);
+  EXPECT_THROW(SilhouetteExtractor::LearnedFromVideo("/nonexistent/video.mp4",
+                                                     BackgroundModelKind::kMog2, {}),
+               Error);
+  EXPECT_THROW(ParseBackgroundModelKind("knn", "--background-model"), Error);
+  EXPECT_EQ(ParseBackgroundModelKind("median", "x"), BackgroundModelKind::kMedian);
+}
+
+}  // namespace
+}  // namespace llctrack
