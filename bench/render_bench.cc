@@ -35,8 +35,8 @@ BodyGeometry RandomBody(std::mt19937_64& rng, const Eigen::Vector3d& pelvis) {
   BodyGeometry body;
   const Eigen::Vector3d neck = pelvis + Eigen::Vector3d(0, 520, 0);
   body.parts.push_back(Cylinder(BodyPart::kTorso, pelvis, neck, 140, 160));
-  body.parts.push_back(
-      Cylinder(BodyPart::kHead, neck + Eigen::Vector3d(0, 40, 0), neck + Eigen::Vector3d(0, 260, 0), 85, 80));
+  body.parts.push_back(Cylinder(BodyPart::kHead, neck + Eigen::Vector3d(0, 40, 0),
+                                neck + Eigen::Vector3d(0, 260, 0), 85, 80));
   for (int side = 0; side < 2; ++side) {
     const double x = side == 0 ? 1.0 : -1.0;
     const Eigen::Vector3d shoulder = pelvis + Eigen::Vector3d(x * 200, 480, 0);
@@ -60,8 +60,8 @@ void BM_RenderTiles(benchmark::State& state) {
   const int height = static_cast<int>(state.range(2));
   GlContext context;
   Renderer renderer(context);
-  const Camera camera = LookAtCamera(Eigen::Vector3d(0, 1200, 4500), Eigen::Vector3d(0, 900, 0),
-                                     width, height, 50.0);
+  const Camera camera =
+      LookAtCamera(Eigen::Vector3d(0, 1200, 4500), Eigen::Vector3d(0, 900, 0), width, height, 50.0);
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> shift(-200.0, 200.0);
   std::vector<TileRequest> requests(static_cast<size_t>(tiles));

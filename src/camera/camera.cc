@@ -131,8 +131,8 @@ void Camera::Validate(const std::string& source) const {
 
 Camera ScaleCamera(const Camera& camera, int width, int height) {
   if (width <= 0 || height <= 0) {
-    throw Error("ScaleCamera: target size " + std::to_string(width) + "x" +
-                std::to_string(height) + " is not positive");
+    throw Error("ScaleCamera: target size " + std::to_string(width) + "x" + std::to_string(height) +
+                " is not positive");
   }
   const double sx = static_cast<double>(width) / camera.width;
   const double sy = static_cast<double>(height) / camera.height;
@@ -148,8 +148,8 @@ Camera ScaleCamera(const Camera& camera, int width, int height) {
   return scaled;
 }
 
-Camera LookAtCamera(const Eigen::Vector3d& center_mm, const Eigen::Vector3d& target_mm,
-                    int width, int height, double horizontal_fov_deg) {
+Camera LookAtCamera(const Eigen::Vector3d& center_mm, const Eigen::Vector3d& target_mm, int width,
+                    int height, double horizontal_fov_deg) {
   if (width <= 0 || height <= 0) throw Error("LookAtCamera: image size is not positive");
   if (!(horizontal_fov_deg > 0.0 && horizontal_fov_deg < 180.0)) {
     throw Error("LookAtCamera: horizontal field of view must be in (0, 180) degrees");

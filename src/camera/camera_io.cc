@@ -1,12 +1,11 @@
 // Camera calibration files: OpenCV FileStorage YAML (see docs/formats/camera.md).
-#include "llctrack/camera/camera.h"
-
 #include <Eigen/Core>  // before opencv2/core/eigen.hpp, which requires it
+#include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
-#include <filesystem>
 #include <system_error>
 
+#include "llctrack/camera/camera.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 
@@ -26,9 +25,11 @@ std::string FirstLine(const std::string& text) { return text.substr(0, text.find
     const size_t close = where.find("): ", open == std::string::npos ? 0 : open);
     if (open != std::string::npos && close != std::string::npos) {
       const std::string line = where.substr(open + 1, close - open - 1);
-      const bool numeric = !line.empty() && line.find_first_not_of("0123456789") == std::string::npos;
+      const bool numeric =
+          !line.empty() && line.find_first_not_of("0123456789") == std::string::npos;
       if (numeric) {
-        ThrowParseError(path, std::stoi(line), "malformed YAML: " + FirstLine(where.substr(close + 3)));
+        ThrowParseError(path, std::stoi(line),
+                        "malformed YAML: " + FirstLine(where.substr(close + 3)));
       }
     }
     ThrowFileError(path, "malformed YAML: " + FirstLine(where));
@@ -51,7 +52,8 @@ int ReadImageSize(const cv::FileStorage& storage, const std::string& path, const
   return value;
 }
 
-cv::Mat ReadMatrix(const cv::FileStorage& storage, const std::string& path, const std::string& key) {
+cv::Mat ReadMatrix(const cv::FileStorage& storage, const std::string& path,
+                   const std::string& key) {
   const cv::FileNode node = RequiredNode(storage, path, key);
   // An !!opencv-matrix is a map with rows/cols/dt/data. It is read field by
   // field rather than with `node >> cv::Mat`, which trusts rows/cols and can
@@ -70,7 +72,8 @@ cv::Mat ReadMatrix(const cv::FileStorage& storage, const std::string& path, cons
   cv::Mat matrix(static_cast<int>(rows), static_cast<int>(cols), CV_64F);
   for (int i = 0; i < n; ++i) {
     const cv::FileNode value = data[i];
-    if (!value.isReal() && !value.isInt()) ThrowFileError(path, "'" + key + "' data must be numbers");
+    if (!value.isReal() && !value.isInt())
+      ThrowFileError(path, "'" + key + "' data must be numbers");
     matrix.at<double>(i / matrix.cols, i % matrix.cols) = static_cast<double>(value);
   }
   return matrix;
@@ -164,7 +167,8 @@ void WriteCameraYaml(const std::string& path, const Camera& camera) {
     try {
       cv::FileStorage storage(temporary.string(),
                               cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-      if (!storage.isOpened()) ThrowFileError(path, "cannot write (folder missing or not writable)");
+      if (!storage.isOpened())
+        ThrowFileError(path, "cannot write (folder missing or not writable)");
       if (!camera.name.empty()) storage << "name" << camera.name;
       storage << "image_width" << camera.width;
       storage << "image_height" << camera.height;

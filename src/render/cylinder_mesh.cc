@@ -16,8 +16,7 @@ CylinderMesh MakeCylinderMesh(int slices) {
     for (int i = 0; i < slices; ++i) {
       const double angle = 2.0 * kPi * i / slices;
       mesh.vertices.push_back({static_cast<float>(std::cos(angle)),
-                               static_cast<float>(std::sin(angle)), static_cast<float>(end),
-                               1.0f});
+                               static_cast<float>(std::sin(angle)), static_cast<float>(end), 1.0f});
     }
   }
   const std::uint16_t start_centre = 2 * n;

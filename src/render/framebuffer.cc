@@ -16,9 +16,12 @@ struct ColorFormat {
 
 ColorFormat FormatOf(Framebuffer::Color color) {
   switch (color) {
-    case Framebuffer::Color::kRgba8: return {GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, CV_8UC4};
-    case Framebuffer::Color::kRgba32f: return {GL_RGBA32F, GL_RGBA, GL_FLOAT, CV_32FC4};
-    case Framebuffer::Color::kR8ui: return {GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, CV_8UC1};
+    case Framebuffer::Color::kRgba8:
+      return {GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, CV_8UC4};
+    case Framebuffer::Color::kRgba32f:
+      return {GL_RGBA32F, GL_RGBA, GL_FLOAT, CV_32FC4};
+    case Framebuffer::Color::kR8ui:
+      return {GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, CV_8UC1};
   }
   LLCTRACK_CHECK(false) << "unknown Framebuffer::Color";
   return {};
@@ -48,10 +51,8 @@ Framebuffer::Framebuffer(int width, int height, Color color)
                 " is not in 1.." + std::to_string(max_size));
   }
   const ColorFormat format = FormatOf(color);
-  color_texture_ =
-      MakeTexture(format.internal_format, format.format, format.type, width, height);
-  depth_texture_ =
-      MakeTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, width, height);
+  color_texture_ = MakeTexture(format.internal_format, format.format, format.type, width, height);
+  depth_texture_ = MakeTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, width, height);
   glGenFramebuffers(1, &framebuffer_);
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, color_texture_, 0);

@@ -56,6 +56,40 @@ void CheckCylinder(const TaperedCylinder& cylinder, size_t request, size_t index
   }
 }
 
+// Throws llctrack::Error for the first bad request; returns the atlas tile
+// size (the largest roi width and height).
+cv::Size CheckRequests(const std::vector<TileRequest>& requests, int max_tile_size) {
+  cv::Size tile_size(0, 0);
+  for (size_t r = 0; r < requests.size(); ++r) {
+    const TileRequest& request = requests[r];
+    const cv::Rect& roi = request.roi;
+    if (roi.width <= 0 || roi.height <= 0 || roi.width > max_tile_size ||
+        roi.height > max_tile_size) {
+      throw Error("Renderer: request " + std::to_string(r) + ": roi size " +
+                  std::to_string(roi.width) + "x" + std::to_string(roi.height) + " is not in 1.." +
+                  std::to_string(max_tile_size));
+    }
+    request.camera.Validate("Renderer: request " + std::to_string(r) + " camera");
+    for (size_t c = 0; c < request.body.parts.size(); ++c) {
+      CheckCylinder(request.body.parts[c], r, c);
+    }
+    tile_size.width = std::max(tile_size.width, roi.width);
+    tile_size.height = std::max(tile_size.height, roi.height);
+  }
+  return tile_size;
+}
+
+// A tile smaller than its layer: the layer also shows the view beyond the
+// roi, which is no part of the tile, so it is set to background.
+void BlankOutside(const cv::Rect& tile, const cv::Rect& layer, cv::Mat& atlas) {
+  if (tile.width < layer.width) {
+    atlas(cv::Rect(tile.br().x, layer.y, layer.br().x - tile.br().x, layer.height)).setTo(0);
+  }
+  if (tile.height < layer.height) {
+    atlas(cv::Rect(layer.x, tile.br().y, tile.width, layer.br().y - tile.br().y)).setTo(0);
+  }
+}
+
 }  // namespace
 
 bool RenderOptions::Check(std::string* error) const {
@@ -324,31 +358,16 @@ RenderedView Renderer::Render(const BodyGeometry& body, const Camera& camera, in
 
 TileAtlas Renderer::RenderTiles(const std::vector<TileRequest>& requests) {
   Impl& impl = *impl_;
-  int width = 0, height = 0;
-  for (size_t r = 0; r < requests.size(); ++r) {
-    const TileRequest& request = requests[r];
-    const cv::Rect& roi = request.roi;
-    if (roi.width <= 0 || roi.height <= 0 || roi.width > impl.max_tile_size ||
-        roi.height > impl.max_tile_size) {
-      throw Error("Renderer: request " + std::to_string(r) + ": roi size " +
-                  std::to_string(roi.width) + "x" + std::to_string(roi.height) + " is not in 1.." +
-                  std::to_string(impl.max_tile_size));
-    }
-    request.camera.Validate("Renderer: request " + std::to_string(r) + " camera");
-    for (size_t c = 0; c < request.body.parts.size(); ++c) {
-      CheckCylinder(request.body.parts[c], r, c);
-    }
-    width = std::max(width, roi.width);
-    height = std::max(height, roi.height);
-  }
+  const cv::Size tile_size = CheckRequests(requests, impl.max_tile_size);
+  const int width = tile_size.width, height = tile_size.height;
   TileAtlas atlas;
   atlas.labels = cv::Mat::zeros(height * static_cast<int>(requests.size()), width, CV_8UC1);
   if (requests.empty()) return atlas;
 
   if (!impl.context.IsCurrent()) impl.context.MakeCurrent();
   const std::int64_t layer_bytes = std::int64_t{width} * height * 5;  // R8UI + 32F depth
-  const auto layers_per_pass = static_cast<size_t>(std::clamp<std::int64_t>(
-      impl.options.max_pass_bytes / layer_bytes, 1, impl.max_layers));
+  const auto layers_per_pass = static_cast<size_t>(
+      std::clamp<std::int64_t>(impl.options.max_pass_bytes / layer_bytes, 1, impl.max_layers));
   for (size_t first = 0; first < requests.size(); first += layers_per_pass) {
     const size_t last = std::min(requests.size(), first + layers_per_pass);
     impl.EnsureTarget(width, height, static_cast<int>(last - first));
@@ -364,13 +383,7 @@ TileAtlas Renderer::RenderTiles(const std::vector<TileRequest>& requests) {
   for (size_t r = 0; r < requests.size(); ++r) {
     const cv::Rect tile(0, static_cast<int>(r) * height, requests[r].roi.width,
                         requests[r].roi.height);
-    // A smaller tile's layer also holds the view beyond its roi: blank it.
-    if (tile.width < width) {
-      atlas.labels(cv::Rect(tile.width, tile.y, width - tile.width, height)).setTo(0);
-    }
-    if (tile.height < height) {
-      atlas.labels(cv::Rect(0, tile.y + tile.height, tile.width, height - tile.height)).setTo(0);
-    }
+    BlankOutside(tile, cv::Rect(0, tile.y, width, height), atlas.labels);
     atlas.tiles.push_back(tile);
   }
   return atlas;

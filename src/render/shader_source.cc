@@ -105,7 +105,8 @@ std::string LoadShaderSource(const std::string& file_name) {
 }
 
 GlProgram::GlProgram(const std::string& vertex_file, const std::string& fragment_file)
-    : program_(LinkProgram({{GL_VERTEX_SHADER, vertex_file}, {GL_FRAGMENT_SHADER, fragment_file}})) {}
+    : program_(
+          LinkProgram({{GL_VERTEX_SHADER, vertex_file}, {GL_FRAGMENT_SHADER, fragment_file}})) {}
 
 GlProgram::GlProgram(const std::string& vertex_file, const std::string& geometry_file,
                      const std::string& fragment_file)

@@ -107,8 +107,9 @@ TEST(CameraTest, UndistortInvertsProjectAndAgreesWithOpenCv) {
   cv::eigen2cv(camera.K, K);
   cv::eigen2cv(camera.distortion, dist);
   std::vector<cv::Point2d> opencv;
-  cv::undistortPoints(distorted, opencv, K, dist, cv::noArray(), K,
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
+  cv::undistortPoints(
+      distorted, opencv, K, dist, cv::noArray(), K,
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector2d ours = camera.Undistort(Eigen::Vector2d(distorted[i].x, distorted[i].y));
     EXPECT_NEAR(ours.x(), opencv[i].x, 1e-4);
@@ -184,9 +185,8 @@ TEST(CameraTest, ValidateRejectsBadCalibrations) {
   add("singular K", [](Camera& c) { c.K(2, 2) = 0.0; });
   add("skew", [](Camera& c) { c.K(0, 1) = 0.5; });
   add("NaN in K", [&](Camera& c) { c.K(0, 2) = nan; });
-  add("inf distortion", [](Camera& c) {
-    c.distortion[1] = std::numeric_limits<double>::infinity();
-  });
+  add("inf distortion",
+      [](Camera& c) { c.distortion[1] = std::numeric_limits<double>::infinity(); });
   add("NaN rotation", [&](Camera& c) { c.R(1, 1) = nan; });
   add("NaN translation", [&](Camera& c) { c.t.z() = nan; });
   add("scaled rotation", [](Camera& c) { c.R *= 1.001; });
@@ -302,10 +302,10 @@ TEST_F(CameraYamlTest, BadFilesAreRejectedWithTheirPath) {
                          "   data: [ 1., 0., 0., 1. ]\n" +
                          good_dist + good_r + good_t},
       {"k_scalar.yaml", header + size + "camera_matrix: 5\n" + good_dist + good_r + good_t},
-      {"width_text.yaml", header + "image_width: wide\nimage_height: 480\n" + good_k + good_dist +
-                              good_r + good_t},
-      {"zero_height.yaml", header + "image_width: 640\nimage_height: 0\n" + good_k + good_dist +
-                               good_r + good_t},
+      {"width_text.yaml",
+       header + "image_width: wide\nimage_height: 480\n" + good_k + good_dist + good_r + good_t},
+      {"zero_height.yaml",
+       header + "image_width: 640\nimage_height: 0\n" + good_k + good_dist + good_r + good_t},
       {"reflection.yaml", header + size + good_k + good_dist +
                               "rotation: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
                               "   data: [ 1., 0., 0., 0., 1., 0., 0., 0., -1. ]\n" +
@@ -350,8 +350,7 @@ TEST_F(CameraYamlTest, YamlSyntaxErrorNamesTheLine) {
 }
 
 TEST_F(CameraYamlTest, WritingToAMissingFolderFailsCleanly) {
-  EXPECT_THROW(WriteCameraYaml((dir_ / "no" / "such" / "cam.yaml").string(), TestCamera()),
-               Error);
+  EXPECT_THROW(WriteCameraYaml((dir_ / "no" / "such" / "cam.yaml").string(), TestCamera()), Error);
   Camera bad = TestCamera();
   bad.K(0, 0) = -1.0;
   EXPECT_THROW(WriteCameraYaml((dir_ / "bad.yaml").string(), bad), Error);

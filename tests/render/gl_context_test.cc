@@ -12,6 +12,7 @@
 #include "llctrack/render/renderer.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
+#include "render/embedded_shaders.h"
 #include "render/render_test_util.h"
 #include "test_paths.h"
 
@@ -44,12 +45,20 @@ TEST(GlContextTest, AlternatingContextsOnOneThread) {
   EXPECT_FALSE(second.IsCurrent());
 }
 
+// (LoadShaderSource itself may prefer a copy beside the binary, so this
+// checks the embedded table directly.)
 TEST(ShaderSourceTest, EmbeddedShadersAreTheFilesOfShadersFolder) {
+  const auto& embedded = internal::EmbeddedShaders();
+  size_t files = 0;
   for (const auto& entry : fs::directory_iterator(testing::SourcePath("shaders"))) {
     if (entry.path().extension() != ".glsl") continue;
-    EXPECT_EQ(LoadShaderSource(entry.path().filename().string()), ReadFileToString(entry.path()))
-        << entry.path();
+    ++files;
+    const auto found = embedded.find(entry.path().filename().string());
+    ASSERT_NE(found, embedded.end()) << entry.path();
+    EXPECT_EQ(found->second, ReadFileToString(entry.path())) << entry.path();
   }
+  EXPECT_EQ(embedded.size(), files);
+  EXPECT_GE(files, 2u);
   EXPECT_THROW(LoadShaderSource("no_such_shader.glsl"), Error);
 }
 
@@ -124,8 +133,8 @@ TEST(FramebufferTest, ReadsBackClearedRegionsInWindowRowOrder) {
 TEST(GlContextTest, RepeatedCreationAndDestructionRendersTheSame) {
   std::mt19937_64 rng(11);
   const BodyGeometry body = testing::PosedBody(rng, Eigen::Vector3d(0, 950, 0), 0.4);
-  const Camera camera = LookAtCamera(Eigen::Vector3d(0, 1200, 4000), Eigen::Vector3d(0, 900, 0),
-                                     160, 120, 50.0);
+  const Camera camera =
+      LookAtCamera(Eigen::Vector3d(0, 1200, 4000), Eigen::Vector3d(0, 900, 0), 160, 120, 50.0);
   cv::Mat first;
   for (int round = 0; round < 12; ++round) {
     GlContext context;
@@ -144,8 +153,8 @@ TEST(GlContextTest, RepeatedCreationAndDestructionRendersTheSame) {
 // time and each gets what a single-threaded render gives.
 TEST(GlContextTest, TwoThreadsWithOwnContextsRenderConcurrently) {
   std::mt19937_64 rng(12);
-  const Camera camera = LookAtCamera(Eigen::Vector3d(500, 1300, 4000), Eigen::Vector3d(0, 900, 0),
-                                     160, 120, 50.0);
+  const Camera camera =
+      LookAtCamera(Eigen::Vector3d(500, 1300, 4000), Eigen::Vector3d(0, 900, 0), 160, 120, 50.0);
   const BodyGeometry bodies[2] = {testing::PosedBody(rng, Eigen::Vector3d(0, 950, 0), 0.0),
                                   testing::PosedBody(rng, Eigen::Vector3d(200, 950, 0), 2.0)};
   cv::Mat expected[2];

@@ -45,7 +45,9 @@ inline BodyGeometry PosedBody(std::mt19937_64& rng, const Eigen::Vector3d& pelvi
   };
   BodyGeometry body;
   auto add = [&](BodyPart part, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra,
-                 double rb) { body.parts.push_back(MakeCylinder(part, world(a), world(b), ra, rb)); };
+                 double rb) {
+    body.parts.push_back(MakeCylinder(part, world(a), world(b), ra, rb));
+  };
   const Eigen::Vector3d neck(0.0, 520.0, 0.0);
   add(BodyPart::kTorso, Eigen::Vector3d(0.0, 0.0, 0.0), neck, 140.0, 160.0);
   add(BodyPart::kHead, neck + Eigen::Vector3d(0, 40, 0), neck + Eigen::Vector3d(0, 260, 10), 85.0,
@@ -125,10 +127,9 @@ inline cv::Mat RayCastLabels(const BodyGeometry& body, const Camera& camera) {
       const Eigen::Vector3d direction = k_inverse * Eigen::Vector3d(u, v, 1.0);
       double nearest = std::numeric_limits<double>::infinity();
       for (const TaperedCylinder& cylinder : body.parts) {
-        const double t = RayHitTaperedCylinder(
-            direction, camera.R * cylinder.start_mm + camera.t,
-            camera.R * cylinder.end_mm + camera.t, cylinder.start_radius_mm,
-            cylinder.end_radius_mm);
+        const double t = RayHitTaperedCylinder(direction, camera.R * cylinder.start_mm + camera.t,
+                                               camera.R * cylinder.end_mm + camera.t,
+                                               cylinder.start_radius_mm, cylinder.end_radius_mm);
         if (t < nearest) {
           nearest = t;
           labels.at<uchar>(v, u) = static_cast<uchar>(static_cast<int>(cylinder.part) + 1);

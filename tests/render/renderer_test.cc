@@ -69,8 +69,9 @@ TEST_F(RendererTest, LowResolutionStillMatchesRayCasting) {
   const BodyGeometry body = PosedBody(rng, Eigen::Vector3d(0, 950, 0), 0.3);
   const RenderedView view = renderer.Render(body, camera, 160, 120);
   ASSERT_EQ(view.labels.size(), cv::Size(160, 120));
-  EXPECT_GE(IntersectionOverUnion(view.silhouette, RayCastLabels(body, ScaleCamera(camera, 160, 120))),
-            0.93);
+  EXPECT_GE(
+      IntersectionOverUnion(view.silhouette, RayCastLabels(body, ScaleCamera(camera, 160, 120))),
+      0.93);
 }
 
 TEST_F(RendererTest, NearerPartIsVisibleWhateverTheDrawOrder) {
@@ -81,8 +82,9 @@ TEST_F(RendererTest, NearerPartIsVisibleWhateverTheDrawOrder) {
   // image centre, where the arm must win.
   const TaperedCylinder torso = MakeCylinder(BodyPart::kTorso, Eigen::Vector3d(0, 600, 0),
                                              Eigen::Vector3d(0, 1400, 0), 150, 150);
-  const TaperedCylinder arm = MakeCylinder(BodyPart::kLeftUpperArm, Eigen::Vector3d(-400, 1000, 500),
-                                           Eigen::Vector3d(400, 1000, 500), 40, 40);
+  const TaperedCylinder arm =
+      MakeCylinder(BodyPart::kLeftUpperArm, Eigen::Vector3d(-400, 1000, 500),
+                   Eigen::Vector3d(400, 1000, 500), 40, 40);
   for (bool arm_first : {false, true}) {
     BodyGeometry body;
     body.parts = arm_first ? std::vector<TaperedCylinder>{arm, torso}
@@ -94,8 +96,7 @@ TEST_F(RendererTest, NearerPartIsVisibleWhateverTheDrawOrder) {
     // Above the arm (2 px thick here), still on the torso (+-17 px).
     EXPECT_EQ(view.labels.at<uchar>(50, 80), torso_label);
     EXPECT_EQ(view.labels.at<uchar>(5, 5), 0);
-    EXPECT_EQ(cv::countNonZero(view.labels != RayCastLabels(body, camera)) <
-                  0.01 * 160 * 120,
+    EXPECT_EQ(cv::countNonZero(view.labels != RayCastLabels(body, camera)) < 0.01 * 160 * 120,
               true);
   }
 }

@@ -76,9 +76,9 @@ struct TileRequest {
 };
 
 struct TileAtlas {
-  cv::Mat labels;              // CV_8UC1; pixels outside every tile are 0
+  cv::Mat labels;               // CV_8UC1; pixels outside every tile are 0
   std::vector<cv::Rect> tiles;  // tiles[i]: where request i lies in `labels`
-  int passes = 0;              // draw + read-back passes used
+  int passes = 0;               // draw + read-back passes used
 
   // Request i's label tile (a view into `labels`, no copy).
   cv::Mat Tile(int i) const { return labels(tiles.at(static_cast<size_t>(i))); }
