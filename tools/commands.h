@@ -9,5 +9,6 @@
 namespace llctrack::tools {
 
 void AddEvalCommand(CLI::App& app);
+void AddOverlayCommand(CLI::App& app);
 
 }  // namespace llctrack::tools

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "llctrack 0.1.0");
   llctrack::tools::AddEvalCommand(app);
+  llctrack::tools::AddOverlayCommand(app);
 
   llctrack::InstallTerminationHandlers();
   try {

@@ -1,0 +1,143 @@
+// llctrack overlay: the tracked cylinder model drawn over the input video,
+// beside a side view of the 3-D pose; optionally a contact sheet PNG.
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "commands.h"
+#include "llctrack/body/markers.h"
+#include "llctrack/body/subject.h"
+#include "llctrack/camera/camera.h"
+#include "llctrack/eval/marker_table.h"
+#include "llctrack/render/gl_context.h"
+#include "llctrack/render/overlay.h"
+#include "llctrack/util/atomic_file.h"
+#include "llctrack/util/error.h"
+#include "llctrack/util/signals.h"
+
+namespace llctrack::tools {
+
+namespace {
+
+struct OverlayArgs {
+  std::string video, camera, track, subject, out, truth;
+  int contact_sheet = 0;
+};
+
+// Marker positions per frame number, in MarkerId order.
+std::map<int, MarkerPositions> MarkersByFrame(const MarkerTable& table, const std::string& path) {
+  std::vector<int> column;
+  for (const std::string& name : MarkerNames()) {
+    const auto it = std::find(table.marker_names.begin(), table.marker_names.end(), name);
+    if (it == table.marker_names.end()) ThrowFileError(path, "has no marker '" + name + "'");
+    column.push_back(static_cast<int>(it - table.marker_names.begin()));
+  }
+  std::map<int, MarkerPositions> by_frame;
+  for (int f = 0; f < table.NumFrames(); ++f) {
+    MarkerPositions markers;
+    for (int c : column) markers.push_back(table.positions[f][c]);
+    by_frame[table.frames[f]] = markers;
+  }
+  return by_frame;
+}
+
+std::vector<cv::Mat> ReadVideo(const std::string& path, const Camera& camera) {
+  if (!std::filesystem::exists(path)) ThrowFileError(path, "no such file");
+  cv::VideoCapture capture(path);
+  if (!capture.isOpened()) ThrowFileError(path, "cannot be read as a video");
+  std::vector<cv::Mat> frames;
+  cv::Mat frame;
+  while (capture.read(frame)) {
+    if (frame.cols != camera.width || frame.rows != camera.height)
+      ThrowFileError(path, "frame size " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
+                               " differs from the calibration's " + std::to_string(camera.width) + "x" +
+                               std::to_string(camera.height));
+    frames.push_back(frame.clone());
+  }
+  if (frames.empty()) ThrowFileError(path, "video has no readable frames");
+  return frames;
+}
+
+void WriteVideo(const std::string& path, const std::vector<cv::Mat>& frames, double fps) {
+  WriteAtomicallyWith(path, [&](const std::filesystem::path& tmp) {
+    cv::VideoWriter writer(tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
+                           frames.front().size());
+    if (!writer.isOpened()) ThrowFileError(path, "no MP4 encoder available to write it");
+    for (const cv::Mat& f : frames) writer.write(f);
+  });
+}
+
+void RunOverlay(const OverlayArgs& args) {
+  const Camera camera = ReadCameraYaml(args.camera);
+  const Subject subject = ReadSubjectJson(args.subject);
+  const std::string markers_path = (std::filesystem::path(args.track) / "markers.csv").string();
+  const auto estimate = MarkersByFrame(ReadMarkerCsv(markers_path), markers_path);
+  std::map<int, MarkerPositions> truth;
+  if (!args.truth.empty()) truth = MarkersByFrame(ReadMarkerCsv(args.truth), args.truth);
+  const std::vector<cv::Mat> frames = ReadVideo(args.video, camera);
+  double fps = cv::VideoCapture(args.video).get(cv::CAP_PROP_FPS);
+  if (!(fps > 0)) fps = 30.0;
+
+  GlContext context;
+  Renderer renderer(context);
+  std::vector<cv::Mat> composed;
+  for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
+    ThrowIfStopRequested();
+    const auto est = estimate.find(f);
+    const auto tru = truth.find(f);
+    if (est == estimate.end()) {  // not tracked (e.g. beyond --frames): frame as it is
+      cv::Mat panel(frames[f].rows, frames[f].rows, CV_8UC3, cv::Scalar(245, 245, 245)), both;
+      cv::hconcat(frames[f], panel, both);
+      composed.push_back(both);
+      continue;
+    }
+    cv::Mat image = DrawOverlayFrame(frames[f], camera, renderer, est->second,
+                                     tru == truth.end() ? nullptr : &tru->second, subject);
+    cv::putText(image, "frame " + std::to_string(f), {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                {255, 255, 255}, 1, cv::LINE_AA);
+    composed.push_back(image);
+    std::fprintf(stderr, "\roverlay: frame %d/%zu", f + 1, frames.size());
+  }
+  std::fprintf(stderr, "\n");
+  WriteVideo(args.out, composed, fps);
+  std::printf("overlay: wrote %s (%zu frames)\n", args.out.c_str(), composed.size());
+  if (args.contact_sheet > 0) {
+    std::vector<cv::Mat> picks;
+    const int n = std::min<int>(args.contact_sheet, composed.size());
+    for (int i = 0; i < n; ++i) {
+      cv::Mat small;
+      cv::resize(composed[(composed.size() - 1) * i / std::max(1, n - 1)], small, {}, 0.5, 0.5,
+                 cv::INTER_AREA);
+      picks.push_back(small);
+    }
+    const std::string sheet_path =
+        (std::filesystem::path(args.out).replace_extension("").string()) + "_sheet.png";
+    const cv::Mat sheet = ContactSheet(picks, std::min(n, 4));
+    WriteAtomicallyWith(sheet_path, [&](const std::filesystem::path& tmp) {
+      if (!cv::imwrite(tmp.string(), sheet)) ThrowFileError(sheet_path, "cannot write PNG");
+    });
+    std::printf("overlay: wrote %s (%d frames)\n", sheet_path.c_str(), n);
+  }
+}
+
+}  // namespace
+
+void AddOverlayCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "overlay", "Draw a track's cylinder model and markers over the video (headless, MP4)");
+  auto args = std::make_shared<OverlayArgs>();
+  cmd->add_option("--video", args->video, "input video")->required();
+  cmd->add_option("--camera", args->camera, "its calibration (OpenCV YAML)")->required();
+  cmd->add_option("--track", args->track, "track folder holding markers.csv")->required();
+  cmd->add_option("--subject", args->subject, "subject.json (cylinder radii)")->required();
+  cmd->add_option("--out", args->out, "output MP4")->required();
+  cmd->add_option("--truth", args->truth, "truth_markers.csv: drawn in grey in the side view");
+  cmd->add_option("--contact-sheet", args->contact_sheet,
+                  "also write OUT_sheet.png with N evenly spaced frames");
+  cmd->callback([args] { RunOverlay(*args); });
+}
+
+}  // namespace llctrack::tools
