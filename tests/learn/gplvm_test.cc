@@ -1,0 +1,665 @@
+#include "llctrack/learn/gplvm.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "learn/gplvm_lbfgs.h"
+#include "learn/gplvm_objective.h"
+#include "llctrack/body/pose_vector.h"
+#include "llctrack/mocap/motion_io.h"
+#include "llctrack/util/atomic_file.h"
+#include "llctrack/util/error.h"
+#include "test_paths.h"
+
+namespace llctrack {
+namespace {
+
+// A closed 1-D curve (a "gait cycle") embedded non-linearly in `dims`
+// dimensions, plus Gaussian noise: y_d(t) = A_d sin(t + p_d) + B_d sin(2t + r_d).
+// Its first and second harmonics span 4 dimensions, so a 3-D linear (PCA)
+// model cannot reproduce it but a 3-D non-linear one can. Clip c starts at
+// phase c and its frames advance by `phase_step`.
+struct CurveData {
+  Eigen::MatrixXd poses;
+  std::vector<int> lengths;
+  double noise_sd = 0;
+};
+
+CurveData MakeCurveData(int clips, int frames_per_clip, int dims, double noise_sd, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> amplitude(0.2, 0.6), second(0.05, 0.3), phase(0, 2 * M_PI);
+  std::normal_distribution<double> noise(0, noise_sd);
+  Eigen::VectorXd a(dims), p(dims), b(dims), r(dims);
+  for (int d = 0; d < dims; ++d) {
+    a[d] = amplitude(rng);
+    p[d] = phase(rng);
+    b[d] = second(rng);
+    r[d] = phase(rng);
+  }
+  CurveData data;
+  data.noise_sd = noise_sd;
+  data.poses.resize(clips * frames_per_clip, dims);
+  const double phase_step = 2 * M_PI / frames_per_clip;
+  for (int c = 0; c < clips; ++c) {
+    data.lengths.push_back(frames_per_clip);
+    for (int f = 0; f < frames_per_clip; ++f) {
+      const double t = c + f * phase_step;
+      for (int d = 0; d < dims; ++d) {
+        data.poses(c * frames_per_clip + f, d) =
+            0.3 + a[d] * std::sin(t + p[d]) + b[d] * std::sin(2 * t + r[d]) + noise(rng);
+      }
+    }
+  }
+  return data;
+}
+
+double Rms(const Eigen::MatrixXd& m) { return std::sqrt(m.squaredNorm() / m.size()); }
+
+// The error of the best rank-3 linear reconstruction, computed independently
+// of the GPLVM code (full eigendecomposition of the covariance).
+double PcaReconstructionRms(const Eigen::MatrixXd& y, int q) {
+  const Eigen::MatrixXd centred = y.rowwise() - y.colwise().mean();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(centred.transpose() * centred);
+  const Eigen::MatrixXd basis = eigen.eigenvectors().rightCols(q);
+  return Rms(centred - centred * basis * basis.transpose());
+}
+
+GplvmOptions SmallOptions() {
+  GplvmOptions options;
+  options.active_set = 30;
+  options.iterations = 300;
+  options.seed = 7;
+  return options;
+}
+
+// One trained model shared by the tests that only read it (training takes
+// about a second).
+struct Trained {
+  CurveData data;
+  GplvmSummary summary;
+  Gplvm model;
+};
+const Trained& SharedModel() {
+  static const Trained* trained = [] {
+    auto* t = new Trained;
+    t->data = MakeCurveData(2, 100, 20, 0.02, 1);
+    t->model = TrainGplvm(t->data.poses, t->data.lengths, SmallOptions(), &t->summary);
+    return t;
+  }();
+  return *trained;
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("llctrack_gplvm_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+// ---------------------------------------------------------------- L-BFGS
+
+TEST(GplvmLbfgs, MinimisesRosenbrock) {
+  // f = sum_i 100 (x_{i+1} - x_i^2)^2 + (1 - x_i)^2, minimum 0 at all ones.
+  const internal::SmoothObjective rosenbrock = [](const Eigen::VectorXd& x, Eigen::VectorXd* g) {
+    double f = 0;
+    if (g) *g = Eigen::VectorXd::Zero(x.size());
+    for (Eigen::Index i = 0; i + 1 < x.size(); ++i) {
+      const double u = x[i + 1] - x[i] * x[i], v = 1 - x[i];
+      f += 100 * u * u + v * v;
+      if (g) {
+        (*g)[i] += -400 * u * x[i] - 2 * v;
+        (*g)[i + 1] += 200 * u;
+      }
+    }
+    return f;
+  };
+  for (const int n : {2, 10}) {
+    Eigen::VectorXd x = Eigen::VectorXd::Constant(n, -1.2);
+    x[n - 1] = 1;
+    internal::LbfgsOptions options;
+    options.max_iterations = 500;
+    const internal::LbfgsResult result = internal::MinimizeLbfgs(rosenbrock, options, &x);
+    EXPECT_TRUE(result.converged) << result.message;
+    EXPECT_LT((x - Eigen::VectorXd::Ones(n)).norm(), 1e-5) << "n = " << n;
+    EXPECT_LT(result.final_value, 1e-10);
+    EXPECT_GT(result.initial_value, result.final_value);
+  }
+}
+
+TEST(GplvmLbfgs, BacktracksOutOfUndefinedRegion) {
+  // f = (x - 2)^2 - ln(1 - x^2), +inf outside (-1, 1): the first unit step
+  // from 0 lands at x = 1, where f is undefined.
+  const internal::SmoothObjective barrier = [](const Eigen::VectorXd& x, Eigen::VectorXd* g) {
+    const double s = 1 - x[0] * x[0];
+    if (!(s > 0)) return std::numeric_limits<double>::infinity();
+    if (g) *g = Eigen::VectorXd::Constant(1, 2 * (x[0] - 2) + 2 * x[0] / s);
+    return (x[0] - 2) * (x[0] - 2) - std::log(s);
+  };
+  // Independent answer: bisection on f'(x) = 0 over (0, 1).
+  double lo = 0, hi = 1 - 1e-12;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    ((2 * (mid - 2) + 2 * mid / (1 - mid * mid)) < 0 ? lo : hi) = mid;
+  }
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(1);
+  internal::MinimizeLbfgs(barrier, internal::LbfgsOptions{}, &x);
+  EXPECT_NEAR(x[0], lo, 1e-7);
+}
+
+// ------------------------------------------------------------- objective
+
+struct SmallProblem {
+  Eigen::MatrixXd poses;
+  internal::GplvmParameters parameters;  // latent and kernel; active from Unpack
+  std::vector<int> active_indices;
+};
+
+// Active frames 0, 3, 6, ... (m of them).
+SmallProblem MakeSmallProblem(int n, int m, int d, int q) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal(0, 1);
+  SmallProblem p;
+  p.poses.resize(n, d);
+  for (int i = 0; i < n * d; ++i) p.poses.data()[i] = 0.5 * normal(rng);
+  p.poses = p.poses.rowwise() - p.poses.colwise().mean();
+  p.parameters.latent.resize(n, q);
+  for (int i = 0; i < n * q; ++i) p.parameters.latent.data()[i] = normal(rng);
+  for (int k = 0; k < m; ++k) p.active_indices.push_back((3 * k) % n);
+  p.parameters.kernel = {0.7, 1.3, 0.05, 0.1};
+  return p;
+}
+
+// Eq. 3 computed densely: Q = K_fu K_uu^-1 K_uf formed explicitly, then the
+// N x N Gaussian log density, with no matrix inversion lemma.
+double DenseObjective(const Eigen::MatrixXd& y, const internal::GplvmParameters& p, bool exact_gp) {
+  const GplvmKernel& k = p.kernel;
+  const auto covariance = [&](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    Eigen::MatrixXd c(a.rows(), b.rows());
+    for (Eigen::Index i = 0; i < a.rows(); ++i)
+      for (Eigen::Index j = 0; j < b.rows(); ++j)
+        c(i, j) = k.rbf_variance *
+                      std::exp(-0.5 * k.inverse_width * (a.row(i) - b.row(j)).squaredNorm()) +
+                  k.bias;
+    return c;
+  };
+  const Eigen::Index n = y.rows(), d = y.cols();
+  Eigen::MatrixXd c;
+  if (exact_gp) {
+    c = covariance(p.latent, p.latent);
+  } else {
+    Eigen::MatrixXd k_uu = covariance(p.active, p.active);
+    k_uu.diagonal().array() += k.rbf_variance * internal::kActiveSetJitter;
+    const Eigen::MatrixXd k_fu = covariance(p.latent, p.active);
+    c = k_fu * k_uu.ldlt().solve(k_fu.transpose());
+  }
+  c.diagonal().array() += k.noise_variance;
+  const Eigen::LLT<Eigen::MatrixXd> llt(c);
+  const double log_det = 2 * llt.matrixLLT().diagonal().array().log().sum();
+  return 0.5 * d * log_det + 0.5 * (y.transpose() * llt.solve(y)).trace() +
+         0.5 * n * d * std::log(2 * M_PI) + 0.5 * p.latent.squaredNorm();
+}
+
+TEST(GplvmObjective, MatchesDenseComputation) {
+  const SmallProblem p = MakeSmallProblem(40, 9, 5, 3);
+  const internal::GplvmObjective objective(p.poses, 3, p.active_indices, 1e-6);
+  const Eigen::VectorXd theta = objective.Pack(p.parameters);
+  const internal::GplvmParameters unpacked = objective.Unpack(theta);
+  ASSERT_EQ(unpacked.active.rows(), 9);
+  EXPECT_EQ(unpacked.active.row(4), p.parameters.latent.row(12));
+  const double value = objective(theta, nullptr);
+  EXPECT_NEAR(value, DenseObjective(p.poses, unpacked, false), 1e-9 * std::abs(value));
+}
+
+TEST(GplvmObjective, EqualsExactGpWhenActiveSetIsTheData) {
+  SmallProblem p = MakeSmallProblem(30, 30, 4, 2);
+  std::vector<int> all(30);
+  for (int i = 0; i < 30; ++i) all[i] = i;
+  const internal::GplvmObjective objective(p.poses, 2, all, 1e-6);
+  const Eigen::VectorXd theta = objective.Pack(p.parameters);
+  const double value = objective(theta, nullptr);
+  // Only the 1e-6 a jitter on K_uu separates DTC from the exact GP here.
+  EXPECT_NEAR(value, DenseObjective(p.poses, objective.Unpack(theta), true),
+              1e-5 * std::abs(value));
+}
+
+TEST(GplvmObjective, GradientMatchesFiniteDifferences) {
+  const SmallProblem p = MakeSmallProblem(25, 6, 4, 3);
+  const double floor = 1e-3;
+  const internal::GplvmObjective objective(p.poses, 3, p.active_indices, floor);
+  const Eigen::VectorXd theta = objective.Pack(p.parameters);
+  Eigen::VectorXd analytic;
+  ASSERT_TRUE(std::isfinite(objective(theta, &analytic)));
+  ASSERT_EQ(analytic.size(), 25 * 3 + 4);
+  const std::vector<std::string> hyper = {"ln a", "ln g", "ln b", "ln(w - floor)"};
+  for (Eigen::Index i = 0; i < theta.size(); ++i) {
+    const double h = 1e-5;
+    Eigen::VectorXd plus = theta, minus = theta;
+    plus[i] += h;
+    minus[i] -= h;
+    const double numeric = (objective(plus, nullptr) - objective(minus, nullptr)) / (2 * h);
+    const std::string what = i < 75 ? "X" : hyper[i - 75];
+    EXPECT_NEAR(analytic[i], numeric, 1e-6 * std::max(1.0, std::abs(numeric)))
+        << "parameter " << i << " (" << what << ")";
+  }
+}
+
+TEST(GplvmObjective, UndefinedWhenActiveSetIsDegenerate) {
+  // A zero RBF variance leaves K_uu = b 11^T singular even with the jitter
+  // (which scales with a).
+  SmallProblem p = MakeSmallProblem(10, 3, 2, 2);
+  const internal::GplvmObjective objective(p.poses, 2, p.active_indices, 1e-6);
+  Eigen::VectorXd theta = objective.Pack(p.parameters);
+  theta[theta.size() - 4] = -800;  // a = exp(-800) = 0
+  Eigen::VectorXd gradient;
+  EXPECT_EQ(objective(theta, &gradient), std::numeric_limits<double>::infinity());
+}
+
+// -------------------------------------------------------------- training
+
+TEST(Gplvm, TrainingDecreasesObjectiveAndReconstructsPoses) {
+  const Trained& t = SharedModel();
+  EXPECT_LT(t.summary.final_objective, t.summary.initial_objective - 100);
+  EXPECT_GT(t.summary.iterations, 10);
+  ASSERT_EQ(t.model.LatentDims(), 3);
+  ASSERT_EQ(t.model.PoseDims(), 20);
+  ASSERT_EQ(t.model.NumTrainingPoints(), 200);
+  ASSERT_EQ(t.model.ActiveSetSize(), 30);
+
+  const double rms = Rms(t.model.MeanPose(t.model.latent_points()) - t.data.poses);
+  EXPECT_DOUBLE_EQ(rms, t.summary.reconstruction_rms);
+  const double data_rms = Rms(t.data.poses.rowwise() - t.data.poses.colwise().mean());
+  EXPECT_DOUBLE_EQ(data_rms, t.summary.data_rms);
+  // Measured: rms 0.0175 against noise 0.02, PCA-3 0.061 and data 0.33. The
+  // fit cannot honestly go far below the noise; it must beat the linear model.
+  const double pca_rms = PcaReconstructionRms(t.data.poses, 3);
+  EXPECT_LT(rms, 1.5 * t.data.noise_sd);
+  EXPECT_LT(rms, 0.4 * pca_rms);
+  EXPECT_LT(rms, 0.1 * data_rms);
+  // The noise variance it learnt is the data's noise (measured: sd 0.018).
+  EXPECT_NEAR(std::sqrt(t.model.kernel().noise_variance), t.data.noise_sd, 0.3 * t.data.noise_sd);
+}
+
+TEST(Gplvm, GeneralisesToUnseenFramesOfTheCurve) {
+  // Noise-free frames of the same curve: project each, and the mean pose
+  // there is well within the training noise of the clean pose (measured:
+  // 0.0042 against noise 0.02).
+  const Trained& t = SharedModel();
+  const CurveData fresh = MakeCurveData(2, 100, 20, 0.0, 1);  // same curve, no noise
+  double sum = 0;
+  for (int n = 5; n < 200; n += 20) {
+    const Eigen::VectorXd x = t.model.ProjectPose(fresh.poses.row(n).transpose());
+    sum += (t.model.MeanPose(x.transpose()) - fresh.poses.row(n)).squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(sum / (10 * 20)), 0.5 * t.data.noise_sd);
+}
+
+TEST(Gplvm, MappingIsSmooth) {
+  const Trained& t = SharedModel();
+  const Eigen::MatrixXd& x = t.model.latent_points();
+  // Consecutive frames stay close in the latent space: the largest step is a
+  // small fraction of the trajectory's extent (PCA init + optimisation keep
+  // the curve in one piece; 100 frames per loop; measured 0.048).
+  double largest_step = 0;
+  for (int n = 0; n + 1 < 100; ++n)
+    largest_step = std::max(largest_step, (x.row(n + 1) - x.row(n)).norm());
+  const double extent = (x.colwise().maxCoeff() - x.colwise().minCoeff()).norm();
+  EXPECT_LT(largest_step, 0.15 * extent);
+
+  // Nearby latent points map to nearby poses: over small random moves of
+  // every training point, |dy| / |dx| stays within a few times the data's
+  // ratio of pose extent to latent extent, and halfway between consecutive
+  // latent points the pose is halfway between theirs (second difference
+  // small against the pose step). Measured: ratio 1.4x the data's, bend 0.024.
+  const Eigen::MatrixXd y = t.model.MeanPose(x);
+  const double pose_extent = (y.colwise().maxCoeff() - y.colwise().minCoeff()).norm();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal(0, 1);
+  double worst_ratio = 0, worst_bend = 0;
+  for (int n = 0; n + 1 < x.rows(); ++n) {
+    Eigen::RowVectorXd step(3);
+    for (int j = 0; j < 3; ++j) step[j] = normal(rng);
+    step *= 1e-3 * extent / step.norm();
+    const Eigen::MatrixXd moved = t.model.MeanPose(x.row(n) + step);
+    worst_ratio = std::max(worst_ratio, (moved - y.row(n)).norm() / step.norm());
+    if (n == 99) continue;  // clip boundary
+    const Eigen::MatrixXd middle = t.model.MeanPose(0.5 * (x.row(n) + x.row(n + 1)));
+    const double bend = (middle - 0.5 * (y.row(n) + y.row(n + 1))).norm();
+    worst_bend = std::max(worst_bend, bend / std::max((y.row(n + 1) - y.row(n)).norm(), 1e-3));
+  }
+  EXPECT_LT(worst_ratio, 4 * pose_extent / extent);
+  EXPECT_LT(worst_bend, 0.15);
+}
+
+TEST(Gplvm, PredictiveVarianceGrowsAwayFromData) {
+  const Trained& t = SharedModel();
+  const GplvmKernel& k = t.model.kernel();
+  const Eigen::VectorXd near = t.model.PredictiveVariance(t.model.latent_points());
+  EXPECT_GE(near.minCoeff(), k.noise_variance);
+  EXPECT_LT(near.maxCoeff(), 2 * k.noise_variance);  // measured 1.15 w
+  // Far from every inducing point k_u(x) = b 1, so the variance is the prior's
+  // a + b + w less the bias the data explain.
+  const Eigen::MatrixXd far = Eigen::MatrixXd::Constant(1, 3, 100.0);
+  const double far_variance = t.model.PredictiveVariance(far)[0];
+  EXPECT_GT(far_variance, 0.9 * (k.rbf_variance + k.noise_variance));
+  EXPECT_LE(far_variance, k.rbf_variance + k.bias + k.noise_variance + 1e-12);
+  // Far away the mean reverts to the training mean (plus the bias's share).
+  EXPECT_LT(Rms(t.model.MeanPose(far) - t.data.poses.colwise().mean()), 0.05);
+}
+
+TEST(Gplvm, NegLogLikelihoodPrefersTheTrainingLatent) {
+  const Trained& t = SharedModel();
+  const Eigen::MatrixXd& x = t.model.latent_points();
+  const Eigen::VectorXd own = t.model.NegLogLikelihood(x, t.data.poses);
+  // Each pose against the latent point of the frame half a cycle away.
+  Eigen::MatrixXd shifted(x.rows(), x.cols());
+  for (int n = 0; n < x.rows(); ++n) shifted.row(n) = x.row((n + 50) % x.rows());
+  const Eigen::VectorXd other = t.model.NegLogLikelihood(shifted, t.data.poses);
+  EXPECT_TRUE((own.array() < other.array()).all());
+  // Direct Gaussian density for one row.
+  const Eigen::VectorXd mean = t.model.MeanPose(x.row(3)).transpose();
+  const double variance = t.model.PredictiveVariance(x.row(3))[0];
+  const double expected = 0.5 * 20 * std::log(2 * M_PI * variance) +
+                          (t.data.poses.row(3).transpose() - mean).squaredNorm() / (2 * variance);
+  EXPECT_NEAR(own[3], expected, 1e-9 * std::abs(expected));
+}
+
+TEST(Gplvm, ProjectPoseImprovesOnNearestTrainingPoint) {
+  const Trained& t = SharedModel();
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0, 0.05);
+  for (int n = 0; n < 200; n += 37) {
+    Eigen::VectorXd pose = t.data.poses.row(n).transpose();
+    for (int d = 0; d < 20; ++d) pose[d] += noise(rng);
+    const Eigen::VectorXd projected = t.model.ProjectPose(pose);
+    const auto objective = [&](const Eigen::MatrixXd& x) {
+      return t.model.NegLogLikelihood(x, pose.transpose())[0] + 0.5 * x.squaredNorm();
+    };
+    // The start ProjectPose uses: the training latent with the closest mean pose.
+    Eigen::Index nearest;
+    (t.model.MeanPose(t.model.latent_points()).rowwise() - pose.transpose())
+        .rowwise()
+        .squaredNorm()
+        .minCoeff(&nearest);
+    EXPECT_LT(objective(projected.transpose()),
+              objective(t.model.latent_points().row(nearest)) - 1e-6)
+        << "frame " << n;
+  }
+}
+
+TEST(Gplvm, SameSeedSameModel) {
+  const CurveData data = MakeCurveData(1, 80, 10, 0.02, 4);
+  GplvmOptions options = SmallOptions();
+  options.active_set = 15;
+  options.iterations = 60;
+  const Gplvm a = TrainGplvm(data.poses, options);
+  const Gplvm b = TrainGplvm(data.poses, options);
+  EXPECT_EQ(a.latent_points(), b.latent_points());
+  EXPECT_EQ(a.active_set(), b.active_set());
+  EXPECT_EQ(a.kernel().noise_variance, b.kernel().noise_variance);
+  const Eigen::MatrixXd probe = Eigen::MatrixXd::Constant(2, 3, 0.3);
+  EXPECT_EQ(a.MeanPose(probe), b.MeanPose(probe));
+  EXPECT_EQ(a.active_indices(), b.active_indices());
+  // The seed picks the first active frame, so another seed picks other frames.
+  options.seed = 8;
+  EXPECT_NE(TrainGplvm(data.poses, options).active_indices(), a.active_indices());
+}
+
+TEST(Gplvm, UnitVarianceScalingIsStoredAndUndone) {
+  CurveData data = MakeCurveData(1, 80, 6, 0.01, 2);
+  data.poses.col(2) *= 50;  // a component in other units
+  GplvmOptions options = SmallOptions();
+  options.active_set = 15;
+  options.iterations = 100;
+  options.scale_to_unit_variance = true;
+  GplvmSummary summary;
+  const Gplvm model = TrainGplvm(data.poses, options, &summary);
+  const Eigen::VectorXd sd =
+      ((data.poses.rowwise() - data.poses.colwise().mean()).colwise().squaredNorm() / 80.0)
+          .cwiseSqrt()
+          .transpose();
+  EXPECT_LT((model.pose_scale() - sd).norm(), 1e-12 * sd.norm());
+  EXPECT_LT(summary.reconstruction_rms, 0.1 * summary.data_rms);
+}
+
+// --------------------------------------------------------------- dynamics
+
+TEST(GplvmDynamics, StatisticsStayInsideSequences) {
+  // Two clips moving in opposite directions; a pair across the boundary
+  // would add a huge displacement.
+  Eigen::MatrixXd x(7, 2);
+  x << 0, 0, 1, 0, 2, 1, 3, 1,     // clip 1: steps (1,0) (1,1) (1,0)
+      100, 100, 99, 100, 98, 100;  // clip 2: steps (-1,0) (-1,0)
+  const LatentDynamics d = ComputeLatentDynamics(x, {4, 3});
+  ASSERT_EQ(d.displacement_count, 5);
+  // Mean of (1,0) (1,1) (1,0) (-1,0) (-1,0) = (0.2, 0.2).
+  EXPECT_NEAR(d.displacement_mean[0], 0.2, 1e-15);
+  EXPECT_NEAR(d.displacement_mean[1], 0.2, 1e-15);
+  // Var x: mean of squares 1 - 0.04 = 0.96; var y: 0.2 - 0.04 = 0.16;
+  // cov: E[dx dy] - 0.04 = 0.2 - 0.04 = 0.16.
+  EXPECT_NEAR(d.displacement_covariance(0, 0), 0.96, 1e-14);
+  EXPECT_NEAR(d.displacement_covariance(1, 1), 0.16, 1e-14);
+  EXPECT_NEAR(d.displacement_covariance(0, 1), 0.16, 1e-14);
+  // Second differences: (0,1) (0,-1) in clip 1, (0,0) in clip 2.
+  ASSERT_EQ(d.acceleration_count, 3);
+  EXPECT_NEAR(d.acceleration_mean.norm(), 0, 1e-15);
+  EXPECT_NEAR(d.acceleration_covariance(1, 1), 2.0 / 3, 1e-15);
+  EXPECT_NEAR(d.acceleration_covariance(0, 0), 0, 1e-15);
+}
+
+TEST(GplvmDynamics, TrainedModelCarriesItsDynamics) {
+  const Trained& t = SharedModel();
+  const LatentDynamics expected = ComputeLatentDynamics(t.model.latent_points(), {100, 100});
+  EXPECT_EQ(t.model.dynamics().displacement_count, 198);
+  EXPECT_EQ(t.model.dynamics().displacement_covariance, expected.displacement_covariance);
+  // A smooth latent trajectory: per-frame steps are small against the latent spread.
+  EXPECT_LT(t.model.dynamics().displacement_covariance.trace(),
+            0.05 *
+                (t.model.latent_points().rowwise() - t.model.latent_points().colwise().mean())
+                    .squaredNorm() /
+                200);
+}
+
+TEST(GplvmDynamics, NoPairsLeavesZeroStatistics) {
+  const LatentDynamics d = ComputeLatentDynamics(Eigen::MatrixXd::Ones(2, 3), {1, 1});
+  EXPECT_EQ(d.displacement_count, 0);
+  EXPECT_EQ(d.acceleration_count, 0);
+  EXPECT_EQ(d.displacement_mean, Eigen::VectorXd::Zero(3));
+  EXPECT_EQ(d.displacement_covariance, Eigen::MatrixXd::Zero(3, 3));
+}
+
+// --------------------------------------------------------------- input
+
+TEST(Gplvm, RejectsInvalidInput) {
+  const CurveData data = MakeCurveData(1, 40, 5, 0.01, 2);
+  GplvmOptions options = SmallOptions();
+  options.active_set = 50;
+  EXPECT_THROW(TrainGplvm(data.poses, options), Error);  // more active points than frames
+  options = SmallOptions();
+  options.active_set = 10;
+  options.latent_dim = 0;
+  EXPECT_THROW(TrainGplvm(data.poses, options), Error);
+  options.latent_dim = 6;  // more than the 5 pose components
+  EXPECT_THROW(TrainGplvm(data.poses, options), Error);
+  options.latent_dim = 3;
+  EXPECT_THROW(TrainGplvm(data.poses, {20, 19}, options), Error);  // sums to 39, not 40
+  EXPECT_THROW(TrainGplvm(data.poses, {40, 0}, options), Error);
+  Eigen::MatrixXd bad = data.poses;
+  bad(3, 2) = std::nan("");
+  EXPECT_THROW(TrainGplvm(bad, options), Error);
+  EXPECT_THROW(TrainGplvm(Eigen::MatrixXd::Constant(40, 5, 1.5), options), Error);
+  try {
+    TrainGplvm(data.poses, {20, 19}, options);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sum to 39"), std::string::npos) << e.what();
+  }
+  std::string why;
+  options.iterations = -1;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("iterations"), std::string::npos);
+}
+
+// --------------------------------------------------------------- files
+
+void ExpectIdentical(const Gplvm& a, const Gplvm& b) {
+  EXPECT_EQ(a.latent_points(), b.latent_points());
+  EXPECT_EQ(a.active_set(), b.active_set());
+  EXPECT_EQ(a.active_indices(), b.active_indices());
+  EXPECT_EQ(a.pose_mean(), b.pose_mean());
+  EXPECT_EQ(a.pose_scale(), b.pose_scale());
+  EXPECT_EQ(a.kernel().rbf_variance, b.kernel().rbf_variance);
+  EXPECT_EQ(a.kernel().inverse_width, b.kernel().inverse_width);
+  EXPECT_EQ(a.kernel().bias, b.kernel().bias);
+  EXPECT_EQ(a.kernel().noise_variance, b.kernel().noise_variance);
+  EXPECT_EQ(a.dynamics().displacement_mean, b.dynamics().displacement_mean);
+  EXPECT_EQ(a.dynamics().displacement_covariance, b.dynamics().displacement_covariance);
+  EXPECT_EQ(a.dynamics().acceleration_covariance, b.dynamics().acceleration_covariance);
+  EXPECT_EQ(a.dynamics().displacement_count, b.dynamics().displacement_count);
+  // Prediction depends on the stored weights and variance matrix too.
+  const Eigen::MatrixXd probe = a.latent_points().topRows(17).array() + 0.123;
+  EXPECT_EQ(a.MeanPose(probe), b.MeanPose(probe));
+  EXPECT_EQ(a.PredictiveVariance(probe), b.PredictiveVariance(probe));
+}
+
+TEST(GplvmFile, SaveLoadRoundTripIsExact) {
+  const Trained& t = SharedModel();
+  const std::string path = TempPath("roundtrip.json");
+  t.model.Save(path);
+  const Gplvm loaded = Gplvm::Load(path);
+  ExpectIdentical(t.model, loaded);
+  // And again through the embeddable JSON form.
+  ExpectIdentical(t.model, Gplvm::FromJson(t.model.ToJson(), "memory"));
+  std::filesystem::remove(path);
+}
+
+// Writes `text` to a temp file and returns the message Load throws.
+std::string LoadError(const std::string& text) {
+  const std::string path = TempPath("bad.json");
+  WriteFileAtomically(path, text);
+  std::string message = "(no error)";
+  try {
+    Gplvm::Load(path);
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  std::filesystem::remove(path);
+  return message;
+}
+
+TEST(GplvmFile, CorruptionIsRejected) {
+  const Trained& t = SharedModel();
+  const std::string path = TempPath("good.json");
+  t.model.Save(path);
+  const std::string good = ReadFileToString(path);
+  std::filesystem::remove(path);
+
+  // One changed digit inside a latent point.
+  std::string flipped = good;
+  const size_t at = flipped.find("\"latent_points\"");
+  ASSERT_NE(at, std::string::npos);
+  const size_t digit = flipped.find_first_of("123456789", flipped.find('[', at) + 20);
+  flipped[digit] = flipped[digit] == '9' ? '1' : flipped[digit] + 1;
+  EXPECT_NE(LoadError(flipped).find("checksum mismatch"), std::string::npos) << LoadError(flipped);
+
+  // Truncation: a JSON parse error naming the file and position.
+  const std::string truncated = LoadError(good.substr(0, good.size() / 2));
+  EXPECT_NE(truncated.find("bad.json:"), std::string::npos) << truncated;
+  EXPECT_NE(truncated.find("malformed JSON"), std::string::npos) << truncated;
+
+  nlohmann::json file = nlohmann::json::parse(good);
+  file["version"] = 2;
+  EXPECT_NE(LoadError(file.dump()).find("version 2 is not supported"), std::string::npos);
+  file["version"] = 1;
+  file["format"] = "llctrack-model";
+  EXPECT_NE(LoadError(file.dump()).find("not a GPLVM file"), std::string::npos);
+  EXPECT_NE(LoadError("[1, 2]").find("not a GPLVM file"), std::string::npos);
+  EXPECT_NE(LoadError("{}").find("key 'format' missing"), std::string::npos);
+
+  // A model that is inconsistent in itself (as a section embedded in another
+  // file, with no checksum of its own): FromJson's checks.
+  nlohmann::json model = nlohmann::json::parse(good)["model"];
+  model["weights"].erase(model["weights"].begin());
+  EXPECT_THROW(Gplvm::FromJson(model, "edited.json"), Error);
+  try {
+    Gplvm::FromJson(model, "edited.json");
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "edited.json: key 'weights' must be an array of 30 rows of 20 numbers (29 rows)");
+  }
+  model = nlohmann::json::parse(good)["model"];
+  model["kernel"]["noise_variance"] = -1.0;
+  EXPECT_THROW(Gplvm::FromJson(model, "edited.json"), Error);
+  model = nlohmann::json::parse(good)["model"];
+  model["latent_points"][4][1] = "x";
+  EXPECT_THROW(Gplvm::FromJson(model, "edited.json"), Error);
+  model = nlohmann::json::parse(good)["model"];
+  model["active_indices"][1] = model["active_indices"][0];  // a repeated frame
+  EXPECT_THROW(Gplvm::FromJson(model, "edited.json"), Error);
+  model["active_indices"][1] = 200;  // past the 200 frames
+  EXPECT_THROW(Gplvm::FromJson(model, "edited.json"), Error);
+  EXPECT_THROW(Gplvm::Load(TempPath("missing.json")), Error);
+}
+
+// ------------------------------------------------------- CMU walking data
+
+// Error of reconstructing `poses` from their projection onto the top q
+// principal axes of `training` (independent eigendecomposition).
+double PcaHeldOutRms(const Eigen::MatrixXd& training, const Eigen::MatrixXd& poses, int q) {
+  const Eigen::RowVectorXd mean = training.colwise().mean();
+  const Eigen::MatrixXd centred = training.rowwise() - mean;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(centred.transpose() * centred);
+  const Eigen::MatrixXd basis = eigen.eigenvectors().rightCols(q);
+  const Eigen::MatrixXd held = poses.rowwise() - mean;
+  return Rms(held - held * basis * basis.transpose());
+}
+
+TEST(Gplvm, FitsCmuWalkingAndGeneralisesToAnotherClip) {
+  // Subject 07's walks at 30 fps in the D = 28 pose vector: four clips to
+  // train on (314 frames), the fifth held out.
+  MotionReadOptions read;
+  read.target_fps = 30;
+  PoseParameterization parameterization;
+  std::vector<Eigen::MatrixXd> clips;
+  for (const char* name : {"07_01", "07_02", "07_09", "07_10", "07_11"}) {
+    const Motion motion =
+        ReadMotionFile(testing::AssetPath(std::string("cmu/amc/07/") + name + ".amc"), read);
+    if (clips.empty()) parameterization = PoseParameterization::ForSkeleton(motion.skeleton);
+    clips.push_back(parameterization.PoseMatrix(motion));
+  }
+  std::vector<int> lengths;
+  Eigen::MatrixXd y(0, 28);
+  for (int c = 0; c < 4; ++c) {
+    lengths.push_back(static_cast<int>(clips[c].rows()));
+    y.conservativeResize(y.rows() + clips[c].rows(), Eigen::NoChange);
+    y.bottomRows(clips[c].rows()) = clips[c];
+  }
+  GplvmOptions options;
+  options.active_set = 40;
+  options.iterations = 200;
+  GplvmSummary summary;
+  const Gplvm model = TrainGplvm(y, lengths, options, &summary);
+  // Measured: 0.022 rad against PCA-3's 0.072 and the data's 0.20.
+  EXPECT_LT(summary.reconstruction_rms, 0.5 * PcaReconstructionRms(y, 3));
+  EXPECT_LT(summary.reconstruction_rms, 0.15 * summary.data_rms);
+
+  // The held-out clip through ProjectPose and MeanPose. Measured: 0.074 rad
+  // against PCA-3's 0.11 and 0.25 for the training mean pose.
+  const Eigen::MatrixXd& held = clips[4];
+  Eigen::MatrixXd reconstructed(held.rows(), held.cols());
+  for (Eigen::Index n = 0; n < held.rows(); ++n) {
+    reconstructed.row(n) = model.MeanPose(model.ProjectPose(held.row(n).transpose()).transpose());
+  }
+  const double held_rms = Rms(reconstructed - held);
+  EXPECT_LT(held_rms, 0.85 * PcaHeldOutRms(y, held, 3));
+  EXPECT_LT(held_rms, 0.5 * Rms(held.rowwise() - y.colwise().mean()));
+  EXPECT_EQ(model.dynamics().displacement_count, y.rows() - 4);
+}
+
+}  // namespace
+}  // namespace llctrack
