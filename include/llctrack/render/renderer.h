@@ -40,6 +40,8 @@ namespace llctrack {
 struct RenderOptions {
   // Facets around each cylinder. The facet polygon's circumradius is enlarged
   // so its mean projected width equals the true circle's (perimeter match).
+  // Each cylinder has 4 * slices triangles; in llvmpipe the time per view is
+  // about proportional to the triangle count.
   int slices = 24;
   // Depth range, camera z in mm. Body parts nearer than near_mm are clipped.
   double near_mm = 50.0;
