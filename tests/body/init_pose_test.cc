@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -18,7 +19,8 @@ using ::testing::HasSubstr;
 using testing::MakeStickSkeleton;
 
 std::string TempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "llctrack_body_init_test";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("llctrack_body_init_test_" + std::to_string(::getpid()));  // ctest -j runs tests as parallel processes
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }
