@@ -51,6 +51,7 @@ void BM_TrainGplvm(benchmark::State& state) {
   GplvmOptions options;
   options.active_set = static_cast<int>(state.range(0));
   options.iterations = static_cast<int>(state.range(1));
+  options.back_constraint_width = state.range(2) / 100.0;
   GplvmSummary summary;
   for (auto _ : state) {
     Gplvm model = TrainGplvm(poses, lengths, options, &summary);
@@ -63,10 +64,12 @@ void BM_TrainGplvm(benchmark::State& state) {
   state.counters["data_rms_rad"] = summary.data_rms;
   state.counters["objective"] = summary.final_objective;
 }
-// (active set, iterations): the default, and a larger active set.
+// (active set, iterations, back-constraint width x 100): the default, a
+// larger active set, back constraints.
 BENCHMARK(BM_TrainGplvm)
-    ->Args({100, 1000})
-    ->Args({200, 1000})
+    ->Args({100, 1000, 0})
+    ->Args({200, 1000, 0})
+    ->Args({100, 1000, 50})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

@@ -184,6 +184,9 @@ bool GplvmOptions::Check(std::string* error) const {
     problem << "active_set must be >= 2 (got " << active_set << ")";
   else if (iterations < 0)
     problem << "iterations must be >= 0 (got " << iterations << ")";
+  else if (!(back_constraint_width >= 0 && std::isfinite(back_constraint_width)))
+    problem << "back_constraint_width must be finite and >= 0 (got " << back_constraint_width
+            << ")";
   if (problem.str().empty()) return true;
   if (error) *error = problem.str();
   return false;
@@ -247,12 +250,28 @@ Gplvm TrainGplvm(const Eigen::MatrixXd& Y, const std::vector<int>& sequence_leng
   Eigen::VectorXd theta = objective.Pack(initial);
   internal::LbfgsOptions lbfgs;
   lbfgs.max_iterations = options.iterations;
-  const internal::LbfgsResult result = internal::MinimizeLbfgs(
-      [&objective](const Eigen::VectorXd& x, Eigen::VectorXd* gradient) {
-        ThrowIfStopRequested();
-        return objective(x, gradient);
-      },
-      lbfgs, &theta);
+  const auto minimise = [&lbfgs](const auto& f, Eigen::VectorXd* x) {
+    return internal::MinimizeLbfgs(
+        [&f](const Eigen::VectorXd& at, Eigen::VectorXd* gradient) {
+          ThrowIfStopRequested();
+          return f(at, gradient);
+        },
+        lbfgs, x);
+  };
+  internal::LbfgsResult result;
+  if (options.back_constraint_width > 0) {
+    // Mean squared distance between two rows of Y~ = 2 tr Cov = 2 D v.
+    const double rms_distance = std::sqrt(2 * mean_variance * static_cast<double>(Y.cols()));
+    const double length = options.back_constraint_width * rms_distance;
+    const internal::BackConstrainedObjective constrained(objective, data.poses,
+                                                         1 / (length * length));
+    // A small ridge: K_y's rows for nearby frames are nearly equal.
+    Eigen::VectorXd outer = constrained.FromInner(theta, 1e-3);
+    result = minimise(constrained, &outer);
+    theta = constrained.ToInner(outer);
+  } else {
+    result = minimise(objective, &theta);
+  }
 
   const internal::GplvmParameters fitted = objective.Unpack(theta);
   internal::DtcPredictor predictor;

@@ -217,4 +217,47 @@ bool GplvmObjective::Predictor(const GplvmParameters& parameters, DtcPredictor* 
   return predictor->weights.allFinite() && predictor->variance_reduction.allFinite();
 }
 
+BackConstrainedObjective::BackConstrainedObjective(const GplvmObjective& inner,
+                                                   const Eigen::MatrixXd& poses,
+                                                   double inverse_width)
+    : inner_(inner),
+      kernel_((-0.5 * inverse_width * SquaredDistances(poses, poses).array()).exp()),
+      latent_dim_(static_cast<int>((inner.NumParameters() - 4) / poses.rows())) {
+  LLCTRACK_CHECK(inverse_width > 0);
+  LLCTRACK_CHECK(latent_dim_ * poses.rows() + 4 == inner.NumParameters());
+}
+
+Eigen::VectorXd BackConstrainedObjective::FromInner(const Eigen::VectorXd& inner_theta,
+                                                    double ridge) const {
+  const Eigen::Index n = kernel_.rows();
+  Eigen::MatrixXd regularised = kernel_;
+  regularised.diagonal().array() += ridge;
+  const Eigen::MatrixXd latent =
+      Eigen::Map<const RowMajorMatrix>(inner_theta.data(), n, latent_dim_);
+  Eigen::VectorXd theta = inner_theta;
+  Eigen::Map<RowMajorMatrix>(theta.data(), n, latent_dim_) = regularised.llt().solve(latent);
+  return theta;
+}
+
+Eigen::VectorXd BackConstrainedObjective::ToInner(const Eigen::VectorXd& theta) const {
+  const Eigen::Index n = kernel_.rows();
+  Eigen::VectorXd inner_theta = theta;
+  Eigen::Map<RowMajorMatrix>(inner_theta.data(), n, latent_dim_) =
+      kernel_ * Eigen::Map<const RowMajorMatrix>(theta.data(), n, latent_dim_);
+  return inner_theta;
+}
+
+double BackConstrainedObjective::operator()(const Eigen::VectorXd& theta,
+                                            Eigen::VectorXd* gradient) const {
+  Eigen::VectorXd inner_gradient;
+  const double value = inner_(ToInner(theta), gradient ? &inner_gradient : nullptr);
+  if (gradient && std::isfinite(value)) {
+    const Eigen::Index n = kernel_.rows();
+    *gradient = inner_gradient;
+    Eigen::Map<RowMajorMatrix>(gradient->data(), n, latent_dim_) =
+        kernel_ * Eigen::Map<const RowMajorMatrix>(inner_gradient.data(), n, latent_dim_);
+  }
+  return value;
+}
+
 }  // namespace llctrack::internal

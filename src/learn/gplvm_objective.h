@@ -63,4 +63,29 @@ class GplvmObjective {
   double poses_squared_norm_;  // tr(Y~ Y~^T)
 };
 
+// The back-constrained GPLVM (Lawrence & Quinonero-Candela, ICML 2006):
+// X = K_y A with K_y[i][j] = exp(-gamma/2 |y~_i - y~_j|^2), so poses close in
+// pose space get latent points close together and a clip's latent trajectory
+// cannot tear apart. theta packs A row by row (N q values), then the same four
+// log kernel parameters as GplvmObjective.
+class BackConstrainedObjective {
+ public:
+  // `inner` must outlive this object; `poses` are its Y~.
+  BackConstrainedObjective(const GplvmObjective& inner, const Eigen::MatrixXd& poses,
+                           double inverse_width);
+
+  int NumParameters() const { return inner_.NumParameters(); }
+  // A = (K_y + ridge I)^-1 X for the X of `inner_theta` (the four logs are copied).
+  Eigen::VectorXd FromInner(const Eigen::VectorXd& inner_theta, double ridge) const;
+  // X = K_y A, for GplvmObjective.
+  Eigen::VectorXd ToInner(const Eigen::VectorXd& theta) const;
+  // F(K_y A, logs) and its gradient, dF/dA = K_y dF/dX (K_y is symmetric).
+  double operator()(const Eigen::VectorXd& theta, Eigen::VectorXd* gradient) const;
+
+ private:
+  const GplvmObjective& inner_;
+  Eigen::MatrixXd kernel_;  // K_y, N x N
+  int latent_dim_;
+};
+
 }  // namespace llctrack::internal
