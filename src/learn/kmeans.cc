@@ -46,8 +46,10 @@ Eigen::MatrixXd SeedPlusPlus(const Eigen::MatrixXd& data, int clusters, std::mt1
 
 bool KMeansOptions::Check(std::string* error) const {
   std::ostringstream problem;
-  if (clusters < 1) problem << "clusters must be >= 1 (got " << clusters << ")";
-  else if (max_iterations < 1) problem << "max_iterations must be >= 1 (got " << max_iterations << ")";
+  if (clusters < 1)
+    problem << "clusters must be >= 1 (got " << clusters << ")";
+  else if (max_iterations < 1)
+    problem << "max_iterations must be >= 1 (got " << max_iterations << ")";
   if (problem.str().empty()) return true;
   if (error) *error = problem.str();
   return false;

@@ -101,11 +101,9 @@ void LatentModel::BuildCache() {
     const Eigen::LLT<Eigen::MatrixXd> llt(clusters_[s].covariance);
     LLCTRACK_CHECK(llt.info() == Eigen::Success) << "cluster " << s << " covariance not PD";
     const Eigen::MatrixXd lower = llt.matrixL();
-    cluster_inverse_cholesky_.push_back(
-        lower.triangularView<Eigen::Lower>().solve(
-            Eigen::MatrixXd::Identity(lower.rows(), lower.cols())));
-    cluster_log_normaliser_.push_back(std::log(clusters_[s].weight) -
-                                      0.5 * lower.rows() * kLog2Pi -
+    cluster_inverse_cholesky_.push_back(lower.triangularView<Eigen::Lower>().solve(
+        Eigen::MatrixXd::Identity(lower.rows(), lower.cols())));
+    cluster_log_normaliser_.push_back(std::log(clusters_[s].weight) - 0.5 * lower.rows() * kLog2Pi -
                                       lower.diagonal().array().log().sum());
   }
 }
@@ -148,7 +146,8 @@ Eigen::MatrixXd LatentModel::PoseResponsibilities(const Eigen::MatrixXd& poses) 
 }
 
 Eigen::MatrixXd LatentModel::Embed(const Eigen::MatrixXd& poses) const {
-  LLCTRACK_CHECK(poses.cols() == dim()) << "poses have " << poses.cols() << " columns, model " << dim();
+  LLCTRACK_CHECK(poses.cols() == dim())
+      << "poses have " << poses.cols() << " columns, model " << dim();
   const MfaPosterior posterior = mfa_.Posterior(scaling_.Apply(poses));
   Eigen::MatrixXd latent = Eigen::MatrixXd::Zero(poses.rows(), latent_dim());
   for (int s = 0; s < num_components(); ++s) {
@@ -165,10 +164,9 @@ Eigen::MatrixXd LatentModel::ClusterPosterior(const Eigen::MatrixXd& latent) con
   LLCTRACK_CHECK(latent.cols() == latent_dim());
   Eigen::MatrixXd log_joint(latent.rows(), num_components());
   for (int s = 0; s < num_components(); ++s) {
-    const Eigen::MatrixXd whitened =
-        (latent.rowwise() - clusters_[s].mean.transpose()) * cluster_inverse_cholesky_[s].transpose();
-    log_joint.col(s) =
-        cluster_log_normaliser_[s] - 0.5 * whitened.rowwise().squaredNorm().array();
+    const Eigen::MatrixXd whitened = (latent.rowwise() - clusters_[s].mean.transpose()) *
+                                     cluster_inverse_cholesky_[s].transpose();
+    log_joint.col(s) = cluster_log_normaliser_[s] - 0.5 * whitened.rowwise().squaredNorm().array();
   }
   return (log_joint.colwise() - RowLogSumExp(log_joint)).array().exp();
 }

@@ -30,10 +30,11 @@ LatentModel LearnLatentModel(const Eigen::MatrixXd& poses, const LearnOptions& o
   std::string problem;
   if (!options.Check(&problem)) throw Error("learning options: " + problem);
   if (poses.rows() == 0 || poses.cols() == 0) throw Error("learning: no training poses");
-  if (!poses.allFinite()) throw Error("learning: the training poses contain NaN or infinite values");
+  if (!poses.allFinite())
+    throw Error("learning: the training poses contain NaN or infinite values");
 
-  PoseScaling scaling = options.standardize ? PoseScaling::Standardizing(poses)
-                                            : PoseScaling::Identity(poses.cols());
+  PoseScaling scaling =
+      options.standardize ? PoseScaling::Standardizing(poses) : PoseScaling::Identity(poses.cols());
   const Eigen::MatrixXd scaled = scaling.Apply(poses);
   LearnSummary local;
   LearnSummary& out = summary ? *summary : local;

@@ -69,8 +69,8 @@ Coordination CoordinateMfa(const MfaPosterior& posterior,
   }
   if (options.latent_dim + 1 > basis.cols()) {
     std::ostringstream message;
-    message << "LLC: latent_dim " << options.latent_dim << " needs more than the "
-            << basis.cols() << " coordination parameters per axis (S (d + 1))";
+    message << "LLC: latent_dim " << options.latent_dim << " needs more than the " << basis.cols()
+            << " coordination parameters per axis (S (d + 1))";
     throw Error(message.str());
   }
 

@@ -28,7 +28,7 @@ void CheckInput(const Eigen::MatrixXd& data, int neighbors) {
 Eigen::VectorXd ReconstructionWeights(const Eigen::RowVectorXd& point,
                                       const Eigen::MatrixXd& neighbours, double regularization) {
   const Eigen::MatrixXd differences = neighbours.rowwise() - point;  // K x D
-  Eigen::MatrixXd gram = differences * differences.transpose();     // K x K
+  Eigen::MatrixXd gram = differences * differences.transpose();      // K x K
   const Eigen::Index k = gram.rows();
   const double trace = gram.trace();
   const double ridge = k > differences.cols() ? regularization : 1e-12;
@@ -42,7 +42,8 @@ Eigen::VectorXd ReconstructionWeights(const Eigen::RowVectorXd& point,
 
 bool LleOptions::Check(std::string* error) const {
   std::ostringstream problem;
-  if (neighbors < 1) problem << "neighbors must be >= 1 (got " << neighbors << ")";
+  if (neighbors < 1)
+    problem << "neighbors must be >= 1 (got " << neighbors << ")";
   else if (!(regularization > 0) || !std::isfinite(regularization))
     problem << "regularization must be positive (got " << regularization << ")";
   if (problem.str().empty()) return true;

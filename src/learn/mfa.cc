@@ -20,8 +20,7 @@ constexpr double kLog2Pi = 1.8378770664093454836;
 // Row-wise log-sum-exp of an N x S matrix.
 Eigen::VectorXd RowLogSumExp(const Eigen::MatrixXd& values) {
   const Eigen::VectorXd row_max = values.rowwise().maxCoeff();
-  return row_max.array() +
-         (values.colwise() - row_max).array().exp().rowwise().sum().log();
+  return row_max.array() + (values.colwise() - row_max).array().exp().rowwise().sum().log();
 }
 
 // Per-coordinate noise floor: variance_floor * Var(y[i]). A coordinate that
@@ -48,13 +47,11 @@ FactorAnalyzer PpcaOfCluster(const Eigen::MatrixXd& members, int local_dim, doub
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(covariance);
   const Eigen::Index dim = covariance.rows();
   // Eigenvalues ascend: the last local_dim are the principal ones.
-  const double residual =
-      std::max(eigen.eigenvalues().head(dim - local_dim).mean(), floor.mean());
+  const double residual = std::max(eigen.eigenvalues().head(dim - local_dim).mean(), floor.mean());
   const Eigen::VectorXd principal = eigen.eigenvalues().tail(local_dim);
   fa.loading = eigen.eigenvectors().rightCols(local_dim) *
                (principal.array() - residual).max(0.0).sqrt().matrix().asDiagonal();
-  fa.noise_variance =
-      (covariance.diagonal() - fa.loading.rowwise().squaredNorm()).cwiseMax(floor);
+  fa.noise_variance = (covariance.diagonal() - fa.loading.rowwise().squaredNorm()).cwiseMax(floor);
   return fa;
 }
 
@@ -94,8 +91,8 @@ FactorAnalyzer MStepComponent(const Eigen::MatrixXd& data, const Eigen::VectorXd
   const double total = h.sum();
   Eigen::MatrixXd augmented(data.rows(), d + 1);
   augmented << local_coordinates, Eigen::VectorXd::Ones(data.rows());
-  const Eigen::MatrixXd weighted = h.asDiagonal() * augmented;      // N x (d+1)
-  const Eigen::MatrixXd cross = data.transpose() * weighted;        // D x (d+1)
+  const Eigen::MatrixXd weighted = h.asDiagonal() * augmented;       // N x (d+1)
+  const Eigen::MatrixXd cross = data.transpose() * weighted;         // D x (d+1)
   Eigen::MatrixXd second_moment = augmented.transpose() * weighted;  // (d+1) x (d+1)
   second_moment.topLeftCorner(d, d) += total * local_covariance;
   const Eigen::MatrixXd loading_and_mean =
@@ -168,14 +165,20 @@ MStepResult MStep(const Eigen::MatrixXd& data, const MfaPosterior& posterior,
 
 bool MfaOptions::Check(std::string* error) const {
   std::ostringstream problem;
-  if (components < 1) problem << "components must be >= 1 (got " << components << ")";
-  else if (local_dim < 1) problem << "local_dim must be >= 1 (got " << local_dim << ")";
-  else if (max_iterations < 0) problem << "max_iterations must be >= 0";
-  else if (!(tolerance >= 0)) problem << "tolerance must be >= 0";
+  if (components < 1)
+    problem << "components must be >= 1 (got " << components << ")";
+  else if (local_dim < 1)
+    problem << "local_dim must be >= 1 (got " << local_dim << ")";
+  else if (max_iterations < 0)
+    problem << "max_iterations must be >= 0";
+  else if (!(tolerance >= 0))
+    problem << "tolerance must be >= 0";
   else if (!(variance_floor > 0) || !std::isfinite(variance_floor))
     problem << "variance_floor must be positive (got " << variance_floor << ")";
-  else if (!std::isfinite(min_component_rows)) problem << "min_component_rows must be finite";
-  else if (kmeans_iterations < 1) problem << "kmeans_iterations must be >= 1";
+  else if (!std::isfinite(min_component_rows))
+    problem << "min_component_rows must be finite";
+  else if (kmeans_iterations < 1)
+    problem << "kmeans_iterations must be >= 1";
   if (problem.str().empty()) return true;
   if (error) *error = problem.str();
   return false;
@@ -218,7 +221,8 @@ void Mfa::BuildCache() {
 
 Eigen::MatrixXd Mfa::JointLogDensities(const Eigen::MatrixXd& data) const {
   Eigen::MatrixXd joint(data.rows(), num_components());
-  LLCTRACK_CHECK(data.cols() == dim()) << "data have " << data.cols() << " columns, model " << dim();
+  LLCTRACK_CHECK(data.cols() == dim())
+      << "data have " << data.cols() << " columns, model " << dim();
   for (int s = 0; s < num_components(); ++s) {
     const FactorAnalyzer& fa = components_[s];
     const Cache& cache = cache_[s];
@@ -228,8 +232,8 @@ Eigen::MatrixXd Mfa::JointLogDensities(const Eigen::MatrixXd& data) const {
     const Eigen::VectorXd mahalanobis =
         centred.cwiseProduct(scaled).rowwise().sum() -
         (projected * cache.posterior_covariance).cwiseProduct(projected).rowwise().sum();
-    joint.col(s) = (std::log(fa.weight) + cache.log_normaliser) -
-                   0.5 * mahalanobis.array().max(0.0);
+    joint.col(s) =
+        (std::log(fa.weight) + cache.log_normaliser) - 0.5 * mahalanobis.array().max(0.0);
   }
   return joint;
 }
@@ -243,9 +247,9 @@ MfaPosterior Mfa::Posterior(const Eigen::MatrixXd& data) const {
     const FactorAnalyzer& fa = components_[s];
     const Cache& cache = cache_[s];
     // E[z | y, s] = M^-1 Lambda^T Psi^-1 (y - mu), one row per data row.
-    posterior.local_coordinates.push_back(
-        (data.rowwise() - fa.mean.transpose()) * cache.inverse_noise.asDiagonal() * fa.loading *
-        cache.posterior_covariance);
+    posterior.local_coordinates.push_back((data.rowwise() - fa.mean.transpose()) *
+                                          cache.inverse_noise.asDiagonal() * fa.loading *
+                                          cache.posterior_covariance);
     posterior.local_covariances.push_back(cache.posterior_covariance);
   }
   return posterior;

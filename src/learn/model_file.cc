@@ -265,8 +265,8 @@ ModelFile ReadModelFile(const std::string& path) {
   if (!document.is_object()) Fail(path, "not an llctrack model file (expected a JSON object)");
   const auto format = document.find("format");
   if (format == document.end() || !format->is_string() || *format != kModelFormat) {
-    Fail(path, std::string("not an llctrack model file ('format' is not \"") + kModelFormat +
-                   "\")");
+    Fail(path,
+         std::string("not an llctrack model file ('format' is not \"") + kModelFormat + "\")");
   }
   const std::int64_t version = Integer(document, "version", path);
   if (version != kModelFormatVersion) {
@@ -360,7 +360,8 @@ LatentModel LatentModelFromJson(const json& content, const std::string& source) 
     map.latent_from_local =
         Matrix(maps_json[s], "latent_from_local", map_where, latent_dim, local_dim);
     map.offset = Vector(maps_json[s], "offset", map_where, latent_dim);
-    map.residual_covariance = Covariance(maps_json[s], "residual_covariance", map_where, latent_dim);
+    map.residual_covariance =
+        Covariance(maps_json[s], "residual_covariance", map_where, latent_dim);
 
     const std::string cluster_where = Indexed(where, "clusters", s);
     LatentCluster& cluster = clusters[s];
@@ -386,7 +387,8 @@ json LearnOptionsToJson(const LearnOptions& options) {
             {"min_component_rows", mfa.min_component_rows},
             {"kmeans_iterations", mfa.kmeans_iterations},
             {"seed", mfa.seed}}},
-          {"lle", {{"neighbors", options.lle.neighbors}, {"regularization", options.lle.regularization}}},
+          {"lle",
+           {{"neighbors", options.lle.neighbors}, {"regularization", options.lle.regularization}}},
           {"llc", {{"latent_dim", options.llc.latent_dim}}}};
 }
 
@@ -408,7 +410,8 @@ LearnOptions LearnOptionsFromJson(const json& json_options, const std::string& w
   const json& lle = Field(json_options, "lle", where);
   options.lle.neighbors = PositiveInt(lle, "neighbors", where + ": lle");
   options.lle.regularization = Number(lle, "regularization", where + ": lle");
-  options.llc.latent_dim = PositiveInt(Field(json_options, "llc", where), "latent_dim", where + ": llc");
+  options.llc.latent_dim =
+      PositiveInt(Field(json_options, "llc", where), "latent_dim", where + ": llc");
   std::string problem;
   if (!options.Check(&problem)) Fail(where, problem);
   return options;
@@ -465,8 +468,8 @@ LearnedModel FromModelFile(const ModelFile& file, const std::string& source) {
   LearnedModel model;
   model.pose = PoseParameterization::FromJson(
       file.Require("pose", kPoseSectionVersion, source).content, source + ": section 'pose'");
-  model.latent = LatentModelFromJson(
-      file.Require("latent", kLatentSectionVersion, source).content, source);
+  model.latent =
+      LatentModelFromJson(file.Require("latent", kLatentSectionVersion, source).content, source);
   model.training = TrainingInfoFromJson(
       file.Require("training", kTrainingSectionVersion, source).content, source);
   if (model.pose.Dims() != model.latent.dim()) {

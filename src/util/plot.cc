@@ -56,8 +56,9 @@ void PutVerticalText(cv::Mat& image, const std::string& text, int x, int y, doub
   if (target.area() <= 0) return;
   // Darkest pixel wins, so the text does not erase what lies below it.
   cv::Mat region = image(target);
-  cv::min(region, turned(cv::Rect(target.x - (x - turned.cols / 2),
-                                  target.y - (y - turned.rows / 2), target.width, target.height)),
+  cv::min(region,
+          turned(cv::Rect(target.x - (x - turned.cols / 2), target.y - (y - turned.rows / 2),
+                          target.width, target.height)),
           region);
 }
 
@@ -78,7 +79,7 @@ bool Finite(double x, double y) { return std::isfinite(x) && std::isfinite(y); }
 }  // namespace
 
 Rgb PaletteColor(int index) {
-  static const Rgb kTab10[10] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},
+  static const Rgb kTab10[10] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
                                  {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {127, 127, 127},
                                  {188, 189, 34},  {23, 190, 207}};
   return kTab10[((index % 10) + 10) % 10];
@@ -142,16 +143,20 @@ void Axes::Line(const Eigen::VectorXd& x, const Eigen::VectorXd& y, Rgb color,
   items_.push_back({Kind::kLine, x, y, color, label, std::max(thickness_px, 1)});
 }
 
-void Axes::Ellipse(const Eigen::Vector2d& center, const Eigen::Matrix2d& covariance,
-                   double sigmas, Rgb color, const std::string& label, int thickness_px) {
+void Axes::Ellipse(const Eigen::Vector2d& center, const Eigen::Matrix2d& covariance, double sigmas,
+                   Rgb color, const std::string& label, int thickness_px) {
   LLCTRACK_CHECK(center.allFinite() && covariance.allFinite() && sigmas >= 0);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(0.5 *
                                                              (covariance + covariance.transpose()));
   // p = center + sigmas * V diag(sqrt(lambda)) [cos t; sin t] traces the contour.
-  const Eigen::Matrix2d axes = sigmas * eigen.eigenvectors() *
-                               eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  Item item{Kind::kEllipse, Eigen::VectorXd(kEllipseSamples + 1),
-            Eigen::VectorXd(kEllipseSamples + 1), color, label, std::max(thickness_px, 1)};
+  const Eigen::Matrix2d axes =
+      sigmas * eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  Item item{Kind::kEllipse,
+            Eigen::VectorXd(kEllipseSamples + 1),
+            Eigen::VectorXd(kEllipseSamples + 1),
+            color,
+            label,
+            std::max(thickness_px, 1)};
   for (int i = 0; i <= kEllipseSamples; ++i) {
     const double t = 2.0 * M_PI * i / kEllipseSamples;
     const Eigen::Vector2d p = center + axes * Eigen::Vector2d(std::cos(t), std::sin(t));
@@ -280,8 +285,8 @@ void Axes::DrawLegend(cv::Mat& image, const AxesLayout& layout) const {
     if (item.label.empty()) continue;
     entries.push_back(&item);
     int baseline = 0;
-    text_width = std::max(
-        text_width, cv::getTextSize(item.label, kFont, kTickFontScale, 1, &baseline).width);
+    text_width = std::max(text_width,
+                          cv::getTextSize(item.label, kFont, kTickFontScale, 1, &baseline).width);
   }
   if (entries.empty()) return;
   constexpr int kRow = 16, kSwatch = 20, kPad = 6;

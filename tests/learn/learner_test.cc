@@ -119,10 +119,9 @@ TEST(LearnerTest, StandardizedModelWorksInTheCallersUnits) {
   }
   // The log-likelihood is reported in the caller's units: the x1000
   // coordinate costs log(1000) per row compared with the standardised data.
-  const double scaled_loglik =
-      model.mfa().LogLikelihood(model.scaling().Apply(m.points)) / 600.0;
-  EXPECT_NEAR(summary.loglik_per_row,
-              scaled_loglik - model.scaling().scale.array().log().sum(), 1e-9);
+  const double scaled_loglik = model.mfa().LogLikelihood(model.scaling().Apply(m.points)) / 600.0;
+  EXPECT_NEAR(summary.loglik_per_row, scaled_loglik - model.scaling().scale.array().log().sum(),
+              1e-9);
 }
 
 TEST(LearnerTest, RejectsBadPosesAndOptions) {

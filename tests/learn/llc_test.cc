@@ -63,8 +63,7 @@ TEST(CoordinateMfaTest, MeetsTheConstraintsAndTheCostIsTheEigenvalueSum) {
   EXPECT_LT((u * c.alignment - c.latent).cwiseAbs().maxCoeff(), 1e-9) << "G = U L";
   EXPECT_LT(c.latent.colwise().mean().cwiseAbs().maxCoeff(), 1e-10) << "Eq. 9";
   const Eigen::MatrixXd covariance = c.latent.transpose() * c.latent / 600.0;
-  EXPECT_LT((covariance - Eigen::MatrixXd::Identity(2, 2)).cwiseAbs().maxCoeff(), 1e-6)
-      << "Eq. 10";
+  EXPECT_LT((covariance - Eigen::MatrixXd::Identity(2, 2)).cwiseAbs().maxCoeff(), 1e-6) << "Eq. 10";
   // The trivial eigenvalue is zero; the cost of Eq. 8 is the sum of the next
   // two (Tr(L^T A L) with L^T B L = I).
   ASSERT_EQ(summary.eigenvalues.size(), 3);

@@ -76,7 +76,8 @@ TEST(LleWeightsTest, ReproducesAPointOnAPlaneExactly) {
   const Eigen::MatrixXd basis = RandomData(2, 5, rng);
   const Eigen::RowVectorXd origin = RandomData(1, 5, rng);
   Eigen::MatrixXd data(200, 5);
-  for (int n = 0; n < 200; ++n) data.row(n) = origin + unit(rng) * basis.row(0) + unit(rng) * basis.row(1);
+  for (int n = 0; n < 200; ++n)
+    data.row(n) = origin + unit(rng) * basis.row(0) + unit(rng) * basis.row(1);
   LleOptions options;
   options.neighbors = 4;
   const auto weights = ComputeLleWeights(data, options);

@@ -50,8 +50,8 @@ double DenseLogLikelihood(const Mfa& mfa, const Eigen::VectorXd& y) {
     const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
     const Eigen::VectorXd e = y - fa.mean;
     const double log_det = 2 * Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum();
-    const double term = std::log(fa.weight) -
-                        0.5 * (y.size() * std::log(2 * M_PI) + log_det + e.dot(llt.solve(e)));
+    const double term =
+        std::log(fa.weight) - 0.5 * (y.size() * std::log(2 * M_PI) + log_det + e.dot(llt.solve(e)));
     terms.push_back(term);
     max_term = std::max(max_term, term);
   }

@@ -25,8 +25,7 @@ struct Manifold {
   }
 };
 
-inline Manifold SCurve(int n, int dim, double noise, double height_range,
-                       std::mt19937_64& rng) {
+inline Manifold SCurve(int n, int dim, double noise, double height_range, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   Eigen::MatrixXd random(dim, 3);

@@ -32,15 +32,15 @@ struct PoseScaling {
   // (a constant coordinate must not be blown up to unit variance).
   static PoseScaling Standardizing(const Eigen::MatrixXd& poses);
 
-  Eigen::MatrixXd Apply(const Eigen::MatrixXd& poses) const;   // N x D -> N x D
+  Eigen::MatrixXd Apply(const Eigen::MatrixXd& poses) const;    // N x D -> N x D
   Eigen::MatrixXd Invert(const Eigen::MatrixXd& scaled) const;  // N x D -> N x D
 };
 
 // Affine map of one local model into the latent space (Eq. 1, second line):
 //   g = latent_from_local z_s + offset + v_s,  v_s ~ N(0, residual_covariance).
 struct LocalToLatent {
-  Eigen::MatrixXd latent_from_local;    // T_Gs, d' x d
-  Eigen::VectorXd offset;               // kappa_s, d'
+  Eigen::MatrixXd latent_from_local;  // T_Gs, d' x d
+  Eigen::VectorXd offset;             // kappa_s, d'
   // Lambda_vs, d' x d': responsibility-weighted covariance of
   // g_n - (T_Gs z_ns + kappa_s) over the training data (the blend of Eq. 6
   // departs from any single local model's prediction), plus a 1e-6 ridge.
@@ -50,9 +50,9 @@ struct LocalToLatent {
 // A factor analyzer's cluster in the latent space (Fig. 3): the
 // responsibility-weighted mean and covariance of the training latent points.
 struct LatentCluster {
-  double weight = 0;          // sum_n r_ns / N
-  Eigen::VectorXd mean;       // d'
-  Eigen::MatrixXd covariance; // d' x d', with a 1e-6 ridge (latent units: G has unit covariance)
+  double weight = 0;           // sum_n r_ns / N
+  Eigen::VectorXd mean;        // d'
+  Eigen::MatrixXd covariance;  // d' x d', with a 1e-6 ridge (latent units: G has unit covariance)
 };
 
 class LatentModel {
@@ -64,13 +64,12 @@ class LatentModel {
 
   // Derives the maps and clusters from a coordination (learn/llc.h) of the
   // N training rows whose MFA posterior is `posterior`.
-  static LatentModel FromCoordination(PoseScaling scaling, Mfa mfa,
-                                      const MfaPosterior& posterior,
+  static LatentModel FromCoordination(PoseScaling scaling, Mfa mfa, const MfaPosterior& posterior,
                                       const Coordination& coordination);
 
-  int dim() const { return mfa_.dim(); }                      // D
-  int local_dim() const { return mfa_.local_dim(); }          // d
-  int latent_dim() const;                                     // d'
+  int dim() const { return mfa_.dim(); }                        // D
+  int local_dim() const { return mfa_.local_dim(); }            // d
+  int latent_dim() const;                                       // d'
   int num_components() const { return mfa_.num_components(); }  // S
 
   // Eq. 6 for every row of `poses` (N x D): N x d'.

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "llctrack/learn/latent_model.h"
-#include "llctrack/learn/lle.h"
 #include "llctrack/learn/llc.h"
+#include "llctrack/learn/lle.h"
 #include "llctrack/learn/mfa.h"
 
 namespace llctrack {

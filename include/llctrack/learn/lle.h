@@ -10,8 +10,8 @@
 // the solution is not unique: C is regularised by adding
 // regularization * trace(C) to its diagonal (Roweis & Saul's reference lle.m,
 // tol = 1e-3; Saul & Roweis 2003, "Think globally, fit locally", Sec. 5.2),
-// which favours evenly spread weights among the near-optimal ones. When K <= D only a 1e-12 * trace(C) guard is
-// added, so a point that lies exactly in the affine hull of its neighbours is
+// which favours evenly spread weights among the near-optimal ones. When K <= D only a 1e-12 *
+// trace(C) guard is added, so a point that lies exactly in the affine hull of its neighbours is
 // still reproduced to rounding error.
 #pragma once
 

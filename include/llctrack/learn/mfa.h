@@ -54,10 +54,10 @@ struct MfaOptions {
 
 // One factor analyzer. Shapes: D = data dimension, d = local dimension.
 struct FactorAnalyzer {
-  double weight = 0;                // P(s), the mixing proportion
-  Eigen::VectorXd mean;             // mu_s, D
-  Eigen::MatrixXd loading;          // Lambda_s, D x d
-  Eigen::VectorXd noise_variance;   // psi_s, D, diagonal of the noise covariance
+  double weight = 0;               // P(s), the mixing proportion
+  Eigen::VectorXd mean;            // mu_s, D
+  Eigen::MatrixXd loading;         // Lambda_s, D x d
+  Eigen::VectorXd noise_variance;  // psi_s, D, diagonal of the noise covariance
 };
 
 // What the mixture says about a batch of rows.
@@ -96,9 +96,9 @@ class Mfa {
  private:
   // Per-component quantities of the Woodbury identity, derived once.
   struct Cache {
-    Eigen::VectorXd inverse_noise;          // 1 / psi_s
-    Eigen::MatrixXd posterior_covariance;   // M_s^-1, M_s = I + Lambda^T Psi^-1 Lambda
-    double log_normaliser = 0;              // -0.5 (D log 2 pi + log det C_s)
+    Eigen::VectorXd inverse_noise;         // 1 / psi_s
+    Eigen::MatrixXd posterior_covariance;  // M_s^-1, M_s = I + Lambda^T Psi^-1 Lambda
+    double log_normaliser = 0;             // -0.5 (D log 2 pi + log det C_s)
   };
   void BuildCache();
 

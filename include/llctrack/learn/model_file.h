@@ -37,7 +37,7 @@ inline constexpr int kModelFormatVersion = 1;
 
 struct ModelSection {
   std::string name;
-  int version = 1;        // of this section's content layout
+  int version = 1;  // of this section's content layout
   nlohmann::json content;
 };
 
@@ -75,7 +75,7 @@ struct TrainingInfo {
   int em_iterations = 0;
   bool em_converged = false;
   double seconds = 0;
-  std::string software;            // "llctrack <version>"
+  std::string software;  // "llctrack <version>"
 };
 
 // Everything `llctrack learn` produces.
