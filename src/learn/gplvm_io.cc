@@ -14,7 +14,7 @@ namespace llctrack {
 namespace {
 
 constexpr const char* kFormatName = "llctrack-gplvm";
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = kGplvmJsonVersion;
 
 // CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320), as in zlib and PNG.
 std::uint32_t Crc32(const std::string& bytes) {

@@ -14,6 +14,7 @@
 #include "learn/gplvm_lbfgs.h"
 #include "learn/gplvm_objective.h"
 #include "llctrack/body/pose_vector.h"
+#include "llctrack/learn/model_file.h"
 #include "llctrack/mocap/motion_io.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
@@ -561,6 +562,19 @@ TEST(GplvmFile, SaveLoadRoundTripIsExact) {
   ExpectIdentical(t.model, loaded);
   // And again through the embeddable JSON form.
   ExpectIdentical(t.model, Gplvm::FromJson(t.model.ToJson(), "memory"));
+  std::filesystem::remove(path);
+}
+
+TEST(GplvmFile, EmbedsInTheModelFileAsASection) {
+  const Trained& t = SharedModel();
+  ModelFile file;
+  file.Set({kGplvmSectionName, kGplvmJsonVersion, t.model.ToJson()});
+  const std::string path = TempPath("model.json");
+  WriteModelFile(path, file);
+  const ModelFile read = ReadModelFile(path);
+  ExpectIdentical(
+      t.model,
+      Gplvm::FromJson(read.Require(kGplvmSectionName, kGplvmJsonVersion, path).content, path));
   std::filesystem::remove(path);
 }
 

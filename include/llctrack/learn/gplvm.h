@@ -133,6 +133,14 @@ LatentDynamics ComputeLatentDynamics(const Eigen::MatrixXd& latent,
 
 class Gplvm;
 
+// The layout version of Gplvm::ToJson's object, also the standalone file's
+// "version", and the section name for embedding a GPLVM in the model file
+// (learn/model_file.h):
+//   file.Set({kGplvmSectionName, kGplvmJsonVersion, gplvm.ToJson()});
+//   Gplvm::FromJson(file.Require(kGplvmSectionName, kGplvmJsonVersion, path).content, path);
+inline constexpr const char* kGplvmSectionName = "gplvm";
+inline constexpr int kGplvmJsonVersion = 1;
+
 // Trains on Y (N x D, finite, N >= options.active_set, D >= latent_dim,
 // not constant). The first form treats Y as one sequence. Deterministic for a
 // given seed. Throws llctrack::Error for invalid options or data, or when
