@@ -11,6 +11,5 @@ namespace llctrack::tools {
 void AddEvalCommand(CLI::App& app);
 void AddOverlayCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
-void AddLikelihoodCompareCommand(CLI::App& app);
 
 }  // namespace llctrack::tools

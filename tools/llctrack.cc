@@ -17,7 +17,6 @@ int main(int argc, char** argv) {
   llctrack::tools::AddEvalCommand(app);
   llctrack::tools::AddOverlayCommand(app);
   llctrack::tools::AddSynthCommand(app);
-  llctrack::tools::AddLikelihoodCompareCommand(app);
 
   llctrack::InstallTerminationHandlers();
   try {
