@@ -10,6 +10,5 @@ namespace llctrack::tools {
 
 void AddEvalCommand(CLI::App& app);
 void AddOverlayCommand(CLI::App& app);
-void AddSynthCommand(CLI::App& app);
 
 }  // namespace llctrack::tools
