@@ -10,5 +10,8 @@ namespace llctrack::tools {
 
 void AddEvalCommand(CLI::App& app);
 void AddOverlayCommand(CLI::App& app);
+void AddSynthCommand(CLI::App& app);
+void AddLikelihoodCompareCommand(CLI::App& app);
+void AddTrackCommand(CLI::App& app);
 
 }  // namespace llctrack::tools

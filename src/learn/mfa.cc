@@ -26,13 +26,14 @@ Eigen::VectorXd RowLogSumExp(const Eigen::MatrixXd& values) {
 // Per-coordinate noise floor: variance_floor * Var(y[i]). A coordinate that
 // never varies still gets a positive floor (relative to the mean variance),
 // so the density stays finite.
-Eigen::VectorXd NoiseFloor(const Eigen::MatrixXd& data, double variance_floor) {
+Eigen::VectorXd NoiseFloor(const Eigen::MatrixXd& data, double variance_floor,
+                           double min_noise_variance) {
   const Eigen::RowVectorXd mean = data.colwise().mean();
   const Eigen::VectorXd variance =
       (data.rowwise() - mean).colwise().squaredNorm().transpose() / data.rows();
   const double typical = variance.mean();
   if (!(typical > 0)) throw Error("mixture of factor analyzers: all data rows are identical");
-  return variance_floor * variance.cwiseMax(1e-9 * typical);
+  return (variance_floor * variance.cwiseMax(1e-9 * typical)).cwiseMax(min_noise_variance);
 }
 
 // Probabilistic PCA of one cluster (Tipping & Bishop 1999): the loading spans
@@ -175,6 +176,8 @@ bool MfaOptions::Check(std::string* error) const {
     problem << "tolerance must be >= 0";
   else if (!(variance_floor > 0) || !std::isfinite(variance_floor))
     problem << "variance_floor must be positive (got " << variance_floor << ")";
+  else if (!(min_noise_variance >= 0) || !std::isfinite(min_noise_variance))
+    problem << "min_noise_variance must be >= 0 (got " << min_noise_variance << ")";
   else if (!std::isfinite(min_component_rows))
     problem << "min_component_rows must be finite";
   else if (kmeans_iterations < 1)
@@ -280,7 +283,7 @@ Mfa FitMfa(const Eigen::MatrixXd& data, const MfaOptions& options, MfaSummary* s
             << " (need at least " << options.components * min_rows << ")";
     throw Error(message.str());
   }
-  const Eigen::VectorXd floor = NoiseFloor(data, options.variance_floor);
+  const Eigen::VectorXd floor = NoiseFloor(data, options.variance_floor, options.min_noise_variance);
 
   MfaSummary local_summary;
   MfaSummary& out = summary ? *summary : local_summary;

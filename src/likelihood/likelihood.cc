@@ -26,6 +26,7 @@ bool LikelihoodOptions::Check(std::string* error) const {
   if (cap_circle_samples < 8 || cap_circle_samples > 256) {
     return fail("cap_circle_samples must be in [8, 256]");
   }
+  if (render_slices < 3 || render_slices > 256) return fail("render_slices must be in [3, 256]");
   if (max_tiles_per_pass < 1 || max_tiles_per_pass > 4096) {
     return fail("max_tiles_per_pass must be in [1, 4096]");
   }

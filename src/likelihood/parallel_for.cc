@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 #include <tbb/task_arena.h>
 
 namespace llctrack::internal {
@@ -24,6 +25,16 @@ void BatchParallelFor::Run(size_t count, size_t grain,
                       [&](const tbb::blocked_range<size_t>& range) {
                         body(range.begin(), range.end());
                       });
+  });
+}
+
+void BatchParallelFor::RunAlongside(const std::function<void()>& background,
+                                    const std::function<void()>& foreground) {
+  arena_->arena.execute([&] {
+    tbb::task_group group;
+    group.run(background);
+    foreground();
+    group.wait();
   });
 }
 

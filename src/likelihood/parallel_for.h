@@ -21,6 +21,13 @@ class BatchParallelFor {
   // at least `grain` indices, possibly concurrently; returns when all are done.
   void Run(size_t count, size_t grain, const std::function<void(size_t, size_t)>& body);
 
+  // Runs `background` as a task of the pool while the calling thread runs
+  // `foreground`, then waits for both. Lets the caller keep one thread on
+  // work that must stay on it (OpenGL calls) while the pool works on the
+  // rest; `background` may itself call Run().
+  void RunAlongside(const std::function<void()>& background,
+                    const std::function<void()>& foreground);
+
   int num_threads() const;
 
  private:

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
-#include <opencv2/imgproc.hpp>
+#include <cstdio>
 
 #include "llctrack/util/error.h"
 
@@ -143,6 +143,15 @@ PerturbationStudyReport RunPerturbationStudy(const std::vector<StudyFrame>& fram
       level_analytic(num_levels);
   std::vector<double> ranks_raster, ranks_analytic, true_raster, true_analytic;
   double raster_seconds = 0.0, analytic_seconds = 0.0;
+  {
+    // Untimed warm-up: the first raster call creates its GL context and
+    // compiles its shaders, which is not scoring.
+    std::vector<BodyGeometry> warm_up(1);
+    model.PoseChannels(frames.front().truth_channels, &warm_up.front(), nullptr);
+    double ignored = 0.0;
+    TimedTotals(raster, frames.front().observation, warm_up, &ignored);
+    TimedTotals(analytic, frames.front().observation, warm_up, &ignored);
+  }
 
   for (const StudyFrame& frame : frames) {
     std::vector<BodyGeometry> batch(1);
@@ -212,72 +221,49 @@ nlohmann::json PerturbationStudyReport::ToJson() const {
           {"levels", level_rows}};
 }
 
-cv::Mat PlotCostVsPerturbation(const PerturbationStudyReport& report) {
-  const cv::Size size(720, 480);
-  const int left = 70, right = 20, top = 40, bottom = 60;
-  cv::Mat plot(size, CV_8UC3, cv::Scalar(255, 255, 255));
+plot::Figure CostVsPerturbationFigure(const PerturbationStudyReport& report) {
+  plot::Figure figure(1, 2, 560, 440);
+  figure.SetTitle("Likelihood at " + std::to_string(report.resolution.width) + "x" +
+                  std::to_string(report.resolution.height) + ": raster vs analytic (" +
+                  std::to_string(report.num_frames) + " frames)");
   std::vector<LevelSummary> levels = report.levels;
   std::sort(levels.begin(), levels.end(), [](const LevelSummary& a, const LevelSummary& b) {
     return a.mean_displacement_mm < b.mean_displacement_mm;
   });
-  double x_max = 1.0, y_max = 1e-6;
-  for (const LevelSummary& level : levels) {
-    x_max = std::max(x_max, level.mean_displacement_mm);
-    y_max = std::max({y_max, level.mean_cost_raster, level.mean_cost_analytic});
+  // Left: mean cost per level against its mean displacement, the truth at 0.
+  const Eigen::Index n = static_cast<Eigen::Index>(levels.size()) + 1;
+  Eigen::VectorXd displacement(n), raster(n), analytic(n);
+  displacement[0] = 0.0;
+  raster[0] = report.mean_true_cost_raster;
+  analytic[0] = report.mean_true_cost_analytic;
+  for (Eigen::Index i = 1; i < n; ++i) {
+    displacement[i] = levels[i - 1].mean_displacement_mm;
+    raster[i] = levels[i - 1].mean_cost_raster;
+    analytic[i] = levels[i - 1].mean_cost_analytic;
   }
-  y_max = std::max({y_max, report.mean_true_cost_raster, report.mean_true_cost_analytic}) * 1.1;
-  x_max *= 1.05;
-  auto to_pixel = [&](double x, double y) {
-    return cv::Point(left + static_cast<int>(std::lround(x / x_max * (size.width - left - right))),
-                     size.height - bottom -
-                         static_cast<int>(std::lround(y / y_max * (size.height - top - bottom))));
-  };
-  const cv::Scalar black(0, 0, 0), grey(200, 200, 200);
-  for (int tick = 0; tick <= 5; ++tick) {
-    const double x = x_max * tick / 5, y = y_max * tick / 5;
-    cv::line(plot, to_pixel(x, 0), to_pixel(x, y_max), grey);
-    cv::line(plot, to_pixel(0, y), to_pixel(x_max, y), grey);
-    cv::putText(plot, cv::format("%.0f", x), to_pixel(x, 0) + cv::Point(-10, 20),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, black);
-    cv::putText(plot, cv::format("%.2f", y), to_pixel(0, y) + cv::Point(-60, 5),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, black);
-  }
-  cv::rectangle(plot, to_pixel(0, y_max), to_pixel(x_max, 0), black);
-  cv::putText(plot, "mean cylinder end-point displacement from the truth (mm)",
-              cv::Point(left + 80, size.height - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, black);
-  cv::putText(plot, "mean cost (px)", cv::Point(5, top - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, black);
-  struct Curve {
-    const char* name;
-    cv::Scalar color;
-    double truth;
-    double LevelSummary::*cost;
-  };
-  const Curve curves[] = {
-      {"raster", cv::Scalar(40, 40, 220), report.mean_true_cost_raster,
-       &LevelSummary::mean_cost_raster},
-      {"analytic", cv::Scalar(200, 90, 20), report.mean_true_cost_analytic,
-       &LevelSummary::mean_cost_analytic}};
-  int legend_y = top + 10;
-  for (const Curve& curve : curves) {
-    cv::Point previous = to_pixel(0, curve.truth);
-    cv::circle(plot, previous, 4, curve.color, cv::FILLED);
-    for (const LevelSummary& level : levels) {
-      const cv::Point p = to_pixel(level.mean_displacement_mm, level.*curve.cost);
-      cv::line(plot, previous, p, curve.color, 2, cv::LINE_AA);
-      cv::circle(plot, p, 4, curve.color, cv::FILLED);
-      previous = p;
-    }
-    cv::line(plot, cv::Point(size.width - 170, legend_y), cv::Point(size.width - 140, legend_y),
-             curve.color, 2);
-    cv::putText(plot, curve.name, cv::Point(size.width - 130, legend_y + 5),
-                cv::FONT_HERSHEY_SIMPLEX, 0.5, black);
-    legend_y += 20;
-  }
-  cv::putText(plot,
-              cv::format("%dx%d  spearman %.3f  pearson %.3f", report.resolution.width,
-                         report.resolution.height, report.spearman, report.pearson),
-              cv::Point(left, top - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, black);
-  return plot;
+  plot::Axes& curves = figure.panel(0, 0);
+  curves.SetTitle("cost vs perturbation");
+  curves.SetXLabel("mean cylinder end-point displacement (mm)");
+  curves.SetYLabel("mean cost (px)");
+  curves.Line(displacement, raster, plot::PaletteColor(3), "raster");
+  curves.Scatter(displacement, raster, plot::PaletteColor(3), "", 4);
+  curves.Line(displacement, analytic, plot::PaletteColor(0), "analytic");
+  curves.Scatter(displacement, analytic, plot::PaletteColor(0), "", 4);
+  // Right: every hypothesis, raster cost against analytic cost.
+  plot::Axes& agreement = figure.panel(0, 1);
+  char title[96];
+  std::snprintf(title, sizeof(title), "per hypothesis: spearman %.3f, pearson %.3f",
+                report.spearman, report.pearson);
+  agreement.SetTitle(title);
+  agreement.SetXLabel("raster cost (px)");
+  agreement.SetYLabel("analytic cost (px)");
+  agreement.SetLegend(false);
+  agreement.Scatter(Eigen::Map<const Eigen::VectorXd>(report.raster_costs.data(),
+                                                      report.raster_costs.size()),
+                    Eigen::Map<const Eigen::VectorXd>(report.analytic_costs.data(),
+                                                      report.analytic_costs.size()),
+                    plot::PaletteColor(2), "", 2);
+  return figure;
 }
 
 }  // namespace llctrack

@@ -13,9 +13,13 @@
 #include "llctrack/util/error.h"
 
 namespace llctrack {
+
+struct RasterLikelihood::Workspaces : tbb::enumerable_thread_specific<TileChamferWorkspace> {};
+
 namespace {
 
 constexpr int kRoiMarginPx = 2;
+constexpr size_t kMinTilesPerPass = 16;
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -82,6 +86,7 @@ RasterLikelihood::RasterLikelihood(const LikelihoodOptions& options) : options_(
   std::string error;
   if (!options.Check(&error)) throw Error("likelihood options: " + error);
   parallel_ = std::make_unique<internal::BatchParallelFor>(options.num_threads);
+  workspaces_ = std::make_unique<Workspaces>();
 }
 
 RasterLikelihood::~RasterLikelihood() {
@@ -92,7 +97,9 @@ RasterLikelihood::~RasterLikelihood() {
 void RasterLikelihood::EnsureRenderer() {
   if (!context_) {
     context_ = std::make_unique<GlContext>();
-    renderer_ = std::make_unique<Renderer>(*context_);
+    RenderOptions render_options;
+    render_options.slices = options_.render_slices;
+    renderer_ = std::make_unique<Renderer>(*context_, render_options);
     render_thread_ = std::this_thread::get_id();
   }
   LLCTRACK_CHECK(render_thread_ == std::this_thread::get_id())
@@ -101,54 +108,86 @@ void RasterLikelihood::EnsureRenderer() {
   if (!context_->IsCurrent()) context_->MakeCurrent();
 }
 
+// The tiles of one GL pass: which hypotheses, where, and their atlas.
+struct RasterLikelihood::Pass {
+  std::vector<TileRequest> requests;
+  std::vector<size_t> hypothesis;  // batch index of each request
+  TileAtlas atlas;
+};
+
+// Regions of interest and render requests for batch[begin, end); a
+// hypothesis wholly outside the image gets its costs here (no model edge:
+// the empty-set rule of likelihood.h).
+void RasterLikelihood::PreparePass(const Observation& observation,
+                                   const std::vector<BodyGeometry>& batch, size_t begin,
+                                   size_t end, std::vector<CostTerms>* costs, Pass* pass) const {
+  pass->requests.clear();
+  pass->hypothesis.clear();
+  const double near_mm = renderer_->options().near_mm;
+  for (size_t i = begin; i < end; ++i) {
+    const cv::Rect roi =
+        HypothesisRegionOfInterest(batch[i], observation.camera, kRoiMarginPx, near_mm);
+    if (roi.empty()) {
+      CostTerms& terms = (*costs)[i];
+      terms.model_to_obs = observation.truncation_px;
+      terms.obs_to_model = observation.truncation_px;
+      terms.silhouette =
+          options_.silhouette_weight > 0.0 && observation.silhouette_area_px > 0 ? 1.0 : 0.0;
+      terms.total = TotalCost(terms, options_);
+      continue;
+    }
+    pass->requests.push_back(TileRequest{batch[i], observation.camera, roi});
+    pass->hypothesis.push_back(i);
+  }
+}
+
+void RasterLikelihood::RenderPass(Pass* pass) {
+  if (pass->requests.empty()) return;
+  const auto start = std::chrono::steady_clock::now();
+  pass->atlas = renderer_->RenderTiles(pass->requests);
+  stage_seconds_.render_and_read_back += SecondsSince(start);
+}
+
+void RasterLikelihood::ScorePass(const Observation& observation, const Pass& pass,
+                                 std::vector<CostTerms>* costs) {
+  const auto start = std::chrono::steady_clock::now();
+  parallel_->Run(pass.requests.size(), /*grain=*/4, [&](size_t begin, size_t end) {
+    TileChamferWorkspace& workspace = workspaces_->local();
+    for (size_t r = begin; r < end; ++r) {
+      (*costs)[pass.hypothesis[r]] =
+          ScoreMaskTile(observation, pass.atlas.Tile(static_cast<int>(r)),
+                        pass.requests[r].roi.tl(), options_, &workspace);
+    }
+  });
+  stage_seconds_.chamfer += SecondsSince(start);
+}
+
 void RasterLikelihood::Score(const Observation& observation,
                              const std::vector<BodyGeometry>& batch,
                              std::vector<CostTerms>* costs) {
   EnsureRenderer();
   costs->assign(batch.size(), CostTerms());
-  const double near_mm = renderer_->options().near_mm;
-  tbb::enumerable_thread_specific<TileChamferWorkspace> workspaces;
-  std::vector<TileRequest> requests;
-  std::vector<size_t> request_hypothesis;
-  for (size_t pass_begin = 0; pass_begin < batch.size();
-       pass_begin += static_cast<size_t>(options_.max_tiles_per_pass)) {
-    const size_t pass_end =
-        std::min(batch.size(), pass_begin + static_cast<size_t>(options_.max_tiles_per_pass));
-    requests.clear();
-    request_hypothesis.clear();
-    for (size_t i = pass_begin; i < pass_end; ++i) {
-      const cv::Rect roi =
-          HypothesisRegionOfInterest(batch[i], observation.camera, kRoiMarginPx, near_mm);
-      if (roi.empty()) {
-        // Nothing of the model in the image: the empty-set rule of likelihood.h.
-        CostTerms& terms = (*costs)[i];
-        terms.model_to_obs = observation.truncation_px;
-        terms.obs_to_model = observation.truncation_px;
-        terms.silhouette =
-            options_.silhouette_weight > 0.0 && observation.silhouette_area_px > 0 ? 1.0 : 0.0;
-        terms.total = TotalCost(terms, options_);
-        continue;
-      }
-      requests.push_back(TileRequest{batch[i], observation.camera, roi});
-      request_hypothesis.push_back(i);
-    }
-    if (requests.empty()) continue;
-
-    const auto render_start = std::chrono::steady_clock::now();
-    const TileAtlas atlas = renderer_->RenderTiles(requests);
-    stage_seconds_.render_and_read_back += SecondsSince(render_start);
-
-    const auto chamfer_start = std::chrono::steady_clock::now();
-    parallel_->Run(requests.size(), /*grain=*/4, [&](size_t begin, size_t end) {
-      TileChamferWorkspace& workspace = workspaces.local();
-      for (size_t r = begin; r < end; ++r) {
-        (*costs)[request_hypothesis[r]] =
-            ScoreMaskTile(observation, atlas.Tile(static_cast<int>(r)), requests[r].roi.tl(),
-                          options_, &workspace);
-      }
-    });
-    stage_seconds_.chamfer += SecondsSince(chamfer_start);
+  if (batch.empty()) return;
+  // About 4 passes (>= kMinTilesPerPass tiles each), so that the CPU stages
+  // of pass k run on the pool while this thread draws pass k + 1.
+  const size_t pass_size = std::clamp<size_t>((batch.size() + 3) / 4, kMinTilesPerPass,
+                                              static_cast<size_t>(options_.max_tiles_per_pass));
+  Pass passes[2];
+  PreparePass(observation, batch, 0, std::min(batch.size(), pass_size), costs, &passes[0]);
+  RenderPass(&passes[0]);
+  int current = 0;
+  for (size_t begin = pass_size; begin < batch.size(); begin += pass_size) {
+    Pass& drawn = passes[current];
+    Pass& next = passes[1 - current];
+    parallel_->RunAlongside([&] { ScorePass(observation, drawn, costs); },
+                            [&] {
+                              PreparePass(observation, batch, begin,
+                                          std::min(batch.size(), begin + pass_size), costs, &next);
+                              RenderPass(&next);
+                            });
+    current = 1 - current;
   }
+  ScorePass(observation, passes[current], costs);
 }
 
 }  // namespace llctrack

@@ -37,11 +37,12 @@ constexpr char kBackgroundFile[] = "background.png";
 struct VideoCodec {
   const char* fourcc;
   const char* file;
+  bool mp4;
 };
 // MPEG-4 part 2 first: fast to encode and decoded everywhere. MJPG in AVI is
 // the fallback OpenCV can always write, even without FFmpeg.
 constexpr VideoCodec kCodecs[] = {
-    {"mp4v", "video.mp4"}, {"avc1", "video.mp4"}, {"MJPG", "video.avi"}};
+    {"mp4v", "video.mp4", true}, {"avc1", "video.mp4", true}, {"MJPG", "video.avi", false}};
 
 int FourCC(const char* code) { return cv::VideoWriter::fourcc(code[0], code[1], code[2], code[3]); }
 
@@ -197,7 +198,7 @@ SynthSummary SynthesizeClip(const Motion& motion, const SynthOptions& options,
     if (ec) ThrowFileError(folder.string(), "cannot create folder: " + ec.message());
     const VideoCodec& codec =
         ChooseCodec(folder, cv::Size(camera.width, camera.height), options.fps);
-    if (codec.file != kCodecs[0].file && options.warning)
+    if (!codec.mp4 && options.warning)
       options.warning(camera.name + ": no MP4 encoder could be opened; writing " + codec.file +
                       " (" + codec.fourcc + ") instead");
     summary.videos.push_back(camera.name + "/" + codec.file);

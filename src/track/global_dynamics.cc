@@ -15,9 +15,20 @@ constexpr const char* kComponentNames[GlobalDynamics::kMotionDims] = {"v_x", "v_
 constexpr double kNoiseFloor[GlobalDynamics::kMotionDims] = {1.0, 1.0, 1.0, 1e-3};
 constexpr double kMaxCoefficient = 0.999;
 
-// Least squares of x_{t+1} = c + a x_t over every pair of consecutive columns
-// of each sequence's row `row`.
-Ar1Component FitAr1(const std::vector<Eigen::MatrixXd>& motions, int row, double noise_floor) {
+// Means fixed at zero rather than fitted: on flat ground a walker has no net
+// vertical speed, and by left-right symmetry no net sideways speed or
+// turning. A fitted mean would carry the training clips' accidents into
+// every track (CMU 07's clips rise ~9 cm as the subject comes to a stand; its
+// pelvis yaw is offset from its path), making tracks climb or veer; only the
+// forward speed's mean is a property of walking. Forward is whichever
+// horizontal axis of the heading frame has the larger mean speed (+z for CMU
+// skeletons, which face +z at rest).
+constexpr int kVerticalRow = 1, kTurnRow = 3;
+
+// Least squares of x_{t+1} = c + a x_t (c = 0 when zero_mean) over every pair
+// of consecutive columns of each sequence's row `row`.
+Ar1Component FitAr1(const std::vector<Eigen::MatrixXd>& motions, int row, double noise_floor,
+                    bool zero_mean) {
   double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (const Eigen::MatrixXd& m : motions) {
     for (Eigen::Index t = 0; t + 1 < m.cols(); ++t) {
@@ -29,7 +40,7 @@ Ar1Component FitAr1(const std::vector<Eigen::MatrixXd>& motions, int row, double
       sxy += x * y;
     }
   }
-  const double mean_x = sx / n, mean_y = sy / n;
+  const double mean_x = zero_mean ? 0.0 : sx / n, mean_y = zero_mean ? 0.0 : sy / n;
   const double var_x = sxx / n - mean_x * mean_x;
   const double cov_xy = sxy / n - mean_x * mean_y;
   Ar1Component component;
@@ -167,8 +178,10 @@ GlobalDynamics FitGlobalDynamics(const std::vector<std::vector<PoseState>>& sequ
   }
   std::array<Ar1Component, GlobalDynamics::kMotionDims> components;
   for (int i = 0; i < GlobalDynamics::kMotionDims; ++i) {
-    components[i] = FitAr1(motions, i, kNoiseFloor[i]);
+    components[i] = FitAr1(motions, i, kNoiseFloor[i], i == kVerticalRow || i == kTurnRow);
   }
+  const int lateral = std::abs(components[0].mean) < std::abs(components[2].mean) ? 0 : 2;
+  components[lateral] = FitAr1(motions, lateral, kNoiseFloor[lateral], true);
   return GlobalDynamics(components, dt).ForInterval(frame_interval_s);
 }
 

@@ -13,8 +13,9 @@ namespace llctrack {
 
 // Every hypothesis scored for one mode during one Update.
 struct MhtTracker::ModeSamples {
-  Eigen::MatrixXd states;  // StateDims x n
-  Eigen::VectorXd costs;   // n
+  Eigen::MatrixXd states;    // StateDims x n
+  Eigen::VectorXd costs;     // n, likelihood costs
+  Eigen::VectorXd energies;  // n, -log posterior up to a constant (see Energies)
 };
 
 namespace {
@@ -66,6 +67,7 @@ bool MhtOptions::Check(std::string* error) const {
     return fail("mht: pelvis_sd_mm, heading_sd_rad and dynamics_noise_scale must be >= 0");
   }
   if (!(temperature > 0) || !std::isfinite(temperature)) return fail("mht: temperature must be > 0");
+  if (!(prior_weight >= 0) || !std::isfinite(prior_weight)) return fail("mht: prior_weight must be >= 0");
   if (!(velocity_damping >= 0 && velocity_damping <= 1)) {
     return fail("mht: velocity_damping must be in [0, 1]");
   }
@@ -138,24 +140,34 @@ MhtMode MhtTracker::SpawnAt(int cluster, const MhtMode& template_mode) {
 }
 
 void MhtTracker::Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) {
-  LLCTRACK_CHECK(state.size() == StateDims(latent_dims_) && state.allFinite());
+  InitializeModes({state});
+}
+
+void MhtTracker::InitializeModes(const std::vector<Eigen::VectorXd>& states) {
+  LLCTRACK_CHECK(!states.empty());
   modes_.clear();
   next_id_ = 0;
-  MhtMode first;
-  first.id = next_id_++;
-  first.state = state;
-  first.cluster = MostLikelyCluster(state.tail(latent_dims_));
-  first.latent_velocity = Eigen::VectorXd::Zero(latent_dims_);
-  first.motion = dynamics_.MeanMotion();
-  first.local_mean = state;
-  first.local_covariance = Eigen::MatrixXd::Zero(state.size(), state.size());
-  first.weight = 1.0;
-  modes_.push_back(first);
+  const int count = std::min<int>(options_.modes, static_cast<int>(states.size()));
+  for (int k = 0; k < count; ++k) {
+    const Eigen::VectorXd& state = states[k];
+    LLCTRACK_CHECK(state.size() == StateDims(latent_dims_) && state.allFinite());
+    MhtMode mode;
+    mode.id = next_id_++;
+    mode.state = state;
+    mode.cluster = MostLikelyCluster(state.tail(latent_dims_));
+    mode.latent_velocity = Eigen::VectorXd::Zero(latent_dims_);
+    mode.motion = dynamics_.MeanMotion();
+    mode.local_mean = state;
+    mode.local_covariance = Eigen::MatrixXd::Zero(state.size(), state.size());
+    mode.weight = 1.0 / count;
+    modes_.push_back(mode);
+  }
   Respawn();
 }
 
 void MhtTracker::PredictModes(std::mt19937_64& rng) {
   previous_states_.clear();
+  predicted_clusters_.clear();
   for (MhtMode& mode : modes_) {
     previous_states_.push_back(mode.state);
     // Algorithm 2, Prediction: the constant-velocity predictor in latent space ...
@@ -166,6 +178,7 @@ void MhtTracker::PredictModes(std::mt19937_64& rng) {
     dynamics_.Propagate(0.0, rng, &state, &motion);  // noise 0: draws nothing
     mode.state = state.col(0);
     mode.motion = motion.col(0);
+    predicted_clusters_.push_back(MostLikelyCluster(mode.state.tail(latent_dims_)));
   }
 }
 
@@ -198,6 +211,33 @@ Eigen::MatrixXd MhtTracker::SampleAround(int mode_index, const Eigen::VectorXd& 
   return states;
 }
 
+// Eq. (11) per sample: -log[p(z | X) p(X | Z_{t-1})] up to a constant, i.e.
+// cost / temperature plus prior_weight x half the squared Mahalanobis
+// distance from the mode's prediction under the seed distribution (pelvis
+// pelvis_sd_mm, heading heading_sd_rad, g seed_scale^2 x its cluster's
+// covariance). Without the prior term a local search that wanders off the
+// prediction would be judged by the likelihood alone, and ambiguous
+// directions (monocular depth) would drift.
+Eigen::VectorXd MhtTracker::Energies(int mode_index, const Eigen::MatrixXd& states,
+                                     const Eigen::VectorXd& costs) const {
+  const MhtMode& mode = modes_[mode_index];
+  const ClusterCache& cluster = cache_[predicted_clusters_[mode_index]];
+  Eigen::VectorXd energies = costs / options_.temperature;
+  if (options_.prior_weight == 0) return energies;
+  const double pelvis_var = std::max(options_.pelvis_sd_mm * options_.pelvis_sd_mm, 1e-12);
+  const double heading_var = std::max(options_.heading_sd_rad * options_.heading_sd_rad, 1e-12);
+  const double latent_scale = 1.0 / (options_.seed_scale * options_.seed_scale);
+  for (Eigen::Index k = 0; k < states.cols(); ++k) {
+    const Eigen::VectorXd d = states.col(k) - mode.state;
+    const Eigen::VectorXd dg = d.tail(latent_dims_);
+    const double squared = d.head<3>().squaredNorm() / pelvis_var +
+                           d[kStateHeadingRow] * d[kStateHeadingRow] / heading_var +
+                           latent_scale * dg.dot(cluster.inverse * dg);
+    energies[k] += options_.prior_weight * 0.5 * squared;
+  }
+  return energies;
+}
+
 void MhtTracker::LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* samples,
                              std::mt19937_64& rng) const {
   const int num_modes = static_cast<int>(modes_.size());
@@ -209,7 +249,7 @@ void MhtTracker::LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* sa
     std::vector<int> owner;
     for (int m = 0; m < num_modes; ++m) {
       const ModeSamples& s = (*samples)[m];
-      const std::vector<int> elites = LowestCosts(s.costs, options_.elites);
+      const std::vector<int> elites = LowestCosts(s.energies, options_.elites);
       for (size_t e = 0; e < elites.size(); ++e) {
         // Proposals split evenly over the elites, the best taking the remainder.
         const int share = options_.samples_per_round / static_cast<int>(elites.size()) +
@@ -223,8 +263,10 @@ void MhtTracker::LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* sa
     const Eigen::VectorXd costs = EvaluateBatch(cost, batch);
     for (size_t k = 0; k < owner.size(); ++k) {
       ModeSamples& s = (*samples)[owner[k]];
-      AppendColumns(batch.col(static_cast<Eigen::Index>(k)), &s.states);
-      AppendValues(costs.segment(static_cast<Eigen::Index>(k), 1), &s.costs);
+      const Eigen::Index column = static_cast<Eigen::Index>(k);
+      AppendColumns(batch.col(column), &s.states);
+      AppendValues(costs.segment(column, 1), &s.costs);
+      AppendValues(Energies(owner[k], batch.col(column), costs.segment(column, 1)), &s.energies);
     }
   }
 }
@@ -240,11 +282,10 @@ void MhtTracker::UpdatePosterior(const std::vector<ModeSamples>& samples) {
   for (int m = 0; m < num_modes; ++m) {
     MhtMode& mode = modes_[m];
     const ModeSamples& s = samples[m];
-    const int best = LowestCosts(s.costs, 1)[0];
-    const Eigen::VectorXd likelihood =
-        NormalizeLogWeights(CostsToLogWeights(s.costs, options_.temperature));
+    const int best = LowestCosts(s.energies, 1)[0];
+    const Eigen::VectorXd posterior_weights = NormalizeLogWeights(-s.energies);
     const WeightedMoments moments =
-        ComputeWeightedMoments(s.states, likelihood, options_.variance_floor);
+        ComputeWeightedMoments(s.states, posterior_weights, options_.variance_floor);
     const Eigen::VectorXd maximum = s.states.col(best);
 
     const Eigen::VectorXd& before = previous_states_[m];
@@ -261,7 +302,7 @@ void MhtTracker::UpdatePosterior(const std::vector<ModeSamples>& samples) {
     mode.local_covariance = moments.covariance;
 
     const double prior = (1.0 - options_.weight_floor) * mode.weight + options_.weight_floor * uniform;
-    log_weights[m] = std::log(prior) - s.costs[best] / options_.temperature;
+    log_weights[m] = std::log(prior) - s.energies[best];
   }
   const Eigen::VectorXd posterior = NormalizeLogWeights(log_weights);
   for (int m = 0; m < num_modes; ++m) modes_[m].weight = posterior[m];
@@ -358,6 +399,7 @@ FrameEstimate MhtTracker::Update(const BatchCost& cost, std::mt19937_64& rng) {
     const Eigen::Index first = static_cast<Eigen::Index>(m) * options_.seeds_per_mode;
     samples[m].states = batch.middleCols(first, options_.seeds_per_mode);
     samples[m].costs = costs.segment(first, options_.seeds_per_mode);
+    samples[m].energies = Energies(m, samples[m].states, samples[m].costs);
   }
   LocalSearch(cost, &samples, rng);  // step 2
   UpdatePosterior(samples);          // step 3 and Eq. (11)

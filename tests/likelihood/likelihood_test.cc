@@ -156,8 +156,11 @@ TEST(Likelihood, EmptyAndFullFramesGiveFiniteCosts) {
       // model's edges find none either.
       EXPECT_EQ(c.obs_to_model, 10.0) << name;
       EXPECT_NEAR(c.model_to_obs, 10.0, 1e-6) << name;
-      if (value == 0) EXPECT_EQ(c.silhouette, 1.0) << name;
-      if (value == 255) EXPECT_GT(c.silhouette, 0.8) << name;  // the body covers a small part
+      if (value == 0) {
+        EXPECT_EQ(c.silhouette, 1.0) << name;
+      } else {
+        EXPECT_GT(c.silhouette, 0.8) << name;  // the body covers a small part of the frame
+      }
     }
   }
 }

@@ -33,7 +33,7 @@ GlobalDynamics KnownDynamics(double interval) {
   c[0] = {0.0, 0.8, 20.0};      // lateral sway, mm/s
   c[1] = {0.0, 0.5, 30.0};      // vertical bounce
   c[2] = {1300.0, 0.9, 40.0};   // forward speed
-  c[3] = {0.05, 0.95, 0.01};    // slow turn, rad/s
+  c[3] = {0.0, 0.95, 0.01};     // turning, rad/s
   return GlobalDynamics(c, interval);
 }
 
@@ -139,6 +139,22 @@ TEST(GlobalDynamicsTest, JsonRoundTripAndErrors) {
   nlohmann::json missing = d.ToJson();
   missing.erase("frame_interval_s");
   EXPECT_THROW(GlobalDynamics::FromJson(missing, "d.json"), Error);
+}
+
+TEST(GlobalDynamicsTest, DriftsOfTheTrainingDataAreNotLearned) {
+  // A walker that climbs, veers and turns steadily: only the forward speed
+  // keeps its mean; the fit's other means are zero by construction.
+  std::array<Ar1Component, 4> c;
+  c[0] = {150.0, 0.8, 20.0};
+  c[1] = {40.0, 0.5, 30.0};
+  c[2] = {1300.0, 0.9, 40.0};
+  c[3] = {0.05, 0.95, 0.01};
+  const GlobalDynamics drifting(c, 1.0 / 30);
+  const GlobalDynamics fit = FitGlobalDynamics({SimulateWalker(drifting, 4000, 5)}, 30.0, 1.0 / 30);
+  EXPECT_EQ(fit.components()[0].mean, 0.0);
+  EXPECT_EQ(fit.components()[1].mean, 0.0);
+  EXPECT_NEAR(fit.components()[2].mean, 1300.0, 20.0);
+  EXPECT_EQ(fit.components()[3].mean, 0.0);
 }
 
 TEST(GlobalDynamicsTest, TooShortMotionIsAnError) {

@@ -36,6 +36,9 @@ struct MfaOptions {
   // Gaussians is unbounded without it). 1e-3 means a noise standard deviation
   // of at least 3% of the coordinate's spread.
   double variance_floor = 1e-3;
+  // An absolute lower bound of every noise variance, in squared data units;
+  // the floor is the larger of the two.
+  double min_noise_variance = 0;
   // A component whose responsibilities sum to fewer than this many rows is
   // re-seeded (see MfaSummary::reseeds). The default, d + 2 rows, is the
   // fewest that determine the component's mean and d-dimensional loading.

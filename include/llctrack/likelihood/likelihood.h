@@ -62,8 +62,16 @@ struct LikelihoodOptions {
   double sample_spacing_px = 1.0;
   int cap_circle_samples = 24;
 
-  // Raster path: hypotheses rendered per GL pass (one atlas, one read-back).
+  // Raster path: at most this many hypotheses per GL pass (one atlas, one
+  // read-back). A batch is split into about 4 passes (at least 16 tiles
+  // each) so that the CPU stages of one pass overlap the drawing of the next.
   int max_tiles_per_pass = 256;
+  // Raster path: facets around each cylinder (render/renderer.h). llvmpipe's
+  // time is about proportional to it. With the renderer's perimeter matching
+  // the drawn half-width lies between (pi/n)/tan(pi/n) and (pi/n)/sin(pi/n)
+  // times the radius: -5.2 .. +2.6 % at n = 8 (-0.3 .. +0.1 px for a torso
+  // of radius 5 px at 160x120), -2.3 .. +1.2 % at 12, -9.3 .. +4.7 % at 6.
+  int render_slices = 8;
 
   bool Check(std::string* error) const;
 };

@@ -22,6 +22,7 @@
 #include "llctrack/body/body_model.h"
 #include "llctrack/likelihood/likelihood.h"
 #include "llctrack/likelihood/observation.h"
+#include "llctrack/util/plot.h"
 
 namespace llctrack {
 
@@ -97,9 +98,10 @@ PerturbationStudyReport RunPerturbationStudy(const std::vector<StudyFrame>& fram
                                              const PerturbationStudyOptions& options,
                                              Likelihood* raster, Likelihood* analytic);
 
-// The cost-vs-perturbation plot (both paths' mean cost per level against the
-// level's mean displacement), a CV_8UC3 image.
-cv::Mat PlotCostVsPerturbation(const PerturbationStudyReport& report);
+// The cost-vs-perturbation figure: left, both paths' mean cost per level
+// against the level's mean displacement (the truth at 0); right, every
+// hypothesis's raster cost against its analytic cost.
+plot::Figure CostVsPerturbationFigure(const PerturbationStudyReport& report);
 
 // Statistics, exposed for tests. Both vectors have the same size >= 2;
 // a constant vector gives 0.

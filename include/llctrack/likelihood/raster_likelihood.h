@@ -1,6 +1,7 @@
 // The likelihood of likelihood.h by rasterisation (OSMesa).
 //
-// Per batch, in passes of at most max_tiles_per_pass hypotheses:
+// Per batch, in passes of at most max_tiles_per_pass hypotheses (the CPU
+// stages of one pass run on the pool while the calling thread draws the next):
 //  1. Region of interest per hypothesis: the image bounding box of its
 //     cylinders (each cylinder lies inside the two spheres on its end caps,
 //     whose exact projected extents are cheap), grown by 2 pixels and clipped
@@ -8,7 +9,7 @@
 //     rendered: it has no model edge.
 //  2. One instanced draw of every hypothesis of the pass into a tiled atlas
 //     (render/renderer.h RenderTiles: per-instance data in a buffer, one
-//     read-back).
+//     read-back), render_slices facets per cylinder.
 //  3. Per tile, on all cores (TBB): model edges (chamfer.h), the model-edge
 //     distance field (distance_transform.h ColumnDistanceField: only the
 //     vertical pass; the observed edge pixels finish it), the two chamfer
@@ -59,10 +60,17 @@ class RasterLikelihood : public Likelihood {
   const StageSeconds& stage_seconds() const { return stage_seconds_; }
 
  private:
+  struct Pass;
+  struct Workspaces;
   void EnsureRenderer();
+  void PreparePass(const Observation& observation, const std::vector<BodyGeometry>& batch,
+                   size_t begin, size_t end, std::vector<CostTerms>* costs, Pass* pass) const;
+  void RenderPass(Pass* pass);
+  void ScorePass(const Observation& observation, const Pass& pass, std::vector<CostTerms>* costs);
 
   LikelihoodOptions options_;
   std::unique_ptr<internal::BatchParallelFor> parallel_;
+  std::unique_ptr<Workspaces> workspaces_;  // per-thread chamfer scratch, kept across calls
   std::unique_ptr<GlContext> context_;
   std::unique_ptr<Renderer> renderer_;
   std::thread::id render_thread_;

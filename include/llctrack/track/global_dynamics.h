@@ -9,6 +9,9 @@
 // Each component is a first-order autoregression about a mean (a discrete
 // Ornstein-Uhlenbeck process), fitted by least squares:
 //   m_{t+1} - mean = a (m_t - mean) + e,   e ~ N(0, noise_sd^2)
+// Only the forward speed's mean is fitted (forward: the horizontal axis with
+// the larger mean speed); the lateral, vertical and turning means are zero
+// by construction (flat ground, left-right symmetry).
 // In the heading frame a walker's velocity is nearly constant (forward speed,
 // a little vertical bounce), which is why the model lives there and not in
 // the world frame. Integration over one frame interval dt:

@@ -58,6 +58,9 @@ struct MhtOptions {
   // Cost -> likelihood: p ∝ exp(-cost / temperature) (track/sampling.h);
   // in cost units.
   double temperature = 0.25;
+  // Weight of the prediction prior p(X_t | Z_{t-1}) in each sample's score
+  // (Eq. 11): 1 scores samples by the posterior, 0 by the likelihood alone.
+  double prior_weight = 1.0;
   // The constant-velocity predictor carries this fraction of the last
   // frame's latent displacement (damping keeps a noisy maximum from flinging
   // the mode off the manifold).
@@ -110,6 +113,10 @@ class MhtTracker : public Tracker {
   // The initial mode at `state` (e.g. the embedded frame-0 pose), the other
   // modes at the cluster centres with the same pelvis and heading.
   void Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) override;
+  // Modes at the given states (at most `modes`, equal weights, zero
+  // velocities, the dynamics' mean motion); free slots are spawned at cluster
+  // centres as usual. For searches from several candidates (track/auto_init.h).
+  void InitializeModes(const std::vector<Eigen::VectorXd>& states);
   FrameEstimate Update(const BatchCost& cost, std::mt19937_64& rng) override;
   FrameEstimate Predict(std::mt19937_64& rng) override;
 
@@ -128,6 +135,8 @@ class MhtTracker : public Tracker {
   void PredictModes(std::mt19937_64& rng);
   Eigen::MatrixXd SampleAround(int mode_index, const Eigen::VectorXd& center, double scale,
                                int count, bool sample_dynamics, std::mt19937_64& rng) const;
+  Eigen::VectorXd Energies(int mode_index, const Eigen::MatrixXd& states,
+                           const Eigen::VectorXd& costs) const;
   void LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* samples,
                    std::mt19937_64& rng) const;
   void UpdatePosterior(const std::vector<ModeSamples>& samples);
@@ -146,6 +155,7 @@ class MhtTracker : public Tracker {
   // The state each mode had before the current prediction, for the motion
   // measurement (same order as modes_ during an Update).
   std::vector<Eigen::VectorXd> previous_states_;
+  std::vector<int> predicted_clusters_;  // cluster of each predicted mode
   int next_id_ = 0;
 };
 

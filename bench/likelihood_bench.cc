@@ -1,0 +1,378 @@
+// Likelihood throughput: hypotheses per second for the raster and the
+// analytic path, whole and per stage, at 160x120 and 320x240.
+//
+//   ./likelihood_bench --benchmark_counters_tabular=true
+//
+// "items_per_second" is hypotheses per second. Whole-path benchmarks take
+// (width, batch size, threads, render slices; 0 = the default); stage
+// benchmarks take (width, batch size) or the width alone (per-tile CPU
+// stages over 256 rendered tiles, one core).
+// The scene is a walking person built from cylinders (no data files needed),
+// 4.5 m from a 640x480 camera with a 50 degree field of view; the batch is
+// random limb and pelvis perturbations of the observed pose. Figures for this
+// project's machine are in docs/PERFORMANCE.md.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Geometry>
+#include <map>
+#include <tuple>
+#include <memory>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "llctrack/likelihood/analytic_likelihood.h"
+#include "llctrack/likelihood/chamfer.h"
+#include "llctrack/likelihood/distance_transform.h"
+#include "llctrack/likelihood/raster_likelihood.h"
+#include "llctrack/render/gl.h"
+#include "llctrack/render/gl_context.h"
+#include "llctrack/render/renderer.h"
+
+namespace llctrack {
+namespace {
+
+// Limb swing angles (radians) of a walking pose.
+struct WalkPose {
+  Eigen::Vector3d pelvis_mm{0, 950, 0};
+  double heading = 0.6;
+  double hip[2] = {0.35, -0.35}, knee[2] = {0.05, 0.5};
+  double shoulder[2] = {-0.3, 0.3}, elbow[2] = {0.3, 0.2};
+};
+
+TaperedCylinder Part(BodyPart part, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra,
+                     double rb) {
+  TaperedCylinder c;
+  c.part = part;
+  c.start_mm = a;
+  c.end_mm = b;
+  c.start_radius_mm = ra;
+  c.end_radius_mm = rb;
+  return c;
+}
+
+BodyGeometry WalkerBody(const WalkPose& pose) {
+  const Eigen::Matrix3d heading =
+      Eigen::AngleAxisd(pose.heading, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  auto world = [&](const Eigen::Vector3d& body) -> Eigen::Vector3d {
+    return pose.pelvis_mm + heading * body;
+  };
+  auto down = [](double swing) {  // a limb hanging down, swung forward (+Z) by `swing`
+    return Eigen::Vector3d(0, -std::cos(swing), std::sin(swing));
+  };
+  BodyGeometry body;
+  const Eigen::Vector3d neck(0, 540, 0);
+  body.parts.push_back(Part(BodyPart::kTorso, world({0, 0, 0}), world(neck), 140, 150));
+  body.parts.push_back(Part(BodyPart::kHead, world({0, 600, 0}), world({0, 820, 0}), 95, 85));
+  const BodyPart arms[2][2] = {{BodyPart::kLeftUpperArm, BodyPart::kLeftLowerArm},
+                               {BodyPart::kRightUpperArm, BodyPart::kRightLowerArm}};
+  const BodyPart legs[2][3] = {
+      {BodyPart::kLeftUpperLeg, BodyPart::kLeftLowerLeg, BodyPart::kLeftFoot},
+      {BodyPart::kRightUpperLeg, BodyPart::kRightLowerLeg, BodyPart::kRightFoot}};
+  for (int side = 0; side < 2; ++side) {
+    const double x = side == 0 ? 1.0 : -1.0;
+    const Eigen::Vector3d shoulder(190 * x, 500, 0);
+    const Eigen::Vector3d elbow = shoulder + 300 * down(pose.shoulder[side]);
+    const Eigen::Vector3d wrist = elbow + 260 * down(pose.shoulder[side] + pose.elbow[side]);
+    body.parts.push_back(Part(arms[side][0], world(shoulder), world(elbow), 50, 42));
+    body.parts.push_back(Part(arms[side][1], world(elbow), world(wrist), 40, 30));
+    const Eigen::Vector3d hip(95 * x, -40, 0);
+    const Eigen::Vector3d knee = hip + 430 * down(pose.hip[side]);
+    const Eigen::Vector3d ankle = knee + 420 * down(pose.hip[side] - pose.knee[side]);
+    const Eigen::Vector3d toe = ankle + Eigen::Vector3d(0, -40, 190);
+    body.parts.push_back(Part(legs[side][0], world(hip), world(knee), 80, 55));
+    body.parts.push_back(Part(legs[side][1], world(knee), world(ankle), 50, 38));
+    body.parts.push_back(Part(legs[side][2], world(ankle), world(toe), 38, 30));
+  }
+  return body;
+}
+
+WalkPose Perturbed(const WalkPose& base, std::mt19937_64* rng) {
+  std::normal_distribution<double> angle(0.0, 0.15), mm(0.0, 40.0);
+  WalkPose p = base;
+  p.pelvis_mm += Eigen::Vector3d(mm(*rng), 0.3 * mm(*rng), mm(*rng));
+  p.heading += 0.5 * angle(*rng);
+  for (int s = 0; s < 2; ++s) {
+    p.hip[s] += angle(*rng);
+    p.knee[s] += angle(*rng);
+    p.shoulder[s] += angle(*rng);
+    p.elbow[s] += angle(*rng);
+  }
+  return p;
+}
+
+struct BenchScene {
+  Observation observation;
+  std::vector<BodyGeometry> hypotheses;  // 1024 perturbations
+};
+
+// One scene per likelihood width, built on first use on the benchmark thread.
+const BenchScene& SceneFor(int width) {
+  static std::map<int, std::unique_ptr<BenchScene>> scenes;
+  auto& scene = scenes[width];
+  if (scene) return *scene;
+  scene = std::make_unique<BenchScene>();
+  const WalkPose base;
+  const Camera camera = LookAtCamera(Eigen::Vector3d(3200, 1300, 3200),
+                                     Eigen::Vector3d(0, 900, 0), 640, 480, 50.0);
+  {
+    GlContext context;
+    Renderer renderer(context);
+    const RenderedView view = renderer.Render(WalkerBody(base), camera, 640, 480);
+    ObservationOptions options;
+    options.width = width;
+    options.height = width * 3 / 4;
+    scene->observation = MakeObservation(view.silhouette, camera, options);
+  }
+  std::mt19937_64 rng(1);
+  for (int i = 0; i < 1024; ++i) scene->hypotheses.push_back(WalkerBody(Perturbed(base, &rng)));
+  return *scene;
+}
+
+std::vector<BodyGeometry> Batch(const BenchScene& scene, int size) {
+  return std::vector<BodyGeometry>(scene.hypotheses.begin(), scene.hypotheses.begin() + size);
+}
+
+// Likelihoods live as long as the program: the raster one keeps its GL
+// context, created on this (the benchmark) thread.
+Likelihood& CachedLikelihood(const std::string& name, int threads, int slices) {
+  static std::map<std::tuple<std::string, int, int>, std::unique_ptr<Likelihood>> cache;
+  auto& likelihood = cache[{name, threads, slices}];
+  if (!likelihood) {
+    LikelihoodOptions options;
+    options.num_threads = threads;
+    if (slices > 0) options.render_slices = slices;
+    likelihood = MakeLikelihood(name, options);
+  }
+  return *likelihood;
+}
+
+void WholePath(benchmark::State& state, const std::string& name) {
+  const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
+  const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
+  const int slices = state.range(3);  // 0: the default
+  Likelihood& likelihood = CachedLikelihood(name, static_cast<int>(state.range(2)), slices);
+  std::vector<CostTerms> costs;
+  // Untimed first call: the raster path creates its GL context and llvmpipe
+  // compiles its shaders then; the renderer also sizes its target.
+  likelihood.Score(scene.observation, batch, &costs);
+  for (auto _ : state) {
+    likelihood.Score(scene.observation, batch, &costs);
+    benchmark::DoNotOptimize(costs.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(batch.size()));
+}
+
+void BM_Raster(benchmark::State& state) { WholePath(state, "raster"); }
+void BM_Analytic(benchmark::State& state) { WholePath(state, "analytic"); }
+
+void WholePathArgs(benchmark::internal::Benchmark* b) {
+  for (int width : {160, 320}) {
+    for (int batch : {1, 64, 256, 1024}) {
+      for (int threads : {1, 2}) b->Args({width, batch, threads, 0});
+    }
+  }
+  b->ArgNames({"width", "batch", "threads", "slices"})->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+BENCHMARK(BM_Raster)->Apply(WholePathArgs);
+BENCHMARK(BM_Analytic)->Apply(WholePathArgs);
+
+// The raster path's speed against the facets per cylinder (render_slices).
+void BM_RasterSlices(benchmark::State& state) { WholePath(state, "raster"); }
+BENCHMARK(BM_RasterSlices)
+    ->ArgsProduct({{160, 320}, {1024}, {2}, {6, 8, 12, 24}})
+    ->ArgNames({"width", "batch", "threads", "slices"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// ---- Stages of the raster path ---------------------------------------------
+
+struct RenderFixture {
+  std::unique_ptr<GlContext> context;
+  std::unique_ptr<Renderer> renderer;
+  static RenderFixture& Get() {
+    static RenderFixture fixture;
+    if (!fixture.context) {
+      fixture.context = std::make_unique<GlContext>();
+      fixture.renderer = std::make_unique<Renderer>(*fixture.context);
+    }
+    fixture.context->MakeCurrent();
+    return fixture;
+  }
+};
+
+std::vector<TileRequest> Requests(const BenchScene& scene, int size) {
+  std::vector<TileRequest> requests;
+  for (int i = 0; i < size; ++i) {
+    const cv::Rect roi = HypothesisRegionOfInterest(scene.hypotheses[i], scene.observation.camera,
+                                                    2, 50.0);
+    requests.push_back(TileRequest{scene.hypotheses[i], scene.observation.camera, roi});
+  }
+  return requests;
+}
+
+// Render + read-back of the atlas (one RenderTiles call).
+void BM_StageRenderAndReadBack(benchmark::State& state) {
+  const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
+  const std::vector<TileRequest> requests = Requests(scene, static_cast<int>(state.range(1)));
+  Renderer& renderer = *RenderFixture::Get().renderer;
+  renderer.RenderTiles(requests);  // untimed: target sizing, shader compilation
+  for (auto _ : state) {
+    const TileAtlas atlas = renderer.RenderTiles(requests);
+    benchmark::DoNotOptimize(atlas.labels.data);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(requests.size()));
+}
+
+// Read-back alone: glReadPixels of an 8-bit single-channel target holding
+// as many pixels as the batch's atlas (laid out 1024 pixels wide).
+void BM_StageReadBack(benchmark::State& state) {
+  const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
+  const std::vector<TileRequest> requests = Requests(scene, static_cast<int>(state.range(1)));
+  RenderFixture::Get();
+  int max_width = 1, max_height = 1;
+  for (const TileRequest& r : requests) {
+    max_width = std::max(max_width, r.roi.width);
+    max_height = std::max(max_height, r.roi.height);
+  }
+  const int64_t pixels = int64_t{max_width} * max_height * static_cast<int64_t>(requests.size());
+  const int width = static_cast<int>(std::min<int64_t>(pixels, 1024));
+  Framebuffer target(width, static_cast<int>((pixels + width - 1) / width),
+                     Framebuffer::Color::kR8ui);
+  target.Bind();
+  const GLuint zero[4] = {0, 0, 0, 0};
+  glClearBufferuiv(GL_COLOR, 0, zero);
+  for (auto _ : state) {
+    const cv::Mat read = target.ReadColor();
+    benchmark::DoNotOptimize(read.data);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(requests.size()));
+}
+
+struct TileSet {
+  TileAtlas atlas;
+  std::vector<TileRequest> requests;
+};
+const TileSet& TilesFor(int width) {
+  static std::map<int, std::unique_ptr<TileSet>> sets;
+  auto& set = sets[width];
+  if (!set) {
+    set = std::make_unique<TileSet>();
+    set->requests = Requests(SceneFor(width), 256);
+    set->atlas = RenderFixture::Get().renderer->RenderTiles(set->requests);
+  }
+  return *set;
+}
+
+// Per-tile CPU stages, one core, over 256 rendered tiles.
+template <typename Stage>
+void TileStage(benchmark::State& state, Stage stage) {
+  const int width = static_cast<int>(state.range(0));
+  const TileSet& tiles = TilesFor(width);
+  const Observation& observation = SceneFor(width).observation;
+  TileChamferWorkspace workspace;
+  for (auto _ : state) {
+    for (size_t i = 0; i < tiles.requests.size(); ++i) {
+      stage(observation, tiles.atlas.Tile(static_cast<int>(i)), tiles.requests[i].roi.tl(),
+            &workspace);
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(tiles.requests.size()));
+}
+
+void BM_StageEdges(benchmark::State& state) {
+  TileStage(state, [](const Observation& obs, const cv::Mat& tile, cv::Point origin,
+                      TileChamferWorkspace* ws) {
+    ExtractTileEdges(tile, origin, cv::Size(obs.width(), obs.height()), &ws->edges,
+                     &ws->edge_points);
+  });
+}
+
+// The model-side distance transform, three ways (after the edges, not timed
+// separately here: the edge stage runs first in each).
+void BM_StageDistanceColumnField(benchmark::State& state) {
+  TileStage(state, [](const Observation& obs, const cv::Mat& tile, cv::Point origin,
+                      TileChamferWorkspace* ws) {
+    ExtractTileEdges(tile, origin, cv::Size(obs.width(), obs.height()), &ws->edges,
+                     &ws->edge_points);
+    ws->model_edge_distance.Build(ws->edges, origin, obs.truncation_px);
+  });
+}
+
+void BM_StageDistanceFullEdt(benchmark::State& state) {
+  cv::Mat distance;
+  TileStage(state, [&](const Observation& obs, const cv::Mat& tile, cv::Point origin,
+                       TileChamferWorkspace* ws) {
+    ExtractTileEdges(tile, origin, cv::Size(obs.width(), obs.height()), &ws->edges,
+                     &ws->edge_points);
+    TruncatedDistanceTransform(ws->edges, static_cast<float>(obs.truncation_px), &distance);
+  });
+}
+
+void BM_StageDistanceOpenCv(benchmark::State& state) {
+  cv::Mat distance, inverted;
+  TileStage(state, [&](const Observation& obs, const cv::Mat& tile, cv::Point origin,
+                       TileChamferWorkspace* ws) {
+    ExtractTileEdges(tile, origin, cv::Size(obs.width(), obs.height()), &ws->edges,
+                     &ws->edge_points);
+    cv::bitwise_not(ws->edges, inverted);
+    cv::distanceTransform(inverted, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  });
+}
+
+// The two chamfer terms, given edges and the model-side field.
+void BM_StageChamfer(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const TileSet& tiles = TilesFor(width);
+  const Observation& observation = SceneFor(width).observation;
+  std::vector<TileChamferWorkspace> prepared(tiles.requests.size());
+  for (size_t i = 0; i < tiles.requests.size(); ++i) {
+    ExtractTileEdges(tiles.atlas.Tile(static_cast<int>(i)), tiles.requests[i].roi.tl(),
+                     cv::Size(observation.width(), observation.height()), &prepared[i].edges,
+                     &prepared[i].edge_points);
+    prepared[i].model_edge_distance.Build(prepared[i].edges, tiles.requests[i].roi.tl(),
+                                          observation.truncation_px);
+  }
+  for (auto _ : state) {
+    for (const TileChamferWorkspace& ws : prepared) {
+      benchmark::DoNotOptimize(ModelToObservation(observation, ws.edge_points) +
+                               ObservationToModel(observation, ws.model_edge_distance));
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(prepared.size()));
+}
+
+void StageArgs(benchmark::internal::Benchmark* b) {
+  for (int width : {160, 320}) {
+    for (int batch : {1, 64, 256, 1024}) b->Args({width, batch});
+  }
+  b->ArgNames({"width", "batch"})->UseRealTime()->Unit(benchmark::kMicrosecond);
+}
+void TileStageArgs(benchmark::internal::Benchmark* b) {
+  b->Arg(160)->Arg(320)->ArgName("width")->Unit(benchmark::kMicrosecond);
+}
+BENCHMARK(BM_StageRenderAndReadBack)->Apply(StageArgs);
+BENCHMARK(BM_StageReadBack)->Apply(StageArgs);
+BENCHMARK(BM_StageEdges)->Apply(TileStageArgs);
+BENCHMARK(BM_StageDistanceColumnField)->Apply(TileStageArgs);
+BENCHMARK(BM_StageDistanceFullEdt)->Apply(TileStageArgs);
+BENCHMARK(BM_StageDistanceOpenCv)->Apply(TileStageArgs);
+BENCHMARK(BM_StageChamfer)->Apply(TileStageArgs);
+
+// Once per frame: observation from a 640x480 silhouette.
+void BM_Observation(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const Camera camera = LookAtCamera(Eigen::Vector3d(3200, 1300, 3200),
+                                     Eigen::Vector3d(0, 900, 0), 640, 480, 50.0);
+  cv::Mat silhouette(480, 640, CV_8UC1, cv::Scalar(0));
+  cv::ellipse(silhouette, cv::RotatedRect({320, 240}, {90, 330}, 5), cv::Scalar(255), cv::FILLED);
+  ObservationOptions options;
+  options.width = width;
+  options.height = width * 3 / 4;
+  for (auto _ : state) benchmark::DoNotOptimize(MakeObservation(silhouette, camera, options));
+}
+BENCHMARK(BM_Observation)->Arg(160)->Arg(320)->ArgName("width")->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace llctrack
+
+BENCHMARK_MAIN();

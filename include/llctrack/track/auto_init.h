@@ -1,0 +1,60 @@
+// Automatic initialisation (`llctrack track --init auto`), beyond the paper,
+// whose set-up assumes the frame-0 pose is given.
+//
+//  1. Candidates: every LLC cluster centre's pose (LatentModel::Reconstruct
+//     of kappa_s) at `headings` evenly spaced headings, each with its pelvis
+//     placed from the silhouette and the calibration (PelvisFromSilhouette).
+//     All S x headings candidates are scored in one batch.
+//  2. The best `keep` candidates are refined by the MHT's own machinery
+//     (track/mht.h) on frame 0 with static dynamics: `refine_rounds` MHT
+//     updates whose pelvis and heading spreads shrink geometrically, so the
+//     depth guess (the least certain part of a monocular placement) and the
+//     heading are settled by the likelihood.
+// The result is the best refined state, as a PoseState.
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+
+#include "llctrack/body/body_model.h"
+#include "llctrack/learn/latent_model.h"
+#include "llctrack/likelihood/observation.h"
+#include "llctrack/track/hypothesis_cost.h"
+#include "llctrack/track/mht.h"
+
+namespace llctrack {
+
+struct AutoInitOptions {
+  int headings = 12;       // candidate headings, 2 pi / headings apart
+  int keep = 6;            // candidates refined
+  int refine_rounds = 8;   // MHT updates on frame 0
+  // Spreads of the first refinement round, multiplied by `shrink` per round.
+  double pelvis_sd_mm = 150.0;
+  double heading_sd_rad = 0.3;
+  double shrink = 0.7;
+  MhtOptions mht;  // sample counts and temperature of the refinement
+
+  bool Check(std::string* error) const;
+};
+
+// World position (mm) of the pelvis that makes a body in `pose` (pelvis and
+// heading of `pose` are replaced) project onto the silhouette's bounding
+// box: its depth along the viewing ray makes the projected body as tall as
+// the box (bisection; the projected height falls monotonically with depth),
+// and the ray is moved until the projected body is centred on the box.
+// Throws llctrack::Error when the observation's silhouette is empty.
+Eigen::Vector3d PelvisFromSilhouette(const Observation& observation, const BodyModel& body,
+                                     const PoseState& pose);
+
+// Steps 1-2 above. `cost` must decode LLC latent points (an LlcDecoder over
+// `latent`). Throws llctrack::Error when the silhouette is empty or the
+// options fail Check(). *report (optional) receives the candidates' costs
+// and the refinement's progress, for track.json.
+PoseState AutoInitialize(const Observation& observation, const BodyModel& body,
+                         const LatentModel& latent, HypothesisCost* cost,
+                         const AutoInitOptions& options, std::mt19937_64& rng,
+                         nlohmann::json* report = nullptr);
+
+}  // namespace llctrack

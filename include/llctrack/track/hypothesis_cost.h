@@ -1,0 +1,53 @@
+// The cost of a batch of tracker states on one video frame: the BatchCost the
+// trackers call (track/tracker.h). Per batch: decode the pose coordinates to
+// joint angles (track/pose_decoder.h), pose the body model into cylinders
+// (body/body_model.h, batched), and score every geometry against the frame's
+// Observation with the likelihood engine (likelihood/likelihood.h, batched).
+// The cost is the likelihood's CostTerms::total (pixels), which the paper
+// takes as proportional to the negative log-likelihood (Sec. 3.3).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "llctrack/body/body_model.h"
+#include "llctrack/likelihood/likelihood.h"
+#include "llctrack/likelihood/observation.h"
+#include "llctrack/track/pose_decoder.h"
+#include "llctrack/track/tracker.h"
+
+namespace llctrack {
+
+class HypothesisCost {
+ public:
+  // All three must outlive this object. The decoder's pose dims must equal
+  // the body's pose parameterisation's (checked).
+  HypothesisCost(const BodyModel& body, const PoseDecoder& decoder, Likelihood* likelihood);
+
+  int state_dims() const { return StateDims(decoder_.coordinate_dims()); }
+
+  // Tracker states ((4 + k) x N) -> pose states (pelvis, heading, y).
+  std::vector<PoseState> ToPoseStates(const Eigen::MatrixXd& states) const;
+  PoseState ToPoseState(const Eigen::VectorXd& state) const;
+  // The tracker state of a known pose (Encode of its y).
+  Eigen::VectorXd ToTrackerState(const PoseState& pose) const;
+
+  // Costs of a batch on `observation` (N values, finite).
+  Eigen::VectorXd Evaluate(const Observation& observation, const Eigen::MatrixXd& states);
+  // A BatchCost bound to `observation` (which must outlive it).
+  BatchCost For(const Observation& observation);
+
+  // Hypotheses scored so far.
+  long long evaluations() const { return evaluations_; }
+
+ private:
+  const BodyModel& body_;
+  const PoseDecoder& decoder_;
+  Likelihood* likelihood_;
+  long long evaluations_ = 0;
+  // Reused between batches (the trackers call from one thread).
+  std::vector<BodyGeometry> geometries_;
+  std::vector<CostTerms> terms_;
+};
+
+}  // namespace llctrack

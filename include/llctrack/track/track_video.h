@@ -1,0 +1,173 @@
+// Tracking a video end to end (`llctrack track`), as a library: the CLI and
+// the experiments call these functions.
+//
+// Per frame: the frame's silhouette by background subtraction
+// (likelihood/background_subtraction.h), the Observation at the likelihood
+// resolution (likelihood/observation.h), then one tracker step
+// (track/tracker.h) that scores whole batches of hypotheses through
+// HypothesisCost (decode -> body model -> likelihood). A frame whose
+// silhouette is (nearly) empty is "person absent": the tracker only predicts,
+// and the frame is marked instead of matched against nothing.
+//
+// Methods (paper Sec. 4 budgets by default):
+//   mht       MhtTracker in the LLC latent space, 10 modes       (track/mht.h)
+//   pf        ParticleFilter over all joint angles, 2000 particles (track/particle_filter.h)
+//   apf       AnnealedParticleFilter, 10 layers x 100 particles
+//   gplvm-pf  ParticleFilter in the GPLVM latent space, 200 particles, poses from the GP mean
+// Pelvis and heading follow the learned global dynamics in every method.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "llctrack/body/body_model.h"
+#include "llctrack/body/markers.h"
+#include "llctrack/camera/camera.h"
+#include "llctrack/eval/marker_table.h"
+#include "llctrack/learn/gplvm.h"
+#include "llctrack/learn/latent_model.h"
+#include "llctrack/likelihood/background_subtraction.h"
+#include "llctrack/likelihood/likelihood.h"
+#include "llctrack/likelihood/observation.h"
+#include "llctrack/track/auto_init.h"
+#include "llctrack/track/hypothesis_cost.h"
+#include "llctrack/track/mht.h"
+#include "llctrack/track/motion_priors.h"
+#include "llctrack/track/particle_filter.h"
+#include "llctrack/track/pose_decoder.h"
+#include "llctrack/track/tracking_model.h"
+
+namespace llctrack {
+
+enum class TrackMethod { kMht, kParticleFilter, kAnnealedParticleFilter, kGplvmParticleFilter };
+
+// "mht", "pf", "apf", "gplvm-pf".
+const char* TrackMethodName(TrackMethod method);
+// Throws llctrack::Error "source: unknown tracking method 'x' (expected ...)".
+TrackMethod ParseTrackMethod(const std::string& name, const std::string& source);
+
+struct FrameResult {
+  int frame = 0;
+  bool person_absent = false;  // empty silhouette: predicted, not measured
+  PoseState pose;              // the estimate
+  Markers markers;             // its 15 markers, world mm
+  double cost = 0;             // likelihood cost of the estimate (0 when absent)
+  int evaluations = 0;         // hypotheses scored
+  double ms = 0;               // tracker step (prediction, scoring, update), milliseconds
+  double observation_ms = 0;   // silhouette + observation
+  nlohmann::json summary = nlohmann::json::object();  // modes / particles (tracker-specific)
+};
+
+struct TrackOptions {
+  TrackMethod method = TrackMethod::kMht;
+  // Likelihood engine: "analytic" (default: no rendering, fastest on CPUs) or
+  // "raster" (OSMesa).
+  std::string likelihood = "analytic";
+  LikelihoodOptions likelihood_options;
+  ObservationOptions observation;  // resolution (160 x 120) and chamfer truncation
+  SilhouetteOptions silhouette;
+
+  MhtOptions mht;
+  ParticleFilterOptions pf = DefaultPfOptions();
+  AnnealedParticleFilterOptions apf;
+  ParticleFilterOptions gplvm_pf = DefaultGplvmPfOptions();
+  // The plain filters' joint-angle diffusion per frame is joint_noise_scale x
+  // the mocap's frame-to-frame sd (MotionPriors::pose_step_sd); GPLVM-PF's
+  // latent diffusion is latent_noise_scale x the sd of the GPLVM training
+  // trajectory's frame-to-frame displacement. (The pose_step_sd fields of
+  // pf/apf/gplvm_pf are filled from these and ignored when set.)
+  double joint_noise_scale = 1.0;
+  double latent_noise_scale = 1.0;
+
+  AutoInitOptions auto_init;
+  // A frame is "person absent" when its silhouette covers less than this
+  // fraction of the likelihood image (0.001 of 160 x 120 = 19 pixels).
+  double min_person_area_fraction = 0.001;
+
+  std::uint64_t seed = 1;  // the tracker's only source of randomness
+  int max_frames = 0;      // > 0: track only the first max_frames frames
+
+  // Called after each frame with its result and the number of frames to track.
+  std::function<void(const FrameResult&, int)> progress;
+
+  static ParticleFilterOptions DefaultPfOptions();       // "pf", 2000 particles
+  static ParticleFilterOptions DefaultGplvmPfOptions();  // "gplvm-pf", 200 particles
+  bool Check(std::string* error) const;
+};
+
+struct TrackResult {
+  std::string method;
+  std::string likelihood;
+  double fps = 30.0;         // the video's frame rate
+  bool auto_init = false;
+  nlohmann::json init_report = nlohmann::json::object();  // --init auto's search
+  std::vector<FrameResult> frames;
+
+  // markers.csv's table (eval/marker_table.h), frames 0..F-1.
+  MarkerTable Markers() const;
+  // track.json (docs/formats/track.md).
+  nlohmann::json ToJson() const;
+};
+
+// The per-frame engine, for callers that make their own observations.
+class FrameTracker {
+ public:
+  // Builds the method's decoder, likelihood and tracker. Throws
+  // llctrack::Error when the options fail Check(), the method needs a model
+  // part that is missing (gplvm-pf without a GPLVM), or the model's parts
+  // disagree on the pose vector.
+  FrameTracker(const TrackOptions& options, const TrackingModel& model, const BodyModel& body,
+               double frame_interval_s);
+  ~FrameTracker();
+
+  // Starts from a known frame-0 pose (init.json).
+  void Initialize(const PoseState& pose);
+  // Starts from a search on the first frame (track/auto_init.h); returns the
+  // pose found. Throws llctrack::Error when the frame shows no person.
+  PoseState InitializeAuto(const Observation& first, nlohmann::json* report = nullptr);
+
+  // One frame (call Initialize* first).
+  FrameResult Track(int frame, const Observation& observation);
+
+  const Tracker& tracker() const { return *tracker_; }
+  HypothesisCost& cost() { return *cost_; }
+
+ private:
+  TrackOptions options_;
+  const TrackingModel& model_;
+  const BodyModel& body_;
+  std::mt19937_64 rng_;
+  std::unique_ptr<PoseDecoder> decoder_;
+  std::unique_ptr<Likelihood> likelihood_;
+  std::unique_ptr<HypothesisCost> cost_;
+  std::unique_ptr<Tracker> tracker_;
+  bool initialized_ = false;
+};
+
+// The video to track and how to see the person in it.
+struct VideoInput {
+  std::string video_path;
+  Camera camera;                // calibration of the video's frames (scaled when sizes differ)
+  std::string background_path;  // empty: a MOG2 background learned from the video itself
+};
+
+// Tracks the video from `init` (or, when absent, by --init auto on frame 0).
+// Throws llctrack::Error when a file cannot be read, the camera's aspect
+// ratio differs from the video's, or the person is absent from frame 0 with
+// automatic initialisation.
+TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
+                       const BodyModel& body, const VideoInput& input,
+                       const std::optional<PoseState>& init);
+
+// DIR/markers.csv, DIR/poses.bvh (the tracked motion on the body's skeleton,
+// via WriteBvh) and DIR/track.json, in a StagedDirectory committed at the end.
+void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
+                       const std::string& out_dir);
+
+}  // namespace llctrack

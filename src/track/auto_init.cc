@@ -1,0 +1,212 @@
+#include "llctrack/track/auto_init.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "llctrack/track/sampling.h"
+#include "llctrack/util/error.h"
+
+namespace llctrack {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Depths (mm) searched along the viewing ray.
+constexpr double kNearestDepthMm = 300.0;
+constexpr double kFarthestDepthMm = 60000.0;
+
+struct PixelBox {
+  double left = 0, top = 0, right = 0, bottom = 0;
+  bool valid = false;  // false when a point falls behind the camera
+  double Height() const { return bottom - top; }
+  Eigen::Vector2d Center() const { return {0.5 * (left + right), 0.5 * (top + bottom)}; }
+};
+
+// Image extent of the cylinders: each cap centre pushed by its radius along
+// the world axes, projected.
+PixelBox ProjectedBox(const Camera& camera, const BodyGeometry& geometry) {
+  PixelBox box;
+  box.left = box.top = std::numeric_limits<double>::infinity();
+  box.right = box.bottom = -std::numeric_limits<double>::infinity();
+  const Eigen::Isometry3d cam_from_world = camera.CamFromWorld();
+  for (const TaperedCylinder& part : geometry.parts) {
+    for (int end = 0; end < 2; ++end) {
+      const Eigen::Vector3d& center = end == 0 ? part.start_mm : part.end_mm;
+      const double radius = end == 0 ? part.start_radius_mm : part.end_radius_mm;
+      for (int axis = 0; axis < 3; ++axis) {
+        for (double sign : {-1.0, 1.0}) {
+          const Eigen::Vector3d point = center + sign * radius * Eigen::Vector3d::Unit(axis);
+          if ((cam_from_world * point).z() <= 1.0) return box;
+          const Eigen::Vector2d pixel = camera.Project(point);
+          box.left = std::min(box.left, pixel.x());
+          box.right = std::max(box.right, pixel.x());
+          box.top = std::min(box.top, pixel.y());
+          box.bottom = std::max(box.bottom, pixel.y());
+        }
+      }
+    }
+  }
+  box.valid = true;
+  return box;
+}
+
+Eigen::Vector3d ViewingRay(const Camera& camera, const Eigen::Vector2d& pixel) {
+  const Eigen::Vector2d ideal = camera.HasDistortion() ? camera.Undistort(pixel) : pixel;
+  const Eigen::Vector3d in_camera = camera.K.inverse() * Eigen::Vector3d(ideal.x(), ideal.y(), 1.0);
+  return (camera.R.transpose() * in_camera).normalized();
+}
+
+// Depth along `ray` at which the body's projected height equals `height_px`.
+double DepthForHeight(const Camera& camera, const BodyModel& body, PoseState pose,
+                      const Eigen::Vector3d& ray, double height_px) {
+  const Eigen::Vector3d center = camera.CenterInWorld();
+  BodyGeometry geometry;
+  auto projected_height = [&](double depth) {
+    pose.pelvis_mm = center + depth * ray;
+    body.Pose(pose, &geometry, nullptr);
+    const PixelBox box = ProjectedBox(camera, geometry);
+    return box.valid ? box.Height() : std::numeric_limits<double>::infinity();
+  };
+  double near = kNearestDepthMm, far = kFarthestDepthMm;
+  if (projected_height(far) >= height_px) return far;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    const double middle = std::sqrt(near * far);  // depth is a scale: bisect its log
+    if (projected_height(middle) > height_px) {
+      near = middle;
+    } else {
+      far = middle;
+    }
+  }
+  return std::sqrt(near * far);
+}
+
+// Indices of the `count` lowest costs, lowest first.
+std::vector<int> BestIndices(const Eigen::VectorXd& costs, int count) {
+  std::vector<int> order(costs.size());
+  std::iota(order.begin(), order.end(), 0);
+  count = std::min<int>(count, static_cast<int>(order.size()));
+  std::partial_sort(order.begin(), order.begin() + count, order.end(), [&](int a, int b) {
+    return costs[a] < costs[b] || (costs[a] == costs[b] && a < b);
+  });
+  order.resize(count);
+  return order;
+}
+
+// A frame-0 search: nothing moves between the MHT's "frames".
+GlobalDynamics StaticDynamics() {
+  return GlobalDynamics(std::array<Ar1Component, GlobalDynamics::kMotionDims>{}, 1.0);
+}
+
+}  // namespace
+
+bool AutoInitOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (headings < 1) return fail("auto init: headings must be >= 1");
+  if (keep < 1) return fail("auto init: keep must be >= 1");
+  if (refine_rounds < 0) return fail("auto init: refine_rounds must be >= 0");
+  if (!(pelvis_sd_mm >= 0) || !(heading_sd_rad >= 0)) {
+    return fail("auto init: pelvis_sd_mm and heading_sd_rad must be >= 0");
+  }
+  if (!(shrink > 0 && shrink <= 1)) return fail("auto init: shrink must be in (0, 1]");
+  return mht.Check(error);
+}
+
+Eigen::Vector3d PelvisFromSilhouette(const Observation& observation, const BodyModel& body,
+                                     const PoseState& pose) {
+  if (observation.silhouette_area_px == 0) {
+    throw Error("auto init: the first frame's silhouette is empty (no person to place)");
+  }
+  const cv::Rect rect = cv::boundingRect(observation.silhouette);
+  // Pixel centres run from rect.y to rect.y + height - 1; the pixels' area
+  // spans half a pixel more on each side.
+  const Eigen::Vector2d box_center(rect.x + 0.5 * (rect.width - 1), rect.y + 0.5 * (rect.height - 1));
+  const double box_height = rect.height;
+  const Camera& camera = observation.camera;
+  Eigen::Vector2d aim = box_center;
+  Eigen::Vector3d pelvis = Eigen::Vector3d::Zero();
+  BodyGeometry geometry;
+  PoseState placed = pose;
+  // The pelvis is not the box's centre: aim the ray, place, measure the
+  // projected box's offset, re-aim. Three rounds settle it to a pixel.
+  for (int round = 0; round < 4; ++round) {
+    const Eigen::Vector3d ray = ViewingRay(camera, aim);
+    const double depth = DepthForHeight(camera, body, pose, ray, box_height);
+    pelvis = camera.CenterInWorld() + depth * ray;
+    placed.pelvis_mm = pelvis;
+    body.Pose(placed, &geometry, nullptr);
+    const PixelBox box = ProjectedBox(camera, geometry);
+    if (!box.valid) break;
+    aim += box_center - box.Center();
+  }
+  return pelvis;
+}
+
+PoseState AutoInitialize(const Observation& observation, const BodyModel& body,
+                         const LatentModel& latent, HypothesisCost* cost,
+                         const AutoInitOptions& options, std::mt19937_64& rng,
+                         nlohmann::json* report) {
+  std::string error;
+  if (!options.Check(&error)) throw Error(error);
+  const int clusters = static_cast<int>(latent.clusters().size());
+  const int dims = latent.latent_dim();
+  // Step 1: every cluster centre at every heading, pelvis from the silhouette.
+  Eigen::MatrixXd centres(clusters, dims);
+  for (int s = 0; s < clusters; ++s) centres.row(s) = latent.clusters()[s].mean.transpose();
+  const Eigen::MatrixXd centre_poses = latent.Reconstruct(centres);
+  Eigen::MatrixXd candidates(StateDims(dims), clusters * options.headings);
+  for (int s = 0; s < clusters; ++s) {
+    for (int h = 0; h < options.headings; ++h) {
+      PoseState pose;
+      pose.heading_rad = -kPi + 2.0 * kPi * h / options.headings;
+      pose.y = centre_poses.row(s).transpose();
+      const int column = s * options.headings + h;
+      candidates.col(column).segment<3>(kStatePelvisRow) =
+          PelvisFromSilhouette(observation, body, pose);
+      candidates(kStateHeadingRow, column) = pose.heading_rad;
+      candidates.col(column).tail(dims) = centres.row(s).transpose();
+    }
+  }
+  const Eigen::VectorXd costs = EvaluateBatch(cost->For(observation), candidates);
+  std::vector<Eigen::VectorXd> kept;
+  for (int index : BestIndices(costs, options.keep)) kept.push_back(candidates.col(index));
+  nlohmann::json rounds = nlohmann::json::array();
+  // Step 2: MHT refinement with shrinking global spreads.
+  double scale = 1.0;
+  for (int round = 0; round < options.refine_rounds; ++round) {
+    MhtOptions mht = options.mht;
+    mht.modes = static_cast<int>(kept.size());
+    mht.pelvis_sd_mm = options.pelvis_sd_mm * scale;
+    mht.heading_sd_rad = options.heading_sd_rad * scale;
+    MhtTracker tracker(mht, latent.clusters(), StaticDynamics());
+    tracker.InitializeModes(kept);
+    const FrameEstimate estimate = tracker.Update(cost->For(observation), rng);
+    std::vector<std::pair<double, Eigen::VectorXd>> ranked;
+    for (const MhtMode& mode : tracker.modes()) {
+      if (mode.evaluated) ranked.emplace_back(mode.cost, mode.state);
+    }
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    if (ranked.empty() || ranked.front().first > estimate.cost) {
+      ranked.insert(ranked.begin(), {estimate.cost, estimate.state});
+    }
+    kept.clear();
+    for (const auto& item : ranked) {
+      if (static_cast<int>(kept.size()) < options.keep) kept.push_back(item.second);
+    }
+    rounds.push_back(ranked.front().first);
+    scale *= options.shrink;
+  }
+  if (report) {
+    *report = {{"candidates", candidates.cols()},
+               {"best_candidate_cost", costs.minCoeff()},
+               {"refined_costs", rounds}};
+  }
+  return cost->ToPoseState(kept.front());
+}
+
+}  // namespace llctrack

@@ -1,0 +1,340 @@
+#include "llctrack/track/track_video.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "llctrack/mocap/bvh.h"
+#include "llctrack/util/atomic_file.h"
+#include "llctrack/util/error.h"
+#include "llctrack/util/json_io.h"
+#include "llctrack/util/signals.h"
+
+namespace llctrack {
+namespace {
+
+constexpr const char* kTrackFormat = "llctrack.track";
+constexpr int kTrackVersion = 1;
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::vector<double> ToStd(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+// Per-frame random-walk sd of the GPLVM latent point: the training
+// trajectory's frame-to-frame displacement spread (about its mean).
+Eigen::VectorXd GplvmLatentStepSd(const Gplvm& gplvm) {
+  const LatentDynamics& d = gplvm.dynamics();
+  if (d.displacement_count < 2) {
+    throw Error("gplvm-pf: the GPLVM has no frame-to-frame statistics (trained on single frames)");
+  }
+  return d.displacement_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+}
+
+// The camera for frames of `size`: as calibrated, or scaled when the video
+// was resized (the aspect ratio must agree).
+Camera CameraForFrames(const Camera& camera, cv::Size size, const std::string& video) {
+  if (camera.width == size.width && camera.height == size.height) return camera;
+  const double calibrated = static_cast<double>(camera.width) / camera.height;
+  const double frames = static_cast<double>(size.width) / size.height;
+  if (std::abs(calibrated - frames) > 0.01 * frames) {
+    ThrowFileError(video, "frames are " + std::to_string(size.width) + "x" +
+                              std::to_string(size.height) + " but the camera is calibrated for " +
+                              std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                              " (another aspect ratio)");
+  }
+  return ScaleCamera(camera, size.width, size.height);
+}
+
+SilhouetteExtractor MakeExtractor(const VideoInput& input, const SilhouetteOptions& options) {
+  if (input.background_path.empty()) {
+    return SilhouetteExtractor::LearnedFromVideo(input.video_path, BackgroundModelKind::kMog2,
+                                                 options);
+  }
+  const cv::Mat background = cv::imread(input.background_path, cv::IMREAD_COLOR);
+  if (background.empty()) ThrowFileError(input.background_path, "cannot read the background image");
+  return SilhouetteExtractor::FromBackgroundImage(background, options);
+}
+
+nlohmann::json FrameJson(const FrameResult& frame) {
+  nlohmann::json json = frame.summary;
+  json["frame"] = frame.frame;
+  json["cost"] = frame.cost;
+  json["ms"] = frame.ms;
+  json["observation_ms"] = frame.observation_ms;
+  json["evaluations"] = frame.evaluations;
+  if (frame.person_absent) json["person_absent"] = true;
+  json["pelvis_mm"] = ToStd(frame.pose.pelvis_mm);
+  json["heading_rad"] = frame.pose.heading_rad;
+  return json;
+}
+
+}  // namespace
+
+const char* TrackMethodName(TrackMethod method) {
+  switch (method) {
+    case TrackMethod::kMht: return "mht";
+    case TrackMethod::kParticleFilter: return "pf";
+    case TrackMethod::kAnnealedParticleFilter: return "apf";
+    case TrackMethod::kGplvmParticleFilter: return "gplvm-pf";
+  }
+  return "?";
+}
+
+TrackMethod ParseTrackMethod(const std::string& name, const std::string& source) {
+  for (TrackMethod method : {TrackMethod::kMht, TrackMethod::kParticleFilter,
+                             TrackMethod::kAnnealedParticleFilter,
+                             TrackMethod::kGplvmParticleFilter}) {
+    if (name == TrackMethodName(method)) return method;
+  }
+  ThrowFileError(source, "unknown tracking method '" + name + "' (expected mht, pf, apf or gplvm-pf)");
+}
+
+ParticleFilterOptions TrackOptions::DefaultPfOptions() {
+  ParticleFilterOptions options;
+  options.method = "pf";
+  options.particles = 2000;  // paper Sec. 4
+  return options;
+}
+
+ParticleFilterOptions TrackOptions::DefaultGplvmPfOptions() {
+  ParticleFilterOptions options;
+  options.method = "gplvm-pf";
+  options.particles = 200;  // paper Sec. 4
+  return options;
+}
+
+bool TrackOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (!likelihood_options.Check(error) || !observation.Check(error) || !silhouette.Check(error)) {
+    return false;
+  }
+  if (!mht.Check(error) || !auto_init.Check(error)) return false;
+  // Pose dims are only known with the model; the diffusion is filled in then.
+  if (pf.particles < 1 || gplvm_pf.particles < 1) return fail("track: particles must be >= 1");
+  if (!(pf.temperature > 0) || !(gplvm_pf.temperature > 0)) {
+    return fail("track: particle filter temperatures must be > 0");
+  }
+  if (apf.layers < 1 || apf.particles < 2 || !(apf.survival_rate > 0 && apf.survival_rate < 1)) {
+    return fail("track: apf needs layers >= 1, particles >= 2 and survival_rate in (0, 1)");
+  }
+  if (!(joint_noise_scale >= 0) || !(latent_noise_scale >= 0)) {
+    return fail("track: noise scales must be >= 0");
+  }
+  if (!(min_person_area_fraction >= 0 && min_person_area_fraction < 1)) {
+    return fail("track: min_person_area_fraction must be in [0, 1)");
+  }
+  if (max_frames < 0) return fail("track: max_frames must be >= 0");
+  return true;
+}
+
+MarkerTable TrackResult::Markers() const {
+  MarkerTable table;
+  table.marker_names = MarkerNames();
+  for (const FrameResult& frame : frames) table.AddFrame(frame.frame, frame.markers.ToVector());
+  return table;
+}
+
+nlohmann::json TrackResult::ToJson() const {
+  nlohmann::json json;
+  json["format"] = kTrackFormat;
+  json["version"] = kTrackVersion;
+  json["method"] = method;
+  json["likelihood"] = likelihood;
+  json["fps"] = fps;
+  json["init"] = auto_init ? "auto" : "file";
+  if (auto_init) json["init_search"] = init_report;
+  double total_ms = 0;
+  int absent = 0;
+  nlohmann::json list = nlohmann::json::array();
+  for (const FrameResult& frame : frames) {
+    list.push_back(FrameJson(frame));
+    total_ms += frame.ms + frame.observation_ms;
+    absent += frame.person_absent ? 1 : 0;
+  }
+  json["frames"] = list;
+  const double mean_ms = frames.empty() ? 0.0 : total_ms / frames.size();
+  json["timing"] = {{"mean_ms_per_frame", mean_ms},
+                    {"frames_per_second", mean_ms > 0 ? 1000.0 / mean_ms : 0.0}};
+  json["frames_person_absent"] = absent;
+  return json;
+}
+
+FrameTracker::FrameTracker(const TrackOptions& options, const TrackingModel& model,
+                           const BodyModel& body, double frame_interval_s)
+    : options_(options), model_(model), body_(body), rng_(options.seed) {
+  std::string error;
+  if (!options_.Check(&error)) throw Error(error);
+  if (!(frame_interval_s > 0) || !std::isfinite(frame_interval_s)) {
+    throw Error("track: the frame interval must be positive");
+  }
+  const int dims = body_.pose_parameterization().Dims();
+  if (model_.pose.ComponentNames() != body_.pose_parameterization().ComponentNames()) {
+    throw Error("track: the model's pose vector differs from the body model's");
+  }
+  if (model_.latent.dim() != dims) {
+    throw Error("track: the latent model has " + std::to_string(model_.latent.dim()) +
+                " joint angles, the pose vector " + std::to_string(dims));
+  }
+  CheckPriorsMatch(model_.priors, model_.pose, "motion priors");
+  const MotionPriors priors = model_.priors.ForInterval(frame_interval_s);
+
+  switch (options_.method) {
+    case TrackMethod::kMht:
+      decoder_ = std::make_unique<LlcDecoder>(model_.latent);
+      break;
+    case TrackMethod::kParticleFilter:
+    case TrackMethod::kAnnealedParticleFilter:
+      decoder_ = std::make_unique<JointAngleDecoder>(dims);
+      break;
+    case TrackMethod::kGplvmParticleFilter:
+      if (model_.gplvm.LatentDims() == 0) throw Error("gplvm-pf: no GPLVM model was given");
+      if (model_.gplvm.PoseDims() != dims) {
+        throw Error("gplvm-pf: the GPLVM has " + std::to_string(model_.gplvm.PoseDims()) +
+                    " joint angles, the pose vector " + std::to_string(dims));
+      }
+      decoder_ = std::make_unique<GplvmDecoder>(model_.gplvm);
+      break;
+  }
+  likelihood_ = MakeLikelihood(options_.likelihood, options_.likelihood_options);
+  cost_ = std::make_unique<HypothesisCost>(body_, *decoder_, likelihood_.get());
+
+  switch (options_.method) {
+    case TrackMethod::kMht:
+      tracker_ = std::make_unique<MhtTracker>(options_.mht, model_.latent.clusters(),
+                                              priors.dynamics);
+      break;
+    case TrackMethod::kParticleFilter: {
+      ParticleFilterOptions pf = options_.pf;
+      pf.diffusion.pose_step_sd = options_.joint_noise_scale * priors.pose_step_sd;
+      tracker_ = std::make_unique<ParticleFilter>(pf, dims, priors.dynamics);
+      break;
+    }
+    case TrackMethod::kAnnealedParticleFilter: {
+      AnnealedParticleFilterOptions apf = options_.apf;
+      apf.diffusion.pose_step_sd = options_.joint_noise_scale * priors.pose_step_sd;
+      tracker_ = std::make_unique<AnnealedParticleFilter>(apf, dims, priors.dynamics);
+      break;
+    }
+    case TrackMethod::kGplvmParticleFilter: {
+      ParticleFilterOptions pf = options_.gplvm_pf;
+      pf.diffusion.pose_step_sd = options_.latent_noise_scale * GplvmLatentStepSd(model_.gplvm);
+      tracker_ = std::make_unique<ParticleFilter>(pf, model_.gplvm.LatentDims(), priors.dynamics);
+      break;
+    }
+  }
+}
+
+FrameTracker::~FrameTracker() = default;
+
+void FrameTracker::Initialize(const PoseState& pose) {
+  if (pose.y.size() != body_.pose_parameterization().Dims() || !pose.y.allFinite() ||
+      !pose.pelvis_mm.allFinite() || !std::isfinite(pose.heading_rad)) {
+    throw Error("track: the initial pose is malformed");
+  }
+  tracker_->Initialize(cost_->ToTrackerState(pose), rng_);
+  initialized_ = true;
+}
+
+PoseState FrameTracker::InitializeAuto(const Observation& first, nlohmann::json* report) {
+  // The search runs in the LLC latent space for every method; its result is
+  // then expressed in the method's own pose coordinates.
+  LlcDecoder llc(model_.latent);
+  HypothesisCost llc_cost(body_, llc, likelihood_.get());
+  const PoseState pose =
+      AutoInitialize(first, body_, model_.latent, &llc_cost, options_.auto_init, rng_, report);
+  Initialize(pose);
+  return pose;
+}
+
+FrameResult FrameTracker::Track(int frame, const Observation& observation) {
+  LLCTRACK_CHECK(initialized_) << "Initialize() first";
+  FrameResult result;
+  result.frame = frame;
+  const double image_area = static_cast<double>(observation.width()) * observation.height();
+  result.person_absent =
+      observation.silhouette_area_px < options_.min_person_area_fraction * image_area ||
+      observation.silhouette_area_px == 0;
+  const auto start = std::chrono::steady_clock::now();
+  const FrameEstimate estimate = result.person_absent
+                                     ? tracker_->Predict(rng_)
+                                     : tracker_->Update(cost_->For(observation), rng_);
+  LLCTRACK_CHECK(estimate.state.allFinite()) << "tracker produced a non-finite state";
+  result.pose = cost_->ToPoseState(estimate.state);
+  result.ms = MillisecondsSince(start);
+  LLCTRACK_CHECK(result.pose.y.allFinite()) << "decoder produced a non-finite pose";
+  body_.Pose(result.pose, nullptr, &result.markers);
+  result.cost = estimate.measured ? estimate.cost : 0.0;
+  result.evaluations = estimate.evaluations;
+  result.summary = estimate.summary;
+  return result;
+}
+
+TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
+                       const BodyModel& body, const VideoInput& input,
+                       const std::optional<PoseState>& init) {
+  cv::VideoCapture video(input.video_path);
+  if (!video.isOpened()) ThrowFileError(input.video_path, "cannot open the video");
+  double fps = video.get(cv::CAP_PROP_FPS);
+  if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
+  int total = static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT));
+  if (options.max_frames > 0 && (total <= 0 || options.max_frames < total)) total = options.max_frames;
+
+  SilhouetteExtractor extractor = MakeExtractor(input, options.silhouette);
+  FrameTracker tracker(options, model, body, 1.0 / fps);
+  TrackResult result;
+  result.method = TrackMethodName(options.method);
+  result.likelihood = options.likelihood;
+  result.fps = fps;
+  result.auto_init = !init.has_value();
+  if (init) tracker.Initialize(*init);
+
+  Camera camera;
+  cv::Mat frame_bgr;
+  for (int f = 0; options.max_frames == 0 || f < options.max_frames; ++f) {
+    ThrowIfStopRequested();
+    if (!video.read(frame_bgr) || frame_bgr.empty()) break;
+    if (f == 0) camera = CameraForFrames(input.camera, frame_bgr.size(), input.video_path);
+    const auto start = std::chrono::steady_clock::now();
+    const Observation observation =
+        MakeObservation(extractor.Extract(frame_bgr), camera, options.observation);
+    const double observation_ms = MillisecondsSince(start);
+    if (f == 0 && !init) tracker.InitializeAuto(observation, &result.init_report);
+    FrameResult frame = tracker.Track(f, observation);
+    frame.observation_ms = observation_ms;
+    if (options.progress) options.progress(frame, total);
+    result.frames.push_back(std::move(frame));
+  }
+  if (result.frames.empty()) ThrowFileError(input.video_path, "the video has no frames");
+  return result;
+}
+
+void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
+                       const std::string& out_dir) {
+  StagedDirectory staged(out_dir);
+  const std::filesystem::path folder = staged.path();
+  WriteMarkerCsv((folder / "markers.csv").string(), result.Markers());
+  Motion motion;
+  motion.skeleton = body.skeleton();
+  motion.fps = result.fps;
+  const PoseParameterization& pose = body.pose_parameterization();
+  motion.frames.resize(static_cast<Eigen::Index>(result.frames.size()), pose.NumChannels());
+  Eigen::VectorXd channels;
+  for (size_t f = 0; f < result.frames.size(); ++f) {
+    pose.ToChannels(result.frames[f].pose, &channels);
+    motion.frames.row(static_cast<Eigen::Index>(f)) = channels.transpose();
+  }
+  WriteBvh((folder / "poses.bvh").string(), motion);
+  WriteJsonFile((folder / "track.json").string(), result.ToJson());
+  staged.Commit();
+}
+
+}  // namespace llctrack

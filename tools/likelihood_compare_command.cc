@@ -1,0 +1,201 @@
+// llctrack likelihood-compare: the raster and analytic likelihoods on a
+// synthetic clip (from `llctrack synth`), scored on perturbations of the truth.
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "commands.h"
+#include "llctrack/body/body_model.h"
+#include "llctrack/body/subject.h"
+#include "llctrack/camera/camera.h"
+#include "llctrack/likelihood/analytic_likelihood.h"
+#include "llctrack/likelihood/background_subtraction.h"
+#include "llctrack/likelihood/perturbation_study.h"
+#include "llctrack/likelihood/raster_likelihood.h"
+#include "llctrack/mocap/bvh.h"
+#include "llctrack/util/error.h"
+#include "llctrack/util/json_io.h"
+#include "llctrack/util/signals.h"
+
+namespace llctrack::tools {
+namespace {
+namespace fs = std::filesystem;
+
+struct CompareArgs {
+  std::string clip, camera, resolution = "160x120", report = "likelihood_compare.json";
+  std::string background = "auto";
+  int frames = 8;
+  int samples_per_level = 12;
+  int truncation_px = 10;
+  int threads = 0;
+  double silhouette_weight = 0.0;
+  std::uint64_t seed = 1;
+};
+
+// The manifest's entry for one camera; the error lists the clip's cameras.
+nlohmann::json CameraEntry(const nlohmann::json& manifest, const std::string& name,
+                           const std::string& manifest_path) {
+  const nlohmann::json& cameras = RequireKey(manifest, "cameras", manifest_path);
+  std::string names;
+  for (const nlohmann::json& entry : cameras) {
+    const std::string entry_name = RequireKey(entry, "name", manifest_path).get<std::string>();
+    if (entry_name == name) return entry;
+    names += (names.empty() ? "" : ", ") + entry_name;
+  }
+  throw Error(manifest_path + ": no camera '" + name + "' (the clip has: " + names + ")");
+}
+
+std::string ClipFile(const std::string& clip, const nlohmann::json& entry, const char* key,
+                     const std::string& manifest_path) {
+  const fs::path path = fs::path(clip) / RequireKey(entry, key, manifest_path).get<std::string>();
+  if (!fs::exists(path)) ThrowFileError(path.string(), "missing (named by " + manifest_path + ")");
+  return path.string();
+}
+
+SilhouetteExtractor MakeExtractor(const CompareArgs& args, const std::string& background_path,
+                                  const std::string& video_path) {
+  if (args.background == "image" || (args.background == "auto" && fs::exists(background_path))) {
+    const cv::Mat background = cv::imread(background_path, cv::IMREAD_COLOR);
+    if (background.empty()) ThrowFileError(background_path, "cannot read the background image");
+    return SilhouetteExtractor::FromBackgroundImage(background, {});
+  }
+  const std::string kind = args.background == "auto" ? "mog2" : args.background;
+  return SilhouetteExtractor::LearnedFromVideo(
+      video_path, ParseBackgroundModelKind(kind, "--background"), {});
+}
+
+// `count` frame indices spread evenly over [0, total).
+std::vector<int> SpreadFrames(int total, int count) {
+  std::vector<int> indices;
+  for (int i = 0; i < count; ++i) {
+    const int index = count == 1 ? total / 2 : static_cast<int>((total - 1) * i / (count - 1.0));
+    if (indices.empty() || indices.back() != index) indices.push_back(index);
+  }
+  return indices;
+}
+
+std::vector<StudyFrame> LoadStudyFrames(const CompareArgs& args, const Motion& truth,
+                                        const Camera& camera, const std::string& video_path,
+                                        SilhouetteExtractor* extractor,
+                                        const ObservationOptions& observation_options) {
+  const std::vector<int> wanted = SpreadFrames(truth.NumFrames(), args.frames);
+  cv::VideoCapture video(video_path);
+  if (!video.isOpened()) ThrowFileError(video_path, "cannot open video");
+  std::vector<StudyFrame> frames;
+  cv::Mat image;
+  size_t next = 0;
+  for (int index = 0; next < wanted.size(); ++index) {
+    ThrowIfStopRequested();
+    if (!video.read(image)) {
+      ThrowFileError(video_path, "has " + std::to_string(index) + " frames, the truth " +
+                                     std::to_string(truth.NumFrames()));
+    }
+    if (index != wanted[next]) continue;
+    if (image.cols != camera.width || image.rows != camera.height) {
+      ThrowFileError(video_path, "frame size differs from the camera's");
+    }
+    StudyFrame frame;
+    frame.index = index;
+    frame.truth_channels = truth.frames.row(index).transpose();
+    frame.observation = MakeObservation(extractor->Extract(image), camera, observation_options);
+    frames.push_back(std::move(frame));
+    ++next;
+  }
+  return frames;
+}
+
+void RunCompare(const CompareArgs& args) {
+  const cv::Size resolution = ParseResolution(args.resolution, "--resolution");
+  if (args.frames < 1) throw Error("--frames must be at least 1");
+  if (args.background != "auto" && args.background != "image" && args.background != "mog2" &&
+      args.background != "median") {
+    throw Error("--background: expected auto, image, mog2 or median, got '" + args.background +
+                "'");
+  }
+  const std::string manifest_path = (fs::path(args.clip) / "manifest.json").string();
+  const nlohmann::json manifest = ReadJsonFile(manifest_path);
+  const nlohmann::json entry = CameraEntry(manifest, args.camera, manifest_path);
+  const Camera camera = ReadCameraYaml(ClipFile(args.clip, entry, "camera", manifest_path));
+  const std::string video_path = ClipFile(args.clip, entry, "video", manifest_path);
+  const std::string background_path =
+      (fs::path(args.clip) / RequireKey(entry, "background", manifest_path).get<std::string>())
+          .string();
+  const nlohmann::json& files = RequireKey(manifest, "files", manifest_path);
+  BvhReadOptions bvh_options;
+  bvh_options.unit_mm = 1.0;  // WriteBvh writes millimetres
+  const Motion truth = ReadBvh(ClipFile(args.clip, files, "poses_bvh", manifest_path), bvh_options);
+  const Subject subject = ReadSubjectJson(ClipFile(args.clip, files, "subject", manifest_path));
+  const BodyModel model(truth.skeleton, PoseParameterization::ForSkeleton(truth.skeleton), subject);
+
+  ObservationOptions observation_options;
+  observation_options.width = resolution.width;
+  observation_options.height = resolution.height;
+  observation_options.truncation_px = args.truncation_px;
+  SilhouetteExtractor extractor = MakeExtractor(args, background_path, video_path);
+  const std::vector<StudyFrame> frames =
+      LoadStudyFrames(args, truth, camera, video_path, &extractor, observation_options);
+
+  LikelihoodOptions likelihood_options;
+  likelihood_options.num_threads = args.threads;
+  likelihood_options.silhouette_weight = args.silhouette_weight;
+  RasterLikelihood raster(likelihood_options);
+  AnalyticLikelihood analytic(likelihood_options);
+  PerturbationStudyOptions study_options;
+  study_options.samples_per_level = args.samples_per_level;
+  study_options.seed = args.seed;
+  const PerturbationStudyReport report =
+      RunPerturbationStudy(frames, model, study_options, &raster, &analytic);
+
+  nlohmann::json json = report.ToJson();
+  json["clip"] = args.clip;
+  json["camera"] = args.camera;
+  json["frames"] = nlohmann::json::array();
+  for (const StudyFrame& frame : frames) json["frames"].push_back(frame.index);
+  WriteJsonFile(args.report, json);
+  const fs::path plot_path = fs::path(args.report).parent_path() / "cost_vs_perturbation.png";
+  CostVsPerturbationFigure(report).SavePng(plot_path);
+  std::printf(
+      "%dx%d  %d frames  %d hypotheses per path  spearman %.3f  pearson %.3f\n"
+      "true-pose rank  raster %.3f  analytic %.3f\n"
+      "hypotheses/s    raster %.0f  analytic %.0f\n",
+      resolution.width, resolution.height, report.num_frames, report.num_hypotheses,
+      report.spearman, report.pearson, report.true_pose_rank_raster,
+      report.true_pose_rank_analytic, report.raster_hyp_per_s, report.analytic_hyp_per_s);
+}
+
+}  // namespace
+
+void AddLikelihoodCompareCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "likelihood-compare",
+      "Score perturbations of a synthetic clip's true poses with the raster and the analytic "
+      "likelihood; report their agreement, the true pose's rank and their speed");
+  auto args = std::make_shared<CompareArgs>();
+  cmd->add_option("--clip", args->clip, "clip folder written by `llctrack synth`")->required();
+  cmd->add_option("--camera", args->camera, "camera name in the clip (e.g. cam0)")->required();
+  cmd->add_option("--resolution", args->resolution, "likelihood resolution WxH")
+      ->capture_default_str();
+  cmd->add_option("--report", args->report,
+                  "JSON report; cost_vs_perturbation.png is written beside it")
+      ->capture_default_str();
+  cmd->add_option("--frames", args->frames, "frames studied, spread over the clip")
+      ->capture_default_str();
+  cmd->add_option("--samples-per-level", args->samples_per_level,
+                  "perturbations per size level and frame")
+      ->capture_default_str();
+  cmd->add_option("--truncation", args->truncation_px, "chamfer truncation (likelihood pixels)")
+      ->capture_default_str();
+  cmd->add_option("--silhouette-weight", args->silhouette_weight,
+                  "weight of the 1 - IoU silhouette term (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--background", args->background,
+                  "auto (the clip's background.png, else MOG2), image, mog2 or median")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "CPU threads (0 = all cores)")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "seed of the perturbations")->capture_default_str();
+  cmd->callback([args] { RunCompare(*args); });
+}
+
+}  // namespace llctrack::tools

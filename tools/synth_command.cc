@@ -1,0 +1,92 @@
+// llctrack synth: film a mocap clip with virtual cameras, with ground truth
+// (output layout: docs/formats/synth.md).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "llctrack/camera/camera.h"
+#include "llctrack/synth/synthesize.h"
+
+namespace llctrack::tools {
+
+namespace {
+
+struct SynthArgs {
+  std::string mocap, out, asf;
+  int num_cameras = 4;
+  std::vector<std::string> camera_files;
+  double fps = 30.0;
+  int width = 640, height = 480;
+  double fov_deg = 55.0;
+  std::uint64_t seed = 1;
+  bool motion_blur = false, shadow = false;
+  int frames = 0;
+};
+
+// Given cameras are named after their file's stem (their folder name).
+std::vector<Camera> ReadCameras(const std::vector<std::string>& files) {
+  std::vector<Camera> cameras;
+  for (const std::string& file : files) {
+    Camera camera = ReadCameraYaml(file);
+    camera.name = std::filesystem::path(file).stem().string();
+    cameras.push_back(camera);
+  }
+  return cameras;
+}
+
+void RunSynth(const SynthArgs& args) {
+  SynthOptions options;
+  options.fps = args.fps;
+  options.rig.num_cameras = args.num_cameras;
+  options.rig.width = args.width;
+  options.rig.height = args.height;
+  options.rig.horizontal_fov_deg = args.fov_deg;
+  options.cameras = ReadCameras(args.camera_files);
+  options.seed = args.seed;
+  options.motion_blur = args.motion_blur;
+  options.shadow = args.shadow;
+  options.max_frames = args.frames;
+  options.progress = [](int camera, int frame, int count) {
+    std::fprintf(stderr, "\rsynth: camera %d: frame %d/%d", camera, frame + 1, count);
+    if (frame + 1 == count) std::fputc('\n', stderr);
+  };
+  options.warning = [](const std::string& message) {
+    std::fprintf(stderr, "synth: %s\n", message.c_str());
+  };
+  const SynthSummary summary = SynthesizeMocapFile(args.mocap, args.asf, options, args.out);
+  std::printf("%s: %zu cameras, %d frames at %g fps\n", args.out.c_str(),
+              summary.camera_folders.size(), summary.num_frames, args.fps);
+}
+
+}  // namespace
+
+void AddSynthCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "synth", "Render a mocap clip (BVH or ASF/AMC) as camera videos with ground truth");
+  auto args = std::make_shared<SynthArgs>();
+  cmd->add_option("--mocap", args->mocap, "motion clip: .bvh, or .amc (its .asf found beside it)")
+      ->required();
+  cmd->add_option("--out", args->out, "output folder (replaced atomically)")->required();
+  cmd->add_option("--asf", args->asf, "ASF skeleton for an .amc clip");
+  auto* count = cmd->add_option("--cameras", args->num_cameras,
+                                "number of cameras placed around the walk (default 4)");
+  auto* given =
+      cmd->add_option("--camera", args->camera_files,
+                      "camera.yaml to film with instead (repeatable; folder = file stem)");
+  cmd->add_option("--fps", args->fps, "video frame rate (default 30)");
+  auto* width = cmd->add_option("--width", args->width, "image width of placed cameras (640)");
+  auto* height = cmd->add_option("--height", args->height, "image height of placed cameras (480)");
+  auto* fov = cmd->add_option("--fov", args->fov_deg,
+                              "horizontal field of view of placed cameras, degrees (55)");
+  given->excludes(count)->excludes(width)->excludes(height)->excludes(fov);
+  cmd->add_option("--seed", args->seed, "seed of every random choice (default 1)");
+  cmd->add_flag("--motion-blur", args->motion_blur, "average sub-frames over the shutter time");
+  cmd->add_flag("--shadow", args->shadow, "draw a soft shadow of the person on the ground");
+  cmd->add_option("--frames", args->frames, "render only the first N video frames");
+  cmd->callback([args] { RunSynth(*args); });
+}
+
+}  // namespace llctrack::tools

@@ -1,0 +1,161 @@
+// llctrack track: track the 3-D pose in a video (output layout:
+// docs/formats/track.md). Flags only; the work is TrackVideo
+// (include/llctrack/track/track_video.h).
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "commands.h"
+#include "llctrack/body/body_model.h"
+#include "llctrack/body/init_pose.h"
+#include "llctrack/body/subject.h"
+#include "llctrack/camera/camera.h"
+#include "llctrack/mocap/asf_amc.h"
+#include "llctrack/mocap/motion_io.h"
+#include "llctrack/track/track_video.h"
+#include "llctrack/track/tracking_model.h"
+#include "llctrack/util/error.h"
+#include "llctrack/util/json_io.h"
+
+namespace llctrack::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TrackArgs {
+  std::string model, video, camera, subject, init, method = "mht", likelihood = "analytic";
+  std::string background, resolution = "160x120", out, skeleton, gplvm, priors;
+  std::uint64_t seed = 1;
+  int frames = 0;
+  int threads = 0;
+};
+
+// A synthetic clip's manifest.json (beside subject.json) names the mocap
+// it was made from; its ASF is the subject's skeleton.
+std::string SkeletonFromManifest(const std::string& subject_path) {
+  const fs::path manifest = fs::path(subject_path).parent_path() / "manifest.json";
+  if (!fs::exists(manifest)) return "";
+  const nlohmann::json json = ReadJsonFile(manifest.string());
+  const nlohmann::json source = json.value("source", nlohmann::json::object());
+  std::string asf = source.value("asf", std::string());
+  const std::string mocap = source.value("mocap", std::string());
+  if (asf.empty() && fs::path(mocap).extension() == ".amc") asf = FindAsfForAmc(mocap);
+  if (asf.empty() && fs::path(mocap).extension() == ".bvh") asf = mocap;
+  for (const fs::path& candidate : {fs::path(asf), manifest.parent_path() / asf}) {
+    if (!asf.empty() && fs::exists(candidate)) return candidate.string();
+  }
+  return "";
+}
+
+// The subject's skeleton: --skeleton (an .asf, or any mocap file whose
+// skeleton is taken), else the one the clip's manifest names.
+Skeleton ReadSubjectSkeleton(const TrackArgs& args) {
+  std::string path = args.skeleton;
+  if (path.empty()) path = SkeletonFromManifest(args.subject);
+  if (path.empty()) {
+    throw Error("track: --skeleton is needed (the subject's .asf, or a mocap file on the subject's "
+                "skeleton): no manifest.json beside " + args.subject + " names one");
+  }
+  if (fs::path(path).extension() == ".asf" || fs::path(path).extension() == ".ASF") {
+    return ReadAsf(path);
+  }
+  return ReadMotionFile(path).skeleton;
+}
+
+void PrintProgress(const FrameResult& frame, int total, double elapsed_s) {
+  const double fps = elapsed_s > 0 ? (frame.frame + 1) / elapsed_s : 0.0;
+  std::fprintf(stderr, "\rtrack: frame %d/%d  %.1f frames/s  cost %.3f%s   ", frame.frame + 1, total,
+               fps, frame.cost, frame.person_absent ? "  (person absent)" : "");
+}
+
+void RunTrack(const TrackArgs& args) {
+  std::unique_ptr<tbb::global_control> threads;
+  if (args.threads > 0) {
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    args.threads);
+  }
+  TrackOptions options;
+  options.method = ParseTrackMethod(args.method, "--method");
+  options.likelihood = args.likelihood;
+  const cv::Size resolution = ParseResolution(args.resolution, "--resolution");
+  options.observation.width = resolution.width;
+  options.observation.height = resolution.height;
+  options.seed = args.seed;
+  options.max_frames = args.frames;
+  if (args.frames < 0) throw Error("--frames: must be >= 0");
+
+  TrackingModelSources sources;
+  sources.priors_path = args.priors;
+  sources.gplvm_path = args.gplvm;
+  sources.need_gplvm = options.method == TrackMethod::kGplvmParticleFilter;
+  std::string note;
+  const TrackingModel model = LoadTrackingModel(args.model, sources, &note);
+  if (!note.empty()) std::fprintf(stderr, "track: %s\n", note.c_str());
+
+  const Skeleton skeleton = ReadSubjectSkeleton(args);
+  const Subject subject = ReadSubjectJson(args.subject);
+  std::string why;
+  if (!model.pose.Matches(skeleton, &why)) {
+    throw Error(args.model + ": the model's pose vector does not fit the subject's skeleton: " + why);
+  }
+  const BodyModel body(skeleton, model.pose, subject);
+
+  std::optional<PoseState> init;
+  if (args.init != "auto") init = ReadInitJson(args.init, model.pose);
+
+  VideoInput input;
+  input.video_path = args.video;
+  input.camera = ReadCameraYaml(args.camera);
+  input.background_path = args.background;
+
+  const auto start = std::chrono::steady_clock::now();
+  options.progress = [start](const FrameResult& frame, int total) {
+    PrintProgress(frame, total,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  };
+  const TrackResult result = TrackVideo(options, model, body, input, init);
+  std::fputc('\n', stderr);
+  WriteTrackOutputs(result, body, args.out);
+  const nlohmann::json summary = result.ToJson();
+  std::printf("%s: %zu frames (%d person absent), method %s, %.1f frames/s\n", args.out.c_str(),
+              result.frames.size(), summary["frames_person_absent"].get<int>(),
+              result.method.c_str(), summary["timing"]["frames_per_second"].get<double>());
+}
+
+}  // namespace
+
+void AddTrackCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "track", "Track the 3-D pose of a walking person in a video (MHT in the LLC latent space, or "
+               "a baseline particle filter)");
+  auto args = std::make_shared<TrackArgs>();
+  cmd->add_option("--model", args->model, "model file from llctrack learn")->required();
+  cmd->add_option("--video", args->video, "the video to track")->required();
+  cmd->add_option("--camera", args->camera, "its calibration (camera.yaml)")->required();
+  cmd->add_option("--subject", args->subject, "the subject's body shape (subject.json)")->required();
+  cmd->add_option("--init", args->init, "the frame-0 pose (init.json), or 'auto' to search for it")
+      ->required();
+  cmd->add_option("--method", args->method, "mht (default), pf, apf or gplvm-pf");
+  cmd->add_option("--likelihood", args->likelihood, "analytic (default) or raster");
+  cmd->add_option("--background", args->background,
+                  "image of the empty scene; default: a background learned from the video");
+  cmd->add_option("--seed", args->seed, "random seed (default 1): same seed, same track");
+  cmd->add_option("--frames", args->frames, "track only the first N frames");
+  cmd->add_option("--resolution", args->resolution, "likelihood resolution (default 160x120)");
+  cmd->add_option("--out", args->out, "output folder (replaced atomically)")->required();
+  cmd->add_option("--skeleton", args->skeleton,
+                  "the subject's skeleton: .asf, or a mocap file on it (default: the one the "
+                  "clip's manifest.json names)");
+  cmd->add_option("--gplvm", args->gplvm, "GPLVM file for gplvm-pf (default: the model's section)");
+  cmd->add_option("--priors", args->priors,
+                  "motion priors JSON (default: the model's 'priors' section)");
+  cmd->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  cmd->callback([args] { RunTrack(*args); });
+}
+
+}  // namespace llctrack::tools
