@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
       "track with a multiple hypothesis tracker in the latent space, and evaluate."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "llctrack 0.1.0");
+  llctrack::tools::AddLearnCommand(app);
   llctrack::tools::AddEvalCommand(app);
   llctrack::tools::AddOverlayCommand(app);
   llctrack::tools::AddSynthCommand(app);

@@ -4,6 +4,7 @@
 
 #include "llctrack/body/body_model.h"
 #include "llctrack/body/subject.h"
+#include "llctrack/learn/latent_projection.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -20,7 +21,8 @@ double MeanMarkerDistance(const Markers& a, const Markers& b) {
 }  // namespace
 
 RoundTripError EvaluateRoundTrip(const LatentModel& model, const PoseParameterization& pose,
-                                 const Motion& motion, const std::string& source) {
+                                 const Motion& motion, LatentMapping mapping,
+                                 const std::string& source) {
   if (pose.Dims() != model.dim()) {
     ThrowFileError(source, "the pose parameterisation has " + std::to_string(pose.Dims()) +
                                " components, the latent model " + std::to_string(model.dim()));
@@ -30,13 +32,16 @@ RoundTripError EvaluateRoundTrip(const LatentModel& model, const PoseParameteriz
   const std::vector<PoseState> truth = pose.PoseStates(motion);
   Eigen::MatrixXd poses(truth.size(), pose.Dims());
   for (size_t n = 0; n < truth.size(); ++n) poses.row(n) = truth[n].y.transpose();
-  const Eigen::MatrixXd reconstructed = model.Reconstruct(model.Embed(poses));
-
-  std::vector<PoseState> estimate = truth;
-  for (size_t n = 0; n < truth.size(); ++n) estimate[n].y = reconstructed.row(n).transpose();
   // Marker positions do not depend on the cylinder radii: the default
   // subject for the clip's own skeleton serves.
   const BodyModel body(motion.skeleton, pose, DefaultSubject(motion.skeleton));
+  const Eigen::MatrixXd latent = mapping == LatentMapping::kEquation6
+                                     ? model.Embed(poses)
+                                     : ProjectToLatent(model, body, truth);
+  const Eigen::MatrixXd reconstructed = model.Reconstruct(latent);
+
+  std::vector<PoseState> estimate = truth;
+  for (size_t n = 0; n < truth.size(); ++n) estimate[n].y = reconstructed.row(n).transpose();
   std::vector<Markers> true_markers, estimated_markers;
   body.Pose(truth, nullptr, &true_markers);
   body.Pose(estimate, nullptr, &estimated_markers);

@@ -1,7 +1,10 @@
 #include "llctrack/track/tracking_model.h"
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 
+#include "llctrack/learn/latent_plot.h"
 #include "llctrack/learn/training_data.h"
 #include "llctrack/util/error.h"
 
@@ -87,6 +90,111 @@ TrackingModel LoadTrackingModel(const std::string& model_path, const TrackingMod
                        std::to_string(model.pose.Dims()));
   }
   return model;
+}
+
+}  // namespace llctrack
+
+namespace llctrack {
+namespace {
+
+constexpr double kDegreesPerRadian = 180.0 / M_PI;
+
+void Log(const LearnTrackingModelOptions& options, const std::string& line) {
+  if (options.log) options.log(line);
+}
+
+RoundTripError EvaluateClips(const LatentModel& latent, const PoseParameterization& pose,
+                             const std::vector<MotionClip>& clips, LatentMapping mapping) {
+  std::vector<RoundTripError> parts;
+  for (const MotionClip& clip : clips) {
+    parts.push_back(EvaluateRoundTrip(latent, pose, clip.motion, mapping, clip.path));
+  }
+  return parts.empty() ? RoundTripError{} : CombineRoundTrips(parts);
+}
+
+std::vector<std::string> ClipOfEveryFrame(const std::vector<MotionClip>& clips) {
+  std::vector<std::string> names;
+  for (const MotionClip& clip : clips) {
+    const std::string name = fs::path(clip.path).stem().string();
+    names.insert(names.end(), clip.motion.NumFrames(), name);
+  }
+  return names;
+}
+
+Gplvm TrainGplvmOnClips(const Eigen::MatrixXd& poses, const std::vector<MotionClip>& clips,
+                        const LearnTrackingModelOptions& options,
+                        LearnTrackingModelReport* report) {
+  std::vector<int> lengths;
+  for (const MotionClip& clip : clips) lengths.push_back(clip.motion.NumFrames());
+  Log(options, "GPLVM: " + std::to_string(poses.rows()) + " frames, active set " +
+                   std::to_string(options.gplvm_options.active_set) + ", up to " +
+                   std::to_string(options.gplvm_options.iterations) + " L-BFGS iterations");
+  const auto start = std::chrono::steady_clock::now();
+  GplvmSummary summary;
+  Gplvm gplvm = TrainGplvm(poses, lengths, options.gplvm_options, &summary);
+  report->gplvm_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report->gplvm_reconstruction_rms_deg = summary.reconstruction_rms * kDegreesPerRadian;
+  Log(options, "GPLVM: " + std::to_string(summary.iterations) + " iterations, objective " +
+                   std::to_string(summary.final_objective) + ", reconstruction RMS " +
+                   std::to_string(report->gplvm_reconstruction_rms_deg) + " deg");
+  return gplvm;
+}
+
+}  // namespace
+
+ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
+                             const std::vector<std::string>& validation_clips,
+                             const LearnTrackingModelOptions& options,
+                             LearnTrackingModelReport* report) {
+  LLCTRACK_CHECK(report != nullptr);
+  if (training_clips.empty()) throw Error("no training clips given");
+  const std::vector<MotionClip> train = ReadMotionClips(training_clips, options.fps);
+  const std::vector<MotionClip> validate = ReadMotionClips(validation_clips, options.fps);
+
+  LearnedModel learned;
+  learned.pose = ParameterizeClips(train);
+  const Eigen::MatrixXd poses = StackPoses(learned.pose, train);
+  Log(options, "learning: " + std::to_string(poses.rows()) + " frames x " +
+                   std::to_string(poses.cols()) + " pose components from " +
+                   std::to_string(train.size()) + " clips at " + std::to_string(options.fps) +
+                   " fps");
+  learned.latent = LearnLatentModel(poses, options.learn, &report->summary);
+
+  TrainingInfo& info = learned.training;
+  info.clips = training_clips;
+  info.frames = static_cast<int>(poses.rows());
+  info.fps = options.fps;
+  info.options = options.learn;
+  info.options.mfa.progress = nullptr;
+  info.loglik_per_frame = report->summary.loglik_per_row;
+  info.em_iterations = report->summary.mfa.iterations;
+  info.em_converged = report->summary.mfa.converged;
+  info.seconds = report->summary.seconds;
+
+  report->frames = info.frames;
+  report->dims = static_cast<int>(poses.cols());
+  report->seconds = report->summary.seconds;
+  const auto evaluate = [&](const std::vector<MotionClip>& clips, LatentMapping mapping) {
+    return EvaluateClips(learned.latent, learned.pose, clips, mapping);
+  };
+  report->train = evaluate(train, LatentMapping::kMarkerProjection);
+  report->validate = evaluate(validate, LatentMapping::kMarkerProjection);
+  report->train_eq6 = evaluate(train, LatentMapping::kEquation6);
+  report->validate_eq6 = evaluate(validate, LatentMapping::kEquation6);
+  report->training_latent = learned.latent.Embed(poses);
+  report->training_cluster = MostResponsibleCluster(learned.latent, poses);
+  report->training_clip = ClipOfEveryFrame(train);
+
+  ModelFile file = ToModelFile(learned);
+  std::vector<const Motion*> motions;
+  for (const MotionClip& clip : train) motions.push_back(&clip.motion);
+  SetMotionPriorsSection(FitMotionPriors(motions, learned.pose, 1.0 / options.fps), &file);
+  if (options.gplvm) {
+    const Gplvm gplvm = TrainGplvmOnClips(poses, train, options, report);
+    file.Set({kGplvmSectionName, kGplvmJsonVersion, gplvm.ToJson()});
+  }
+  return file;
 }
 
 }  // namespace llctrack

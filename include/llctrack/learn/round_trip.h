@@ -1,6 +1,7 @@
 // How well a latent model reproduces poses through the latent space: the
-// round trip y -> g -> y (LatentModel::Embed, then Reconstruct), measured on
-// the pose vector and on the 15 evaluation markers (body/markers.h).
+// round trip y -> g -> y (y -> g by Eq. 6 or by projection on the body's
+// markers, then LatentModel::Reconstruct), measured on the pose vector and
+// on the 15 evaluation markers (body/markers.h).
 #pragma once
 
 #include <string>
@@ -11,6 +12,12 @@
 #include "llctrack/mocap/skeleton.h"
 
 namespace llctrack {
+
+// The y -> g half of the round trip.
+enum class LatentMapping {
+  kEquation6,         // LatentModel::Embed
+  kMarkerProjection,  // ProjectToLatent (learn/latent_projection.h)
+};
 
 struct RoundTripError {
   int frames = 0;
@@ -30,7 +37,8 @@ struct RoundTripError {
 // must match the motion's skeleton layout and the model's dimension (throws
 // llctrack::Error otherwise).
 RoundTripError EvaluateRoundTrip(const LatentModel& model, const PoseParameterization& pose,
-                                 const Motion& motion, const std::string& source = "motion");
+                                 const Motion& motion, LatentMapping mapping,
+                                 const std::string& source = "motion");
 
 // Pools several clips' errors as if they were one clip (frame-weighted).
 RoundTripError CombineRoundTrips(const std::vector<RoundTripError>& parts);

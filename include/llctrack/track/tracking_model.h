@@ -12,10 +12,14 @@
 // is and relative to the model's folder) — in which case `note` says so.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "llctrack/body/pose_vector.h"
 #include "llctrack/learn/gplvm.h"
+#include "llctrack/learn/learner.h"
+#include "llctrack/learn/round_trip.h"
 #include "llctrack/learn/latent_model.h"
 #include "llctrack/learn/model_file.h"
 #include "llctrack/track/motion_priors.h"
@@ -48,5 +52,50 @@ struct TrackingModelSources {
 // fallback was used.
 TrackingModel LoadTrackingModel(const std::string& model_path, const TrackingModelSources& sources,
                                 std::string* note = nullptr);
+
+// What `llctrack learn` does, as a library call: everything the trackers
+// need, learned from training clips, plus how well it reproduces them and
+// some held-out clips.
+struct LearnTrackingModelOptions {
+  LearnOptions learn;  // the LLC model (learn/learner.h); its defaults are the paper's
+  // Frame rate the clips are resampled to: the tracked videos' rate (synth's
+  // default), so the priors and latent steps are per video frame.
+  double fps = 30.0;
+  // Train the GPLVM of the GPLVM particle filter too (section "gplvm").
+  bool gplvm = true;
+  GplvmOptions gplvm_options;
+  // One line per stage and EM iteration, for progress on stderr; may be empty.
+  std::function<void(const std::string& line)> log;
+};
+
+struct LearnTrackingModelReport {
+  int frames = 0;  // N training poses
+  int dims = 0;    // D
+  LearnSummary summary;
+  // y -> g -> y on the training clips and on the validation clips
+  // (frames == 0 when none); y -> g by projection on the markers
+  // (learn/latent_projection.h, which says why) and by Eq. 6.
+  RoundTripError train, validate;
+  RoundTripError train_eq6, validate_eq6;
+  double gplvm_seconds = 0;
+  double gplvm_reconstruction_rms_deg = 0;
+  double seconds = 0;  // the LLC learning alone (LearnSummary::seconds)
+  // For the latent plot and table: g of every training frame, its cluster
+  // and the clip it came from.
+  Eigen::MatrixXd training_latent;
+  std::vector<int> training_cluster;
+  std::vector<std::string> training_clip;
+};
+
+// Reads the training clips (and validation clips, which may be empty),
+// learns the latent model, fits the motion priors, optionally the GPLVM, and
+// returns the model file with the sections "pose", "latent", "training",
+// "priors" and maybe "gplvm". Throws llctrack::Error naming the file for
+// unreadable clips, clips on another skeleton layout, or too little data for
+// the options.
+ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
+                             const std::vector<std::string>& validation_clips,
+                             const LearnTrackingModelOptions& options,
+                             LearnTrackingModelReport* report);
 
 }  // namespace llctrack
