@@ -20,12 +20,10 @@ double NearestEquivalent(double angle, double reference) {
   return angle + 360.0 * std::round((reference - angle) / 360.0);
 }
 
-// The pose a fraction `w` of the way from frame `a` to frame `b`. Joints
-// with three rotation channels: slerp of the local rotation; joints with
-// fewer: linear in their angles (their rotations stay on the joint's own
-// axes); translations: linear.
-Eigen::VectorXd InterpolateFrames(const Skeleton& skeleton, const Eigen::VectorXd& a,
-                                  const Eigen::VectorXd& b, double w) {
+}  // namespace
+
+Eigen::VectorXd InterpolatePoses(const Skeleton& skeleton, const Eigen::VectorXd& a,
+                                 const Eigen::VectorXd& b, double w) {
   Eigen::VectorXd b_near = b;  // b's angles moved next to a's (no 360 deg detours)
   int offset = 0;
   for (const Joint& joint : skeleton.joints) {
@@ -48,8 +46,6 @@ Eigen::VectorXd InterpolateFrames(const Skeleton& skeleton, const Eigen::VectorX
   }
   return out;
 }
-
-}  // namespace
 
 Motion ResampleMotion(const Motion& motion, double target_fps) {
   if (!(target_fps > 0) || !std::isfinite(target_fps))
@@ -83,8 +79,8 @@ Motion ResampleMotion(const Motion& motion, double target_fps) {
     }
     const int after = before + 1;
     const double w = source_time - before;
-    out.frames.row(k) = InterpolateFrames(motion.skeleton, motion.frames.row(before).transpose(),
-                                          motion.frames.row(after).transpose(), w)
+    out.frames.row(k) = InterpolatePoses(motion.skeleton, motion.frames.row(before).transpose(),
+                                         motion.frames.row(after).transpose(), w)
                             .transpose();
   }
   return out;

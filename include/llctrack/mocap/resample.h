@@ -17,6 +17,15 @@ namespace llctrack {
 // target_fps or motion.fps is not positive and finite.
 Motion ResampleMotion(const Motion& motion, double target_fps);
 
+// The pose a fraction `w` in [0, 1] of the way from frame `a` to frame `b`
+// (channel vectors of `skeleton`). Joints with three rotation channels: slerp
+// of the local rotation (converted back nearest the linearly interpolated
+// angles); joints with fewer: linear in their angles, each moved within 180
+// deg of a's first (their rotations stay on the joint's own axes);
+// translations: linear.
+Eigen::VectorXd InterpolatePoses(const Skeleton& skeleton, const Eigen::VectorXd& a,
+                                 const Eigen::VectorXd& b, double w);
+
 // Removes 360-degree jumps from every rotation channel over time: each value
 // is moved by a multiple of 360 deg to lie within 180 deg of the previous
 // frame's. The pose of every frame is unchanged.
