@@ -17,6 +17,7 @@
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 #include "llctrack/util/signals.h"
+#include "llctrack/util/video_io.h"
 
 namespace llctrack::tools {
 namespace {
@@ -80,8 +81,7 @@ std::vector<StudyFrame> LoadStudyFrames(const CompareArgs& args, const Motion& t
                                         SilhouetteExtractor* extractor,
                                         const ObservationOptions& observation_options) {
   const std::vector<int> wanted = SpreadFrames(truth.NumFrames(), args.frames);
-  cv::VideoCapture video(video_path);
-  if (!video.isOpened()) ThrowFileError(video_path, "cannot open video");
+  cv::VideoCapture video = OpenVideo(video_path);
   std::vector<StudyFrame> frames;
   cv::Mat image;
   size_t next = 0;
@@ -124,7 +124,11 @@ void RunCompare(const CompareArgs& args) {
   const nlohmann::json& files = RequireKey(manifest, "files", manifest_path);
   BvhReadOptions bvh_options;
   bvh_options.unit_mm = 1.0;  // WriteBvh writes millimetres
-  const Motion truth = ReadBvh(ClipFile(args.clip, files, "poses_bvh", manifest_path), bvh_options);
+  Motion truth = ReadBvh(ClipFile(args.clip, files, "poses_bvh", manifest_path), bvh_options);
+  // BVH has no skeleton name; the manifest records the source skeleton's,
+  // which the subject file was made for.
+  const nlohmann::json& source = RequireKey(manifest, "source", manifest_path);
+  truth.skeleton.name = RequireKey(source, "skeleton", manifest_path).get<std::string>();
   const Subject subject = ReadSubjectJson(ClipFile(args.clip, files, "subject", manifest_path));
   const BodyModel model(truth.skeleton, PoseParameterization::ForSkeleton(truth.skeleton), subject);
 

@@ -16,6 +16,14 @@ namespace {
 // A sample deeper than this inside another part's outline is hidden (header, step 3).
 constexpr double kHiddenDepthPx = 0.5;
 
+// Where the raster edge pixels lie (header, step 2): a pixel centre at depth
+// s inside a straight boundary of unit inward normal n has a 4-neighbour
+// outside it iff s < max(|n.x|, |n.y|), so the edge pixels fill a band of that
+// depth; the samples are scored at the band's centre line.
+double EdgeBandCentreDepth(const Eigen::Vector2d& inward_normal) {
+  return 0.5 * inward_normal.cwiseAbs().maxCoeff();
+}
+
 struct Segment {
   Eigen::Vector2d a;
   Eigen::Vector2d b;
@@ -25,7 +33,8 @@ struct Segment {
 struct AnalyticWorkspace {
   std::vector<CylinderOutline> outlines;
   std::vector<Eigen::Vector2d> pinhole;  // per sample, undistorted (for occlusion)
-  std::vector<Eigen::Vector2d> pixel;    // per sample, distorted (for scoring)
+  std::vector<Eigen::Vector2d> pixel;    // per sample, distorted, on the outline
+  std::vector<Eigen::Vector2d> scored;   // per sample, `pixel` moved onto the edge band
   std::vector<int> owner;                // per sample, index into outlines
   std::vector<int> chain_begin;          // per outline: first sample (+ one past the end)
   std::vector<char> visible;
@@ -50,6 +59,7 @@ void ProjectOutlines(const Observation& observation, const BodyGeometry& geometr
 void SampleOutlines(const Camera& camera, double spacing_px, AnalyticWorkspace* ws) {
   ws->pinhole.clear();
   ws->pixel.clear();
+  ws->scored.clear();
   ws->owner.clear();
   ws->chain_begin.clear();
   const bool distorted = camera.HasDistortion();
@@ -59,8 +69,15 @@ void SampleOutlines(const Camera& camera, double spacing_px, AnalyticWorkspace* 
     const size_t n = outline.polygon_px.size();
     for (size_t i = 0; i < n; ++i) {
       const size_t j = (i + 1) % n;
-      const double length = (outline.polygon_px[j] - outline.polygon_px[i]).norm();
+      const Eigen::Vector2d edge = outline.polygon_px[j] - outline.polygon_px[i];
+      const double length = edge.norm();
       const int steps = std::max(1, static_cast<int>(std::ceil(length / spacing_px)));
+      // Inside is to the left of an edge in (x right, y down) pixels
+      // (cylinder_outline.h); segments and points have no inside.
+      const Eigen::Vector2d inward = n >= 3 && length > 0.0
+                                         ? Eigen::Vector2d(-edge.y() / length, edge.x() / length)
+                                         : Eigen::Vector2d(0.0, 0.0);
+      const Eigen::Vector2d band_offset = EdgeBandCentreDepth(inward) * inward;
       const int count = n == 1 ? 1 : steps;  // a closed chain: the end vertex starts the next edge
       for (int s = 0; s < count; ++s) {
         const double t = static_cast<double>(s) / steps;
@@ -69,6 +86,7 @@ void SampleOutlines(const Camera& camera, double spacing_px, AnalyticWorkspace* 
         const Eigen::Vector2d pinhole = camera.ProjectPinhole(world);
         ws->pinhole.push_back(pinhole);
         ws->pixel.push_back(distorted ? camera.Project(world) : pinhole);
+        ws->scored.push_back(ws->pixel.back() + band_offset);
         ws->owner.push_back(static_cast<int>(o));
       }
       if (n == 1) break;
@@ -147,7 +165,7 @@ double MeanModelToObservation(const Observation& observation, const AnalyticWork
   int count = 0;
   for (size_t s = 0; s < ws.pixel.size(); ++s) {
     if (!ws.visible[s]) continue;
-    sum += BilinearDistance(observation.edge_distance, ws.pixel[s]);
+    sum += BilinearDistance(observation.edge_distance, ws.scored[s]);
     ++count;
   }
   *scored = count;
@@ -168,9 +186,9 @@ void CollectSegments(AnalyticWorkspace* ws) {
       const int next = begin + (i + 1) % n;
       const int previous = begin + (i + n - 1) % n;
       if (n > 1 && ws->visible[next]) {
-        ws->segments.push_back({ws->pixel[s], ws->pixel[next]});
+        ws->segments.push_back({ws->scored[s], ws->scored[next]});
       } else if (n == 1 || !ws->visible[previous]) {
-        ws->segments.push_back({ws->pixel[s], ws->pixel[s]});
+        ws->segments.push_back({ws->scored[s], ws->scored[s]});
       }
     }
   }

@@ -6,7 +6,14 @@
 //     cap ellipses, whose convex hull is the part's image outline.
 //  2. Points are sampled along every outline edge every sample_spacing_px
 //     (in 3-D between the edge's world end points, then projected with the
-//     camera's distortion).
+//     camera's distortion). Each sample is then scored half the depth of the
+//     raster edge band inside the outline: the observed (and raster model)
+//     edge pixels are silhouette pixels with a 4-neighbour outside, whose
+//     centres lie between 0 and max(|n.x|, |n.y|) pixels inside a straight
+//     boundary of normal n, so the band's centre line is where a sample
+//     on the exact outline is best compared with them. Without this shift
+//     the analytic cost at the true pose is biased up by about half a pixel
+//     per term, and poses that shrink thin parts score better than the truth.
 //  3. Self-occlusion. The observation is a silhouette, so only the outer
 //     boundary of the union of the parts' projections can be matched; depth
 //     order does not matter (whichever part is in front, a point inside
