@@ -83,11 +83,12 @@ llctrack_module(likelihood DEPS llctrack_render)
 llctrack_module(synth DEPS llctrack_render llctrack_eval)
 llctrack_module(track DEPS llctrack_likelihood llctrack_learn)
 llctrack_module(eval DEPS llctrack_util)
+llctrack_module(experiment DEPS llctrack_synth llctrack_track llctrack_eval)
 
 add_library(llctrack INTERFACE)
 target_link_libraries(llctrack INTERFACE llctrack_util llctrack_mocap llctrack_camera llctrack_body
                       llctrack_render llctrack_learn llctrack_likelihood llctrack_synth
-                      llctrack_track llctrack_eval)
+                      llctrack_track llctrack_eval llctrack_experiment)
 
 # The command-line front end: one executable with subcommands (tools/*.cc).
 file(GLOB LLCTRACK_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cc)
@@ -118,14 +119,14 @@ if(LLCTRACK_BUILD_TESTS)
       LLCTRACK_CLI="$<TARGET_FILE:llctrack_cli>")
     # Unit tests link only their module (and its dependencies) so a module's
     # tests build without the rest; the integration-level modules link all.
-    if(name MATCHES "^(likelihood|synth|track|tools)$")
+    if(name MATCHES "^(likelihood|synth|track|experiment|tools)$")
       target_link_libraries(${name}_test PRIVATE llctrack GTest::gtest GTest::gmock)
     else()
       target_link_libraries(${name}_test PRIVATE llctrack_${name} GTest::gtest GTest::gmock)
     endif()
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endfunction()
-  foreach(m util mocap camera body render learn likelihood synth track eval tools)
+  foreach(m util mocap camera body render learn likelihood synth track eval experiment tools)
     llctrack_module_tests(${m})
   endforeach()
   if(TARGET tools_test)

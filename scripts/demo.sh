@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The demo: the whole chain on the bundled data, on a fresh clone, headless.
 #   learn the latent walking model from subject 07 (assets/cmu/amc/07),
-#   synthesise one test clip of subject 39 filmed by one camera,
-#   track it with the MHT, evaluate against the ground truth,
+#   synthesise test clip 39_01 of subject 39 filmed by one camera, track it
+#   with the MHT and score it (llctrack experiment: error plot and summary),
 #   and draw the overlay video with a contact sheet.
 # Usage: scripts/demo.sh [OUT_DIR=demo-out]   (run scripts/bootstrap.sh first)
 set -euo pipefail
@@ -13,32 +13,27 @@ mkdir -p "$out"
 step() { echo; echo "== demo: $* =="; }
 start=$(date +%s)
 
-step "1/5 learn the latent space from subject 07 (validate on 39_01)"
+step "1/3 learn the latent space from subject 07 (validate on 39_01)"
 "$bin" learn --mocap assets/cmu/amc/07/*.amc --validate assets/cmu/amc/39/39_01.amc \
-  --out "$out/model.llc" --report "$out/learn_report.json"
+  --out "$out/model.json" --report "$out/learn_report.json" --no-gplvm
 
-step "2/5 synthesise test clip 39_01 (one camera)"
-"$bin" synth --mocap assets/cmu/amc/39/39_01.amc --cameras 1 --out "$out/clip"
+step "2/3 synthesise clip 39_01 (one camera), track it with the MHT, score it"
+"$bin" experiment --model "$out/model.json" --mocap assets/cmu/amc/39/39_01.amc \
+  --methods mht --cameras 1 --out "$out/experiment"
+cat "$out/experiment/summary.md"
 
-step "3/5 track it with the MHT"
-cam="$out/clip/cam0"
-"$bin" track --model "$out/model.llc" --video "$cam"/video.* --camera "$cam/camera.yaml" \
-  --subject "$out/clip/subject.json" --init "$out/clip/init.json" --background "$cam/background.png" \
-  --method mht --out "$out/track"
-
-step "4/5 evaluate (mean 15-marker 3-D error)"
-"$bin" eval --truth "$out/clip/truth_markers.csv" --estimate "$out/track/markers.csv" \
-  --report "$out/eval.json" | tee "$out/summary.txt"
-
-step "5/5 overlay video and contact sheet"
-"$bin" overlay --video "$cam"/video.* --camera "$cam/camera.yaml" --track "$out/track" \
-  --subject "$out/clip/subject.json" --truth "$out/clip/truth_markers.csv" \
+step "3/3 overlay video and contact sheet"
+clip="$out/experiment/clips/39_01"
+cam="$clip/cam0"
+track="$out/experiment/runs/39_01/cam0/mht/track"
+"$bin" overlay --video "$cam"/video.* --camera "$cam/camera.yaml" --track "$track" \
+  --subject "$clip/subject.json" --truth "$clip/truth_markers.csv" \
   --out "$out/overlay.mp4" --contact-sheet 8
 
 echo
 echo "demo finished in $(( $(date +%s) - start )) s. Outputs in $out/:"
-echo "  model.llc, learn_report.json, latent.png   the learned latent space (Fig. 3)"
-echo "  clip/                                      the synthetic video and its ground truth"
-echo "  track/                                     markers.csv, poses.bvh, track.json"
-echo "  eval.json, summary.txt                     the 15-marker error"
-echo "  overlay.mp4, overlay_sheet.png             the tracked model over the video"
+echo "  model.json, learn_report.json, latent.png     the learned latent space (Fig. 3)"
+echo "  experiment/summary.md, error_vs_frame.png     the 15-marker error (Fig. 4, MHT only)"
+echo "  experiment/clips/39_01/                       the synthetic video and its ground truth"
+echo "  experiment/runs/39_01/cam0/mht/track/         markers.csv, poses.bvh, track.json"
+echo "  overlay.mp4, overlay_sheet.png                the tracked model over the video"

@@ -9,6 +9,7 @@
 namespace llctrack::tools {
 
 void AddEvalCommand(CLI::App& app);
+void AddExperimentCommand(CLI::App& app);
 void AddLearnCommand(CLI::App& app);
 void AddOverlayCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "llctrack 0.1.0");
   llctrack::tools::AddLearnCommand(app);
   llctrack::tools::AddEvalCommand(app);
+  llctrack::tools::AddExperimentCommand(app);
   llctrack::tools::AddOverlayCommand(app);
   llctrack::tools::AddSynthCommand(app);
   llctrack::tools::AddLikelihoodCompareCommand(app);

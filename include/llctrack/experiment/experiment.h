@@ -1,0 +1,88 @@
+// The paper's comparison (Sec. 4, Fig. 4) as one restartable job: for every
+// test clip, synthesise its camera videos, track every camera monocularly
+// with every method from init.json, and score each track with the
+// 15-marker error (eval/marker_error.h).
+//
+// Layout of the output folder (docs/EXPERIMENT.md):
+//   clips/<clip>/               llctrack synth output (cam0..camN, truth, init)
+//   runs/<clip>/<camera>/<method>/
+//       track/                  llctrack track output (markers.csv, track.json, poses.bvh)
+//       eval.json               the run's score; written last, so its presence
+//                               means the run is finished
+//       failed.json             instead of eval.json when the run failed
+//       log.txt                 stdout and stderr of the child processes
+//   results.json, summary.md, error_vs_frame.png   (WriteExperimentReports)
+//
+// Every synth and track runs as a child process of `executable` (the
+// llctrack binary), so a crash is one failed run, recorded with its cause,
+// while the others go on. Restarting with the same options skips finished
+// runs and clips and retries failed ones; a stop request (SIGINT/SIGTERM,
+// util/signals.h) stops the children and leaves only finished runs behind.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace llctrack {
+
+struct ExperimentOptions {
+  std::string model;                // model file of `llctrack learn`
+  std::vector<std::string> clips;   // mocap files of the test subject(s)
+  std::vector<std::string> methods = {"mht", "pf", "apf", "gplvm-pf"};
+  int cameras = 4;                  // synthetic cameras per clip
+  int frames = 0;                   // > 0: only the first N video frames of each clip
+  // > 0: one more clip per subject (the file name's part before '_'),
+  // "long-<subject>": the subject's clips chained (synth --concat),
+  // repeated as needed, to at least this many frames at 30 fps.
+  int long_frames = 0;
+  std::uint64_t seed = 1;           // synth and track seeds
+  int jobs = 0;                     // runs in parallel; 0: one per core
+  std::string likelihood;           // empty: track's default
+  std::string resolution;           // empty: track's default
+  std::string executable;           // the llctrack binary; empty: this process's
+  // One line per started or finished run; may be empty.
+  std::function<void(const std::string&)> log;
+
+  // False (with a reason) for no model, no clips, no or unknown methods,
+  // cameras < 1, frames < 0, long_frames < 0, jobs < 0.
+  bool Check(std::string* error) const;
+};
+
+// One (clip, camera, method) run.
+struct ExperimentRun {
+  std::string clip, camera, method;
+  bool ok = false;
+  std::string error;  // why it failed (when !ok)
+  int frames = 0;
+  double mean_mm = 0, median_mm = 0, p90_mm = 0, max_mm = 0;
+  int frames_over_200mm = 0;
+  double fps = 0;  // tracking speed, frames per second (track.json)
+  std::vector<double> per_frame_mm;
+  bool resumed = false;  // finished by an earlier invocation
+
+  nlohmann::json ToJson() const;
+};
+
+struct ExperimentResults {
+  std::vector<std::string> clips;    // clip names, in order (long ones last)
+  std::vector<std::string> methods;  // as given
+  std::vector<ExperimentRun> runs;   // clip-major, then camera, then method
+};
+
+// Runs (or resumes) the experiment in `out_dir` (created if needed). Throws
+// llctrack::Error for invalid options, an unreadable model or clip, or an
+// output folder that cannot be written; failures of single runs are
+// recorded in the results instead.
+ExperimentResults RunExperiment(const ExperimentOptions& options, const std::string& out_dir);
+
+// results.json, summary.md and error_vs_frame.png in `out_dir`, atomically.
+//   results.json: {"runs": [ExperimentRun::ToJson()...],
+//                  "summary": {"<method>": {"mean_mm", "median_mm", "fps", "runs", "failed"}}}
+// The summary pools every frame of the method's successful runs (mean and
+// median over frames); fps is the mean over runs.
+void WriteExperimentReports(const ExperimentResults& results, const std::string& out_dir);
+
+}  // namespace llctrack

@@ -1,0 +1,378 @@
+#include "llctrack/experiment/experiment.h"
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "llctrack/eval/marker_error.h"
+#include "llctrack/eval/marker_table.h"
+#include "llctrack/mocap/motion_io.h"
+#include "llctrack/util/atomic_file.h"
+#include "llctrack/util/error.h"
+#include "llctrack/util/json_io.h"
+#include "llctrack/util/signals.h"
+#include "llctrack/util/subprocess.h"
+
+namespace llctrack {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kVideoFps = 30.0;  // synth's default frame rate
+
+const std::set<std::string>& KnownMethods() {
+  static const std::set<std::string> methods = {"mht", "pf", "apf", "gplvm-pf"};
+  return methods;
+}
+
+// A clip to synthesise: its name and the synth arguments that make it.
+struct ClipPlan {
+  std::string name;
+  std::vector<std::string> synth_args;
+  bool ok = false;
+  std::string error;
+};
+
+std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+// "39_07" -> "39"; a name without '_' is its own subject.
+std::string SubjectOf(const std::string& clip_path) {
+  const std::string stem = Stem(clip_path);
+  return stem.substr(0, stem.find('_'));
+}
+
+// The subject's clips in order, repeated until their frames at 30 fps sum to
+// at least `min_frames` (plus one clip: chaining blends away a little at
+// every junction).
+std::vector<std::string> RepeatToLength(const std::vector<std::string>& clips, int min_frames) {
+  std::vector<int> lengths;
+  for (const std::string& clip : clips) {
+    MotionReadOptions read;
+    read.target_fps = kVideoFps;
+    lengths.push_back(ReadMotionFile(clip, read).NumFrames());
+  }
+  std::vector<std::string> chain;
+  long total = 0;
+  for (size_t i = 0; total < min_frames || chain.size() < clips.size(); ++i) {
+    chain.push_back(clips[i % clips.size()]);
+    total += lengths[i % clips.size()];
+  }
+  chain.push_back(clips[chain.size() % clips.size()]);
+  return chain;
+}
+
+std::vector<ClipPlan> PlanClips(const ExperimentOptions& options) {
+  std::vector<ClipPlan> plans;
+  std::map<std::string, std::vector<std::string>> by_subject;
+  std::vector<std::string> subjects;
+  const std::string seed = std::to_string(options.seed);
+  const std::string cameras = std::to_string(options.cameras);
+  for (const std::string& clip : options.clips) {
+    ClipPlan plan;
+    plan.name = Stem(clip);
+    plan.synth_args = {"--mocap", clip, "--cameras", cameras, "--seed", seed};
+    if (options.frames > 0) {
+      plan.synth_args.insert(plan.synth_args.end(), {"--frames", std::to_string(options.frames)});
+    }
+    plans.push_back(plan);
+    const std::string subject = SubjectOf(clip);
+    if (by_subject[subject].empty()) subjects.push_back(subject);
+    by_subject[subject].push_back(clip);
+  }
+  if (options.long_frames <= 0) return plans;
+  for (const std::string& subject : subjects) {
+    ClipPlan plan;
+    plan.name = "long-" + subject;
+    plan.synth_args = {"--concat"};
+    for (const std::string& clip : RepeatToLength(by_subject[subject], options.long_frames)) {
+      plan.synth_args.push_back(clip);
+    }
+    plan.synth_args.insert(plan.synth_args.end(),
+                           {"--cameras", cameras, "--seed", seed, "--frames",
+                            std::to_string(options.long_frames)});
+    plans.push_back(plan);
+  }
+  return plans;
+}
+
+// Runs tasks 0..count-1 on `jobs` threads; stops handing out new tasks once
+// a stop is requested.
+void RunInParallel(size_t count, int jobs, const std::function<void(size_t)>& task) {
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t i = next++; i < count && !StopRequested(); i = next++) task(i);
+  };
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+  for (std::thread& thread : threads) thread.join();
+}
+
+// The options that decide the results: a resumed experiment must have
+// been started with the same ones.
+nlohmann::json ExperimentIdentity(const ExperimentOptions& options) {
+  return {{"model", fs::absolute(options.model).lexically_normal().string()},
+          {"clips", options.clips},
+          {"cameras", options.cameras},
+          {"frames", options.frames},
+          {"long_frames", options.long_frames},
+          {"seed", options.seed},
+          {"likelihood", options.likelihood},
+          {"resolution", options.resolution}};
+}
+
+void CheckOrWriteIdentity(const ExperimentOptions& options, const fs::path& out) {
+  const fs::path file = out / "experiment.json";
+  const nlohmann::json identity = ExperimentIdentity(options);
+  if (fs::exists(file)) {
+    const nlohmann::json previous = ReadJsonFile(file.string());
+    for (const auto& [key, value] : identity.items()) {
+      if (previous.value(key, nlohmann::json()) != value) {
+        ThrowFileError(file.string(), "this folder holds an experiment with another '" + key +
+                                          "' (" + previous.value(key, nlohmann::json()).dump() +
+                                          ", now " + value.dump() +
+                                          "); resume it with the same options or use another --out");
+      }
+    }
+    return;
+  }
+  WriteJsonFile(file.string(), identity);
+}
+
+std::vector<std::string> CameraFolders(const fs::path& clip_dir) {
+  std::vector<std::string> cameras;
+  for (const auto& entry : fs::directory_iterator(clip_dir)) {
+    if (entry.is_directory() && fs::exists(entry.path() / "camera.yaml")) {
+      cameras.push_back(entry.path().filename().string());
+    }
+  }
+  std::sort(cameras.begin(), cameras.end());
+  return cameras;
+}
+
+fs::path VideoIn(const fs::path& camera_dir) {
+  for (const char* name : {"video.mp4", "video.avi"}) {
+    if (fs::exists(camera_dir / name)) return camera_dir / name;
+  }
+  return camera_dir / "video.mp4";
+}
+
+class Experiment {
+ public:
+  Experiment(const ExperimentOptions& options, const fs::path& out)
+      : options_(options), out_(out) {
+    executable_ = options.executable.empty() ? CurrentExecutable().string() : options.executable;
+    jobs_ = options.jobs > 0 ? options.jobs
+                             : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    threads_per_run_ = std::max(1, cores / jobs_);
+  }
+
+  ExperimentResults Run() {
+    std::vector<ClipPlan> clips = PlanClips(options_);
+    SynthesizeAll(&clips);
+    std::vector<ExperimentRun> runs = PlanRuns(clips);
+    RunInParallel(runs.size(), jobs_, [&](size_t i) { TrackAndScore(&runs[i]); });
+    ThrowIfStopRequested();
+    ExperimentResults results;
+    for (const ClipPlan& clip : clips) results.clips.push_back(clip.name);
+    results.methods = options_.methods;
+    results.runs = std::move(runs);
+    return results;
+  }
+
+ private:
+  void Log(const std::string& line) {
+    std::lock_guard<std::mutex> lock(log_mutex_);
+    if (options_.log) options_.log(line);
+  }
+
+  fs::path ClipDir(const std::string& clip) const { return out_ / "clips" / clip; }
+  fs::path RunDir(const ExperimentRun& run) const {
+    return out_ / "runs" / run.clip / run.camera / run.method;
+  }
+
+  void SynthesizeAll(std::vector<ClipPlan>* clips) {
+    fs::create_directories(out_ / "clips");
+    RunInParallel(clips->size(), jobs_, [&](size_t i) {
+      ClipPlan& clip = (*clips)[i];
+      const fs::path dir = ClipDir(clip.name);
+      if (fs::exists(dir / "manifest.json")) {
+        clip.ok = true;
+        return;
+      }
+      Log("synth " + clip.name);
+      std::vector<std::string> argv = {executable_, "synth", "--out", dir.string()};
+      argv.insert(argv.end(), clip.synth_args.begin(), clip.synth_args.end());
+      const ProcessResult result = RunProcess(argv, out_ / "clips" / (clip.name + ".log"));
+      clip.ok = result.Succeeded();
+      if (!clip.ok) {
+        clip.error = "synth " + result.Describe() + " (see clips/" + clip.name + ".log)";
+        Log("synth " + clip.name + " failed: " + clip.error);
+      }
+    });
+    ThrowIfStopRequested();
+  }
+
+  std::vector<ExperimentRun> PlanRuns(const std::vector<ClipPlan>& clips) const {
+    std::vector<ExperimentRun> runs;
+    for (const ClipPlan& clip : clips) {
+      const std::vector<std::string> cameras =
+          clip.ok ? CameraFolders(ClipDir(clip.name)) : std::vector<std::string>{"-"};
+      for (const std::string& camera : cameras) {
+        for (const std::string& method : options_.methods) {
+          ExperimentRun run;
+          run.clip = clip.name;
+          run.camera = camera;
+          run.method = method;
+          run.error = clip.error;
+          runs.push_back(run);
+        }
+      }
+    }
+    return runs;
+  }
+
+  std::vector<std::string> TrackArguments(const ExperimentRun& run) const {
+    const fs::path clip = ClipDir(run.clip), camera = clip / run.camera;
+    std::vector<std::string> argv = {executable_, "track",
+                                     "--model", options_.model,
+                                     "--video", VideoIn(camera).string(),
+                                     "--camera", (camera / "camera.yaml").string(),
+                                     "--background", (camera / "background.png").string(),
+                                     "--subject", (clip / "subject.json").string(),
+                                     "--init", (clip / "init.json").string(),
+                                     "--method", run.method,
+                                     "--seed", std::to_string(options_.seed),
+                                     "--threads", std::to_string(threads_per_run_),
+                                     "--out", (RunDir(run) / "track").string()};
+    if (!options_.likelihood.empty()) argv.insert(argv.end(), {"--likelihood", options_.likelihood});
+    if (!options_.resolution.empty()) argv.insert(argv.end(), {"--resolution", options_.resolution});
+    return argv;
+  }
+
+  void TrackAndScore(ExperimentRun* run) {
+    const fs::path dir = RunDir(*run);
+    const std::string name = run->clip + "/" + run->camera + "/" + run->method;
+    if (!run->error.empty()) return;  // its clip failed
+    if (fs::exists(dir / "eval.json")) {
+      *run = RunFromJson(ReadJsonFile((dir / "eval.json").string()), dir / "eval.json");
+      run->resumed = true;
+      return;
+    }
+    fs::create_directories(dir);
+    fs::remove(dir / "failed.json");
+    Log("track " + name);
+    const ProcessResult result = RunProcess(TrackArguments(*run), dir / "log.txt");
+    if (result.stopped) return;
+    try {
+      if (!result.Succeeded()) throw Error("track " + result.Describe() + " (see log.txt)");
+      Score(run);
+      WriteJsonFile((dir / "eval.json").string(), run->ToJson());
+      Log("done  " + name + ": mean " + std::to_string(run->mean_mm) + " mm, " +
+          std::to_string(run->fps) + " frames/s");
+    } catch (const Error& error) {
+      run->ok = false;
+      run->error = error.what();
+      WriteJsonFile((dir / "failed.json").string(), run->ToJson());
+      Log("failed " + name + ": " + run->error);
+    }
+  }
+
+  void Score(ExperimentRun* run) const {
+    const fs::path track = RunDir(*run) / "track";
+    const fs::path truth_path = ClipDir(run->clip) / "truth_markers.csv";
+    const MarkerErrorSummary summary =
+        CompareMarkers(ReadMarkerCsv(truth_path.string()),
+                       ReadMarkerCsv((track / "markers.csv").string()), truth_path.string(),
+                       (track / "markers.csv").string());
+    const nlohmann::json track_json = ReadJsonFile((track / "track.json").string());
+    run->ok = true;
+    run->frames = summary.frames;
+    run->mean_mm = summary.mean_mm;
+    run->median_mm = summary.median_mm;
+    run->p90_mm = summary.p90_mm;
+    run->max_mm = summary.max_mm;
+    run->frames_over_200mm = summary.frames_over_200mm;
+    run->per_frame_mm = summary.per_frame_mm;
+    run->fps = track_json.value("timing", nlohmann::json::object())
+                   .value("frames_per_second", 0.0);
+  }
+
+  static ExperimentRun RunFromJson(const nlohmann::json& json, const fs::path& source) {
+    try {
+      ExperimentRun run;
+      run.clip = json.at("clip");
+      run.camera = json.at("camera");
+      run.method = json.at("method");
+      run.ok = json.at("ok");
+      run.frames = json.at("frames");
+      run.mean_mm = json.at("mean_mm");
+      run.median_mm = json.at("median_mm");
+      run.p90_mm = json.at("p90_mm");
+      run.max_mm = json.at("max_mm");
+      run.frames_over_200mm = json.at("frames_over_200mm");
+      run.fps = json.at("fps");
+      run.per_frame_mm = json.at("per_frame_mm").get<std::vector<double>>();
+      return run;
+    } catch (const nlohmann::json::exception& error) {
+      ThrowFileError(source.string(), std::string("malformed run record: ") + error.what());
+    }
+  }
+
+  const ExperimentOptions& options_;
+  fs::path out_;
+  std::string executable_;
+  int jobs_ = 1;
+  int threads_per_run_ = 1;
+  std::mutex log_mutex_;
+};
+
+}  // namespace
+
+bool ExperimentOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    *error = "experiment: " + why;
+    return false;
+  };
+  if (model.empty()) return fail("no model given");
+  if (clips.empty()) return fail("no clips given");
+  if (methods.empty()) return fail("no methods given");
+  for (const std::string& method : methods) {
+    if (!KnownMethods().count(method)) {
+      return fail("unknown method '" + method + "' (mht, pf, apf or gplvm-pf)");
+    }
+  }
+  if (cameras < 1) return fail("cameras must be >= 1");
+  if (frames < 0 || long_frames < 0 || jobs < 0) return fail("frames, long and jobs must be >= 0");
+  return true;
+}
+
+nlohmann::json ExperimentRun::ToJson() const {
+  nlohmann::json json = {{"clip", clip},           {"camera", camera},
+                         {"method", method},       {"ok", ok},
+                         {"frames", frames},       {"mean_mm", mean_mm},
+                         {"median_mm", median_mm}, {"p90_mm", p90_mm},
+                         {"max_mm", max_mm},       {"frames_over_200mm", frames_over_200mm},
+                         {"fps", fps},             {"per_frame_mm", per_frame_mm}};
+  if (!ok) json["error"] = error;
+  return json;
+}
+
+ExperimentResults RunExperiment(const ExperimentOptions& options, const std::string& out_dir) {
+  std::string why;
+  if (!options.Check(&why)) throw Error(why);
+  if (!fs::exists(options.model)) ThrowFileError(options.model, "cannot open: no such file");
+  for (const std::string& clip : options.clips) {
+    if (!fs::exists(clip)) ThrowFileError(clip, "cannot open: no such file");
+  }
+  const fs::path out(out_dir);
+  fs::create_directories(out);
+  CheckOrWriteIdentity(options, out);
+  return Experiment(options, out).Run();
+}
+
+}  // namespace llctrack

@@ -1,0 +1,125 @@
+// End-to-end: `llctrack experiment` on a tiny clip — its reports, a failing
+// run recorded while the others go on, and kill-and-resume.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tools/cli_fixture.h"
+
+namespace llctrack {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::AssetPath;
+using testing::ReadText;
+using testing::RunCli;
+
+class ExperimentCliTest : public testing::CliTest {
+ protected:
+  // Two 39 clips, one camera, 4 frames, at 80x60: 2 x methods runs.
+  std::string Args(const fs::path& model, const fs::path& out, const std::string& methods) const {
+    return "experiment --model " + model.string() + " --mocap " +
+           AssetPath("cmu/amc/39/39_01.amc") + " " + AssetPath("cmu/amc/39/39_02.amc") +
+           " --methods " + methods + " --cameras 1 --frames 4 --resolution 80x60 --jobs 2 --out " +
+           out.string();
+  }
+  static nlohmann::json Results(const fs::path& out) {
+    return nlohmann::json::parse(ReadText(out / "results.json"));
+  }
+};
+
+TEST_F(ExperimentCliTest, WritesResultsSummaryAndPlot) {
+  const fs::path model = LearnTinyModel();
+  const fs::path out = scratch_ / "exp";
+  const testing::CliResult run = RunCli(Args(model, out, "mht,pf"), scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+
+  const nlohmann::json results = Results(out);
+  ASSERT_EQ(results["runs"].size(), 4u);
+  for (const nlohmann::json& r : results["runs"]) {
+    EXPECT_TRUE(r["ok"].get<bool>()) << r.dump();
+    EXPECT_EQ(r["frames"], 4);
+    EXPECT_GT(r["mean_mm"].get<double>(), 0.0);
+    EXPECT_GT(r["fps"].get<double>(), 0.0);
+    EXPECT_TRUE(fs::exists(out / "runs" / r["clip"].get<std::string>() /
+                           r["camera"].get<std::string>() / r["method"].get<std::string>() /
+                           "track" / "markers.csv"));
+  }
+  for (const char* method : {"mht", "pf"}) {
+    EXPECT_EQ(results["summary"][method]["runs"], 2) << method;
+    EXPECT_GT(results["summary"][method]["mean_mm"].get<double>(), 0.0) << method;
+  }
+  EXPECT_NE(ReadText(out / "summary.md").find("| 39_02 | pf |"), std::string::npos);
+  const cv::Mat plot = cv::imread((out / "error_vs_frame.png").string());
+  EXPECT_FALSE(plot.empty());
+}
+
+// gplvm-pf needs a GPLVM the tiny model lacks: those runs fail with the
+// track's own message; the MHT runs are unaffected.
+TEST_F(ExperimentCliTest, AFailedRunIsRecordedAndTheRestGoOn) {
+  const fs::path model = LearnTinyModel();
+  const fs::path out = scratch_ / "exp";
+  const testing::CliResult run = RunCli(Args(model, out, "gplvm-pf,mht"), scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json results = Results(out);
+  ASSERT_EQ(results["runs"].size(), 4u);
+  for (const nlohmann::json& r : results["runs"]) {
+    const bool gplvm = r["method"] == "gplvm-pf";
+    EXPECT_EQ(r["ok"].get<bool>(), !gplvm) << r.dump();
+    if (gplvm) {
+      EXPECT_NE(r["error"].get<std::string>().find("exit code 2"), std::string::npos);
+    }
+  }
+  EXPECT_EQ(results["summary"]["gplvm-pf"]["failed"], 2);
+  EXPECT_NE(ReadText(out / "summary.md").find("Failed runs"), std::string::npos);
+}
+
+// Killed with SIGTERM once the first run has finished, then rerun: the
+// finished runs are kept, the rest are done, and the results equal those of
+// an uninterrupted experiment (tracking speed aside).
+TEST_F(ExperimentCliTest, ResumesAfterAKillWithoutRedoingFinishedRuns) {
+  const fs::path model = LearnTinyModel();
+  const fs::path killed = scratch_ / "killed", whole = scratch_ / "whole";
+  const std::string args = Args(model, killed, "mht,pf");
+  const std::string script =
+      "cd " + scratch_.string() + " && (" + testing::CliPath() + " " + args +
+      " >/dev/null 2>&1 & pid=$!; "
+      "for i in $(seq 600); do [ -n \"$(find killed/runs -name eval.json 2>/dev/null)\" ] && break; "
+      "sleep 0.1; done; kill -TERM $pid; wait $pid; echo $? > killed_status)";
+  ASSERT_EQ(std::system(("bash -c '" + script + "'").c_str()), 0);
+  EXPECT_NE(ReadText(scratch_ / "killed_status"), "0\n");  // it was stopped, not finished
+  EXPECT_FALSE(fs::exists(killed / "results.json"));
+  std::vector<fs::path> finished;
+  for (const auto& entry : fs::recursive_directory_iterator(killed / "runs")) {
+    if (entry.path().filename() == "eval.json") finished.push_back(entry.path());
+  }
+  ASSERT_FALSE(finished.empty());
+  ASSERT_LT(finished.size(), 4u);
+  const auto first_time = fs::last_write_time(finished[0]);
+
+  ASSERT_EQ(RunCli(args, scratch_).exit_code, 0);
+  EXPECT_EQ(fs::last_write_time(finished[0]), first_time);  // not redone
+  ASSERT_EQ(RunCli(Args(model, whole, "mht,pf"), scratch_).exit_code, 0);
+
+  nlohmann::json resumed = Results(killed), uninterrupted = Results(whole);
+  for (nlohmann::json* results : {&resumed, &uninterrupted}) {
+    for (nlohmann::json& r : (*results)["runs"]) r.erase("fps");
+    (*results).erase("summary");
+  }
+  EXPECT_EQ(resumed, uninterrupted);
+}
+
+TEST_F(ExperimentCliTest, ResumingWithOtherOptionsIsRefused) {
+  const fs::path model = LearnTinyModel();
+  const fs::path out = scratch_ / "exp";
+  ASSERT_EQ(RunCli(Args(model, out, "mht"), scratch_).exit_code, 0);
+  const testing::CliResult again = RunCli(Args(model, out, "mht") + " --seed 9", scratch_);
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("experiment.json"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("'seed'"), std::string::npos) << again.err;
+}
+
+}  // namespace
+}  // namespace llctrack
