@@ -18,15 +18,13 @@ namespace {
 std::vector<MotionClip> SubjectSevenWalks(double fps) {
   std::vector<std::string> paths;
   for (const char *clip : {"01", "02", "09", "10", "11"}) {
-    paths.push_back(std::string(LLCTRACK_SOURCE_DIR) +
-                    "/assets/cmu/amc/07/07_" + clip + ".amc");
+    paths.push_back(std::string(LLCTRACK_SOURCE_DIR) + "/assets/cmu/amc/07/07_" + clip + ".amc");
   }
   return ReadMotionClips(paths, fps);
 }
 
 void BM_LearnLatentModel(benchmark::State &state) {
-  const std::vector<MotionClip> clips =
-      SubjectSevenWalks(static_cast<double>(state.range(0)));
+  const std::vector<MotionClip> clips = SubjectSevenWalks(static_cast<double>(state.range(0)));
   const Eigen::MatrixXd poses = StackPoses(ParameterizeClips(clips), clips);
   LearnSummary summary;
   for (auto _ : state) {
@@ -36,29 +34,23 @@ void BM_LearnLatentModel(benchmark::State &state) {
   state.counters["frames"] = static_cast<double>(poses.rows());
   state.counters["em_iterations"] = summary.mfa.iterations;
 }
-BENCHMARK(BM_LearnLatentModel)
-    ->Arg(30)
-    ->Arg(150)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK(BM_LearnLatentModel)->Arg(30)->Arg(150)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ProjectToLatent(benchmark::State &state) {
   const std::vector<MotionClip> clips = SubjectSevenWalks(30);
   const PoseParameterization pose = ParameterizeClips(clips);
-  const LatentModel model =
-      LearnLatentModel(StackPoses(pose, clips), LearnOptions{});
+  const LatentModel model = LearnLatentModel(StackPoses(pose, clips), LearnOptions{});
   const Motion &motion = clips[0].motion;
   const BodyModel body(motion.skeleton, pose, DefaultSubject(motion.skeleton));
   const std::vector<PoseState> states = pose.PoseStates(motion);
   size_t n = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(
-        ProjectToLatent(model, body, states[n++ % states.size()]));
+    benchmark::DoNotOptimize(ProjectToLatent(model, body, states[n++ % states.size()]));
   }
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ProjectToLatent)->Unit(benchmark::kMicrosecond);
 
-} // namespace
-} // namespace llctrack
+}  // namespace
+}  // namespace llctrack
 BENCHMARK_MAIN();

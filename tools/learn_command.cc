@@ -30,8 +30,7 @@ struct LearnArgs {
 
 // recon_*: y -> g by projection on the markers; eq6_recon_*: by Eq. 6
 // (learn/latent_projection.h says why both).
-nlohmann::json RoundTripJson(const RoundTripError &projected,
-                             const RoundTripError &eq6) {
+nlohmann::json RoundTripJson(const RoundTripError &projected, const RoundTripError &eq6) {
   return {{"frames", projected.frames},
           {"recon_rms_deg", projected.rms_deg},
           {"recon_marker_mm", projected.marker_mm},
@@ -39,8 +38,7 @@ nlohmann::json RoundTripJson(const RoundTripError &projected,
           {"eq6_recon_marker_mm", eq6.marker_mm}};
 }
 
-nlohmann::json ReportJson(const LearnArgs &args,
-                          const LearnTrackingModelReport &report) {
+nlohmann::json ReportJson(const LearnArgs &args, const LearnTrackingModelReport &report) {
   const LearnOptions &learn = args.options.learn;
   nlohmann::json json = {
       {"frames", report.frames},
@@ -54,18 +52,16 @@ nlohmann::json ReportJson(const LearnArgs &args,
       {"loglik_per_frame", report.summary.loglik_per_row},
       {"em_iterations", report.summary.mfa.iterations},
       {"em_converged", report.summary.mfa.converged},
-      {"llc_eigenvalues",
-       std::vector<double>(report.summary.llc.eigenvalues.data(),
-                           report.summary.llc.eigenvalues.data() +
-                               report.summary.llc.eigenvalues.size())},
+      {"llc_eigenvalues", std::vector<double>(report.summary.llc.eigenvalues.data(),
+                                              report.summary.llc.eigenvalues.data() +
+                                                  report.summary.llc.eigenvalues.size())},
       {"train", RoundTripJson(report.train, report.train_eq6)},
       {"training_clips", args.mocap},
       {"validation_clips", args.validate},
       {"seconds", report.seconds},
       {"model", args.out}};
-  json["validate"] = report.validate.frames > 0
-                         ? RoundTripJson(report.validate, report.validate_eq6)
-                         : nullptr;
+  json["validate"] =
+      report.validate.frames > 0 ? RoundTripJson(report.validate, report.validate_eq6) : nullptr;
   if (!args.no_gplvm) {
     json["gplvm"] = {{"seconds", report.gplvm_seconds},
                      {"recon_rms_deg", report.gplvm_reconstruction_rms_deg}};
@@ -76,21 +72,17 @@ nlohmann::json ReportJson(const LearnArgs &args,
 // Pictures and tables go beside the report when there is one, else beside
 // the model.
 std::string BesideOutputs(const LearnArgs &args, const std::string &name) {
-  const fs::path anchor =
-      args.report.empty() ? fs::path(args.out) : fs::path(args.report);
+  const fs::path anchor = args.report.empty() ? fs::path(args.out) : fs::path(args.report);
   return (anchor.parent_path() / name).string();
 }
 
-void PrintRoundTrip(const char *label, const RoundTripError &projected,
-                    const RoundTripError &eq6) {
-  if (projected.frames == 0)
-    return;
-  std::fprintf(
-      stderr,
-      "learn: %s y -> g -> y over %d frames: %.2f deg RMS, %.1f mm markers "
-      "(Eq. 6: %.2f deg, %.1f mm)\n",
-      label, projected.frames, projected.rms_deg, projected.marker_mm,
-      eq6.rms_deg, eq6.marker_mm);
+void PrintRoundTrip(const char *label, const RoundTripError &projected, const RoundTripError &eq6) {
+  if (projected.frames == 0) return;
+  std::fprintf(stderr,
+               "learn: %s y -> g -> y over %d frames: %.2f deg RMS, %.1f mm markers "
+               "(Eq. 6: %.2f deg, %.1f mm)\n",
+               label, projected.frames, projected.rms_deg, projected.marker_mm, eq6.rms_deg,
+               eq6.marker_mm);
 }
 
 void RunLearn(LearnArgs &args) {
@@ -99,93 +91,70 @@ void RunLearn(LearnArgs &args) {
   args.options.learn.mfa.min_noise_variance = min_noise_rad * min_noise_rad;
   args.options.gplvm_options.seed = args.options.learn.mfa.seed;
   args.options.learn.mfa.progress = [](int iteration, double loglik) {
-    std::fprintf(stderr,
-                 "\rlearn: EM iteration %d, log-likelihood %.4f per frame",
-                 iteration, loglik);
+    std::fprintf(stderr, "\rlearn: EM iteration %d, log-likelihood %.4f per frame", iteration,
+                 loglik);
   };
   args.options.log = [](const std::string &line) {
     std::fprintf(stderr, "\nlearn: %s\n", line.c_str());
   };
   std::string why;
-  if (!args.options.learn.Check(&why))
-    throw Error("learn: " + why);
+  if (!args.options.learn.Check(&why)) throw Error("learn: " + why);
 
   LearnTrackingModelReport report;
-  const ModelFile file =
-      LearnTrackingModel(args.mocap, args.validate, args.options, &report);
+  const ModelFile file = LearnTrackingModel(args.mocap, args.validate, args.options, &report);
   std::fputc('\n', stderr);
   PrintRoundTrip("train", report.train, report.train_eq6);
   PrintRoundTrip("validate", report.validate, report.validate_eq6);
 
   WriteModelFile(args.out, file);
-  const std::string plot = args.latent_plot.empty()
-                               ? BesideOutputs(args, "latent.png")
-                               : args.latent_plot;
-  const std::string csv =
-      args.latent_csv.empty()
-          ? (fs::path(plot).parent_path() / "latent.csv").string()
-          : args.latent_csv;
-  SaveLatentPlot(plot, FromModelFile(file, args.out).latent,
-                 report.training_latent, report.training_cluster);
-  WriteLatentCsv(csv, report.training_latent, report.training_cluster,
-                 report.training_clip);
-  if (!args.report.empty())
-    WriteJsonFile(args.report, ReportJson(args, report));
-  std::printf("%s: %d frames, %d factors, latent dim %d; %s, %s%s%s\n",
-              args.out.c_str(), report.frames,
-              args.options.learn.mfa.components,
-              args.options.learn.llc.latent_dim, plot.c_str(), csv.c_str(),
-              args.report.empty() ? "" : ", ", args.report.c_str());
+  const std::string plot =
+      args.latent_plot.empty() ? BesideOutputs(args, "latent.png") : args.latent_plot;
+  const std::string csv = args.latent_csv.empty()
+                              ? (fs::path(plot).parent_path() / "latent.csv").string()
+                              : args.latent_csv;
+  SaveLatentPlot(plot, FromModelFile(file, args.out).latent, report.training_latent,
+                 report.training_cluster);
+  WriteLatentCsv(csv, report.training_latent, report.training_cluster, report.training_clip);
+  if (!args.report.empty()) WriteJsonFile(args.report, ReportJson(args, report));
+  std::printf("%s: %d frames, %d factors, latent dim %d; %s, %s%s%s\n", args.out.c_str(),
+              report.frames, args.options.learn.mfa.components, args.options.learn.llc.latent_dim,
+              plot.c_str(), csv.c_str(), args.report.empty() ? "" : ", ", args.report.c_str());
 }
 
-} // namespace
+}  // namespace
 
 void AddLearnCommand(CLI::App &app) {
-  auto *cmd =
-      app.add_subcommand("learn", "Learn the latent walking model (MFA + LLE + "
-                                  "LLC) and the trackers' priors from mocap");
+  auto *cmd = app.add_subcommand("learn",
+                                 "Learn the latent walking model (MFA + LLE + "
+                                 "LLC) and the trackers' priors from mocap");
   auto args = std::make_shared<LearnArgs>();
   LearnOptions &learn = args->options.learn;
-  cmd->add_option("--mocap", args->mocap,
-                  "training clips (.bvh, or .amc with its .asf beside)")
+  cmd->add_option("--mocap", args->mocap, "training clips (.bvh, or .amc with its .asf beside)")
       ->required();
-  cmd->add_option("--out", args->out,
-                  "model file to write (JSON, docs/formats/model.md)")
+  cmd->add_option("--out", args->out, "model file to write (JSON, docs/formats/model.md)")
       ->required();
-  cmd->add_option("--validate", args->validate,
-                  "held-out clips to report the round trip on");
-  cmd->add_option("--report", args->report,
-                  "REPORT.json: sizes, log-likelihood, round trips");
-  cmd->add_option("--factors", learn.mfa.components,
-                  "S, factor analyzers (default 10)");
-  cmd->add_option("--local-dim", learn.mfa.local_dim,
-                  "d, local dimension (default 3)");
-  cmd->add_option("--latent-dim", learn.llc.latent_dim,
-                  "d', global latent dimension (default 3)");
-  cmd->add_option("--neighbors", learn.lle.neighbors,
-                  "K, LLE neighbours (default 12)");
-  cmd->add_option("--fps", args->options.fps,
-                  "frame rate to resample the clips to (default 30)");
-  cmd->add_option("--seed", learn.mfa.seed,
-                  "seed of the k-means initialisation (default 1)");
+  cmd->add_option("--validate", args->validate, "held-out clips to report the round trip on");
+  cmd->add_option("--report", args->report, "REPORT.json: sizes, log-likelihood, round trips");
+  cmd->add_option("--factors", learn.mfa.components, "S, factor analyzers (default 10)");
+  cmd->add_option("--local-dim", learn.mfa.local_dim, "d, local dimension (default 3)");
+  cmd->add_option("--latent-dim", learn.llc.latent_dim, "d', global latent dimension (default 3)");
+  cmd->add_option("--neighbors", learn.lle.neighbors, "K, LLE neighbours (default 12)");
+  cmd->add_option("--fps", args->options.fps, "frame rate to resample the clips to (default 30)");
+  cmd->add_option("--seed", learn.mfa.seed, "seed of the k-means initialisation (default 1)");
   cmd->add_option("--variance-floor", learn.mfa.variance_floor,
                   "noise variance floor relative to each component's variance "
                   "(default 1e-3)");
-  cmd->add_option(
-      "--min-noise-deg", args->min_noise_deg,
-      "noise standard deviation floor of every component, degrees (default 0)");
-  cmd->add_option("--em-iterations", learn.mfa.max_iterations,
-                  "EM iterations at most (500)");
-  cmd->add_flag("--no-gplvm", args->no_gplvm,
-                "skip the GPLVM (needed only by gplvm-pf)");
+  cmd->add_option("--min-noise-deg", args->min_noise_deg,
+                  "noise standard deviation floor of every component, degrees (default 0)");
+  cmd->add_option("--em-iterations", learn.mfa.max_iterations, "EM iterations at most (500)");
+  cmd->add_flag("--no-gplvm", args->no_gplvm, "skip the GPLVM (needed only by gplvm-pf)");
   cmd->add_option("--gplvm-iterations", args->options.gplvm_options.iterations,
                   "L-BFGS iterations of the GPLVM at most (default 1000)");
   cmd->add_option("--latent-plot", args->latent_plot,
                   "latent.png (default: beside the report, else the model)");
-  cmd->add_option(
-      "--latent-csv", args->latent_csv,
-      "latent.csv, g per training frame (default: beside latent.png)");
+  cmd->add_option("--latent-csv", args->latent_csv,
+                  "latent.csv, g per training frame (default: beside latent.png)");
   cmd->callback([args] { RunLearn(*args); });
 }
 
-} // namespace llctrack::tools
+}  // namespace llctrack::tools

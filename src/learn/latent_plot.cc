@@ -9,8 +9,7 @@
 
 namespace llctrack {
 
-std::vector<int> MostResponsibleCluster(const LatentModel &model,
-                                        const Eigen::MatrixXd &poses) {
+std::vector<int> MostResponsibleCluster(const LatentModel &model, const Eigen::MatrixXd &poses) {
   const Eigen::MatrixXd responsibilities = model.PoseResponsibilities(poses);
   std::vector<int> cluster(responsibilities.rows());
   for (Eigen::Index n = 0; n < responsibilities.rows(); ++n) {
@@ -22,8 +21,7 @@ std::vector<int> MostResponsibleCluster(const LatentModel &model,
 namespace {
 
 void DrawLatentPair(plot::Axes &axes, int a, int b, const LatentModel &model,
-                    const Eigen::MatrixXd &latent,
-                    const std::vector<int> &cluster) {
+                    const Eigen::MatrixXd &latent, const std::vector<int> &cluster) {
   axes.SetXLabel("g" + std::to_string(a + 1));
   axes.SetYLabel("g" + std::to_string(b + 1));
   axes.SetEqualAspect(true);
@@ -31,8 +29,7 @@ void DrawLatentPair(plot::Axes &axes, int a, int b, const LatentModel &model,
   for (int s = 0; s < model.num_components(); ++s) {
     std::vector<Eigen::Index> rows;
     for (size_t n = 0; n < cluster.size(); ++n) {
-      if (cluster[n] == s)
-        rows.push_back(static_cast<Eigen::Index>(n));
+      if (cluster[n] == s) rows.push_back(static_cast<Eigen::Index>(n));
     }
     Eigen::VectorXd x(rows.size()), y(rows.size());
     for (size_t i = 0; i < rows.size(); ++i) {
@@ -43,55 +40,47 @@ void DrawLatentPair(plot::Axes &axes, int a, int b, const LatentModel &model,
     axes.Scatter(x, y, color);
     const LatentCluster &gaussian = model.clusters()[s];
     Eigen::Matrix2d covariance;
-    covariance << gaussian.covariance(a, a), gaussian.covariance(a, b),
-        gaussian.covariance(b, a), gaussian.covariance(b, b);
-    axes.Ellipse(Eigen::Vector2d(gaussian.mean[a], gaussian.mean[b]),
-                 covariance, 2.0, color);
+    covariance << gaussian.covariance(a, a), gaussian.covariance(a, b), gaussian.covariance(b, a),
+        gaussian.covariance(b, b);
+    axes.Ellipse(Eigen::Vector2d(gaussian.mean[a], gaussian.mean[b]), covariance, 2.0, color);
   }
 }
 
-} // namespace
+}  // namespace
 
 void SaveLatentPlot(const std::string &path, const LatentModel &model,
-                    const Eigen::MatrixXd &latent,
-                    const std::vector<int> &cluster) {
+                    const Eigen::MatrixXd &latent, const std::vector<int> &cluster) {
   const int dims = static_cast<int>(latent.cols());
   LLCTRACK_CHECK(dims >= 2 && dims == model.latent_dim());
   LLCTRACK_CHECK(static_cast<Eigen::Index>(cluster.size()) == latent.rows());
   std::vector<std::pair<int, int>> pairs;
   for (int a = 0; a < dims; ++a) {
-    for (int b = a + 1; b < dims; ++b)
-      pairs.emplace_back(a, b);
+    for (int b = a + 1; b < dims; ++b) pairs.emplace_back(a, b);
   }
   plot::Figure figure(1, static_cast<int>(pairs.size()));
-  figure.SetTitle(
-      "Latent space: " + std::to_string(latent.rows()) + " training frames, " +
-      std::to_string(model.num_components()) + " clusters (2-sigma ellipses)");
+  figure.SetTitle("Latent space: " + std::to_string(latent.rows()) + " training frames, " +
+                  std::to_string(model.num_components()) + " clusters (2-sigma ellipses)");
   for (size_t p = 0; p < pairs.size(); ++p) {
-    DrawLatentPair(figure.panel(0, static_cast<int>(p)), pairs[p].first,
-                   pairs[p].second, model, latent, cluster);
+    DrawLatentPair(figure.panel(0, static_cast<int>(p)), pairs[p].first, pairs[p].second, model,
+                   latent, cluster);
   }
   figure.SavePng(path);
 }
 
 void WriteLatentCsv(const std::string &path, const Eigen::MatrixXd &latent,
-                    const std::vector<int> &cluster,
-                    const std::vector<std::string> &clip_of_row) {
+                    const std::vector<int> &cluster, const std::vector<std::string> &clip_of_row) {
   LLCTRACK_CHECK(static_cast<Eigen::Index>(cluster.size()) == latent.rows());
-  LLCTRACK_CHECK(static_cast<Eigen::Index>(clip_of_row.size()) ==
-                 latent.rows());
+  LLCTRACK_CHECK(static_cast<Eigen::Index>(clip_of_row.size()) == latent.rows());
   std::ostringstream out;
   out << "frame,clip,cluster";
-  for (Eigen::Index k = 0; k < latent.cols(); ++k)
-    out << ",g" << k + 1;
+  for (Eigen::Index k = 0; k < latent.cols(); ++k) out << ",g" << k + 1;
   out << '\n' << std::setprecision(9);
   for (Eigen::Index n = 0; n < latent.rows(); ++n) {
     out << n << ',' << clip_of_row[n] << ',' << cluster[n];
-    for (Eigen::Index k = 0; k < latent.cols(); ++k)
-      out << ',' << latent(n, k);
+    for (Eigen::Index k = 0; k < latent.cols(); ++k) out << ',' << latent(n, k);
     out << '\n';
   }
   WriteFileAtomically(path, out.str());
 }
 
-} // namespace llctrack
+}  // namespace llctrack

@@ -13,28 +13,25 @@ MarkerVector MarkerCoordinates(const BodyModel &body, const PoseState &state) {
   Markers markers;
   body.Pose(state, nullptr, &markers);
   MarkerVector coordinates;
-  for (int m = 0; m < kNumMarkers; ++m)
-    coordinates.segment<3>(3 * m) = markers.positions_mm[m];
+  for (int m = 0; m < kNumMarkers; ++m) coordinates.segment<3>(3 * m) = markers.positions_mm[m];
   return coordinates;
 }
 
 // Marker residuals of latent points against fixed target markers.
 class MarkerResidual {
-public:
-  MarkerResidual(const LatentModel &model, const BodyModel &body,
-                 const PoseState &target)
-      : model_(model), body_(body), state_(target),
-        target_(MarkerCoordinates(body, target)) {}
+ public:
+  MarkerResidual(const LatentModel &model, const BodyModel &body, const PoseState &target)
+      : model_(model), body_(body), state_(target), target_(MarkerCoordinates(body, target)) {}
 
   MarkerVector operator()(const Eigen::VectorXd &latent) {
     state_.y = model_.Reconstruct(latent.transpose()).row(0).transpose();
     return MarkerCoordinates(body_, state_) - target_;
   }
 
-private:
+ private:
   const LatentModel &model_;
   const BodyModel &body_;
-  PoseState state_; // the target's pelvis and heading; y is overwritten
+  PoseState state_;  // the target's pelvis and heading; y is overwritten
   MarkerVector target_;
 };
 
@@ -52,8 +49,7 @@ Eigen::VectorXd BestStart(const LatentModel &model, const PoseState &state,
   return best;
 }
 
-Eigen::MatrixXd Jacobian(MarkerResidual &residual,
-                         const Eigen::VectorXd &latent,
+Eigen::MatrixXd Jacobian(MarkerResidual &residual, const Eigen::VectorXd &latent,
                          const MarkerVector &at_latent, double step) {
   Eigen::MatrixXd jacobian(at_latent.size(), latent.size());
   for (Eigen::Index k = 0; k < latent.size(); ++k) {
@@ -64,11 +60,10 @@ Eigen::MatrixXd Jacobian(MarkerResidual &residual,
   return jacobian;
 }
 
-} // namespace
+}  // namespace
 
 Eigen::VectorXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
-                                const PoseState &state,
-                                const LatentProjectionOptions &options) {
+                                const PoseState &state, const LatentProjectionOptions &options) {
   LLCTRACK_CHECK(state.y.size() == model.dim());
   MarkerResidual residual(model, body, state);
   Eigen::VectorXd latent = BestStart(model, state, residual);
@@ -76,8 +71,7 @@ Eigen::VectorXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
   double cost = r.squaredNorm();
   double damping = 1e-3;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
-    const Eigen::MatrixXd jacobian =
-        Jacobian(residual, latent, r, options.jacobian_step);
+    const Eigen::MatrixXd jacobian = Jacobian(residual, latent, r, options.jacobian_step);
     const Eigen::MatrixXd normal = jacobian.transpose() * jacobian;
     const Eigen::VectorXd gradient = jacobian.transpose() * r;
     bool improved = false;
@@ -98,9 +92,7 @@ Eigen::VectorXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
         damping *= 10.0;
       }
     }
-    if (!improved ||
-        previous_cost - cost < options.relative_tolerance * previous_cost)
-      break;
+    if (!improved || previous_cost - cost < options.relative_tolerance * previous_cost) break;
   }
   return latent;
 }
@@ -110,10 +102,9 @@ Eigen::MatrixXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
                                 const LatentProjectionOptions &options) {
   Eigen::MatrixXd latent(states.size(), model.latent_dim());
   tbb::parallel_for(size_t{0}, states.size(), [&](size_t n) {
-    latent.row(n) =
-        ProjectToLatent(model, body, states[n], options).transpose();
+    latent.row(n) = ProjectToLatent(model, body, states[n], options).transpose();
   });
   return latent;
 }
 
-} // namespace llctrack
+}  // namespace llctrack

@@ -18,7 +18,7 @@ using testing::AssetPath;
 
 // All five 07 walks at 30 fps (394 frames), the paper's S = 10, d = d' = 3.
 class CmuRoundTrip : public ::testing::Test {
-protected:
+ protected:
   static void SetUpTestSuite() {
     std::vector<std::string> paths;
     for (const char *clip : {"01", "02", "09", "10", "11"}) {
@@ -26,11 +26,9 @@ protected:
     }
     train_ = new std::vector<MotionClip>(ReadMotionClips(paths, 30.0));
     validate_ = new std::vector<MotionClip>(ReadMotionClips(
-        {AssetPath("cmu/amc/39/39_01.amc"), AssetPath("cmu/amc/39/39_09.amc")},
-        30.0));
+        {AssetPath("cmu/amc/39/39_01.amc"), AssetPath("cmu/amc/39/39_09.amc")}, 30.0));
     pose_ = new PoseParameterization(ParameterizeClips(*train_));
-    model_ = new LatentModel(
-        LearnLatentModel(StackPoses(*pose_, *train_), LearnOptions{}));
+    model_ = new LatentModel(LearnLatentModel(StackPoses(*pose_, *train_), LearnOptions{}));
   }
   static void TearDownTestSuite() {
     delete train_;
@@ -38,12 +36,10 @@ protected:
     delete pose_;
     delete model_;
   }
-  static RoundTripError Evaluate(const std::vector<MotionClip> &clips,
-                                 LatentMapping mapping) {
+  static RoundTripError Evaluate(const std::vector<MotionClip> &clips, LatentMapping mapping) {
     std::vector<RoundTripError> parts;
     for (const MotionClip &clip : clips) {
-      parts.push_back(
-          EvaluateRoundTrip(*model_, *pose_, clip.motion, mapping, clip.path));
+      parts.push_back(EvaluateRoundTrip(*model_, *pose_, clip.motion, mapping, clip.path));
     }
     return CombineRoundTrips(parts);
   }
@@ -62,8 +58,7 @@ LatentModel *CmuRoundTrip::model_ = nullptr;
 // 39 frames, chosen knowing the truth, is 30.5 mm: the bounds leave a margin
 // of about a third and sit well below what a mean pose gives (90 mm).
 TEST_F(CmuRoundTrip, TrainingWalksComeBackWithinAFewCentimetres) {
-  const RoundTripError projected =
-      Evaluate(*train_, LatentMapping::kMarkerProjection);
+  const RoundTripError projected = Evaluate(*train_, LatentMapping::kMarkerProjection);
   const RoundTripError eq6 = Evaluate(*train_, LatentMapping::kEquation6);
   EXPECT_EQ(projected.frames, 394);
   EXPECT_LT(projected.marker_mm, 15.0);
@@ -72,14 +67,12 @@ TEST_F(CmuRoundTrip, TrainingWalksComeBackWithinAFewCentimetres) {
 }
 
 TEST_F(CmuRoundTrip, AnotherSubjectsWalksComeBackThroughTheMarkerProjection) {
-  const RoundTripError projected =
-      Evaluate(*validate_, LatentMapping::kMarkerProjection);
+  const RoundTripError projected = Evaluate(*validate_, LatentMapping::kMarkerProjection);
   const RoundTripError eq6 = Evaluate(*validate_, LatentMapping::kEquation6);
   EXPECT_LT(projected.marker_mm, 40.0);
   // The projection minimises the marker distance Eq. 6 ignores.
   EXPECT_LT(projected.marker_mm, eq6.marker_mm);
-  for (double mm : projected.per_frame_marker_mm)
-    EXPECT_TRUE(std::isfinite(mm));
+  for (double mm : projected.per_frame_marker_mm) EXPECT_TRUE(std::isfinite(mm));
 }
 
 // Independent check of the projection: a pose the model can produce exactly
@@ -87,11 +80,9 @@ TEST_F(CmuRoundTrip, AnotherSubjectsWalksComeBackThroughTheMarkerProjection) {
 // reproduces its markers, whatever the start.
 TEST_F(CmuRoundTrip, ProjectionRecoversPosesOnTheManifold) {
   const Motion &motion = (*validate_)[0].motion;
-  const BodyModel body(motion.skeleton, *pose_,
-                       DefaultSubject(motion.skeleton));
+  const BodyModel body(motion.skeleton, *pose_, DefaultSubject(motion.skeleton));
   std::vector<PoseState> states = pose_->PoseStates(motion);
-  const Eigen::MatrixXd latent =
-      model_->Embed(StackPoses(*pose_, {(*train_)[0]}));
+  const Eigen::MatrixXd latent = model_->Embed(StackPoses(*pose_, {(*train_)[0]}));
   for (int n = 0; n < 10; ++n) {
     PoseState state = states[n];
     state.y = model_->Reconstruct(latent.row(5 * n)).row(0).transpose();
@@ -102,24 +93,21 @@ TEST_F(CmuRoundTrip, ProjectionRecoversPosesOnTheManifold) {
     body.Pose(state, nullptr, &want);
     body.Pose(back, nullptr, &got);
     for (int m = 0; m < kNumMarkers; ++m) {
-      EXPECT_LT((want.positions_mm[m] - got.positions_mm[m]).norm(), 1.0)
-          << "frame " << n;
+      EXPECT_LT((want.positions_mm[m] - got.positions_mm[m]).norm(), 1.0) << "frame " << n;
     }
   }
 }
 
 TEST_F(CmuRoundTrip, BatchProjectionEqualsOneAtATime) {
   const Motion &motion = (*validate_)[1].motion;
-  const BodyModel body(motion.skeleton, *pose_,
-                       DefaultSubject(motion.skeleton));
+  const BodyModel body(motion.skeleton, *pose_, DefaultSubject(motion.skeleton));
   std::vector<PoseState> states = pose_->PoseStates(motion);
   states.resize(16);
   const Eigen::MatrixXd batch = ProjectToLatent(*model_, body, states);
   for (size_t n = 0; n < states.size(); ++n) {
-    EXPECT_EQ(batch.row(n),
-              ProjectToLatent(*model_, body, states[n]).transpose());
+    EXPECT_EQ(batch.row(n), ProjectToLatent(*model_, body, states[n]).transpose());
   }
 }
 
-} // namespace
-} // namespace llctrack
+}  // namespace
+}  // namespace llctrack

@@ -24,15 +24,14 @@ class LearnCliTest : public testing::CliTest {};
 TEST_F(LearnCliTest, WritesModelReportAndLatentPictures) {
   const fs::path model = scratch_ / "model.json";
   const fs::path report = scratch_ / "report.json";
-  const testing::CliResult run = RunCli(
-      "learn --mocap " + AssetPath("cmu/amc/07/07_01.amc") + " " +
-          AssetPath("cmu/amc/07/07_02.amc") + " --validate " +
-          AssetPath("cmu/amc/39/39_01.amc") + " --out " + model.string() +
-          " --report " + report.string() + " --no-gplvm --factors 6 --seed 2",
-      scratch_);
+  const testing::CliResult run =
+      RunCli("learn --mocap " + AssetPath("cmu/amc/07/07_01.amc") + " " +
+                 AssetPath("cmu/amc/07/07_02.amc") + " --validate " +
+                 AssetPath("cmu/amc/39/39_01.amc") + " --out " + model.string() + " --report " +
+                 report.string() + " --no-gplvm --factors 6 --seed 2",
+             scratch_);
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_NE(run.err.find("EM iteration"), std::string::npos)
-      << run.err; // progress
+  EXPECT_NE(run.err.find("EM iteration"), std::string::npos) << run.err;  // progress
 
   std::ifstream in(report);
   const nlohmann::json json = nlohmann::json::parse(in);
@@ -41,8 +40,7 @@ TEST_F(LearnCliTest, WritesModelReportAndLatentPictures) {
   const int frames = json["frames"];
   EXPECT_GT(frames, 100);
   for (const char *part : {"train", "validate"}) {
-    for (const char *key :
-         {"recon_rms_deg", "recon_marker_mm", "eq6_recon_marker_mm"}) {
+    for (const char *key : {"recon_rms_deg", "recon_marker_mm", "eq6_recon_marker_mm"}) {
       ASSERT_TRUE(json[part][key].is_number()) << part << "." << key;
       EXPECT_GT(json[part][key].get<double>(), 0.0) << part << "." << key;
     }
@@ -63,8 +61,7 @@ TEST_F(LearnCliTest, WritesModelReportAndLatentPictures) {
   std::getline(csv, line);
   EXPECT_EQ(line, "frame,clip,cluster,g1,g2,g3");
   int rows = 0;
-  while (std::getline(csv, line))
-    ++rows;
+  while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, frames);
   const cv::Mat plot = cv::imread((scratch_ / "latent.png").string());
   ASSERT_FALSE(plot.empty());
@@ -74,15 +71,13 @@ TEST_F(LearnCliTest, WritesModelReportAndLatentPictures) {
 TEST_F(LearnCliTest, SameSeedGivesTheSameModel) {
   const std::string clips = AssetPath("cmu/amc/07/07_01.amc");
   for (const char *name : {"a.json", "b.json"}) {
-    const testing::CliResult run =
-        RunCli("learn --mocap " + clips + " --out " +
-                   (scratch_ / name).string() + " --no-gplvm --seed 5",
-               scratch_);
+    const testing::CliResult run = RunCli(
+        "learn --mocap " + clips + " --out " + (scratch_ / name).string() + " --no-gplvm --seed 5",
+        scratch_);
     ASSERT_EQ(run.exit_code, 0) << run.err;
   }
-  EXPECT_EQ(
-      ReadModelFile((scratch_ / "a.json").string()).sections()[1].content,
-      ReadModelFile((scratch_ / "b.json").string()).sections()[1].content);
+  EXPECT_EQ(ReadModelFile((scratch_ / "a.json").string()).sections()[1].content,
+            ReadModelFile((scratch_ / "b.json").string()).sections()[1].content);
 }
 
 TEST_F(LearnCliTest, BadInputIsOneLineExitTwoAndNoModel) {
@@ -92,8 +87,7 @@ TEST_F(LearnCliTest, BadInputIsOneLineExitTwoAndNoModel) {
     std::ifstream in(AssetPath("cmu/amc/07/07_01.amc"));
     std::ofstream out(truncated);
     std::string line;
-    for (int n = 0; n < 200 && std::getline(in, line); ++n)
-      out << line << '\n';
+    for (int n = 0; n < 200 && std::getline(in, line); ++n) out << line << '\n';
     out << "lfemur 1.0 nan 3\n";
   }
   fs::copy_file(AssetPath("cmu/amc/07/07.asf"), scratch_ / "07.asf");
@@ -103,13 +97,13 @@ TEST_F(LearnCliTest, BadInputIsOneLineExitTwoAndNoModel) {
       "--mocap " + AssetPath("cmu/amc/07/07_01.amc") + " --factors 0",
   };
   for (const std::string &args : cases) {
-    const testing::CliResult run = RunCli(
-        "learn " + args + " --no-gplvm --out " + model.string(), scratch_);
+    const testing::CliResult run =
+        RunCli("learn " + args + " --no-gplvm --out " + model.string(), scratch_);
     EXPECT_EQ(run.exit_code, 2) << args << "\n" << run.err;
     EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
     EXPECT_FALSE(fs::exists(model)) << args;
   }
 }
 
-} // namespace
-} // namespace llctrack
+}  // namespace
+}  // namespace llctrack

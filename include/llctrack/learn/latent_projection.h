@@ -51,4 +51,4 @@ Eigen::MatrixXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
                                 const std::vector<PoseState> &states,
                                 const LatentProjectionOptions &options = {});
 
-} // namespace llctrack
+}  // namespace llctrack
