@@ -17,13 +17,13 @@ namespace {
 
 std::vector<MotionClip> SubjectSevenWalks(double fps) {
   std::vector<std::string> paths;
-  for (const char *clip : {"01", "02", "09", "10", "11"}) {
+  for (const char* clip : {"01", "02", "09", "10", "11"}) {
     paths.push_back(std::string(LLCTRACK_SOURCE_DIR) + "/assets/cmu/amc/07/07_" + clip + ".amc");
   }
   return ReadMotionClips(paths, fps);
 }
 
-void BM_LearnLatentModel(benchmark::State &state) {
+void BM_LearnLatentModel(benchmark::State& state) {
   const std::vector<MotionClip> clips = SubjectSevenWalks(static_cast<double>(state.range(0)));
   const Eigen::MatrixXd poses = StackPoses(ParameterizeClips(clips), clips);
   LearnSummary summary;
@@ -36,11 +36,11 @@ void BM_LearnLatentModel(benchmark::State &state) {
 }
 BENCHMARK(BM_LearnLatentModel)->Arg(30)->Arg(150)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_ProjectToLatent(benchmark::State &state) {
+void BM_ProjectToLatent(benchmark::State& state) {
   const std::vector<MotionClip> clips = SubjectSevenWalks(30);
   const PoseParameterization pose = ParameterizeClips(clips);
   const LatentModel model = LearnLatentModel(StackPoses(pose, clips), LearnOptions{});
-  const Motion &motion = clips[0].motion;
+  const Motion& motion = clips[0].motion;
   const BodyModel body(motion.skeleton, pose, DefaultSubject(motion.skeleton));
   const std::vector<PoseState> states = pose.PoseStates(motion);
   size_t n = 0;

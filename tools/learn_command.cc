@@ -30,7 +30,7 @@ struct LearnArgs {
 
 // recon_*: y -> g by projection on the markers; eq6_recon_*: by Eq. 6
 // (learn/latent_projection.h says why both).
-nlohmann::json RoundTripJson(const RoundTripError &projected, const RoundTripError &eq6) {
+nlohmann::json RoundTripJson(const RoundTripError& projected, const RoundTripError& eq6) {
   return {{"frames", projected.frames},
           {"recon_rms_deg", projected.rms_deg},
           {"recon_marker_mm", projected.marker_mm},
@@ -38,8 +38,8 @@ nlohmann::json RoundTripJson(const RoundTripError &projected, const RoundTripErr
           {"eq6_recon_marker_mm", eq6.marker_mm}};
 }
 
-nlohmann::json ReportJson(const LearnArgs &args, const LearnTrackingModelReport &report) {
-  const LearnOptions &learn = args.options.learn;
+nlohmann::json ReportJson(const LearnArgs& args, const LearnTrackingModelReport& report) {
+  const LearnOptions& learn = args.options.learn;
   nlohmann::json json = {
       {"frames", report.frames},
       {"dims", report.dims},
@@ -71,12 +71,12 @@ nlohmann::json ReportJson(const LearnArgs &args, const LearnTrackingModelReport 
 
 // Pictures and tables go beside the report when there is one, else beside
 // the model.
-std::string BesideOutputs(const LearnArgs &args, const std::string &name) {
+std::string BesideOutputs(const LearnArgs& args, const std::string& name) {
   const fs::path anchor = args.report.empty() ? fs::path(args.out) : fs::path(args.report);
   return (anchor.parent_path() / name).string();
 }
 
-void PrintRoundTrip(const char *label, const RoundTripError &projected, const RoundTripError &eq6) {
+void PrintRoundTrip(const char* label, const RoundTripError& projected, const RoundTripError& eq6) {
   if (projected.frames == 0) return;
   std::fprintf(stderr,
                "learn: %s y -> g -> y over %d frames: %.2f deg RMS, %.1f mm markers "
@@ -85,7 +85,7 @@ void PrintRoundTrip(const char *label, const RoundTripError &projected, const Ro
                eq6.marker_mm);
 }
 
-void RunLearn(LearnArgs &args) {
+void RunLearn(LearnArgs& args) {
   args.options.gplvm = !args.no_gplvm;
   const double min_noise_rad = args.min_noise_deg * M_PI / 180.0;
   args.options.learn.mfa.min_noise_variance = min_noise_rad * min_noise_rad;
@@ -94,7 +94,7 @@ void RunLearn(LearnArgs &args) {
     std::fprintf(stderr, "\rlearn: EM iteration %d, log-likelihood %.4f per frame", iteration,
                  loglik);
   };
-  args.options.log = [](const std::string &line) {
+  args.options.log = [](const std::string& line) {
     std::fprintf(stderr, "\nlearn: %s\n", line.c_str());
   };
   std::string why;
@@ -123,12 +123,12 @@ void RunLearn(LearnArgs &args) {
 
 }  // namespace
 
-void AddLearnCommand(CLI::App &app) {
-  auto *cmd = app.add_subcommand("learn",
+void AddLearnCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("learn",
                                  "Learn the latent walking model (MFA + LLE + "
                                  "LLC) and the trackers' priors from mocap");
   auto args = std::make_shared<LearnArgs>();
-  LearnOptions &learn = args->options.learn;
+  LearnOptions& learn = args->options.learn;
   cmd->add_option("--mocap", args->mocap, "training clips (.bvh, or .amc with its .asf beside)")
       ->required();
   cmd->add_option("--out", args->out, "model file to write (JSON, docs/formats/model.md)")

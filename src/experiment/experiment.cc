@@ -90,9 +90,8 @@ std::vector<ClipPlan> PlanClips(const ExperimentOptions& options) {
     for (const std::string& clip : RepeatToLength(by_subject[subject], options.long_frames)) {
       plan.synth_args.push_back(clip);
     }
-    plan.synth_args.insert(plan.synth_args.end(),
-                           {"--cameras", cameras, "--seed", seed, "--frames",
-                            std::to_string(options.long_frames)});
+    plan.synth_args.insert(plan.synth_args.end(), {"--cameras", cameras, "--seed", seed, "--frames",
+                                                   std::to_string(options.long_frames)});
     plans.push_back(plan);
   }
   return plans;
@@ -131,10 +130,10 @@ void CheckOrWriteIdentity(const ExperimentOptions& options, const fs::path& out)
     const nlohmann::json previous = ReadJsonFile(file.string());
     for (const auto& [key, value] : identity.items()) {
       if (previous.value(key, nlohmann::json()) != value) {
-        ThrowFileError(file.string(), "this folder holds an experiment with another '" + key +
-                                          "' (" + previous.value(key, nlohmann::json()).dump() +
-                                          ", now " + value.dump() +
-                                          "); resume it with the same options or use another --out");
+        ThrowFileError(file.string(),
+                       "this folder holds an experiment with another '" + key + "' (" +
+                           previous.value(key, nlohmann::json()).dump() + ", now " + value.dump() +
+                           "); resume it with the same options or use another --out");
       }
     }
     return;
@@ -162,8 +161,7 @@ fs::path VideoIn(const fs::path& camera_dir) {
 
 class Experiment {
  public:
-  Experiment(const ExperimentOptions& options, const fs::path& out)
-      : options_(options), out_(out) {
+  Experiment(const ExperimentOptions& options, const fs::path& out) : options_(options), out_(out) {
     executable_ = options.executable.empty() ? CurrentExecutable().string() : options.executable;
     jobs_ = options.jobs > 0 ? options.jobs
                              : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -238,19 +236,21 @@ class Experiment {
 
   std::vector<std::string> TrackArguments(const ExperimentRun& run) const {
     const fs::path clip = ClipDir(run.clip), camera = clip / run.camera;
-    std::vector<std::string> argv = {executable_, "track",
-                                     "--model", options_.model,
-                                     "--video", VideoIn(camera).string(),
-                                     "--camera", (camera / "camera.yaml").string(),
+    std::vector<std::string> argv = {executable_,    "track",
+                                     "--model",      options_.model,
+                                     "--video",      VideoIn(camera).string(),
+                                     "--camera",     (camera / "camera.yaml").string(),
                                      "--background", (camera / "background.png").string(),
-                                     "--subject", (clip / "subject.json").string(),
-                                     "--init", (clip / "init.json").string(),
-                                     "--method", run.method,
-                                     "--seed", std::to_string(options_.seed),
-                                     "--threads", std::to_string(threads_per_run_),
-                                     "--out", (RunDir(run) / "track").string()};
-    if (!options_.likelihood.empty()) argv.insert(argv.end(), {"--likelihood", options_.likelihood});
-    if (!options_.resolution.empty()) argv.insert(argv.end(), {"--resolution", options_.resolution});
+                                     "--subject",    (clip / "subject.json").string(),
+                                     "--init",       (clip / "init.json").string(),
+                                     "--method",     run.method,
+                                     "--seed",       std::to_string(options_.seed),
+                                     "--threads",    std::to_string(threads_per_run_),
+                                     "--out",        (RunDir(run) / "track").string()};
+    if (!options_.likelihood.empty())
+      argv.insert(argv.end(), {"--likelihood", options_.likelihood});
+    if (!options_.resolution.empty())
+      argv.insert(argv.end(), {"--resolution", options_.resolution});
     return argv;
   }
 
@@ -285,10 +285,9 @@ class Experiment {
   void Score(ExperimentRun* run) const {
     const fs::path track = RunDir(*run) / "track";
     const fs::path truth_path = ClipDir(run->clip) / "truth_markers.csv";
-    const MarkerErrorSummary summary =
-        CompareMarkers(ReadMarkerCsv(truth_path.string()),
-                       ReadMarkerCsv((track / "markers.csv").string()), truth_path.string(),
-                       (track / "markers.csv").string());
+    const MarkerErrorSummary summary = CompareMarkers(
+        ReadMarkerCsv(truth_path.string()), ReadMarkerCsv((track / "markers.csv").string()),
+        truth_path.string(), (track / "markers.csv").string());
     const nlohmann::json track_json = ReadJsonFile((track / "track.json").string());
     run->ok = true;
     run->frames = summary.frames;
@@ -298,8 +297,7 @@ class Experiment {
     run->max_mm = summary.max_mm;
     run->frames_over_200mm = summary.frames_over_200mm;
     run->per_frame_mm = summary.per_frame_mm;
-    run->fps = track_json.value("timing", nlohmann::json::object())
-                   .value("frames_per_second", 0.0);
+    run->fps = track_json.value("timing", nlohmann::json::object()).value("frames_per_second", 0.0);
   }
 
   static ExperimentRun RunFromJson(const nlohmann::json& json, const fs::path& source) {
@@ -352,12 +350,18 @@ bool ExperimentOptions::Check(std::string* error) const {
 }
 
 nlohmann::json ExperimentRun::ToJson() const {
-  nlohmann::json json = {{"clip", clip},           {"camera", camera},
-                         {"method", method},       {"ok", ok},
-                         {"frames", frames},       {"mean_mm", mean_mm},
-                         {"median_mm", median_mm}, {"p90_mm", p90_mm},
-                         {"max_mm", max_mm},       {"frames_over_200mm", frames_over_200mm},
-                         {"fps", fps},             {"per_frame_mm", per_frame_mm}};
+  nlohmann::json json = {{"clip", clip},
+                         {"camera", camera},
+                         {"method", method},
+                         {"ok", ok},
+                         {"frames", frames},
+                         {"mean_mm", mean_mm},
+                         {"median_mm", median_mm},
+                         {"p90_mm", p90_mm},
+                         {"max_mm", max_mm},
+                         {"frames_over_200mm", frames_over_200mm},
+                         {"fps", fps},
+                         {"per_frame_mm", per_frame_mm}};
   if (!ok) json["error"] = error;
   return json;
 }

@@ -56,10 +56,14 @@ nlohmann::json ResultsJson(const ExperimentResults& results) {
   nlohmann::json summary = nlohmann::json::object();
   for (const std::string& method : results.methods) {
     const MethodSummary s = Summarize(Select(results, "", method));
-    summary[method] = {{"mean_mm", s.errors.mean_mm}, {"median_mm", s.errors.median_mm},
-                       {"p90_mm", s.errors.p90_mm},   {"frames_over_200mm", s.errors.frames_over_200mm},
-                       {"frames", s.errors.frames},   {"fps", s.fps},
-                       {"runs", s.runs},              {"failed", s.failed}};
+    summary[method] = {{"mean_mm", s.errors.mean_mm},
+                       {"median_mm", s.errors.median_mm},
+                       {"p90_mm", s.errors.p90_mm},
+                       {"frames_over_200mm", s.errors.frames_over_200mm},
+                       {"frames", s.errors.frames},
+                       {"fps", s.fps},
+                       {"runs", s.runs},
+                       {"failed", s.failed}};
   }
   return {{"runs", runs}, {"summary", summary}};
 }
@@ -72,9 +76,11 @@ std::string Fixed(double value, int decimals = 1) {
 
 void TableRow(std::ostringstream& md, const std::string& label, const std::string& method,
               const MethodSummary& s) {
-  const double over = s.errors.frames > 0 ? 100.0 * s.errors.frames_over_200mm / s.errors.frames : 0;
-  md << "| " << label << " | " << method << " | " << s.runs << (s.failed ? " (+" + std::to_string(s.failed) + " failed)" : "")
-     << " | " << Fixed(s.errors.mean_mm) << " | " << Fixed(s.errors.median_mm) << " | "
+  const double over =
+      s.errors.frames > 0 ? 100.0 * s.errors.frames_over_200mm / s.errors.frames : 0;
+  md << "| " << label << " | " << method << " | " << s.runs
+     << (s.failed ? " (+" + std::to_string(s.failed) + " failed)" : "") << " | "
+     << Fixed(s.errors.mean_mm) << " | " << Fixed(s.errors.median_mm) << " | "
      << Fixed(s.errors.p90_mm) << " | " << Fixed(over) << " | " << Fixed(s.fps) << " |\n";
 }
 
@@ -137,7 +143,8 @@ void SaveErrorPlot(const ExperimentResults& results, const fs::path& path) {
     axes.SetXLabel("frame");
     axes.SetYLabel("error (mm)");
     for (size_t m = 0; m < results.methods.size(); ++m) {
-      const Eigen::VectorXd error = MeanOverCameras(Select(results, results.clips[c], results.methods[m]));
+      const Eigen::VectorXd error =
+          MeanOverCameras(Select(results, results.clips[c], results.methods[m]));
       if (error.size() == 0) continue;
       const Eigen::VectorXd frames = Eigen::VectorXd::LinSpaced(error.size(), 0, error.size() - 1);
       axes.Line(frames, error, plot::PaletteColor(static_cast<int>(m)), results.methods[m]);

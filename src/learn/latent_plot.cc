@@ -9,7 +9,7 @@
 
 namespace llctrack {
 
-std::vector<int> MostResponsibleCluster(const LatentModel &model, const Eigen::MatrixXd &poses) {
+std::vector<int> MostResponsibleCluster(const LatentModel& model, const Eigen::MatrixXd& poses) {
   const Eigen::MatrixXd responsibilities = model.PoseResponsibilities(poses);
   std::vector<int> cluster(responsibilities.rows());
   for (Eigen::Index n = 0; n < responsibilities.rows(); ++n) {
@@ -20,8 +20,8 @@ std::vector<int> MostResponsibleCluster(const LatentModel &model, const Eigen::M
 
 namespace {
 
-void DrawLatentPair(plot::Axes &axes, int a, int b, const LatentModel &model,
-                    const Eigen::MatrixXd &latent, const std::vector<int> &cluster) {
+void DrawLatentPair(plot::Axes& axes, int a, int b, const LatentModel& model,
+                    const Eigen::MatrixXd& latent, const std::vector<int>& cluster) {
   axes.SetXLabel("g" + std::to_string(a + 1));
   axes.SetYLabel("g" + std::to_string(b + 1));
   axes.SetEqualAspect(true);
@@ -38,7 +38,7 @@ void DrawLatentPair(plot::Axes &axes, int a, int b, const LatentModel &model,
     }
     const plot::Rgb color = plot::PaletteColor(s);
     axes.Scatter(x, y, color);
-    const LatentCluster &gaussian = model.clusters()[s];
+    const LatentCluster& gaussian = model.clusters()[s];
     Eigen::Matrix2d covariance;
     covariance << gaussian.covariance(a, a), gaussian.covariance(a, b), gaussian.covariance(b, a),
         gaussian.covariance(b, b);
@@ -48,8 +48,8 @@ void DrawLatentPair(plot::Axes &axes, int a, int b, const LatentModel &model,
 
 }  // namespace
 
-void SaveLatentPlot(const std::string &path, const LatentModel &model,
-                    const Eigen::MatrixXd &latent, const std::vector<int> &cluster) {
+void SaveLatentPlot(const std::string& path, const LatentModel& model,
+                    const Eigen::MatrixXd& latent, const std::vector<int>& cluster) {
   const int dims = static_cast<int>(latent.cols());
   LLCTRACK_CHECK(dims >= 2 && dims == model.latent_dim());
   LLCTRACK_CHECK(static_cast<Eigen::Index>(cluster.size()) == latent.rows());
@@ -67,8 +67,8 @@ void SaveLatentPlot(const std::string &path, const LatentModel &model,
   figure.SavePng(path);
 }
 
-void WriteLatentCsv(const std::string &path, const Eigen::MatrixXd &latent,
-                    const std::vector<int> &cluster, const std::vector<std::string> &clip_of_row) {
+void WriteLatentCsv(const std::string& path, const Eigen::MatrixXd& latent,
+                    const std::vector<int>& cluster, const std::vector<std::string>& clip_of_row) {
   LLCTRACK_CHECK(static_cast<Eigen::Index>(cluster.size()) == latent.rows());
   LLCTRACK_CHECK(static_cast<Eigen::Index>(clip_of_row.size()) == latent.rows());
   std::ostringstream out;

@@ -9,7 +9,7 @@ namespace {
 
 using MarkerVector = Eigen::Matrix<double, 3 * kNumMarkers, 1>;
 
-MarkerVector MarkerCoordinates(const BodyModel &body, const PoseState &state) {
+MarkerVector MarkerCoordinates(const BodyModel& body, const PoseState& state) {
   Markers markers;
   body.Pose(state, nullptr, &markers);
   MarkerVector coordinates;
@@ -20,26 +20,26 @@ MarkerVector MarkerCoordinates(const BodyModel &body, const PoseState &state) {
 // Marker residuals of latent points against fixed target markers.
 class MarkerResidual {
  public:
-  MarkerResidual(const LatentModel &model, const BodyModel &body, const PoseState &target)
+  MarkerResidual(const LatentModel& model, const BodyModel& body, const PoseState& target)
       : model_(model), body_(body), state_(target), target_(MarkerCoordinates(body, target)) {}
 
-  MarkerVector operator()(const Eigen::VectorXd &latent) {
+  MarkerVector operator()(const Eigen::VectorXd& latent) {
     state_.y = model_.Reconstruct(latent.transpose()).row(0).transpose();
     return MarkerCoordinates(body_, state_) - target_;
   }
 
  private:
-  const LatentModel &model_;
-  const BodyModel &body_;
+  const LatentModel& model_;
+  const BodyModel& body_;
   PoseState state_;  // the target's pelvis and heading; y is overwritten
   MarkerVector target_;
 };
 
-Eigen::VectorXd BestStart(const LatentModel &model, const PoseState &state,
-                          MarkerResidual &residual) {
+Eigen::VectorXd BestStart(const LatentModel& model, const PoseState& state,
+                          MarkerResidual& residual) {
   Eigen::VectorXd best = model.Embed(state.y.transpose()).row(0).transpose();
   double best_cost = residual(best).squaredNorm();
-  for (const LatentCluster &cluster : model.clusters()) {
+  for (const LatentCluster& cluster : model.clusters()) {
     const double cost = residual(cluster.mean).squaredNorm();
     if (cost < best_cost) {
       best_cost = cost;
@@ -49,8 +49,8 @@ Eigen::VectorXd BestStart(const LatentModel &model, const PoseState &state,
   return best;
 }
 
-Eigen::MatrixXd Jacobian(MarkerResidual &residual, const Eigen::VectorXd &latent,
-                         const MarkerVector &at_latent, double step) {
+Eigen::MatrixXd Jacobian(MarkerResidual& residual, const Eigen::VectorXd& latent,
+                         const MarkerVector& at_latent, double step) {
   Eigen::MatrixXd jacobian(at_latent.size(), latent.size());
   for (Eigen::Index k = 0; k < latent.size(); ++k) {
     Eigen::VectorXd shifted = latent;
@@ -62,8 +62,8 @@ Eigen::MatrixXd Jacobian(MarkerResidual &residual, const Eigen::VectorXd &latent
 
 }  // namespace
 
-Eigen::VectorXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
-                                const PoseState &state, const LatentProjectionOptions &options) {
+Eigen::VectorXd ProjectToLatent(const LatentModel& model, const BodyModel& body,
+                                const PoseState& state, const LatentProjectionOptions& options) {
   LLCTRACK_CHECK(state.y.size() == model.dim());
   MarkerResidual residual(model, body, state);
   Eigen::VectorXd latent = BestStart(model, state, residual);
@@ -97,9 +97,9 @@ Eigen::VectorXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
   return latent;
 }
 
-Eigen::MatrixXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
-                                const std::vector<PoseState> &states,
-                                const LatentProjectionOptions &options) {
+Eigen::MatrixXd ProjectToLatent(const LatentModel& model, const BodyModel& body,
+                                const std::vector<PoseState>& states,
+                                const LatentProjectionOptions& options) {
   Eigen::MatrixXd latent(states.size(), model.latent_dim());
   tbb::parallel_for(size_t{0}, states.size(), [&](size_t n) {
     latent.row(n) = ProjectToLatent(model, body, states[n], options).transpose();

@@ -54,7 +54,8 @@ ProcessResult RunProcess(const std::vector<std::string>& argv,
                          const std::filesystem::path& log_path) {
   LLCTRACK_CHECK(!argv.empty());
   const int log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (log_fd < 0) ThrowFileError(log_path.string(), std::string("cannot open: ") + ::strerror(errno));
+  if (log_fd < 0)
+    ThrowFileError(log_path.string(), std::string("cannot open: ") + ::strerror(errno));
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, log_fd, STDOUT_FILENO);
@@ -63,7 +64,8 @@ ProcessResult RunProcess(const std::vector<std::string>& argv,
   for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
   args.push_back(nullptr);
   pid_t pid = 0;
-  const int spawn_error = ::posix_spawn(&pid, argv[0].c_str(), &actions, nullptr, args.data(), environ);
+  const int spawn_error =
+      ::posix_spawn(&pid, argv[0].c_str(), &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   ::close(log_fd);
   if (spawn_error != 0) {
@@ -76,6 +78,8 @@ ProcessResult RunProcess(const std::vector<std::string>& argv,
   return result;
 }
 
-std::filesystem::path CurrentExecutable() { return std::filesystem::read_symlink("/proc/self/exe"); }
+std::filesystem::path CurrentExecutable() {
+  return std::filesystem::read_symlink("/proc/self/exe");
+}
 
 }  // namespace llctrack

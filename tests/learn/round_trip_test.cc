@@ -21,7 +21,7 @@ class CmuRoundTrip : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     std::vector<std::string> paths;
-    for (const char *clip : {"01", "02", "09", "10", "11"}) {
+    for (const char* clip : {"01", "02", "09", "10", "11"}) {
       paths.push_back(AssetPath(std::string("cmu/amc/07/07_") + clip + ".amc"));
     }
     train_ = new std::vector<MotionClip>(ReadMotionClips(paths, 30.0));
@@ -36,22 +36,22 @@ class CmuRoundTrip : public ::testing::Test {
     delete pose_;
     delete model_;
   }
-  static RoundTripError Evaluate(const std::vector<MotionClip> &clips, LatentMapping mapping) {
+  static RoundTripError Evaluate(const std::vector<MotionClip>& clips, LatentMapping mapping) {
     std::vector<RoundTripError> parts;
-    for (const MotionClip &clip : clips) {
+    for (const MotionClip& clip : clips) {
       parts.push_back(EvaluateRoundTrip(*model_, *pose_, clip.motion, mapping, clip.path));
     }
     return CombineRoundTrips(parts);
   }
-  static std::vector<MotionClip> *train_;
-  static std::vector<MotionClip> *validate_;
-  static PoseParameterization *pose_;
-  static LatentModel *model_;
+  static std::vector<MotionClip>* train_;
+  static std::vector<MotionClip>* validate_;
+  static PoseParameterization* pose_;
+  static LatentModel* model_;
 };
-std::vector<MotionClip> *CmuRoundTrip::train_ = nullptr;
-std::vector<MotionClip> *CmuRoundTrip::validate_ = nullptr;
-PoseParameterization *CmuRoundTrip::pose_ = nullptr;
-LatentModel *CmuRoundTrip::model_ = nullptr;
+std::vector<MotionClip>* CmuRoundTrip::train_ = nullptr;
+std::vector<MotionClip>* CmuRoundTrip::validate_ = nullptr;
+PoseParameterization* CmuRoundTrip::pose_ = nullptr;
+LatentModel* CmuRoundTrip::model_ = nullptr;
 
 // Measured (this build, seed 1): train 9.7 mm (Eq. 6: 12.4 mm); 39_01 and
 // 39_09 31.3 mm (Eq. 6: 57 mm). The best any 07 training pose does on these
@@ -79,7 +79,7 @@ TEST_F(CmuRoundTrip, AnotherSubjectsWalksComeBackThroughTheMarkerProjection) {
 // (the reconstruction of a latent point) projects to a latent point that
 // reproduces its markers, whatever the start.
 TEST_F(CmuRoundTrip, ProjectionRecoversPosesOnTheManifold) {
-  const Motion &motion = (*validate_)[0].motion;
+  const Motion& motion = (*validate_)[0].motion;
   const BodyModel body(motion.skeleton, *pose_, DefaultSubject(motion.skeleton));
   std::vector<PoseState> states = pose_->PoseStates(motion);
   const Eigen::MatrixXd latent = model_->Embed(StackPoses(*pose_, {(*train_)[0]}));
@@ -99,7 +99,7 @@ TEST_F(CmuRoundTrip, ProjectionRecoversPosesOnTheManifold) {
 }
 
 TEST_F(CmuRoundTrip, BatchProjectionEqualsOneAtATime) {
-  const Motion &motion = (*validate_)[1].motion;
+  const Motion& motion = (*validate_)[1].motion;
   const BodyModel body(motion.skeleton, *pose_, DefaultSubject(motion.skeleton));
   std::vector<PoseState> states = pose_->PoseStates(motion);
   states.resize(16);

@@ -86,7 +86,8 @@ TEST_F(ExperimentCliTest, ResumesAfterAKillWithoutRedoingFinishedRuns) {
   const std::string script =
       "cd " + scratch_.string() + " && (" + testing::CliPath() + " " + args +
       " >/dev/null 2>&1 & pid=$!; "
-      "for i in $(seq 600); do [ -n \"$(find killed/runs -name eval.json 2>/dev/null)\" ] && break; "
+      "for i in $(seq 600); do [ -n \"$(find killed/runs -name eval.json 2>/dev/null)\" ] && "
+      "break; "
       "sleep 0.1; done; kill -TERM $pid; wait $pid; echo $? > killed_status)";
   ASSERT_EQ(std::system(("bash -c '" + script + "'").c_str()), 0);
   EXPECT_NE(ReadText(scratch_ / "killed_status"), "0\n");  // it was stopped, not finished

@@ -39,8 +39,8 @@ TEST_F(LearnCliTest, WritesModelReportAndLatentPictures) {
   EXPECT_EQ(json["factors"], 6);
   const int frames = json["frames"];
   EXPECT_GT(frames, 100);
-  for (const char *part : {"train", "validate"}) {
-    for (const char *key : {"recon_rms_deg", "recon_marker_mm", "eq6_recon_marker_mm"}) {
+  for (const char* part : {"train", "validate"}) {
+    for (const char* key : {"recon_rms_deg", "recon_marker_mm", "eq6_recon_marker_mm"}) {
       ASSERT_TRUE(json[part][key].is_number()) << part << "." << key;
       EXPECT_GT(json[part][key].get<double>(), 0.0) << part << "." << key;
     }
@@ -70,7 +70,7 @@ TEST_F(LearnCliTest, WritesModelReportAndLatentPictures) {
 
 TEST_F(LearnCliTest, SameSeedGivesTheSameModel) {
   const std::string clips = AssetPath("cmu/amc/07/07_01.amc");
-  for (const char *name : {"a.json", "b.json"}) {
+  for (const char* name : {"a.json", "b.json"}) {
     const testing::CliResult run = RunCli(
         "learn --mocap " + clips + " --out " + (scratch_ / name).string() + " --no-gplvm --seed 5",
         scratch_);
@@ -96,7 +96,7 @@ TEST_F(LearnCliTest, BadInputIsOneLineExitTwoAndNoModel) {
       "--mocap " + truncated.string(),
       "--mocap " + AssetPath("cmu/amc/07/07_01.amc") + " --factors 0",
   };
-  for (const std::string &args : cases) {
+  for (const std::string& args : cases) {
     const testing::CliResult run =
         RunCli("learn " + args + " --no-gplvm --out " + model.string(), scratch_);
     EXPECT_EQ(run.exit_code, 2) << args << "\n" << run.err;

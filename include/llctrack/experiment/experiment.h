@@ -29,20 +29,20 @@
 namespace llctrack {
 
 struct ExperimentOptions {
-  std::string model;                // model file of `llctrack learn`
-  std::vector<std::string> clips;   // mocap files of the test subject(s)
+  std::string model;               // model file of `llctrack learn`
+  std::vector<std::string> clips;  // mocap files of the test subject(s)
   std::vector<std::string> methods = {"mht", "pf", "apf", "gplvm-pf"};
-  int cameras = 4;                  // synthetic cameras per clip
-  int frames = 0;                   // > 0: only the first N video frames of each clip
+  int cameras = 4;  // synthetic cameras per clip
+  int frames = 0;   // > 0: only the first N video frames of each clip
   // > 0: one more clip per subject (the file name's part before '_'),
   // "long-<subject>": the subject's clips chained (synth --concat),
   // repeated as needed, to at least this many frames at 30 fps.
   int long_frames = 0;
-  std::uint64_t seed = 1;           // synth and track seeds
-  int jobs = 0;                     // runs in parallel; 0: one per core
-  std::string likelihood;           // empty: track's default
-  std::string resolution;           // empty: track's default
-  std::string executable;           // the llctrack binary; empty: this process's
+  std::uint64_t seed = 1;  // synth and track seeds
+  int jobs = 0;            // runs in parallel; 0: one per core
+  std::string likelihood;  // empty: track's default
+  std::string resolution;  // empty: track's default
+  std::string executable;  // the llctrack binary; empty: this process's
   // One line per started or finished run; may be empty.
   std::function<void(const std::string&)> log;
 

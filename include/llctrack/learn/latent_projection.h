@@ -42,13 +42,13 @@ struct LatentProjectionOptions {
 // g (d' values) for one pose state: state.y is the pose to project; its
 // pelvis and heading place both bodies. `body` must be built on the pose
 // parameterisation of `model`'s training (same Dims()).
-Eigen::VectorXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
-                                const PoseState &state,
-                                const LatentProjectionOptions &options = {});
+Eigen::VectorXd ProjectToLatent(const LatentModel& model, const BodyModel& body,
+                                const PoseState& state,
+                                const LatentProjectionOptions& options = {});
 
 // Every state, in parallel: states.size() x d'.
-Eigen::MatrixXd ProjectToLatent(const LatentModel &model, const BodyModel &body,
-                                const std::vector<PoseState> &states,
-                                const LatentProjectionOptions &options = {});
+Eigen::MatrixXd ProjectToLatent(const LatentModel& model, const BodyModel& body,
+                                const std::vector<PoseState>& states,
+                                const LatentProjectionOptions& options = {});
 
 }  // namespace llctrack
