@@ -8,7 +8,9 @@
 
 #include "commands.h"
 #include "llctrack/camera/camera.h"
+#include "llctrack/mocap/chain_walks.h"
 #include "llctrack/synth/synthesize.h"
+#include "llctrack/util/error.h"
 
 namespace llctrack::tools {
 
@@ -16,6 +18,8 @@ namespace {
 
 struct SynthArgs {
   std::string mocap, out, asf;
+  std::vector<std::string> concat;  // clips to chain into one walk
+  ChainOptions chain;
   int num_cameras = 4;
   std::vector<std::string> camera_files;
   double fps = 30.0;
@@ -56,7 +60,24 @@ void RunSynth(const SynthArgs& args) {
   options.warning = [](const std::string& message) {
     std::fprintf(stderr, "synth: %s\n", message.c_str());
   };
-  const SynthSummary summary = SynthesizeMocapFile(args.mocap, args.asf, options, args.out);
+  if (args.mocap.empty() == args.concat.empty())
+    throw Error("synth: give either --mocap CLIP or --concat CLIP...");
+  SynthSummary summary;
+  if (!args.concat.empty()) {
+    MotionReadOptions read;
+    read.asf_path = args.asf;
+    ChainOptions chain = args.chain;
+    chain.fps = args.fps;  // chained at the video rate: the truth is the walk itself
+    const Motion walk = ReadAndChainWalks(args.concat, read, chain, &options.chain);
+    options.source_clips = args.concat;
+    options.asf_path = args.asf;
+    std::fprintf(stderr, "synth: %zu clips chained into %d frames (%zu pieces, area %.1f m wide)\n",
+                 args.concat.size(), walk.NumFrames(), options.chain.segments.size(),
+                 2e-3 * options.chain.area_half_size_mm);
+    summary = SynthesizeClip(walk, options, args.out);
+  } else {
+    summary = SynthesizeMocapFile(args.mocap, args.asf, options, args.out);
+  }
   std::printf("%s: %zu cameras, %d frames at %g fps\n", args.out.c_str(),
               summary.camera_folders.size(), summary.num_frames, args.fps);
 }
@@ -67,10 +88,25 @@ void AddSynthCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "synth", "Render a mocap clip (BVH or ASF/AMC) as camera videos with ground truth");
   auto args = std::make_shared<SynthArgs>();
-  cmd->add_option("--mocap", args->mocap, "motion clip: .bvh, or .amc (its .asf found beside it)")
-      ->required();
+  auto* mocap = cmd->add_option("--mocap", args->mocap,
+                                "motion clip: .bvh, or .amc (its .asf found beside it)");
+  auto* concat = cmd->add_option("--concat", args->concat,
+                                 "clips of one subject chained into one long walk around a "
+                                 "square (instead of --mocap; see docs/formats/synth.md)");
+  concat->excludes(mocap);
+  auto* min_frames = cmd->add_option(
+      "--min-frames", args->chain.min_frames,
+      "with --concat: cycle through the clips until the walk has at least N frames (0: each once)");
+  auto* transition = cmd->add_option("--transition", args->chain.transition_s,
+                                     "with --concat: blend time at each junction, s (0.4)");
+  auto* turn =
+      cmd->add_option("--turn", args->chain.turn_deg,
+                      "with --concat: preferred turn at each junction, deg, + = left (90)");
+  auto* area = cmd->add_option("--area", args->chain.area_half_size_mm,
+                               "with --concat: half-size of the square walked in, mm (0: auto)");
+  for (CLI::Option* option : {min_frames, transition, turn, area}) option->needs(concat);
   cmd->add_option("--out", args->out, "output folder (replaced atomically)")->required();
-  cmd->add_option("--asf", args->asf, "ASF skeleton for an .amc clip");
+  cmd->add_option("--asf", args->asf, "ASF skeleton for .amc clips");
   auto* count = cmd->add_option("--cameras", args->num_cameras,
                                 "number of cameras placed around the walk (default 4)");
   auto* given =

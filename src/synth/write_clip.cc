@@ -123,6 +123,23 @@ void WriteTruthFiles(const fs::path& folder, const SynthScene& scene) {
 
 nlohmann::json Vector3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// How a chained walk was put together (ChainReport), frames at the video rate.
+nlohmann::json ChainJson(const ChainReport& chain) {
+  nlohmann::json pieces = nlohmann::json::array();
+  for (const ChainSegment& piece : chain.segments)
+    pieces.push_back({{"clip", piece.name},
+                      {"first_frame", piece.first_frame},
+                      {"frames", piece.frames},
+                      {"first_source_frame", piece.first_source_frame},
+                      {"blend_frames", piece.blend_frames},
+                      {"turn_deg", piece.turn_deg}});
+  return {{"transition_frames", chain.transition_frames},
+          {"area_center_mm", Vector3Json(chain.area_center_mm)},
+          {"area_forward", Vector3Json(chain.area_forward)},
+          {"area_half_size_mm", chain.area_half_size_mm},
+          {"pieces", pieces}};
+}
+
 nlohmann::json ManifestJson(const SynthScene& scene, const SynthOptions& options,
                             const SynthSummary& summary, double source_fps, int source_frames) {
   nlohmann::json cameras = nlohmann::json::array();
@@ -137,16 +154,20 @@ nlohmann::json ManifestJson(const SynthScene& scene, const SynthOptions& options
                        {"width", scene.cameras[c].width},
                        {"height", scene.cameras[c].height}});
   }
+  nlohmann::json source = {{"mocap", options.source_path},
+                           {"asf", options.asf_path},
+                           {"fps", source_fps},
+                           {"frames", source_frames},
+                           {"skeleton", scene.motion.skeleton.name}};
+  if (!options.source_clips.empty()) {
+    source["clips"] = options.source_clips;
+    source["chain"] = ChainJson(options.chain);
+  }
   return {
       {"format", "llctrack-synth"},
       {"version", kManifestVersion},
       {"llctrack_version", LLCTRACK_VERSION},
-      {"source",
-       {{"mocap", options.source_path},
-        {"asf", options.asf_path},
-        {"fps", source_fps},
-        {"frames", source_frames},
-        {"skeleton", scene.motion.skeleton.name}}},
+      {"source", source},
       {"fps", options.fps},
       {"num_frames", summary.num_frames},
       {"seed", options.seed},

@@ -86,6 +86,34 @@ TEST(CameraPlacementTest, FourCamerasAroundTheWalkSeeEverything) {
   }
 }
 
+// A chained long walk (mocap/chain_walks.h) goes around a square: the rig
+// must frame the whole square, each camera from its own side.
+TEST(CameraPlacementTest, FourCamerasSeeAWalkAroundASquare) {
+  std::vector<Eigen::Vector3d> pelvis;
+  Eigen::Vector3d position(-2500, 900, -2500), direction = Eigen::Vector3d::UnitZ();
+  for (int side = 0; side < 8; ++side) {  // twice around, 5 m sides
+    for (const Eigen::Vector3d& p : SwayingWalk(direction, 125))
+      pelvis.push_back(position + p - SwayingWalk(direction, 1).front());
+    position += 5000.0 * direction;
+    direction = Eigen::Vector3d(direction.z(), 0.0, -direction.x());  // left turn
+  }
+  const std::vector<Eigen::Vector3d> body = BodyPoints(pelvis);
+  CameraRigOptions options;
+  options.width = 320;
+  options.height = 240;
+  const std::vector<Camera> cameras = PlaceCamerasAroundWalk(body, pelvis, options);
+  ASSERT_EQ(cameras.size(), 4u);
+  std::vector<Eigen::Vector3d> offsets;  // camera centres from the square's centre, on the ground
+  for (const Camera& camera : cameras) {
+    EXPECT_TRUE(AllPointsInView(camera, body, 0.1 * 120)) << camera.name;
+    Eigen::Vector3d centre = -camera.R.transpose() * camera.t;
+    centre.y() = 0.0;
+    offsets.push_back(centre);
+    EXPECT_GT(centre.norm(), 5000.0) << camera.name;  // outside the square
+  }
+  for (size_t k = 0; k < 4; ++k) EXPECT_NEAR(AngleDeg(offsets[k], offsets[(k + 1) % 4]), 90.0, 1.0);
+}
+
 TEST(CameraPlacementTest, ViewFitRatioMeasuresTheReachTowardsTheBorder) {
   const Camera camera =
       LookAtCamera(Eigen::Vector3d(0, 1000, -5000), Eigen::Vector3d(0, 1000, 0), 640, 480, 60.0);

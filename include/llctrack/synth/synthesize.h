@@ -28,6 +28,7 @@
 #include "llctrack/body/markers.h"
 #include "llctrack/camera/camera.h"
 #include "llctrack/eval/marker_table.h"
+#include "llctrack/mocap/chain_walks.h"
 #include "llctrack/mocap/skeleton.h"
 #include "llctrack/synth/background.h"
 #include "llctrack/synth/body_mesh.h"
@@ -56,6 +57,11 @@ struct SynthOptions {
   // Written to the manifest only.
   std::string source_path;
   std::string asf_path;
+  // For a walk chained from clips (llctrack synth --concat): the clips, and
+  // the pieces and area of mocap/chain_walks.h (written as source.clips and
+  // source.chain; empty = not chained).
+  std::vector<std::string> source_clips;
+  ChainReport chain;
   // Called after every rendered frame (camera index, frame index, frame count).
   std::function<void(int, int, int)> progress;
   // Called with a one-line notice about a fallback (e.g. AVI instead of MP4).
