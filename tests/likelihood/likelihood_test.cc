@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <random>
+#include <thread>
 
 #include "likelihood_test_scene.h"
 #include "llctrack/likelihood/analytic_likelihood.h"
@@ -133,6 +134,42 @@ TEST(Likelihood, ResultsDoNotDependOnTheThreadCount) {
     for (size_t i = 0; i < batch.size(); ++i) {
       EXPECT_EQ(results[0][i].total, results[1][i].total) << name << " " << i;
       EXPECT_EQ(results[0][i].silhouette, results[1][i].silhouette) << name << " " << i;
+    }
+  }
+}
+
+// Two likelihoods of each kind on two threads at once (the raster ones each
+// with their own OSMesa context, made on its thread) give the costs of one
+// likelihood on one thread, bit for bit.
+TEST(Likelihood, ConcurrentInstancesOnTwoThreadsEqualOneThread) {
+  const StudyFrame frame = StudyFrames({90}).front();
+  const std::vector<BodyGeometry> batch = PerturbedBatch(frame.truth_channels, 48, 21);
+  const std::vector<BodyGeometry> halves[2] = {
+      std::vector<BodyGeometry>(batch.begin(), batch.begin() + batch.size() / 2),
+      std::vector<BodyGeometry>(batch.begin() + batch.size() / 2, batch.end())};
+  LikelihoodOptions options;
+  options.silhouette_weight = 3.0;
+  for (const std::string& name : LikelihoodNames()) {
+    options.num_threads = 1;
+    std::vector<CostTerms> reference;
+    MakeLikelihood(name, options)->Score(frame.observation, batch, &reference);
+    std::vector<CostTerms> parts[2];
+    std::thread workers[2];
+    for (int w = 0; w < 2; ++w) {
+      workers[w] = std::thread([&, w] {
+        auto likelihood = MakeLikelihood(name, options);  // its context is made on this thread
+        for (int repeat = 0; repeat < 3; ++repeat) {     // interleave with the other thread
+          likelihood->Score(frame.observation, halves[w], &parts[w]);
+        }
+      });
+    }
+    for (std::thread& worker : workers) worker.join();
+    ASSERT_EQ(parts[0].size() + parts[1].size(), reference.size()) << name;
+    for (size_t i = 0; i < reference.size(); ++i) {
+      const CostTerms& got =
+          i < parts[0].size() ? parts[0][i] : parts[1][i - parts[0].size()];
+      EXPECT_EQ(got.total, reference[i].total) << name << " " << i;
+      EXPECT_EQ(got.model_edge_points, reference[i].model_edge_points) << name << " " << i;
     }
   }
 }
