@@ -17,6 +17,7 @@
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/signals.h"
+#include "llctrack/util/video_io.h"
 
 namespace llctrack::tools {
 
@@ -46,8 +47,7 @@ std::map<int, MarkerPositions> MarkersByFrame(const MarkerTable& table, const st
 
 std::vector<cv::Mat> ReadVideo(const std::string& path, const Camera& camera) {
   if (!std::filesystem::exists(path)) ThrowFileError(path, "no such file");
-  cv::VideoCapture capture(path);
-  if (!capture.isOpened()) ThrowFileError(path, "cannot be read as a video");
+  cv::VideoCapture capture = OpenVideo(path);
   std::vector<cv::Mat> frames;
   cv::Mat frame;
   while (capture.read(frame)) {
@@ -78,7 +78,7 @@ void RunOverlay(const OverlayArgs& args) {
   std::map<int, MarkerPositions> truth;
   if (!args.truth.empty()) truth = MarkersByFrame(ReadMarkerCsv(args.truth), args.truth);
   const std::vector<cv::Mat> frames = ReadVideo(args.video, camera);
-  double fps = cv::VideoCapture(args.video).get(cv::CAP_PROP_FPS);
+  double fps = OpenVideo(args.video).get(cv::CAP_PROP_FPS);
   if (!(fps > 0)) fps = 30.0;
 
   GlContext context;

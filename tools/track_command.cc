@@ -97,8 +97,10 @@ void RunTrack(const TrackArgs& args) {
   const TrackingModel model = LoadTrackingModel(args.model, sources, &note);
   if (!note.empty()) std::fprintf(stderr, "track: %s\n", note.c_str());
 
-  const Skeleton skeleton = ReadSubjectSkeleton(args);
+  // The subject first: a missing subject.json is reported as such, not as
+  // a skeleton that its (absent) folder's manifest does not name.
   const Subject subject = ReadSubjectJson(args.subject);
+  const Skeleton skeleton = ReadSubjectSkeleton(args);
   std::string why;
   if (!model.pose.Matches(skeleton, &why)) {
     throw Error(args.model + ": the model's pose vector does not fit the subject's skeleton: " + why);

@@ -151,6 +151,12 @@ Camera ReadCameraYaml(const std::string& path) {
   } catch (const cv::Exception& e) {
     // Raised by OpenCV's parser on malformed YAML (and on a few bad values).
     ThrowOpenCvReadError(path, e);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets a few standard exceptions escape on corrupted
+    // files (std::length_error from a garbled block; found by fuzzing).
+    ThrowFileError(path, std::string("malformed YAML (") + e.what() + ")");
   }
   camera.Validate(path);
   return camera;

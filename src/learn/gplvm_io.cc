@@ -60,18 +60,29 @@ nlohmann::json MatrixToJson(const Eigen::MatrixXd& m) {
   ThrowFileError(source, "key '" + key + "' must be " + expected + " (" + found + ")");
 }
 
+std::string ExpectedRow(Eigen::Index size) {
+  return "an array of " + std::to_string(size) + " finite numbers";
+}
+
+// Sizes come from the file, so they are checked against the arrays before
+// anything of that size is allocated (a corrupted "pose_dim" must not ask
+// for gigabytes).
+void CheckRowShape(const nlohmann::json& array, const std::string& key, Eigen::Index size,
+                   const std::string& what, const std::string& source) {
+  if (!array.is_array()) ThrowShape(source, key, ExpectedRow(size), what + " is not an array");
+  if (static_cast<Eigen::Index>(array.size()) != size) {
+    ThrowShape(source, key, ExpectedRow(size), what + " has " + std::to_string(array.size()));
+  }
+}
+
 void ReadRow(const nlohmann::json& array, const std::string& key, Eigen::Index size,
              const std::string& what, const std::string& source, double* out) {
-  std::ostringstream expected;
-  expected << "an array of " << size << " finite numbers";
-  if (!array.is_array()) ThrowShape(source, key, expected.str(), what + " is not an array");
-  if (static_cast<Eigen::Index>(array.size()) != size) {
-    ThrowShape(source, key, expected.str(), what + " has " + std::to_string(array.size()));
-  }
+  CheckRowShape(array, key, size, what, source);
+  const std::string expected = ExpectedRow(size);
   for (Eigen::Index i = 0; i < size; ++i) {
     const nlohmann::json& item = array[static_cast<size_t>(i)];
     if (!item.is_number() || !std::isfinite(item.get<double>())) {
-      ThrowShape(source, key, expected.str(),
+      ThrowShape(source, key, expected,
                  what + " entry " + std::to_string(i) + " is not a finite number");
     }
     out[i] = item.get<double>();
@@ -80,8 +91,10 @@ void ReadRow(const nlohmann::json& array, const std::string& key, Eigen::Index s
 
 Eigen::VectorXd ReadVector(const nlohmann::json& object, const std::string& key, Eigen::Index size,
                            const std::string& source) {
+  const nlohmann::json& array = RequireKey(object, key, source);
+  CheckRowShape(array, key, size, "the array", source);
   Eigen::VectorXd v(size);
-  ReadRow(RequireKey(object, key, source), key, size, "the array", source, v.data());
+  ReadRow(array, key, size, "the array", source, v.data());
   return v;
 }
 
@@ -93,6 +106,9 @@ Eigen::MatrixXd ReadMatrix(const nlohmann::json& object, const std::string& key,
   if (!array.is_array()) ThrowShape(source, key, expected, "not an array");
   if (static_cast<Eigen::Index>(array.size()) != rows) {
     ThrowShape(source, key, expected, std::to_string(array.size()) + " rows");
+  }
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    CheckRowShape(array[static_cast<size_t>(r)], key, cols, "row " + std::to_string(r), source);
   }
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(rows, cols);
   for (Eigen::Index r = 0; r < rows; ++r) {

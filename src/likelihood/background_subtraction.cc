@@ -8,6 +8,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "llctrack/util/error.h"
+#include "llctrack/util/video_io.h"
 
 namespace llctrack {
 namespace {
@@ -128,8 +129,7 @@ SilhouetteExtractor SilhouetteExtractor::LearnedFromVideo(const std::string& vid
                                                           int max_training_frames) {
   if (max_training_frames < 1) throw Error(video_path + ": max_training_frames must be >= 1");
   CheckOptions(options);
-  cv::VideoCapture capture(video_path);
-  if (!capture.isOpened()) ThrowFileError(video_path, "cannot open video");
+  cv::VideoCapture capture = OpenVideo(video_path);
   const int wanted = kind == BackgroundModelKind::kMedian
                          ? std::min(max_training_frames, kMaxMedianFrames)
                          : max_training_frames;

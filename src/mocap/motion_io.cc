@@ -18,6 +18,9 @@ Motion ReadMotionFile(const std::string& path, const MotionReadOptions& options)
   if (mocap_internal::EqualsIgnoreCase(extension, ".bvh")) {
     motion = ReadBvh(path, options.bvh);
   } else if (mocap_internal::EqualsIgnoreCase(extension, ".amc")) {
+    // Checked first: the ASF is looked for beside the AMC, and "no .asf
+    // beside it" would hide that the AMC itself is missing.
+    if (!std::filesystem::exists(path)) ThrowFileError(path, "no such motion file");
     motion = ReadAsfAmc(path, options.asf_path);
   } else {
     ThrowFileError(path,

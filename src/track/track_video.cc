@@ -11,6 +11,7 @@
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 #include "llctrack/util/signals.h"
+#include "llctrack/util/video_io.h"
 
 namespace llctrack {
 namespace {
@@ -56,6 +57,10 @@ SilhouetteExtractor MakeExtractor(const VideoInput& input, const SilhouetteOptio
     return SilhouetteExtractor::LearnedFromVideo(input.video_path, BackgroundModelKind::kMog2,
                                                  options);
   }
+  // Checked first: cv::imread prints its own warning for a missing file.
+  if (!std::filesystem::exists(input.background_path)) {
+    ThrowFileError(input.background_path, "no such background image");
+  }
   const cv::Mat background = cv::imread(input.background_path, cv::IMREAD_COLOR);
   if (background.empty()) ThrowFileError(input.background_path, "cannot read the background image");
   return SilhouetteExtractor::FromBackgroundImage(background, options);
@@ -69,6 +74,7 @@ nlohmann::json FrameJson(const FrameResult& frame) {
   json["observation_ms"] = frame.observation_ms;
   json["evaluations"] = frame.evaluations;
   if (frame.person_absent) json["person_absent"] = true;
+  if (frame.foreground_everywhere) json["foreground_everywhere"] = true;
   json["pelvis_mm"] = ToStd(frame.pose.pelvis_mm);
   json["heading_rad"] = frame.pose.heading_rad;
   return json;
@@ -132,6 +138,9 @@ bool TrackOptions::Check(std::string* error) const {
   if (!(min_person_area_fraction >= 0 && min_person_area_fraction < 1)) {
     return fail("track: min_person_area_fraction must be in [0, 1)");
   }
+  if (!(max_foreground_fraction > min_person_area_fraction && max_foreground_fraction <= 1)) {
+    return fail("track: max_foreground_fraction must be in (min_person_area_fraction, 1]");
+  }
   if (max_frames < 0) return fail("track: max_frames must be >= 0");
   return true;
 }
@@ -153,18 +162,20 @@ nlohmann::json TrackResult::ToJson() const {
   json["init"] = auto_init ? "auto" : "file";
   if (auto_init) json["init_search"] = init_report;
   double total_ms = 0;
-  int absent = 0;
+  int absent = 0, foreground_everywhere = 0;
   nlohmann::json list = nlohmann::json::array();
   for (const FrameResult& frame : frames) {
     list.push_back(FrameJson(frame));
     total_ms += frame.ms + frame.observation_ms;
     absent += frame.person_absent ? 1 : 0;
+    foreground_everywhere += frame.foreground_everywhere ? 1 : 0;
   }
   json["frames"] = list;
   const double mean_ms = frames.empty() ? 0.0 : total_ms / frames.size();
   json["timing"] = {{"mean_ms_per_frame", mean_ms},
                     {"frames_per_second", mean_ms > 0 ? 1000.0 / mean_ms : 0.0}};
   json["frames_person_absent"] = absent;
+  json["frames_foreground_everywhere"] = foreground_everywhere;
   return json;
 }
 
@@ -263,8 +274,10 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   result.person_absent =
       observation.silhouette_area_px < options_.min_person_area_fraction * image_area ||
       observation.silhouette_area_px == 0;
+  result.foreground_everywhere =
+      observation.silhouette_area_px > options_.max_foreground_fraction * image_area;
   const auto start = std::chrono::steady_clock::now();
-  const FrameEstimate estimate = result.person_absent
+  const FrameEstimate estimate = result.person_absent || result.foreground_everywhere
                                      ? tracker_->Predict(rng_)
                                      : tracker_->Update(cost_->For(observation), rng_);
   LLCTRACK_CHECK(estimate.state.allFinite()) << "tracker produced a non-finite state";
@@ -281,8 +294,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,
                        const std::optional<PoseState>& init) {
-  cv::VideoCapture video(input.video_path);
-  if (!video.isOpened()) ThrowFileError(input.video_path, "cannot open the video");
+  cv::VideoCapture video = OpenVideo(input.video_path);
   double fps = video.get(cv::CAP_PROP_FPS);
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
   int total = static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT));

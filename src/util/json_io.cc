@@ -42,6 +42,17 @@ nlohmann::json ReadJsonFile(const std::string& path) {
     const size_t colon = what.rfind(": ");
     ThrowParseError(path, line, column,
                     "malformed JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // 406: a number beyond double's range ("1e999"). nlohmann names the
+    // literal but not where it is; the first occurrence is good enough.
+    const std::string what = e.what();
+    const size_t open = what.find('\''), close = what.rfind('\'');
+    const std::string literal = open < close ? what.substr(open + 1, close - open - 1) : "";
+    const size_t at = literal.empty() ? std::string::npos : text.find(literal);
+    if (at == std::string::npos) ThrowFileError(path, "malformed JSON: number out of range");
+    int line = 0, column = 0;
+    OffsetToLineColumn(text, at + 1, &line, &column);
+    ThrowParseError(path, line, column, "malformed JSON: number " + literal + " is out of range");
   }
 }
 

@@ -8,7 +8,8 @@ foreach(src ${fuzz_srcs})
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # Parsers only: the renderer and trackers are not needed to fuzz file readers.
-  target_link_libraries(${name} PRIVATE llctrack_util llctrack_eval llctrack_mocap llctrack_camera llctrack_body)
+  target_link_libraries(${name} PRIVATE llctrack_util llctrack_eval llctrack_mocap llctrack_camera llctrack_body
+                        llctrack_learn)
   target_compile_definitions(${name} PRIVATE LLCTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -66,8 +66,8 @@ class CliTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    scratch_ = fs::temp_directory_path() /
-               ("llctrack_cli_" + test + "_" + std::to_string(::getpid()));
+    scratch_ =
+        fs::temp_directory_path() / ("llctrack_cli_" + test + "_" + std::to_string(::getpid()));
     fs::remove_all(scratch_);
     fs::create_directories(scratch_);
   }
@@ -78,9 +78,8 @@ class CliTest : public ::testing::Test {
   fs::path LearnTinyModel() {
     const fs::path model = scratch_ / "model" / "model.json";
     fs::create_directories(model.parent_path());
-    const CliResult run = RunCli("learn --mocap " + AssetPath("cmu/amc/07/07_01.amc") +
-                                     " --out " + model.string() +
-                                     " --factors 2 --em-iterations 20 --no-gplvm",
+    const CliResult run = RunCli("learn --mocap " + AssetPath("cmu/amc/07/07_01.amc") + " --out " +
+                                     model.string() + " --factors 2 --em-iterations 20 --no-gplvm",
                                  scratch_);
     EXPECT_EQ(run.exit_code, 0) << run.err;
     return model;
@@ -125,8 +124,8 @@ struct TrackInputs {
     std::string args = "track --model " + model.string() + " --video " + video.string() +
                        " --camera " + camera.string() + " --subject " + subject.string() +
                        " --init " + init.string() + " --frames " + std::to_string(frames) +
-                       " --threads " + std::to_string(threads) +
-                       " --resolution 80x60 --out " + out.string();
+                       " --threads " + std::to_string(threads) + " --resolution 80x60 --out " +
+                       out.string();
     if (!background.empty()) args += " --background " + background.string();
     if (!skeleton.empty()) args += " --skeleton " + skeleton.string();
     return args + " " + extra;

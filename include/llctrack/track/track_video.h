@@ -55,6 +55,9 @@ TrackMethod ParseTrackMethod(const std::string& name, const std::string& source)
 struct FrameResult {
   int frame = 0;
   bool person_absent = false;  // empty silhouette: predicted, not measured
+  // Silhouette over (almost) the whole image: a lighting change or a moved
+  // camera, not a person; predicted, not measured, like person_absent.
+  bool foreground_everywhere = false;
   PoseState pose;              // the estimate
   Markers markers;             // its 15 markers, world mm
   double cost = 0;             // likelihood cost of the estimate (0 when absent)
@@ -89,6 +92,9 @@ struct TrackOptions {
   // A frame is "person absent" when its silhouette covers less than this
   // fraction of the likelihood image (0.001 of 160 x 120 = 19 pixels).
   double min_person_area_fraction = 0.001;
+  // A frame is "foreground everywhere" when its silhouette covers more than
+  // this fraction (a person seen whole fills far less).
+  double max_foreground_fraction = 0.9;
 
   std::uint64_t seed = 1;  // the tracker's only source of randomness
   int max_frames = 0;      // > 0: track only the first max_frames frames
