@@ -3,7 +3,12 @@
 //
 //   ./likelihood_bench --benchmark_counters_tabular=true
 //
-// "items_per_second" is hypotheses per second. Whole-path benchmarks take
+// "items_per_second" is hypotheses per second of wall time. The whole-path and
+// render benchmarks measure the process's CPU time (all threads: the TBB pool
+// and llvmpipe's rasterizer threads included), so on a shared, loaded machine
+// "hyp_per_cpu_s" (hypotheses per CPU-second of this process) still says what
+// the code costs: on an otherwise idle 2-core machine the wall-time rate is at
+// most 2 x hyp_per_cpu_s. Whole-path benchmarks take
 // (width, batch size, threads, render slices; 0 = the default); stage
 // benchmarks take (width, batch size) or the width alone (per-tile CPU
 // stages over 256 rendered tiles, one core).
@@ -14,11 +19,12 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
+#include <ctime>
 #include <map>
-#include <tuple>
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <tuple>
 
 #include "llctrack/likelihood/analytic_likelihood.h"
 #include "llctrack/likelihood/chamfer.h"
@@ -146,6 +152,22 @@ Likelihood& CachedLikelihood(const std::string& name, int threads, int slices) {
   return *likelihood;
 }
 
+// CPU time of the whole process (every thread), seconds.
+double ProcessCpuSeconds() {
+  timespec now;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+// Hypotheses per CPU-second of the process over the timed loop, which
+// started at process CPU time `start` (a kIsRate counter would be divided by
+// the real time under UseRealTime, so the rate is computed here).
+void SetCpuRate(benchmark::State& state, size_t items_per_iteration, double start) {
+  const double seconds = std::max(ProcessCpuSeconds() - start, 1e-9);
+  state.counters["hyp_per_cpu_s"] =
+      static_cast<double>(items_per_iteration) * static_cast<double>(state.iterations()) / seconds;
+}
+
 void WholePath(benchmark::State& state, const std::string& name) {
   const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
   const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
@@ -155,11 +177,13 @@ void WholePath(benchmark::State& state, const std::string& name) {
   // Untimed first call: the raster path creates its GL context and llvmpipe
   // compiles its shaders then; the renderer also sizes its target.
   likelihood.Score(scene.observation, batch, &costs);
+  const double cpu_start = ProcessCpuSeconds();
   for (auto _ : state) {
     likelihood.Score(scene.observation, batch, &costs);
     benchmark::DoNotOptimize(costs.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(batch.size()));
+  SetCpuRate(state, batch.size(), cpu_start);
 }
 
 void BM_Raster(benchmark::State& state) { WholePath(state, "raster"); }
@@ -171,7 +195,10 @@ void WholePathArgs(benchmark::internal::Benchmark* b) {
       for (int threads : {1, 2}) b->Args({width, batch, threads, 0});
     }
   }
-  b->ArgNames({"width", "batch", "threads", "slices"})->UseRealTime()->Unit(benchmark::kMillisecond);
+  b->ArgNames({"width", "batch", "threads", "slices"})
+      ->UseRealTime()
+      ->MeasureProcessCPUTime()
+      ->Unit(benchmark::kMillisecond);
 }
 BENCHMARK(BM_Raster)->Apply(WholePathArgs);
 BENCHMARK(BM_Analytic)->Apply(WholePathArgs);
@@ -182,6 +209,7 @@ BENCHMARK(BM_RasterSlices)
     ->ArgsProduct({{160, 320}, {1024}, {2}, {6, 8, 12, 24}})
     ->ArgNames({"width", "batch", "threads", "slices"})
     ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
 
 // ---- Stages of the raster path ---------------------------------------------
@@ -193,7 +221,11 @@ struct RenderFixture {
     static RenderFixture fixture;
     if (!fixture.context) {
       fixture.context = std::make_unique<GlContext>();
-      fixture.renderer = std::make_unique<Renderer>(*fixture.context);
+      // The facets the raster likelihood draws with, so the stages add up to
+      // BM_Raster (the renderer's own default is finer).
+      RenderOptions options;
+      options.slices = LikelihoodOptions().render_slices;
+      fixture.renderer = std::make_unique<Renderer>(*fixture.context, options);
     }
     fixture.context->MakeCurrent();
     return fixture;
@@ -216,11 +248,13 @@ void BM_StageRenderAndReadBack(benchmark::State& state) {
   const std::vector<TileRequest> requests = Requests(scene, static_cast<int>(state.range(1)));
   Renderer& renderer = *RenderFixture::Get().renderer;
   renderer.RenderTiles(requests);  // untimed: target sizing, shader compilation
+  const double cpu_start = ProcessCpuSeconds();
   for (auto _ : state) {
     const TileAtlas atlas = renderer.RenderTiles(requests);
     benchmark::DoNotOptimize(atlas.labels.data);
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(requests.size()));
+  SetCpuRate(state, requests.size(), cpu_start);
 }
 
 // Read-back alone: glReadPixels of an 8-bit single-channel target holding
@@ -345,7 +379,10 @@ void StageArgs(benchmark::internal::Benchmark* b) {
   for (int width : {160, 320}) {
     for (int batch : {1, 64, 256, 1024}) b->Args({width, batch});
   }
-  b->ArgNames({"width", "batch"})->UseRealTime()->Unit(benchmark::kMicrosecond);
+  b->ArgNames({"width", "batch"})
+      ->UseRealTime()
+      ->MeasureProcessCPUTime()
+      ->Unit(benchmark::kMicrosecond);
 }
 void TileStageArgs(benchmark::internal::Benchmark* b) {
   b->Arg(160)->Arg(320)->ArgName("width")->Unit(benchmark::kMicrosecond);
