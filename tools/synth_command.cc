@@ -1,5 +1,6 @@
 // llctrack synth: film a mocap clip with virtual cameras, with ground truth
 // (output layout: docs/formats/synth.md).
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -8,6 +9,7 @@
 
 #include "commands.h"
 #include "llctrack/camera/camera.h"
+#include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/chain_walks.h"
 #include "llctrack/synth/synthesize.h"
 #include "llctrack/util/error.h"
@@ -41,6 +43,12 @@ std::vector<Camera> ReadCameras(const std::vector<std::string>& files) {
   return cameras;
 }
 
+bool IsAmc(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return extension == ".amc";
+}
+
 void RunSynth(const SynthArgs& args) {
   SynthOptions options;
   options.fps = args.fps;
@@ -70,7 +78,10 @@ void RunSynth(const SynthArgs& args) {
     chain.fps = args.fps;  // chained at the video rate: the truth is the walk itself
     const Motion walk = ReadAndChainWalks(args.concat, read, chain, &options.chain);
     options.source_clips = args.concat;
-    options.asf_path = args.asf;
+    // There is no one .amc to find the .asf beside: name it, for `llctrack track`.
+    options.asf_path = args.asf.empty() && IsAmc(args.concat.front())
+                           ? FindAsfForAmc(args.concat.front())
+                           : args.asf;
     std::fprintf(stderr, "synth: %zu clips chained into %d frames (%zu pieces, area %.1f m wide)\n",
                  args.concat.size(), walk.NumFrames(), options.chain.segments.size(),
                  2e-3 * options.chain.area_half_size_mm);

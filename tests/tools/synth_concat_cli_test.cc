@@ -25,6 +25,8 @@ TEST_F(SynthConcatCliTest, ChainsClipsAndListsThemInTheManifest) {
   const nlohmann::json manifest = nlohmann::json::parse(ReadText(out / "manifest.json"));
   const nlohmann::json& source = manifest["source"];
   EXPECT_EQ(source["clips"], nlohmann::json::array({first, second}));
+  EXPECT_EQ(source["mocap"], "");
+  EXPECT_EQ(fs::path(source["asf"].get<std::string>()).filename(), "39.asf");  // for track
   EXPECT_EQ(source["fps"], 30.0);
   EXPECT_GE(source["frames"].get<int>(), 300);  // the whole chained walk
   EXPECT_EQ(manifest["num_frames"], 3);         // of which --frames rendered 3
@@ -46,6 +48,21 @@ TEST_F(SynthConcatCliTest, ChainsClipsAndListsThemInTheManifest) {
         EXPECT_TRUE(px.x() > 0 && px.y() > 0 && px.x() < 96 && px.y() < 72) << name;
       }
   }
+}
+
+// `llctrack track` finds the subject's skeleton through the manifest.
+TEST_F(SynthConcatCliTest, TheChainedClipTracks) {
+  const fs::path clip = scratch_ / "long";
+  const CliResult synth =
+      RunCli("synth --concat " + AssetPath("cmu/amc/39/39_03.amc") + " " +
+                 AssetPath("cmu/amc/39/39_04.amc") + " --out " + clip.string() +
+                 " --cameras 1 --width 160 --height 120" + " --frames 2 --seed 4",
+             scratch_);
+  ASSERT_EQ(synth.exit_code, 0) << synth.err;
+  TrackInputs inputs = TrackInputs::ForClip(LearnTinyModel(), clip);
+  inputs.frames = 2;
+  const CliResult track = RunCli(inputs.Args(scratch_ / "track"), scratch_);
+  EXPECT_EQ(track.exit_code, 0) << track.err;
 }
 
 TEST_F(SynthConcatCliTest, RefusesClipsOfTwoSubjectsAndAmbiguousInput) {
