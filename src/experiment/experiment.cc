@@ -10,7 +10,6 @@
 
 #include "llctrack/eval/marker_error.h"
 #include "llctrack/eval/marker_table.h"
-#include "llctrack/mocap/motion_io.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
@@ -20,8 +19,6 @@
 namespace llctrack {
 namespace fs = std::filesystem;
 namespace {
-
-constexpr double kVideoFps = 30.0;  // synth's default frame rate
 
 const std::set<std::string>& KnownMethods() {
   static const std::set<std::string> methods = {"mht", "pf", "apf", "gplvm-pf"};
@@ -42,26 +39,6 @@ std::string Stem(const std::string& path) { return fs::path(path).stem().string(
 std::string SubjectOf(const std::string& clip_path) {
   const std::string stem = Stem(clip_path);
   return stem.substr(0, stem.find('_'));
-}
-
-// The subject's clips in order, repeated until their frames at 30 fps sum to
-// at least `min_frames` (plus one clip: chaining blends away a little at
-// every junction).
-std::vector<std::string> RepeatToLength(const std::vector<std::string>& clips, int min_frames) {
-  std::vector<int> lengths;
-  for (const std::string& clip : clips) {
-    MotionReadOptions read;
-    read.target_fps = kVideoFps;
-    lengths.push_back(ReadMotionFile(clip, read).NumFrames());
-  }
-  std::vector<std::string> chain;
-  long total = 0;
-  for (size_t i = 0; total < min_frames || chain.size() < clips.size(); ++i) {
-    chain.push_back(clips[i % clips.size()]);
-    total += lengths[i % clips.size()];
-  }
-  chain.push_back(clips[chain.size() % clips.size()]);
-  return chain;
 }
 
 std::vector<ClipPlan> PlanClips(const ExperimentOptions& options) {
@@ -87,11 +64,11 @@ std::vector<ClipPlan> PlanClips(const ExperimentOptions& options) {
     ClipPlan plan;
     plan.name = "long-" + subject;
     plan.synth_args = {"--concat"};
-    for (const std::string& clip : RepeatToLength(by_subject[subject], options.long_frames)) {
-      plan.synth_args.push_back(clip);
-    }
-    plan.synth_args.insert(plan.synth_args.end(), {"--cameras", cameras, "--seed", seed, "--frames",
-                                                   std::to_string(options.long_frames)});
+    const std::vector<std::string>& clips = by_subject[subject];
+    plan.synth_args.insert(plan.synth_args.end(), clips.begin(), clips.end());
+    const std::string frames = std::to_string(options.long_frames);
+    plan.synth_args.insert(plan.synth_args.end(), {"--min-frames", frames, "--frames", frames,
+                                                   "--cameras", cameras, "--seed", seed});
     plans.push_back(plan);
   }
   return plans;

@@ -231,16 +231,25 @@ void AddEllipsoid(const Eigen::Vector3d& center, const Eigen::Matrix3d& world_fr
   AddRingStrips(first, kEllipsoidRings, mesh);
 }
 
+namespace {
+
+// Every size of the shape that scales with the person (all but lengths
+// taken from the skeleton).
+std::vector<double*> SizeFields(SynthBodyShape& s) {
+  return {&s.thigh_top_radius,  &s.knee_radius,      &s.ankle_radius,
+          &s.shoe_heel_radius,  &s.shoe_toe_radius,  &s.shoulder_radius,
+          &s.elbow_radius,      &s.wrist_radius,     &s.hand_radius,
+          &s.hand_tip_radius,   &s.neck_radius,      &s.head_half_width,
+          &s.head_half_depth,   &s.head_half_height, &s.pelvis_extra_half_width,
+          &s.pelvis_half_depth, &s.waist_half_width, &s.waist_half_depth,
+          &s.chest_half_width,  &s.chest_half_depth};
+}
+
+}  // namespace
+
 SynthBodyShape SynthBodyShape::Scaled(double factor) const {
   SynthBodyShape s = *this;
-  for (double* value : {&s.thigh_top_radius,  &s.knee_radius,      &s.ankle_radius,
-                        &s.shoe_heel_radius,  &s.shoe_toe_radius,  &s.shoulder_radius,
-                        &s.elbow_radius,      &s.wrist_radius,     &s.hand_radius,
-                        &s.hand_tip_radius,   &s.neck_radius,      &s.head_half_width,
-                        &s.head_half_depth,   &s.head_half_height, &s.pelvis_extra_half_width,
-                        &s.pelvis_half_depth, &s.waist_half_width, &s.waist_half_depth,
-                        &s.chest_half_width,  &s.chest_half_depth})
-    *value *= factor;
+  for (double* value : SizeFields(s)) *value *= factor;
   return s;
 }
 
@@ -251,14 +260,7 @@ SynthBodyShape SampleBodyShape(const BodyLandmarks& body, double max_jitter, std
        (body.hip.right - body.knee.right).norm() + (body.knee.right - body.ankle.right).norm());
   SynthBodyShape s = SynthBodyShape().Scaled(leg > 1.0 ? leg / kReferenceLegLengthMm : 1.0);
   std::uniform_real_distribution<double> factor(1.0 - max_jitter, 1.0 + max_jitter);
-  for (double* value : {&s.thigh_top_radius,  &s.knee_radius,      &s.ankle_radius,
-                        &s.shoe_heel_radius,  &s.shoe_toe_radius,  &s.shoulder_radius,
-                        &s.elbow_radius,      &s.wrist_radius,     &s.hand_radius,
-                        &s.hand_tip_radius,   &s.neck_radius,      &s.head_half_width,
-                        &s.head_half_depth,   &s.head_half_height, &s.pelvis_extra_half_width,
-                        &s.pelvis_half_depth, &s.waist_half_width, &s.waist_half_depth,
-                        &s.chest_half_width,  &s.chest_half_depth})
-    *value *= factor(*rng);
+  for (double* value : SizeFields(s)) *value *= factor(*rng);
   return s;
 }
 

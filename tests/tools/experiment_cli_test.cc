@@ -112,6 +112,22 @@ TEST_F(ExperimentCliTest, ResumesAfterAKillWithoutRedoingFinishedRuns) {
   EXPECT_EQ(resumed, uninterrupted);
 }
 
+// --long adds the subject's clips chained into one walk of the given length.
+TEST_F(ExperimentCliTest, LongAddsTheChainedWalkOfEachSubject) {
+  const fs::path model = LearnTinyModel();
+  const fs::path out = scratch_ / "exp";
+  const testing::CliResult run = RunCli(Args(model, out, "mht") + " --long 6", scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json results = Results(out);
+  ASSERT_EQ(results["runs"].size(), 3u);
+  const nlohmann::json& chained = results["runs"][2];
+  EXPECT_EQ(chained["clip"], "long-39");
+  EXPECT_TRUE(chained["ok"].get<bool>()) << chained.dump();
+  EXPECT_EQ(chained["frames"], 6);
+  const std::string manifest = ReadText(out / "clips" / "long-39" / "manifest.json");
+  EXPECT_NE(manifest.find("39_02.amc"), std::string::npos);
+}
+
 TEST_F(ExperimentCliTest, ResumingWithOtherOptionsIsRefused) {
   const fs::path model = LearnTinyModel();
   const fs::path out = scratch_ / "exp";
