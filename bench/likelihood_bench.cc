@@ -118,8 +118,8 @@ const BenchScene& SceneFor(int width) {
   if (scene) return *scene;
   scene = std::make_unique<BenchScene>();
   const WalkPose base;
-  const Camera camera = LookAtCamera(Eigen::Vector3d(3200, 1300, 3200),
-                                     Eigen::Vector3d(0, 900, 0), 640, 480, 50.0);
+  const Camera camera =
+      LookAtCamera(Eigen::Vector3d(3200, 1300, 3200), Eigen::Vector3d(0, 900, 0), 640, 480, 50.0);
   {
     GlContext context;
     Renderer renderer(context);
@@ -235,8 +235,8 @@ struct RenderFixture {
 std::vector<TileRequest> Requests(const BenchScene& scene, int size) {
   std::vector<TileRequest> requests;
   for (int i = 0; i < size; ++i) {
-    const cv::Rect roi = HypothesisRegionOfInterest(scene.hypotheses[i], scene.observation.camera,
-                                                    2, 50.0);
+    const cv::Rect roi =
+        HypothesisRegionOfInterest(scene.hypotheses[i], scene.observation.camera, 2, 50.0);
     requests.push_back(TileRequest{scene.hypotheses[i], scene.observation.camera, roi});
   }
   return requests;
@@ -398,8 +398,8 @@ BENCHMARK(BM_StageChamfer)->Apply(TileStageArgs);
 // Once per frame: observation from a 640x480 silhouette.
 void BM_Observation(benchmark::State& state) {
   const int width = static_cast<int>(state.range(0));
-  const Camera camera = LookAtCamera(Eigen::Vector3d(3200, 1300, 3200),
-                                     Eigen::Vector3d(0, 900, 0), 640, 480, 50.0);
+  const Camera camera =
+      LookAtCamera(Eigen::Vector3d(3200, 1300, 3200), Eigen::Vector3d(0, 900, 0), 640, 480, 50.0);
   cv::Mat silhouette(480, 640, CV_8UC1, cv::Scalar(0));
   cv::ellipse(silhouette, cv::RotatedRect({320, 240}, {90, 330}, 5), cv::Scalar(255), cv::FILLED);
   ObservationOptions options;

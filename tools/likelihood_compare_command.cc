@@ -62,8 +62,8 @@ SilhouetteExtractor MakeExtractor(const CompareArgs& args, const std::string& ba
     return SilhouetteExtractor::FromBackgroundImage(background, {});
   }
   const std::string kind = args.background == "auto" ? "mog2" : args.background;
-  return SilhouetteExtractor::LearnedFromVideo(
-      video_path, ParseBackgroundModelKind(kind, "--background"), {});
+  return SilhouetteExtractor::LearnedFromVideo(video_path,
+                                               ParseBackgroundModelKind(kind, "--background"), {});
 }
 
 // `count` frame indices spread evenly over [0, total).
@@ -164,8 +164,8 @@ void RunCompare(const CompareArgs& args) {
       "true-pose rank  raster %.3f  analytic %.3f\n"
       "hypotheses/s    raster %.0f  analytic %.0f\n",
       resolution.width, resolution.height, report.num_frames, report.num_hypotheses,
-      report.spearman, report.pearson, report.true_pose_rank_raster,
-      report.true_pose_rank_analytic, report.raster_hyp_per_s, report.analytic_hyp_per_s);
+      report.spearman, report.pearson, report.true_pose_rank_raster, report.true_pose_rank_analytic,
+      report.raster_hyp_per_s, report.analytic_hyp_per_s);
 }
 
 }  // namespace
@@ -196,8 +196,7 @@ void AddLikelihoodCompareCommand(CLI::App& app) {
   cmd->add_option("--background", args->background,
                   "auto (the clip's background.png, else MOG2), image, mog2 or median")
       ->capture_default_str();
-  cmd->add_option("--threads", args->threads, "CPU threads (0 = all cores)")
-      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "CPU threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--seed", args->seed, "seed of the perturbations")->capture_default_str();
   cmd->callback([args] { RunCompare(*args); });
 }

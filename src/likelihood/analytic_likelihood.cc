@@ -6,8 +6,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "llctrack/likelihood/cylinder_outline.h"
 #include "likelihood/parallel_for.h"
+#include "llctrack/likelihood/cylinder_outline.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -104,8 +104,8 @@ bool InsideImage(const Eigen::Vector2d& p, int width, int height) {
 // around it inside some part (its own included: a point on its own outline
 // has its inner side covered by itself). The probes catch points covered by
 // two other parts together, near neither part's own boundary.
-bool HiddenInUnion(const Eigen::Vector2d& p, int owner, const std::vector<CylinderOutline>& outlines,
-                   std::vector<int>* candidates) {
+bool HiddenInUnion(const Eigen::Vector2d& p, int owner,
+                   const std::vector<CylinderOutline>& outlines, std::vector<int>* candidates) {
   candidates->clear();
   for (size_t o = 0; o < outlines.size(); ++o) {
     if (static_cast<int>(o) == owner) continue;
@@ -122,7 +122,8 @@ bool HiddenInUnion(const Eigen::Vector2d& p, int owner, const std::vector<Cylind
   constexpr int kProbes = 8;
   for (int k = 0; k < kProbes; ++k) {
     const double angle = 2.0 * M_PI * k / kProbes;
-    const Eigen::Vector2d probe = p + kHiddenDepthPx * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    const Eigen::Vector2d probe =
+        p + kHiddenDepthPx * Eigen::Vector2d(std::cos(angle), std::sin(angle));
     bool covered = false;
     for (int o : *candidates) {
       if (SignedDistanceInside(outlines[o].polygon_px, probe) >= 0.0) {
@@ -141,7 +142,8 @@ void MarkVisible(int width, int height, AnalyticWorkspace* ws) {
   ws->visible.assign(count, 0);
   for (size_t s = 0; s < count; ++s) {
     if (!InsideImage(ws->pixel[s], width, height)) continue;
-    ws->visible[s] = HiddenInUnion(ws->pinhole[s], ws->owner[s], ws->outlines, &ws->candidates) ? 0 : 1;
+    ws->visible[s] =
+        HiddenInUnion(ws->pinhole[s], ws->owner[s], ws->outlines, &ws->candidates) ? 0 : 1;
   }
 }
 
@@ -282,10 +284,12 @@ double AnalyticSilhouetteCost(const Observation& observation, const AnalyticWork
     for (size_t o = 0; o + 1 < ws.chain_begin.size(); ++o) {
       polygon.clear();
       for (int s = ws.chain_begin[o]; s < ws.chain_begin[o + 1]; ++s) {
-        polygon.emplace_back(static_cast<int>(std::lround((ws.pixel[s].x() - roi.x) * (1 << kShift))),
-                             static_cast<int>(std::lround((ws.pixel[s].y() - roi.y) * (1 << kShift))));
+        polygon.emplace_back(
+            static_cast<int>(std::lround((ws.pixel[s].x() - roi.x) * (1 << kShift))),
+            static_cast<int>(std::lround((ws.pixel[s].y() - roi.y) * (1 << kShift))));
       }
-      if (polygon.size() >= 3) cv::fillConvexPoly(mask, polygon, cv::Scalar(255), cv::LINE_8, kShift);
+      if (polygon.size() >= 3)
+        cv::fillConvexPoly(mask, polygon, cv::Scalar(255), cv::LINE_8, kShift);
     }
     model_area = cv::countNonZero(mask);
     cv::Mat both;

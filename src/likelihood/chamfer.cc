@@ -23,8 +23,8 @@ void ExtractTileEdges(const cv::Mat& tile_mask, cv::Point origin, cv::Size image
   const std::vector<uchar> empty_row(cols, 0);
   for (int y = 0; y < rows; ++y) {
     const uchar* row = tile_mask.ptr<uchar>(y);
-    const uchar* up = y > 0 ? tile_mask.ptr<uchar>(y - 1)
-                            : (top_is_image_border ? row : empty_row.data());
+    const uchar* up =
+        y > 0 ? tile_mask.ptr<uchar>(y - 1) : (top_is_image_border ? row : empty_row.data());
     const uchar* down = y + 1 < rows ? tile_mask.ptr<uchar>(y + 1)
                                      : (bottom_is_image_border ? row : empty_row.data());
     uchar* out = tile_edges->ptr<uchar>(y);
@@ -54,16 +54,15 @@ double ModelToObservation(const Observation& observation, const std::vector<cv::
   return count > 0 ? sum / count : observation.truncation_px;
 }
 
-double ObservationToModel(const Observation& observation,
-                          const ColumnDistanceField& model_edges) {
+double ObservationToModel(const Observation& observation, const ColumnDistanceField& model_edges) {
   if (observation.edge_points.empty()) return observation.truncation_px;
   return model_edges.MeanDistance(observation.edge_points);
 }
 
 double SilhouetteOverlapCost(const Observation& observation, const cv::Mat& tile_mask,
                              cv::Point origin) {
-  const cv::Rect tile_in_image =
-      cv::Rect(origin, tile_mask.size()) & cv::Rect(0, 0, observation.width(), observation.height());
+  const cv::Rect tile_in_image = cv::Rect(origin, tile_mask.size()) &
+                                 cv::Rect(0, 0, observation.width(), observation.height());
   int model_area = 0;
   int intersection = 0;
   for (int y = tile_in_image.y; y < tile_in_image.y + tile_in_image.height; ++y) {
@@ -79,9 +78,8 @@ double SilhouetteOverlapCost(const Observation& observation, const cv::Mat& tile
   return union_area > 0 ? 1.0 - static_cast<double>(intersection) / union_area : 0.0;
 }
 
-CostTerms ScoreMaskTile(const Observation& observation, const cv::Mat& tile_mask,
-                        cv::Point origin, const LikelihoodOptions& options,
-                        TileChamferWorkspace* workspace) {
+CostTerms ScoreMaskTile(const Observation& observation, const cv::Mat& tile_mask, cv::Point origin,
+                        const LikelihoodOptions& options, TileChamferWorkspace* workspace) {
   const cv::Size image_size(observation.width(), observation.height());
   LLCTRACK_CHECK((cv::Rect(origin, tile_mask.size()) & cv::Rect(cv::Point(), image_size)) ==
                  cv::Rect(origin, tile_mask.size()))

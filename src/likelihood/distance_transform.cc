@@ -104,8 +104,7 @@ void TruncatedDistanceTransform(const cv::Mat& features, float truncation_px, cv
   }
 }
 
-void BruteForceDistanceTransform(const cv::Mat& features, float truncation_px,
-                                 cv::Mat* distance) {
+void BruteForceDistanceTransform(const cv::Mat& features, float truncation_px, cv::Mat* distance) {
   CheckFeatures(features, truncation_px);
   std::vector<cv::Point> points;
   if (!features.empty()) cv::findNonZero(features, points);

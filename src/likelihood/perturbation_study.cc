@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numeric>
 #include <cstdio>
+#include <numeric>
 
 #include "llctrack/util/error.h"
 
@@ -51,9 +51,8 @@ bool PerturbationStudyOptions::Check(std::string* error) const {
 }
 
 std::vector<Eigen::VectorXd> PerturbChannels(const Eigen::VectorXd& truth_channels,
-                                             const BodyModel& model,
-                                             const PerturbationLevel& level, int count,
-                                             std::mt19937_64* rng) {
+                                             const BodyModel& model, const PerturbationLevel& level,
+                                             int count, std::mt19937_64* rng) {
   const Skeleton& skeleton = model.skeleton();
   LLCTRACK_CHECK(truth_channels.size() == skeleton.NumChannels());
   std::vector<int> angle_channels;
@@ -135,8 +134,8 @@ PerturbationStudyReport RunPerturbationStudy(const std::vector<StudyFrame>& fram
   if (frames.empty()) throw Error("perturbation study: no frames");
   std::mt19937_64 rng(options.seed);
   PerturbationStudyReport report;
-  report.resolution = cv::Size(frames.front().observation.width(),
-                               frames.front().observation.height());
+  report.resolution =
+      cv::Size(frames.front().observation.width(), frames.front().observation.height());
   report.num_frames = static_cast<int>(frames.size());
   const size_t num_levels = options.levels.size();
   std::vector<std::vector<double>> displacement(num_levels), level_raster(num_levels),
@@ -174,8 +173,7 @@ PerturbationStudyReport RunPerturbationStudy(const std::vector<StudyFrame>& fram
       level_analytic[level_of[h - 1]].push_back(a[h]);
     }
     ranks_raster.push_back(FractionWorse(r.front(), std::vector<double>(r.begin() + 1, r.end())));
-    ranks_analytic.push_back(
-        FractionWorse(a.front(), std::vector<double>(a.begin() + 1, a.end())));
+    ranks_analytic.push_back(FractionWorse(a.front(), std::vector<double>(a.begin() + 1, a.end())));
     true_raster.push_back(r.front());
     true_analytic.push_back(a.front());
     report.raster_costs.insert(report.raster_costs.end(), r.begin(), r.end());
@@ -258,11 +256,10 @@ plot::Figure CostVsPerturbationFigure(const PerturbationStudyReport& report) {
   agreement.SetXLabel("raster cost (px)");
   agreement.SetYLabel("analytic cost (px)");
   agreement.SetLegend(false);
-  agreement.Scatter(Eigen::Map<const Eigen::VectorXd>(report.raster_costs.data(),
-                                                      report.raster_costs.size()),
-                    Eigen::Map<const Eigen::VectorXd>(report.analytic_costs.data(),
-                                                      report.analytic_costs.size()),
-                    plot::PaletteColor(2), "", 2);
+  agreement.Scatter(
+      Eigen::Map<const Eigen::VectorXd>(report.raster_costs.data(), report.raster_costs.size()),
+      Eigen::Map<const Eigen::VectorXd>(report.analytic_costs.data(), report.analytic_costs.size()),
+      plot::PaletteColor(2), "", 2);
   return figure;
 }
 

@@ -119,8 +119,8 @@ struct RasterLikelihood::Pass {
 // hypothesis wholly outside the image gets its costs here (no model edge:
 // the empty-set rule of likelihood.h).
 void RasterLikelihood::PreparePass(const Observation& observation,
-                                   const std::vector<BodyGeometry>& batch, size_t begin,
-                                   size_t end, std::vector<CostTerms>* costs, Pass* pass) const {
+                                   const std::vector<BodyGeometry>& batch, size_t begin, size_t end,
+                                   std::vector<CostTerms>* costs, Pass* pass) const {
   pass->requests.clear();
   pass->hypothesis.clear();
   const double near_mm = renderer_->options().near_mm;
@@ -162,8 +162,7 @@ void RasterLikelihood::ScorePass(const Observation& observation, const Pass& pas
   stage_seconds_.chamfer += SecondsSince(start);
 }
 
-void RasterLikelihood::Score(const Observation& observation,
-                             const std::vector<BodyGeometry>& batch,
+void RasterLikelihood::Score(const Observation& observation, const std::vector<BodyGeometry>& batch,
                              std::vector<CostTerms>* costs) {
   EnsureRenderer();
   costs->assign(batch.size(), CostTerms());

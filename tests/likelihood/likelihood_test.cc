@@ -158,7 +158,7 @@ TEST(Likelihood, ConcurrentInstancesOnTwoThreadsEqualOneThread) {
     for (int w = 0; w < 2; ++w) {
       workers[w] = std::thread([&, w] {
         auto likelihood = MakeLikelihood(name, options);  // its context is made on this thread
-        for (int repeat = 0; repeat < 3; ++repeat) {     // interleave with the other thread
+        for (int repeat = 0; repeat < 3; ++repeat) {      // interleave with the other thread
           likelihood->Score(frame.observation, halves[w], &parts[w]);
         }
       });
@@ -166,8 +166,7 @@ TEST(Likelihood, ConcurrentInstancesOnTwoThreadsEqualOneThread) {
     for (std::thread& worker : workers) worker.join();
     ASSERT_EQ(parts[0].size() + parts[1].size(), reference.size()) << name;
     for (size_t i = 0; i < reference.size(); ++i) {
-      const CostTerms& got =
-          i < parts[0].size() ? parts[0][i] : parts[1][i - parts[0].size()];
+      const CostTerms& got = i < parts[0].size() ? parts[0][i] : parts[1][i - parts[0].size()];
       EXPECT_EQ(got.total, reference[i].total) << name << " " << i;
       EXPECT_EQ(got.model_edge_points, reference[i].model_edge_points) << name << " " << i;
     }
@@ -241,7 +240,8 @@ TEST(Likelihood, AnalyticOutlineFollowsTheRasterEdges) {
   int near = 0;
   for (const Eigen::Vector2d& s : samples) {
     const int x = static_cast<int>(std::lround(s.x())), y = static_cast<int>(std::lround(s.y()));
-    const cv::Rect window = cv::Rect(x - 1, y - 1, 3, 3) & cv::Rect(0, 0, obs.width(), obs.height());
+    const cv::Rect window =
+        cv::Rect(x - 1, y - 1, 3, 3) & cv::Rect(0, 0, obs.width(), obs.height());
     near += cv::countNonZero(edges(window)) > 0;
   }
   EXPECT_GT(static_cast<double>(near) / samples.size(), 0.99);

@@ -30,10 +30,10 @@ TEST_F(LikelihoodCompareCli, TruthWinsAndThePathsAgreeOnASynthClip) {
   const fs::path clip = SynthClip();
   const fs::path report = scratch_ / "out" / "R.json";
   fs::create_directories(report.parent_path());
-  const CliResult run = RunCli("likelihood-compare --clip " + clip.string() +
-                                   " --camera cam0 --frames 3 --samples-per-level 8 --report " +
-                                   report.string(),
-                               scratch_);
+  const CliResult run =
+      RunCli("likelihood-compare --clip " + clip.string() +
+                 " --camera cam0 --frames 3 --samples-per-level 8 --report " + report.string(),
+             scratch_);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json json = nlohmann::json::parse(ReadText(report));
   for (const char* key : {"pearson", "spearman", "raster_hyp_per_s", "analytic_hyp_per_s",
@@ -61,8 +61,8 @@ TEST_F(LikelihoodCompareCli, TruthWinsAndThePathsAgreeOnASynthClip) {
 
 TEST_F(LikelihoodCompareCli, BadArgumentsAreOneLineErrors) {
   const fs::path clip = SynthClip();
-  const std::string base = "likelihood-compare --clip " + clip.string() + " --report " +
-                           (scratch_ / "R.json").string();
+  const std::string base =
+      "likelihood-compare --clip " + clip.string() + " --report " + (scratch_ / "R.json").string();
   CliResult run = RunCli(base + " --camera cam9", scratch_);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("no camera 'cam9' (the clip has: cam0)"), std::string::npos) << run.err;
