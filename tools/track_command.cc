@@ -3,6 +3,7 @@
 // (include/llctrack/track/track_video.h).
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -29,7 +30,7 @@ namespace fs = std::filesystem;
 
 struct TrackArgs {
   std::string model, video, camera, subject, init, method = "mht", likelihood = "analytic";
-  std::string background, resolution = "160x120", out, skeleton, gplvm, priors;
+  std::string background, resolution = "320x240", out, skeleton, gplvm, priors;
   std::uint64_t seed = 1;
   int frames = 0;
   int threads = 0;
@@ -85,6 +86,9 @@ void RunTrack(const TrackArgs& args) {
   const cv::Size resolution = ParseResolution(args.resolution, "--resolution");
   options.observation.width = resolution.width;
   options.observation.height = resolution.height;
+  // Outline samples about as many per hypothesis as 1 pixel apart at 160 x
+  // 120 (TrackOptions::DefaultLikelihoodOptions: 2 pixels at 320 x 240).
+  options.likelihood_options.sample_spacing_px = std::max(1.0, resolution.width / 160.0);
   options.seed = args.seed;
   options.max_frames = args.frames;
   if (args.frames < 0) throw Error("--frames: must be >= 0");
@@ -148,7 +152,7 @@ void AddTrackCommand(CLI::App& app) {
                   "image of the empty scene; default: a background learned from the video");
   cmd->add_option("--seed", args->seed, "random seed (default 1): same seed, same track");
   cmd->add_option("--frames", args->frames, "track only the first N frames");
-  cmd->add_option("--resolution", args->resolution, "likelihood resolution (default 160x120)");
+  cmd->add_option("--resolution", args->resolution, "likelihood resolution (default 320x240)");
   cmd->add_option("--out", args->out, "output folder (replaced atomically)")->required();
   cmd->add_option("--skeleton", args->skeleton,
                   "the subject's skeleton: .asf, or a mocap file on it (default: the one the "

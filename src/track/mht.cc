@@ -79,6 +79,9 @@ bool MhtOptions::Check(std::string* error) const {
   if (!(spawn_weight > 0 && spawn_weight <= 1)) return fail("mht: spawn_weight must be in (0, 1]");
   if (!(weight_floor >= 0 && weight_floor < 1)) return fail("mht: weight_floor must be in [0, 1)");
   if (!(variance_floor > 0)) return fail("mht: variance_floor must be > 0");
+  if (!(cluster_variance_floor > 0) || !std::isfinite(cluster_variance_floor)) {
+    return fail("mht: cluster_variance_floor must be > 0");
+  }
   return true;
 }
 
@@ -102,9 +105,12 @@ MhtTracker::MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clu
     if (llt.info() != Eigen::Success) {
       throw Error("mht: latent cluster " + std::to_string(s) + " covariance is not positive definite");
     }
+    // The seeds' (and the prediction prior's) covariance: the cluster's, its
+    // eigenvalues raised to cluster_variance_floor (see MhtOptions).
     ClusterCache cache;
-    cache.lower_factor = llt.matrixL();
-    cache.inverse = llt.solve(Eigen::MatrixXd::Identity(latent_dims_, latent_dims_));
+    cache.lower_factor = FlooredCholesky(c.covariance, options_.cluster_variance_floor);
+    const Eigen::MatrixXd floored = cache.lower_factor * cache.lower_factor.transpose();
+    cache.inverse = floored.llt().solve(Eigen::MatrixXd::Identity(latent_dims_, latent_dims_));
     const double log_det = 2.0 * cache.lower_factor.diagonal().array().log().sum();
     cache.log_normaliser = std::log(c.weight) - 0.5 * (log_det + latent_dims_ * std::log(kTwoPi));
     cache_.push_back(cache);

@@ -1,5 +1,6 @@
 #include "llctrack/track/pose_decoder.h"
 
+#include "llctrack/learn/latent_projection.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -23,7 +24,12 @@ Eigen::MatrixXd LlcDecoder::Decode(const Eigen::MatrixXd& coordinates) const {
 
 Eigen::VectorXd LlcDecoder::Encode(const Eigen::VectorXd& y) const {
   LLCTRACK_CHECK(y.size() == model_.dim());
-  return model_.Embed(y.transpose()).row(0).transpose();
+  if (body_ == nullptr) return model_.Embed(y.transpose()).row(0).transpose();
+  // Both bodies are placed by the same pelvis and heading, so the fit does
+  // not depend on them.
+  PoseState state;
+  state.y = y;
+  return ProjectToLatent(model_, *body_, state);
 }
 
 Eigen::MatrixXd GplvmDecoder::Decode(const Eigen::MatrixXd& coordinates) const {

@@ -101,6 +101,19 @@ TrackMethod ParseTrackMethod(const std::string& name, const std::string& source)
   ThrowFileError(source, "unknown tracking method '" + name + "' (expected mht, pf, apf or gplvm-pf)");
 }
 
+LikelihoodOptions TrackOptions::DefaultLikelihoodOptions() {
+  LikelihoodOptions options;
+  options.sample_spacing_px = 2.0;
+  return options;
+}
+
+ObservationOptions TrackOptions::DefaultObservation() {
+  ObservationOptions options;
+  options.width = 320;
+  options.height = 240;
+  return options;
+}
+
 ParticleFilterOptions TrackOptions::DefaultPfOptions() {
   ParticleFilterOptions options;
   options.method = "pf";
@@ -200,7 +213,8 @@ FrameTracker::FrameTracker(const TrackOptions& options, const TrackingModel& mod
 
   switch (options_.method) {
     case TrackMethod::kMht:
-      decoder_ = std::make_unique<LlcDecoder>(model_.latent);
+      // The body model lets init.json's pose be mapped to g by its markers.
+      decoder_ = std::make_unique<LlcDecoder>(model_.latent, &body_);
       break;
     case TrackMethod::kParticleFilter:
     case TrackMethod::kAnnealedParticleFilter:
@@ -251,8 +265,10 @@ void FrameTracker::Initialize(const PoseState& pose) {
       !pose.pelvis_mm.allFinite() || !std::isfinite(pose.heading_rad)) {
     throw Error("track: the initial pose is malformed");
   }
-  tracker_->Initialize(cost_->ToTrackerState(pose), rng_);
+  initial_state_ = cost_->ToTrackerState(pose);
+  tracker_->Initialize(initial_state_, rng_);
   initialized_ = true;
+  initial_frame_pending_ = true;
 }
 
 PoseState FrameTracker::InitializeAuto(const Observation& first, nlohmann::json* report) {
@@ -277,9 +293,26 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   result.foreground_everywhere =
       observation.silhouette_area_px > options_.max_foreground_fraction * image_area;
   const auto start = std::chrono::steady_clock::now();
-  const FrameEstimate estimate = result.person_absent || result.foreground_everywhere
-                                     ? tracker_->Predict(rng_)
-                                     : tracker_->Update(cost_->For(observation), rng_);
+  const bool measurable = !result.person_absent && !result.foreground_everywhere;
+  FrameEstimate estimate;
+  if (initial_frame_pending_) {
+    // The initial pose is the first frame's estimate (init.json is frame 0's
+    // pose; --init auto searched frame 0): the trackers' first prediction
+    // starts from it at the next frame. Predicting and measuring on the
+    // initial frame itself would move the walker one frame ahead.
+    initial_frame_pending_ = false;
+    estimate.state = initial_state_;
+    estimate.measured = measurable;
+    if (measurable) {
+      estimate.cost = EvaluateBatch(cost_->For(observation), initial_state_)[0];
+      estimate.evaluations = 1;
+    }
+    estimate.summary["initial"] = true;
+  } else if (measurable) {
+    estimate = tracker_->Update(cost_->For(observation), rng_);
+  } else {
+    estimate = tracker_->Predict(rng_);
+  }
   LLCTRACK_CHECK(estimate.state.allFinite()) << "tracker produced a non-finite state";
   result.pose = cost_->ToPoseState(estimate.state);
   result.ms = MillisecondsSince(start);

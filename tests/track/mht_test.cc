@@ -44,9 +44,14 @@ struct RunResult {
 
 RunResult RunTracker(MhtTracker& tracker, ToyProblem& problem, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
+  // Initialize gives frame 0's state (as init.json does); tracking starts
+  // at frame 1, so estimates[f] belongs to targets[f].
   tracker.Initialize(problem.targets[0], rng);
   RunResult result;
-  for (int f = 0; f < static_cast<int>(problem.targets.size()); ++f) {
+  FrameEstimate initial;
+  initial.state = problem.targets[0];
+  result.estimates.push_back(initial);
+  for (int f = 1; f < static_cast<int>(problem.targets.size()); ++f) {
     result.estimates.push_back(tracker.Update(problem.CostAt(f), rng));
   }
   return result;
@@ -71,7 +76,7 @@ TEST(MhtTest, FollowsTargetMovingAcrossClusters) {
   EXPECT_LT(pelvis_error, 20.0);
   EXPECT_LT(heading_error, 0.04);
   // Whole batches: one for the seeds and one per search round, every frame.
-  EXPECT_EQ(problem.batches, 60 * (1 + ToyOptions().search_rounds));
+  EXPECT_EQ(problem.batches, 59 * (1 + ToyOptions().search_rounds));
 }
 
 TEST(MhtTest, CatchesAJumpToAnotherCluster) {
@@ -147,14 +152,14 @@ TEST(MhtTest, PredictHoldsWithoutEvaluating) {
   MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   std::mt19937_64 rng(1);
   tracker.Initialize(problem.targets[0], rng);
-  tracker.Update(problem.CostAt(0), rng);
+  tracker.Update(problem.CostAt(1), rng);
   const int before = problem.evaluations;
   const FrameEstimate held = tracker.Predict(rng);
   EXPECT_EQ(problem.evaluations, before);
   EXPECT_FALSE(held.measured);
   EXPECT_EQ(held.evaluations, 0);
   // The pelvis moves on by about one frame of forward walking, no more.
-  const double step = (held.state.head<3>() - problem.targets[0].head<3>()).norm();
+  const double step = (held.state.head<3>() - problem.targets[1].head<3>()).norm();
   EXPECT_GT(step, 20.0);
   EXPECT_LT(step, 80.0);
 }

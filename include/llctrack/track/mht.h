@@ -46,13 +46,20 @@ struct MhtOptions {
   int elites = 2;
   // Seed spread in g: sd = seed_scale x the cluster's sd (cluster covariance
   // scaled by seed_scale^2). Each search round multiplies every spread by
-  // search_shrink.
-  double seed_scale = 0.35;
+  // search_shrink. 1: the paper draws the seeds "based on the covariance
+  // matrix of each cluster"; smaller spreads cannot cover one frame's latent
+  // step (about 0.35 latent units at 30 frames/s, a cluster's sd along the
+  // walk is 0.3-0.8), so modes stalled at cluster centres.
+  double seed_scale = 1.0;
   double search_shrink = 0.5;
   // Spread of the seeds' pelvis (mm) and heading (rad) around the dynamics'
-  // sample, and the first search round's pelvis/heading spread.
-  double pelvis_sd_mm = 20.0;
-  double heading_sd_rad = 0.06;
+  // sample, and the first search round's pelvis/heading spread. Kept near
+  // the learned dynamics' own per-frame noise (CMU 07: about 3 mm and 0.012
+  // rad): monocular depth is barely seen by the likelihood, so a larger
+  // spread lets each mode's depth random-walk (20 mm gave 100+ mm depth
+  // errors within a clip).
+  double pelvis_sd_mm = 5.0;
+  double heading_sd_rad = 0.02;
   // Multiplies the global dynamics' noise when seeds sample it.
   double dynamics_noise_scale = 1.0;
   // Cost -> likelihood: p ∝ exp(-cost / temperature) (track/sampling.h);
@@ -62,12 +69,15 @@ struct MhtOptions {
   // (Eq. 11): 1 scores samples by the posterior, 0 by the likelihood alone.
   double prior_weight = 1.0;
   // The constant-velocity predictor carries this fraction of the last
-  // frame's latent displacement (damping keeps a noisy maximum from flinging
-  // the mode off the manifold).
-  double velocity_damping = 0.6;
+  // frame's latent displacement (Algorithm 2: constant velocity, 1). Less
+  // makes a mode lag the walk's fast latent motion.
+  double velocity_damping = 1.0;
   // The global motion after an update: this fraction of the measured motion
   // (from the previous maximum to the new one), the rest the prediction.
-  double motion_gain = 0.5;
+  // 0: the motion follows the learned AR(1) dynamics only. A maximum's
+  // position jitters by the search spread from frame to frame; fed back
+  // into the velocity (x 30 frames/s) it made the depth drift.
+  double motion_gain = 0.0;
   // Two modes merge when their latent points are closer than merge_distance
   // (Mahalanobis, in the heavier mode's cluster covariance) and their pelvis
   // positions closer than merge_pelvis_mm.
@@ -82,6 +92,14 @@ struct MhtOptions {
   double weight_floor = 0.02;
   // Floor of the variances of the local statistics.
   double variance_floor = 1e-8;
+  // Floor of the eigenvalues of every cluster covariance used for seeding,
+  // the prediction prior and cluster membership (latent units^2; G has unit
+  // covariance over the training frames). LLC clusters are segments of the
+  // walk's latent loop: thin across it (down to sd 0.001 on CMU 07), so a
+  // mode whose prediction leaves the loop by a little could never be
+  // sampled back. 0.01 (sd 0.1) is a third of one frame's latent step at
+  // 30 frames/s (about 0.35 on CMU 07 and 39).
+  double cluster_variance_floor = 0.01;
 
   bool Check(std::string* error) const;
 };

@@ -2,7 +2,9 @@
 // track/tracker.h) become joint angles y, and back:
 //   * JointAngleDecoder — the plain particle filters track y itself;
 //   * LlcDecoder        — MHT tracks the LLC latent point g: y = E[y | g]
-//                         (LatentModel::Reconstruct), g = Eq. (6) embedding;
+//                         (LatentModel::Reconstruct); g of a known pose by
+//                         the marker projection (learn/latent_projection.h)
+//                         when a body model is given, else Eq. (6);
 //   * GplvmDecoder      — GPLVM-PF tracks the GPLVM latent x: y = GP mean
 //                         (Gplvm::MeanPose), x = Gplvm::ProjectPose(y).
 // Decoding is batched: k x N coordinates (one hypothesis per column) ->
@@ -12,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "llctrack/body/body_model.h"
 #include "llctrack/learn/gplvm.h"
 #include "llctrack/learn/latent_model.h"
 
@@ -42,7 +45,14 @@ class JointAngleDecoder : public PoseDecoder {
 
 class LlcDecoder : public PoseDecoder {
  public:
-  explicit LlcDecoder(const LatentModel& model) : model_(model) {}
+  // With `body` (built on the model's pose parameterisation; outliving the
+  // decoder), Encode fits g to the pose's 15 body markers (ProjectToLatent):
+  // Eq. (6) maps a pose of another subject than the training one by its
+  // posture rather than its gait phase, 56-58 mm off on the markers for CMU
+  // 39 against 31 mm by the fit (learn/latent_projection.h). Without a body,
+  // Encode is Eq. (6).
+  explicit LlcDecoder(const LatentModel& model, const BodyModel* body = nullptr)
+      : model_(model), body_(body) {}
   int coordinate_dims() const override { return model_.latent_dim(); }
   int pose_dims() const override { return model_.dim(); }
   Eigen::MatrixXd Decode(const Eigen::MatrixXd& coordinates) const override;
@@ -50,6 +60,7 @@ class LlcDecoder : public PoseDecoder {
 
  private:
   const LatentModel& model_;
+  const BodyModel* body_;
 };
 
 class GplvmDecoder : public PoseDecoder {

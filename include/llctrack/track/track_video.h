@@ -72,8 +72,14 @@ struct TrackOptions {
   // Likelihood engine: "analytic" (default: no rendering, fastest on CPUs) or
   // "raster" (OSMesa).
   std::string likelihood = "analytic";
-  LikelihoodOptions likelihood_options;
-  ObservationOptions observation;  // resolution (160 x 120) and chamfer truncation
+  // Likelihood resolution 320 x 240 with outline samples every 2 pixels
+  // (DefaultObservation, DefaultLikelihoodOptions): a walker 6-8 m from a
+  // 55-degree camera is only 35-60 pixels tall at 160 x 120, where one pixel
+  // is 5 cm; at 320 x 240 the MHT's error fell from 145 to 112 mm on CMU 39
+  // (clips 01 and 05, 4 cameras each). Sampling every 2 pixels keeps the
+  // analytic likelihood's cost per hypothesis near that at 160 x 120.
+  LikelihoodOptions likelihood_options = DefaultLikelihoodOptions();
+  ObservationOptions observation = DefaultObservation();  // resolution and chamfer truncation
   SilhouetteOptions silhouette;
 
   MhtOptions mht;
@@ -102,6 +108,8 @@ struct TrackOptions {
   // Called after each frame with its result and the number of frames to track.
   std::function<void(const FrameResult&, int)> progress;
 
+  static LikelihoodOptions DefaultLikelihoodOptions();   // sample_spacing_px 2
+  static ObservationOptions DefaultObservation();        // 320 x 240
   static ParticleFilterOptions DefaultPfOptions();       // "pf", 2000 particles
   static ParticleFilterOptions DefaultGplvmPfOptions();  // "gplvm-pf", 200 particles
   bool Check(std::string* error) const;
@@ -132,7 +140,9 @@ class FrameTracker {
                double frame_interval_s);
   ~FrameTracker();
 
-  // Starts from a known frame-0 pose (init.json).
+  // Starts from a known pose of the first frame to be tracked (init.json's
+  // frame 0): the first Track() call reports it (scored on its observation)
+  // and later calls predict from it.
   void Initialize(const PoseState& pose);
   // Starts from a search on the first frame (track/auto_init.h); returns the
   // pose found. Throws llctrack::Error when the frame shows no person.
@@ -154,6 +164,10 @@ class FrameTracker {
   std::unique_ptr<HypothesisCost> cost_;
   std::unique_ptr<Tracker> tracker_;
   bool initialized_ = false;
+  // The tracker state of the initial pose, reported as the first tracked
+  // frame's estimate (Track()'s first call) without a tracker step.
+  Eigen::VectorXd initial_state_;
+  bool initial_frame_pending_ = false;
 };
 
 // The video to track and how to see the person in it.

@@ -1,0 +1,176 @@
+// `llctrack track` end to end on a tiny synthetic clip of the test subject
+// (CMU 39, 160 x 120, one camera) with a tiny model of the training subject
+// (CMU 07): the outputs the issue asks for, every method against a frozen
+// frame-0 pose, MHT against a measured error bound, the same seed giving the
+// same outputs, and --init auto's first frame.
+//
+// The bounds were measured on this clip (seed 5) and model and are set with
+// a margin (each test says what was measured); they are not the paper-scale
+// accuracy, which docs/PERFORMANCE.md reports on full clips at 640 x 480.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_fixture.h"
+#include "llctrack/eval/marker_error.h"
+#include "llctrack/eval/marker_table.h"
+#include "llctrack/mocap/bvh.h"
+
+namespace llctrack::testing {
+namespace {
+
+constexpr int kFrames = 8;
+
+class TrackCli : public CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    clip_ = SynthTinyClip(kFrames);
+  }
+
+  // A model with the GPLVM section (gplvm-pf needs it): one clip, few
+  // iterations, a couple of seconds.
+  fs::path LearnModelWithGplvm() {
+    const fs::path model = scratch_ / "model_gplvm" / "model.json";
+    fs::create_directories(model.parent_path());
+    // Two clips: the GPLVM's active set (100) needs more frames than one has.
+    const CliResult run = RunCli("learn --mocap " + AssetPath("cmu/amc/07/07_01.amc") + " " +
+                                     AssetPath("cmu/amc/07/07_02.amc") + " --out " + model.string() +
+                                     " --factors 2 --em-iterations 20 --gplvm-iterations 60",
+                                 scratch_);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    return model;
+  }
+
+  // Runs `track` with `method` and returns the output folder.
+  fs::path Track(const fs::path& model, const std::string& method, const std::string& name,
+                 const std::string& extra = "") {
+    TrackInputs inputs = TrackInputs::ForClip(model, clip_);
+    inputs.frames = kFrames;
+    inputs.extra = "--method " + method + " " + extra;
+    const fs::path out = scratch_ / name;
+    const CliResult run = RunCli(inputs.Args(out), scratch_);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    last_stderr_ = run.err;
+    return out;
+  }
+
+  double MeanError(const fs::path& out) {
+    return CompareMarkers(ReadMarkerCsv((clip_ / "truth_markers.csv").string()),
+                          ReadMarkerCsv((out / "markers.csv").string()))
+        .mean_mm;
+  }
+
+  // The error of holding frame 0's true markers still for the whole clip.
+  double FrozenFirstFrameError() {
+    MarkerTable truth = ReadMarkerCsv((clip_ / "truth_markers.csv").string());
+    MarkerTable frozen;
+    frozen.marker_names = truth.marker_names;
+    for (int f = 0; f < truth.NumFrames(); ++f) frozen.AddFrame(truth.frames[f], truth.positions[0]);
+    return CompareMarkers(truth, frozen).mean_mm;
+  }
+
+  fs::path clip_;
+  std::string last_stderr_;
+};
+
+TEST_F(TrackCli, MhtWritesMarkersBvhAndTrackJson) {
+  const fs::path model = LearnTinyModel();
+  const fs::path out = Track(model, "mht", "out");
+  // markers.csv: the truth's frames and marker names (CompareMarkers throws otherwise).
+  const MarkerTable truth = ReadMarkerCsv((clip_ / "truth_markers.csv").string());
+  const MarkerTable markers = ReadMarkerCsv((out / "markers.csv").string());
+  EXPECT_EQ(markers.frames, truth.frames);
+  EXPECT_EQ(markers.marker_names, truth.marker_names);
+  // poses.bvh: our own reader reads it back, one frame per video frame.
+  const Motion motion = ReadBvh((out / "poses.bvh").string());
+  EXPECT_EQ(motion.frames.rows(), kFrames);
+  EXPECT_NEAR(motion.fps, 30.0, 1e-6);
+  // track.json: per-frame cost, time and the modes.
+  const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
+  EXPECT_EQ(track["method"], "mht");
+  ASSERT_EQ(track["frames"].size(), static_cast<size_t>(kFrames));
+  for (const nlohmann::json& frame : track["frames"]) {
+    EXPECT_TRUE(frame.contains("cost") && frame.contains("ms") && frame.contains("frame"));
+    EXPECT_GT(frame["cost"].get<double>(), 0.0);
+  }
+  // Frame 0 is the initial pose; later frames carry the modes (10 by default).
+  EXPECT_TRUE(track["frames"][0].value("initial", false));
+  EXPECT_EQ(track["frames"][1]["modes"].size(), 10u);
+  EXPECT_GT(track["timing"]["frames_per_second"].get<double>(), 0.0);
+  // Progress on stderr: frame counter and rate.
+  EXPECT_NE(last_stderr_.find("frame " + std::to_string(kFrames) + "/" + std::to_string(kFrames)),
+            std::string::npos)
+      << last_stderr_;
+  EXPECT_NE(last_stderr_.find("frames/s"), std::string::npos);
+}
+
+// Measured at 80 x 60 with the one-clip model: MHT 75-111 mm over seeds 1-4
+// (the frozen frame-0 pose: 173 mm); the bound is 150 mm.
+TEST_F(TrackCli, MhtErrorIsBelowMeasuredBound) {
+  const fs::path model = LearnTinyModel();
+  EXPECT_LT(MeanError(Track(model, "mht", "out")), 150.0);
+}
+
+// Every baseline runs with its paper budget and does better than not
+// tracking at all (the frozen frame-0 pose), which a walker leaves behind
+// at about 45 mm per frame.
+TEST_F(TrackCli, EveryBaselineBeatsAFrozenFirstFramePose) {
+  const fs::path model = LearnModelWithGplvm();
+  const double frozen = FrozenFirstFrameError();
+  for (const std::string method : {"mht", "pf", "apf", "gplvm-pf"}) {
+    const double error = MeanError(Track(model, method, "out_" + method));
+    EXPECT_LT(error, frozen) << method;
+    const nlohmann::json track =
+        nlohmann::json::parse(ReadText(scratch_ / ("out_" + method) / "track.json"));
+    EXPECT_EQ(track["method"], method);
+  }
+}
+
+TEST_F(TrackCli, SameSeedGivesIdenticalOutputsForEveryMethod) {
+  const fs::path model = LearnModelWithGplvm();
+  for (const std::string method : {"mht", "pf", "apf", "gplvm-pf"}) {
+    const fs::path a = Track(model, method, "a_" + method, "--seed 9");
+    const fs::path b = Track(model, method, "b_" + method, "--seed 9");
+    EXPECT_EQ(ReadText(a / "markers.csv"), ReadText(b / "markers.csv")) << method;
+    EXPECT_EQ(ReadText(a / "poses.bvh"), ReadText(b / "poses.bvh")) << method;
+    // track.json differs only in its timings.
+    nlohmann::json ja = nlohmann::json::parse(ReadText(a / "track.json"));
+    nlohmann::json jb = nlohmann::json::parse(ReadText(b / "track.json"));
+    for (nlohmann::json* json : {&ja, &jb}) {
+      json->erase("timing");
+      for (nlohmann::json& frame : (*json)["frames"]) {
+        frame.erase("ms");
+        frame.erase("observation_ms");
+      }
+    }
+    EXPECT_EQ(ja, jb) << method;
+  }
+}
+
+// Measured: frame 0 of --init auto 500-570 mm from the truth on this clip
+// (seeds 1-3, at 80 x 60 and 160 x 120): the placement by the silhouette's
+// box puts the walker about 0.45 m too near the camera, and the pose is a
+// cluster centre's. The bound (800 mm) catches a search that lands on
+// another place in the scene; it is weak, a known limitation.
+TEST_F(TrackCli, AutoInitLandsNearTheTruthOnFrameZero) {
+  const fs::path model = LearnTinyModel();
+  TrackInputs inputs = TrackInputs::ForClip(model, clip_);
+  inputs.init = "auto";
+  inputs.frames = 1;
+  const fs::path out = scratch_ / "auto";
+  const CliResult run = RunCli(inputs.Args(out), scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const MarkerTable truth = ReadMarkerCsv((clip_ / "truth_markers.csv").string());
+  MarkerTable first;
+  first.marker_names = truth.marker_names;
+  first.AddFrame(truth.frames[0], truth.positions[0]);
+  const MarkerErrorSummary error =
+      CompareMarkers(first, ReadMarkerCsv((out / "markers.csv").string()));
+  EXPECT_LT(error.mean_mm, 800.0);
+  const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
+  EXPECT_EQ(track["init"], "auto");
+}
+
+}  // namespace
+}  // namespace llctrack::testing
