@@ -154,13 +154,20 @@ nlohmann::json ManifestJson(const SynthScene& scene, const SynthOptions& options
                        {"width", scene.cameras[c].width},
                        {"height", scene.cameras[c].height}});
   }
-  nlohmann::json source = {{"mocap", options.source_path},
-                           {"asf", options.asf_path},
+  // Absolute, so the clip's users (track finds the subject's skeleton here)
+  // need not run from the folder synth ran in.
+  const auto absolute = [](const std::string& path) {
+    return path.empty() ? path : std::filesystem::absolute(path).lexically_normal().string();
+  };
+  nlohmann::json source = {{"mocap", absolute(options.source_path)},
+                           {"asf", absolute(options.asf_path)},
                            {"fps", source_fps},
                            {"frames", source_frames},
                            {"skeleton", scene.motion.skeleton.name}};
   if (!options.source_clips.empty()) {
-    source["clips"] = options.source_clips;
+    std::vector<std::string> clips;
+    for (const std::string& clip : options.source_clips) clips.push_back(absolute(clip));
+    source["clips"] = clips;
     source["chain"] = ChainJson(options.chain);
   }
   return {

@@ -289,7 +289,9 @@ TEST(SynthFilesTest, WritesEveryFileAndIsDeterministic) {
   EXPECT_EQ(manifest["num_frames"], 6);
   EXPECT_EQ(manifest["fps"], 30.0);
   EXPECT_EQ(manifest["seed"], 7);
-  EXPECT_EQ(manifest["source"]["mocap"], "39_01.amc");
+  // Source paths are made absolute (track reads the skeleton from any folder).
+  EXPECT_EQ(manifest["source"]["mocap"],
+            (std::filesystem::current_path() / "39_01.amc").lexically_normal().string());
   EXPECT_EQ(manifest["source"]["frames"], 378);
   EXPECT_FALSE(manifest["llctrack_version"].get<std::string>().empty());
   ASSERT_EQ(manifest["cameras"].size(), 2u);
