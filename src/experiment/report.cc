@@ -136,7 +136,7 @@ void SaveErrorPlot(const ExperimentResults& results, const fs::path& path) {
   const int clips = std::max<int>(1, static_cast<int>(results.clips.size()));
   const int cols = std::min(clips, 3), rows = (clips + cols - 1) / cols;
   plot::Figure figure(rows, cols, 520, 360);
-  figure.SetTitle("Mean 15-marker error per frame (averaged over cameras)");
+  figure.SetTitle("15-marker error per frame, mean over cameras");
   for (int c = 0; c < static_cast<int>(results.clips.size()); ++c) {
     plot::Axes& axes = figure.panel(c / cols, c % cols);
     axes.SetTitle(results.clips[c]);
