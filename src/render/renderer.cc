@@ -115,7 +115,9 @@ struct Renderer::Impl {
   // tiles of width x height stored top to bottom.
   void ReadLabels(int width, int height, int layers, uchar* destination);
   void UploadInstances(const std::vector<TileRequest>& requests, size_t first, size_t last);
-  void DrawPass(size_t instance_count);
+  // Clears the top-left width x height region of the first `layers` layers
+  // and draws the uploaded instances.
+  void DrawPass(int width, int height, int layers, size_t instance_count);
 
   GlContext& context;
   RenderOptions options;
@@ -296,7 +298,7 @@ void Renderer::Impl::UploadInstances(const std::vector<TileRequest>& requests, s
   glBindBuffer(GL_ARRAY_BUFFER, 0);
 }
 
-void Renderer::Impl::DrawPass(size_t instance_count) {
+void Renderer::Impl::DrawPass(int width, int height, int layers, size_t instance_count) {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
   glViewport(0, 0, kViewportSize, kViewportSize);
   // The context may be shared with other drawing code: set all state we use.
@@ -315,10 +317,15 @@ void Renderer::Impl::DrawPass(size_t instance_count) {
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  const GLuint background[4] = {0, 0, 0, 0};
+  // Clear only the pass's region of its layers: the target keeps the largest
+  // batch's size, and clearing all of it made a small pass after a large one
+  // many times slower.
+  const GLubyte background = 0;
   const GLfloat far_depth = 1.0f;
-  glClearBufferuiv(GL_COLOR, 0, background);  // clears every layer
-  glClearBufferfv(GL_DEPTH, 0, &far_depth);
+  glClearTexSubImage(label_layers, 0, 0, 0, 0, width, height, layers, GL_RED_INTEGER,
+                     GL_UNSIGNED_BYTE, &background);
+  glClearTexSubImage(depth_layers, 0, 0, 0, 0, width, height, layers, GL_DEPTH_COMPONENT,
+                     GL_FLOAT, &far_depth);
   if (instance_count == 0) return;
   program.Use();
   glBindVertexArray(vertex_array);
@@ -372,7 +379,7 @@ TileAtlas Renderer::RenderTiles(const std::vector<TileRequest>& requests) {
     const size_t last = std::min(requests.size(), first + layers_per_pass);
     impl.EnsureTarget(width, height, static_cast<int>(last - first));
     impl.UploadInstances(requests, first, last);
-    impl.DrawPass(impl.instances.size());
+    impl.DrawPass(width, height, static_cast<int>(last - first), impl.instances.size());
     // One read-back for all layers of the pass, into the atlas rows.
     impl.ReadLabels(width, height, static_cast<int>(last - first),
                     atlas.labels.ptr(static_cast<int>(first) * height));
