@@ -45,17 +45,6 @@ struct WalkPose {
   double shoulder[2] = {-0.3, 0.3}, elbow[2] = {0.3, 0.2};
 };
 
-TaperedCylinder Part(BodyPart part, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra,
-                     double rb) {
-  TaperedCylinder c;
-  c.part = part;
-  c.start_mm = a;
-  c.end_mm = b;
-  c.start_radius_mm = ra;
-  c.end_radius_mm = rb;
-  return c;
-}
-
 BodyGeometry WalkerBody(const WalkPose& pose) {
   const Eigen::Matrix3d heading =
       Eigen::AngleAxisd(pose.heading, Eigen::Vector3d::UnitY()).toRotationMatrix();
@@ -67,8 +56,10 @@ BodyGeometry WalkerBody(const WalkPose& pose) {
   };
   BodyGeometry body;
   const Eigen::Vector3d neck(0, 540, 0);
-  body.parts.push_back(Part(BodyPart::kTorso, world({0, 0, 0}), world(neck), 140, 150));
-  body.parts.push_back(Part(BodyPart::kHead, world({0, 600, 0}), world({0, 820, 0}), 95, 85));
+  body.parts.push_back(
+      TaperedCylinder::Between(BodyPart::kTorso, world({0, 0, 0}), world(neck), 140, 150));
+  body.parts.push_back(
+      TaperedCylinder::Between(BodyPart::kHead, world({0, 600, 0}), world({0, 820, 0}), 95, 85));
   const BodyPart arms[2][2] = {{BodyPart::kLeftUpperArm, BodyPart::kLeftLowerArm},
                                {BodyPart::kRightUpperArm, BodyPart::kRightLowerArm}};
   const BodyPart legs[2][3] = {
@@ -79,15 +70,18 @@ BodyGeometry WalkerBody(const WalkPose& pose) {
     const Eigen::Vector3d shoulder(190 * x, 500, 0);
     const Eigen::Vector3d elbow = shoulder + 300 * down(pose.shoulder[side]);
     const Eigen::Vector3d wrist = elbow + 260 * down(pose.shoulder[side] + pose.elbow[side]);
-    body.parts.push_back(Part(arms[side][0], world(shoulder), world(elbow), 50, 42));
-    body.parts.push_back(Part(arms[side][1], world(elbow), world(wrist), 40, 30));
+    body.parts.push_back(
+        TaperedCylinder::Between(arms[side][0], world(shoulder), world(elbow), 50, 42));
+    body.parts.push_back(
+        TaperedCylinder::Between(arms[side][1], world(elbow), world(wrist), 40, 30));
     const Eigen::Vector3d hip(95 * x, -40, 0);
     const Eigen::Vector3d knee = hip + 430 * down(pose.hip[side]);
     const Eigen::Vector3d ankle = knee + 420 * down(pose.hip[side] - pose.knee[side]);
     const Eigen::Vector3d toe = ankle + Eigen::Vector3d(0, -40, 190);
-    body.parts.push_back(Part(legs[side][0], world(hip), world(knee), 80, 55));
-    body.parts.push_back(Part(legs[side][1], world(knee), world(ankle), 50, 38));
-    body.parts.push_back(Part(legs[side][2], world(ankle), world(toe), 38, 30));
+    body.parts.push_back(TaperedCylinder::Between(legs[side][0], world(hip), world(knee), 80, 55));
+    body.parts.push_back(
+        TaperedCylinder::Between(legs[side][1], world(knee), world(ankle), 50, 38));
+    body.parts.push_back(TaperedCylinder::Between(legs[side][2], world(ankle), world(toe), 38, 30));
   }
   return body;
 }

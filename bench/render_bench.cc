@@ -14,17 +14,6 @@
 namespace llctrack {
 namespace {
 
-TaperedCylinder Cylinder(BodyPart part, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                         double ra, double rb) {
-  TaperedCylinder cylinder;
-  cylinder.part = part;
-  cylinder.start_mm = a;
-  cylinder.end_mm = b;
-  cylinder.start_radius_mm = ra;
-  cylinder.end_radius_mm = rb;
-  return cylinder;
-}
-
 // A 12-part body standing at `pelvis` with randomly swung limbs.
 BodyGeometry RandomBody(std::mt19937_64& rng, const Eigen::Vector3d& pelvis) {
   std::uniform_real_distribution<double> swing(-0.7, 0.7);
@@ -34,9 +23,9 @@ BodyGeometry RandomBody(std::mt19937_64& rng, const Eigen::Vector3d& pelvis) {
   };
   BodyGeometry body;
   const Eigen::Vector3d neck = pelvis + Eigen::Vector3d(0, 520, 0);
-  body.parts.push_back(Cylinder(BodyPart::kTorso, pelvis, neck, 140, 160));
-  body.parts.push_back(Cylinder(BodyPart::kHead, neck + Eigen::Vector3d(0, 40, 0),
-                                neck + Eigen::Vector3d(0, 260, 0), 85, 80));
+  body.parts.push_back(TaperedCylinder::Between(BodyPart::kTorso, pelvis, neck, 140, 160));
+  body.parts.push_back(TaperedCylinder::Between(BodyPart::kHead, neck + Eigen::Vector3d(0, 40, 0),
+                                                neck + Eigen::Vector3d(0, 260, 0), 85, 80));
   for (int side = 0; side < 2; ++side) {
     const double x = side == 0 ? 1.0 : -1.0;
     const Eigen::Vector3d shoulder = pelvis + Eigen::Vector3d(x * 200, 480, 0);
@@ -44,12 +33,17 @@ BodyGeometry RandomBody(std::mt19937_64& rng, const Eigen::Vector3d& pelvis) {
     const Eigen::Vector3d hip = pelvis + Eigen::Vector3d(x * 95, -20, 0);
     const Eigen::Vector3d knee = hip + limb(420), ankle = knee + limb(410);
     const int offset = side == 0 ? 0 : 2;
-    body.parts.push_back(Cylinder(static_cast<BodyPart>(2 + offset), shoulder, elbow, 50, 42));
-    body.parts.push_back(Cylinder(static_cast<BodyPart>(3 + offset), elbow, wrist, 40, 30));
-    body.parts.push_back(Cylinder(static_cast<BodyPart>(6 + offset), hip, knee, 80, 55));
-    body.parts.push_back(Cylinder(static_cast<BodyPart>(7 + offset), knee, ankle, 52, 38));
-    body.parts.push_back(Cylinder(side == 0 ? BodyPart::kLeftFoot : BodyPart::kRightFoot, ankle,
-                                  ankle + Eigen::Vector3d(0, -40, 190), 35, 30));
+    body.parts.push_back(
+        TaperedCylinder::Between(static_cast<BodyPart>(2 + offset), shoulder, elbow, 50, 42));
+    body.parts.push_back(
+        TaperedCylinder::Between(static_cast<BodyPart>(3 + offset), elbow, wrist, 40, 30));
+    body.parts.push_back(
+        TaperedCylinder::Between(static_cast<BodyPart>(6 + offset), hip, knee, 80, 55));
+    body.parts.push_back(
+        TaperedCylinder::Between(static_cast<BodyPart>(7 + offset), knee, ankle, 52, 38));
+    body.parts.push_back(
+        TaperedCylinder::Between(side == 0 ? BodyPart::kLeftFoot : BodyPart::kRightFoot, ankle,
+                                 ankle + Eigen::Vector3d(0, -40, 190), 35, 30));
   }
   return body;
 }

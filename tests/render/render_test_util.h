@@ -13,18 +13,6 @@
 
 namespace llctrack::testing {
 
-inline TaperedCylinder MakeCylinder(BodyPart part, const Eigen::Vector3d& start,
-                                    const Eigen::Vector3d& end, double start_radius,
-                                    double end_radius) {
-  TaperedCylinder cylinder;
-  cylinder.part = part;
-  cylinder.start_mm = start;
-  cylinder.end_mm = end;
-  cylinder.start_radius_mm = start_radius;
-  cylinder.end_radius_mm = end_radius;
-  return cylinder;
-}
-
 // A standing person (world mm, Y up, facing +Z, pelvis at `pelvis`) whose
 // limbs are swung by random angles drawn from `rng` (up to max_swing_rad), and
 // the whole body turned about Y by `heading_rad`.
@@ -46,7 +34,7 @@ inline BodyGeometry PosedBody(std::mt19937_64& rng, const Eigen::Vector3d& pelvi
   BodyGeometry body;
   auto add = [&](BodyPart part, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra,
                  double rb) {
-    body.parts.push_back(MakeCylinder(part, world(a), world(b), ra, rb));
+    body.parts.push_back(TaperedCylinder::Between(part, world(a), world(b), ra, rb));
   };
   const Eigen::Vector3d neck(0.0, 520.0, 0.0);
   add(BodyPart::kTorso, Eigen::Vector3d(0.0, 0.0, 0.0), neck, 140.0, 160.0);

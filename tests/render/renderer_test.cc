@@ -13,7 +13,6 @@ namespace llctrack {
 namespace {
 
 using testing::IntersectionOverUnion;
-using testing::MakeCylinder;
 using testing::PosedBody;
 using testing::RayCastLabels;
 
@@ -80,11 +79,11 @@ TEST_F(RendererTest, NearerPartIsVisibleWhateverTheDrawOrder) {
       LookAtCamera(Eigen::Vector3d(0, 1000, 4000), Eigen::Vector3d(0, 1000, 0), 160, 120, 50.0);
   // A horizontal arm 500 mm in front of a vertical torso: they cross at the
   // image centre, where the arm must win.
-  const TaperedCylinder torso = MakeCylinder(BodyPart::kTorso, Eigen::Vector3d(0, 600, 0),
-                                             Eigen::Vector3d(0, 1400, 0), 150, 150);
+  const TaperedCylinder torso = TaperedCylinder::Between(
+      BodyPart::kTorso, Eigen::Vector3d(0, 600, 0), Eigen::Vector3d(0, 1400, 0), 150, 150);
   const TaperedCylinder arm =
-      MakeCylinder(BodyPart::kLeftUpperArm, Eigen::Vector3d(-400, 1000, 500),
-                   Eigen::Vector3d(400, 1000, 500), 40, 40);
+      TaperedCylinder::Between(BodyPart::kLeftUpperArm, Eigen::Vector3d(-400, 1000, 500),
+                               Eigen::Vector3d(400, 1000, 500), 40, 40);
   for (bool arm_first : {false, true}) {
     BodyGeometry body;
     body.parts = arm_first ? std::vector<TaperedCylinder>{arm, torso}
@@ -267,10 +266,11 @@ TEST_F(RendererTest, BodyCrossingTheCameraPlaneIsClippedNotGarbled) {
       LookAtCamera(Eigen::Vector3d(0, 1000, 0), Eigen::Vector3d(0, 1000, 1000), 160, 120, 60.0);
   BodyGeometry body;
   // From 1 m behind the camera to 2 m in front, off to the side.
-  body.parts.push_back(MakeCylinder(BodyPart::kLeftUpperLeg, Eigen::Vector3d(-300, 900, -1000),
-                                    Eigen::Vector3d(-300, 900, 2000), 80, 80));
-  body.parts.push_back(MakeCylinder(BodyPart::kTorso, Eigen::Vector3d(200, 800, 1500),
-                                    Eigen::Vector3d(200, 1300, 1500), 120, 120));
+  body.parts.push_back(TaperedCylinder::Between(BodyPart::kLeftUpperLeg,
+                                                Eigen::Vector3d(-300, 900, -1000),
+                                                Eigen::Vector3d(-300, 900, 2000), 80, 80));
+  body.parts.push_back(TaperedCylinder::Between(BodyPart::kTorso, Eigen::Vector3d(200, 800, 1500),
+                                                Eigen::Vector3d(200, 1300, 1500), 120, 120));
   const RenderedView view = renderer.Render(body, camera, 160, 120);
   const cv::Mat reference = RayCastLabels(body, camera);
   ASSERT_GT(cv::countNonZero(reference), 500);

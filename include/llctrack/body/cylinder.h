@@ -39,6 +39,12 @@ struct TaperedCylinder {
   double start_radius_mm = 0.0;
   double end_radius_mm = 0.0;
   BodyPart part = BodyPart::kTorso;
+
+  static TaperedCylinder Between(BodyPart part, const Eigen::Vector3d& start_mm,
+                                 const Eigen::Vector3d& end_mm, double start_radius_mm,
+                                 double end_radius_mm) {
+    return {start_mm, end_mm, start_radius_mm, end_radius_mm, part};
+  }
 };
 
 // One posed body: the cylinders of every part it has (feet are optional).
