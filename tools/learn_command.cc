@@ -112,8 +112,7 @@ void RunLearn(LearnArgs& args) {
   const std::string csv = args.latent_csv.empty()
                               ? (fs::path(plot).parent_path() / "latent.csv").string()
                               : args.latent_csv;
-  SaveLatentPlot(plot, FromModelFile(file, args.out).latent, report.training_latent,
-                 report.training_cluster);
+  SaveLatentPlot(plot, report.latent, report.training_latent, report.training_cluster);
   WriteLatentCsv(csv, report.training_latent, report.training_cluster, report.training_clip);
   if (!args.report.empty()) WriteJsonFile(args.report, ReportJson(args, report));
   std::printf("%s: %d frames, %d factors, latent dim %d; %s, %s%s%s\n", args.out.c_str(),

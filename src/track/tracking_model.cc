@@ -182,6 +182,7 @@ ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
   report->validate = evaluate(validate, LatentMapping::kMarkerProjection);
   report->train_eq6 = evaluate(train, LatentMapping::kEquation6);
   report->validate_eq6 = evaluate(validate, LatentMapping::kEquation6);
+  report->latent = learned.latent;
   report->training_latent = learned.latent.Embed(poses);
   report->training_cluster = MostResponsibleCluster(learned.latent, poses);
   report->training_clip = ClipOfEveryFrame(train);

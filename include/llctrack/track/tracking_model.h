@@ -80,8 +80,10 @@ struct LearnTrackingModelReport {
   double gplvm_seconds = 0;
   double gplvm_reconstruction_rms_deg = 0;
   double seconds = 0;  // the LLC learning alone (LearnSummary::seconds)
-  // For the latent plot and table: g of every training frame, its cluster
-  // and the clip it came from.
+  // For the latent plot and table: the learned model (also in the returned
+  // file's "latent" section), g of every training frame, its cluster and the
+  // clip it came from.
+  LatentModel latent;
   Eigen::MatrixXd training_latent;
   std::vector<int> training_cluster;
   std::vector<std::string> training_clip;
