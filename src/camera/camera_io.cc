@@ -1,6 +1,9 @@
 // Camera calibration files: OpenCV FileStorage YAML (see docs/formats/camera.md).
 #include <Eigen/Core>  // before opencv2/core/eigen.hpp, which requires it
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <system_error>
@@ -35,6 +38,32 @@ std::string FirstLine(const std::string& text) { return text.substr(0, text.find
     ThrowFileError(path, "malformed YAML: " + FirstLine(where));
   }
   ThrowFileError(path, "not a readable OpenCV FileStorage file (" + FirstLine(e.err) + ")");
+}
+
+// YAML allows no C0 control characters other than tab, LF and CR (nor DEL).
+// Checked before OpenCV parses the file: its 4.6 parser loops forever on a NUL
+// byte inside a block (found by fuzzing; tests/fuzz/corpus/camera_yaml).
+void RejectControlCharacters(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) ThrowFileError(path, "cannot open camera file");
+  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  int line = 1;
+  int column = 1;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if ((byte < 0x20 && byte != '\t' && byte != '\n' && byte != '\r') || byte == 0x7f) {
+      char code[8];
+      std::snprintf(code, sizeof(code), "0x%02x", byte);
+      ThrowParseError(path, line, column,
+                      std::string("control character ") + code + " is not allowed in YAML");
+    }
+    if (c == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
 }
 
 cv::FileNode RequiredNode(const cv::FileStorage& storage, const std::string& path,
@@ -143,6 +172,7 @@ Camera ReadCameraYaml(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) ThrowFileError(path, "no such camera file");
     if (std::filesystem::file_size(path, ec) == 0) ThrowFileError(path, "empty camera file");
+    RejectControlCharacters(path);
     cv::FileStorage storage;
     if (!storage.open(path, cv::FileStorage::READ) || !storage.isOpened()) {
       ThrowFileError(path, "cannot open camera file");
