@@ -29,7 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct TrackArgs {
-  std::string model, video, camera, subject, init, method = "mht", likelihood = "analytic";
+  std::string model, video, camera, subject, init, method = "mht", likelihood = "raster";
   std::string background, resolution = "320x240", out, skeleton, gplvm, priors;
   std::uint64_t seed = 1;
   int frames = 0;
@@ -147,7 +147,7 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--init", args->init, "the frame-0 pose (init.json), or 'auto' to search for it")
       ->required();
   cmd->add_option("--method", args->method, "mht (default), pf, apf or gplvm-pf");
-  cmd->add_option("--likelihood", args->likelihood, "analytic (default) or raster");
+  cmd->add_option("--likelihood", args->likelihood, "raster (default: batched OSMesa rendering) or analytic (projected outlines, no rendering)");
   cmd->add_option("--background", args->background,
                   "image of the empty scene; default: a background learned from the video");
   cmd->add_option("--seed", args->seed, "random seed (default 1): same seed, same track");

@@ -105,7 +105,8 @@ TEST_F(TrackCli, MhtWritesMarkersBvhAndTrackJson) {
   EXPECT_NE(last_stderr_.find("frames/s"), std::string::npos);
 }
 
-// Measured at 80 x 60 with the one-clip model: MHT 75-111 mm over seeds 1-4
+// Measured at 80 x 60 with the one-clip model: MHT 69-96 mm over seeds 1-4
+// with the raster likelihood (the default), 67-128 mm with the analytic one
 // (the frozen frame-0 pose: 173 mm); the bound is 150 mm.
 TEST_F(TrackCli, MhtErrorIsBelowMeasuredBound) {
   const fs::path model = LearnTinyModel();

@@ -53,12 +53,13 @@ struct MhtOptions {
   double seed_scale = 1.0;
   double search_shrink = 0.5;
   // Spread of the seeds' pelvis (mm) and heading (rad) around the dynamics'
-  // sample, and the first search round's pelvis/heading spread. Kept near
-  // the learned dynamics' own per-frame noise (CMU 07: about 3 mm and 0.012
-  // rad): monocular depth is barely seen by the likelihood, so a larger
-  // spread lets each mode's depth random-walk (20 mm gave 100+ mm depth
-  // errors within a clip).
-  double pelvis_sd_mm = 5.0;
+  // sample, and the first search round's pelvis/heading spread. Monocular
+  // depth is barely seen by the likelihood, so a wide spread lets each
+  // mode's depth random-walk (20 mm gave 100+ mm depth errors within a
+  // clip); too narrow, and a pelvis that is off cannot be pulled back. Over
+  // CMU 39 clips 01/05/09 x 4 cameras (raster, 320 x 240, motion_gain 0.1):
+  // 10 mm 92.8 mm mean error, 15 mm 114.5, 20 mm 112.7 (seed 1).
+  double pelvis_sd_mm = 10.0;
   double heading_sd_rad = 0.02;
   // Multiplies the global dynamics' noise when seeds sample it.
   double dynamics_noise_scale = 1.0;
@@ -73,11 +74,18 @@ struct MhtOptions {
   // makes a mode lag the walk's fast latent motion.
   double velocity_damping = 1.0;
   // The global motion after an update: this fraction of the measured motion
-  // (from the previous maximum to the new one), the rest the prediction.
-  // 0: the motion follows the learned AR(1) dynamics only. A maximum's
-  // position jitters by the search spread from frame to frame; fed back
-  // into the velocity (x 30 frames/s) it made the depth drift.
-  double motion_gain = 0.0;
+  // (from the previous maximum to the new one), the rest the prediction, i.e.
+  // an exponential average of the measured velocity over about 1 / gain
+  // frames. 0 follows the learned AR(1) dynamics only, whose forward speed is
+  // the training subject's (CMU 07: 1,475 mm/s): a walker 6 % slower (CMU
+  // 39_09: 1,390 mm/s) then leaves the pelvis 200 mm behind after 3 s,
+  // along the viewing ray where the likelihood cannot pull it back. Larger
+  // gains feed the maximum's frame-to-frame jitter (the search spread) into
+  // the velocity and the depth drifts. Over CMU 39 clips 01/05/09 x 4
+  // cameras (raster, 320 x 240), mean error: gain 0.1 with pelvis_sd_mm 10
+  // 106 mm (seeds 1-3: 92.8, 111.9, 112.7); gain 0 with pelvis_sd_mm 5 124 mm
+  // (seeds 1-2); gain 0.1 / 0.3 with pelvis_sd_mm 5 114.7 / 125.5 (seed 1).
+  double motion_gain = 0.1;
   // Two modes merge when their latent points are closer than merge_distance
   // (Mahalanobis, in the heavier mode's cluster covariance) and their pelvis
   // positions closer than merge_pelvis_mm.

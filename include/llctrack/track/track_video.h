@@ -69,9 +69,12 @@ struct FrameResult {
 
 struct TrackOptions {
   TrackMethod method = TrackMethod::kMht;
-  // Likelihood engine: "analytic" (default: no rendering, fastest on CPUs) or
-  // "raster" (OSMesa).
-  std::string likelihood = "analytic";
+  // Likelihood engine: "raster" (default: batched OSMesa rendering) or
+  // "analytic" (projected outlines, no rendering). At 320 x 240 on 2 cores
+  // the raster path scores about 4x the hypotheses per second (PERFORMANCE.md:
+  // 5,500 against 1,300), and over CMU 39 clips 01/05/09 x 4 cameras the MHT's
+  // mean error with either is within a few mm (128.6 raster, 123 analytic).
+  std::string likelihood = "raster";
   // Likelihood resolution 320 x 240 with outline samples every 2 pixels
   // (DefaultObservation, DefaultLikelihoodOptions): a walker 6-8 m from a
   // 55-degree camera is only 35-60 pixels tall at 160 x 120, where one pixel
