@@ -26,6 +26,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nanoflann REQUIRED)
+find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_definitions(LLCTRACK_VERSION="${PROJECT_VERSION}")
@@ -74,7 +75,7 @@ endfunction()
 
 llctrack_module(util DEPS Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS} TBB::tbb Threads::Threads)
 llctrack_module(mocap DEPS llctrack_util)
-llctrack_module(camera DEPS llctrack_util)
+llctrack_module(camera DEPS llctrack_util yaml-cpp)
 llctrack_module(body DEPS llctrack_mocap)
 llctrack_module(render DEPS llctrack_body llctrack_camera PkgConfig::OSMESA glm::glm
                 EXTRA_SOURCES ${LLCTRACK_EMBEDDED_SHADERS})

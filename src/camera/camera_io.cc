@@ -1,5 +1,6 @@
 // Camera calibration files: OpenCV FileStorage YAML (see docs/formats/camera.md).
 #include <Eigen/Core>  // before opencv2/core/eigen.hpp, which requires it
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -7,6 +8,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <system_error>
+#include <type_traits>
+#include <yaml-cpp/yaml.h>
 
 #include "llctrack/camera/camera.h"
 #include "llctrack/util/atomic_file.h"
@@ -19,126 +22,178 @@ namespace {
 // our errors are one line.
 std::string FirstLine(const std::string& text) { return text.substr(0, text.find('\n')); }
 
-// OpenCV 4.6's parsers put "file(line): problem" in cv::Exception::func (and
-// the parser's name in ::err); turn that into our "path:line: problem".
-[[noreturn]] void ThrowOpenCvReadError(const std::string& path, const cv::Exception& e) {
-  if (e.code == cv::Error::StsParseError) {
-    const std::string& where = e.func;
-    const size_t open = where.rfind('(');
-    const size_t close = where.find("): ", open == std::string::npos ? 0 : open);
-    if (open != std::string::npos && close != std::string::npos) {
-      const std::string line = where.substr(open + 1, close - open - 1);
-      const bool numeric =
-          !line.empty() && line.find_first_not_of("0123456789") == std::string::npos;
-      if (numeric) {
-        ThrowParseError(path, std::stoi(line),
-                        "malformed YAML: " + FirstLine(where.substr(close + 3)));
-      }
-    }
-    ThrowFileError(path, "malformed YAML: " + FirstLine(where));
-  }
-  ThrowFileError(path, "not a readable OpenCV FileStorage file (" + FirstLine(e.err) + ")");
-}
-
-// YAML allows no C0 control characters other than tab, LF and CR (nor DEL).
-// Checked before OpenCV parses the file: its 4.6 parser loops forever on a NUL
-// byte inside a block (found by fuzzing; tests/fuzz/corpus/camera_yaml).
-void RejectControlCharacters(const std::string& path) {
+std::string ReadWholeFile(const std::string& path) {
   std::ifstream file(path, std::ios::binary);
   if (!file) ThrowFileError(path, "cannot open camera file");
-  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  return std::string((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+}
+
+// Length of the UTF-8 sequence starting at text[i], or 0 when it is not
+// valid UTF-8 (bad lead byte, missing continuation, overlong or surrogate).
+size_t Utf8SequenceLength(const std::string& text, size_t i) {
+  const auto byte = [&](size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char lead = byte(i);
+  if (lead < 0x80) return 1;
+  size_t length = 0;
+  unsigned int code = 0;
+  if (lead >= 0xc2 && lead <= 0xdf) {
+    length = 2, code = lead & 0x1f;
+  } else if (lead >= 0xe0 && lead <= 0xef) {
+    length = 3, code = lead & 0x0f;
+  } else if (lead >= 0xf0 && lead <= 0xf4) {
+    length = 4, code = lead & 0x07;
+  } else {
+    return 0;
+  }
+  if (i + length > text.size()) return 0;
+  for (size_t k = 1; k < length; ++k) {
+    if ((byte(i + k) & 0xc0) != 0x80) return 0;
+    code = (code << 6) | (byte(i + k) & 0x3f);
+  }
+  const unsigned int smallest[] = {0, 0, 0x80, 0x800, 0x10000};
+  if (code < smallest[length] || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) return 0;
+  return length;
+}
+
+// A YAML stream is Unicode text (here UTF-8) without C0 control characters
+// other than tab, LF and CR, nor DEL; the byte is named with its position.
+void CheckYamlCharacters(const std::string& path, const std::string& text) {
   int line = 1;
   int column = 1;
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
+  for (size_t i = 0; i < text.size();) {
+    const auto byte = static_cast<unsigned char>(text[i]);
+    char code[8];
+    std::snprintf(code, sizeof(code), "0x%02x", byte);
     if ((byte < 0x20 && byte != '\t' && byte != '\n' && byte != '\r') || byte == 0x7f) {
-      char code[8];
-      std::snprintf(code, sizeof(code), "0x%02x", byte);
       ThrowParseError(path, line, column,
                       std::string("control character ") + code + " is not allowed in YAML");
     }
-    if (c == '\n') {
+    const size_t length = Utf8SequenceLength(text, i);
+    if (length == 0) {
+      ThrowParseError(path, line, column, std::string("byte ") + code + " is not valid UTF-8");
+    }
+    if (byte == '\n') {
       ++line;
       column = 1;
     } else {
       ++column;
     }
+    i += length;
   }
 }
 
-cv::FileNode RequiredNode(const cv::FileStorage& storage, const std::string& path,
-                          const std::string& key) {
-  cv::FileNode node = storage[key];
-  if (node.empty() || node.isNone()) ThrowFileError(path, "missing key '" + key + "'");
+// OpenCV starts its files with "%YAML:1.0", which standard YAML does not
+// allow (a directive is "%YAML 1.x"). That first line is blanked, so line
+// numbers stay those of the file.
+std::string WithoutOpenCvHeader(std::string text) {
+  if (text.rfind("%YAML:", 0) == 0) text.erase(0, text.find('\n'));
+  return text;
+}
+
+YAML::Node ParseYaml(const std::string& path, const std::string& text) {
+  try {
+    YAML::Node root = YAML::Load(WithoutOpenCvHeader(text));
+    if (!root.IsMap()) ThrowFileError(path, "not a camera file (expected a map of keys)");
+    return root;
+  } catch (const YAML::ParserException& e) {
+    if (e.mark.is_null()) ThrowFileError(path, "malformed YAML: " + e.msg);
+    ThrowParseError(path, e.mark.line + 1, e.mark.column + 1, "malformed YAML: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    ThrowFileError(path, "malformed YAML: " + FirstLine(e.what()));
+  }
+}
+
+YAML::Node RequiredNode(const YAML::Node& root, const std::string& path, const std::string& key) {
+  const YAML::Node node = root[key];
+  if (!node || node.IsNull()) ThrowFileError(path, "missing key '" + key + "'");
   return node;
 }
 
-int ReadImageSize(const cv::FileStorage& storage, const std::string& path, const std::string& key) {
-  const cv::FileNode node = RequiredNode(storage, path, key);
-  if (!node.isInt()) ThrowFileError(path, "'" + key + "' must be an integer");
-  const int value = static_cast<int>(node);
+// A scalar as T, or llctrack::Error "path: problem".
+template <typename T>
+T ScalarAs(const YAML::Node& node, const std::string& path, const std::string& problem) {
+  T value{};
+  if (!node || !node.IsScalar() || !YAML::convert<T>::decode(node, value)) {
+    ThrowFileError(path, problem);
+  }
+  return value;
+}
+
+// A matrix entry. OpenCV writes NaN as ".Nan", which YAML (.nan, .NaN,
+// .NAN) does not know; it is read as NaN so that validation reports a
+// non-finite value rather than a non-number.
+double MatrixEntry(const YAML::Node& node, const std::string& path, const std::string& problem) {
+  if (node && node.IsScalar() && node.Scalar() == ".Nan") return std::nan("");
+  return ScalarAs<double>(node, path, problem);
+}
+
+int ReadImageSize(const YAML::Node& root, const std::string& path, const std::string& key) {
+  const int value =
+      ScalarAs<int>(RequiredNode(root, path, key), path, "'" + key + "' must be an integer");
   if (value <= 0) ThrowFileError(path, "'" + key + "' must be positive");
   return value;
 }
 
-cv::Mat ReadMatrix(const cv::FileStorage& storage, const std::string& path,
-                   const std::string& key) {
-  const cv::FileNode node = RequiredNode(storage, path, key);
-  // An !!opencv-matrix is a map with rows/cols/dt/data. It is read field by
-  // field rather than with `node >> cv::Mat`, which trusts rows/cols and can
-  // allocate gigabytes for a corrupted file (found by the camera_yaml fuzzer).
-  if (!node.isMap()) ThrowFileError(path, "'" + key + "' is not an OpenCV matrix");
-  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+// An OpenCV matrix (!!opencv-matrix): a map with rows, cols, dt (one
+// channel) and data, rows x cols numbers in row-major order.
+Eigen::MatrixXd ReadMatrix(const YAML::Node& root, const std::string& path,
+                           const std::string& key) {
+  const YAML::Node node = RequiredNode(root, path, key);
+  if (!node.IsMap()) ThrowFileError(path, "'" + key + "' is not an OpenCV matrix");
   constexpr int kMaxSide = 16;  // calibration matrices are at most 3x3 / 1x14
-  if (!rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 1 || static_cast<int>(cols) < 1 ||
-      static_cast<int>(rows) > kMaxSide || static_cast<int>(cols) > kMaxSide)
-    ThrowFileError(path, "'" + key + "' needs integer rows and cols between 1 and 16");
-  if (!node["dt"].isString() || static_cast<std::string>(node["dt"]).size() != 1)
+  const std::string bad_side = "'" + key + "' needs integer rows and cols between 1 and 16";
+  const auto side = [&](const char* name) {
+    const int n = ScalarAs<int>(node[name], path, bad_side);
+    if (n < 1 || n > kMaxSide) ThrowFileError(path, bad_side);
+    return n;
+  };
+  const int rows = side("rows");
+  const int cols = side("cols");
+  const YAML::Node dt = node["dt"];
+  if (!dt || !dt.IsScalar() || dt.Scalar().size() != 1 ||
+      std::string("ucwsifd").find(dt.Scalar()) == std::string::npos) {
     ThrowFileError(path, "'" + key + "' must have one channel (dt: d or f)");
-  const int n = static_cast<int>(rows) * static_cast<int>(cols);
-  if (!data.isSeq() || static_cast<int>(data.size()) != n)
-    ThrowFileError(path, "'" + key + "' data must list " + std::to_string(n) + " numbers");
-  cv::Mat matrix(static_cast<int>(rows), static_cast<int>(cols), CV_64F);
-  for (int i = 0; i < n; ++i) {
-    const cv::FileNode value = data[i];
-    if (!value.isReal() && !value.isInt())
-      ThrowFileError(path, "'" + key + "' data must be numbers");
-    matrix.at<double>(i / matrix.cols, i % matrix.cols) = static_cast<double>(value);
+  }
+  const YAML::Node data = node["data"];
+  if (!data || !data.IsSequence() || static_cast<int>(data.size()) != rows * cols) {
+    ThrowFileError(path, "'" + key + "' data must list " + std::to_string(rows * cols) + " numbers");
+  }
+  Eigen::MatrixXd matrix(rows, cols);
+  for (int i = 0; i < rows * cols; ++i) {
+    matrix(i / cols, i % cols) =
+        MatrixEntry(data[i], path, "'" + key + "' data must be numbers");
   }
   return matrix;
 }
 
 template <int Rows, int Cols>
-Eigen::Matrix<double, Rows, Cols> ReadFixedMatrix(const cv::FileStorage& storage,
-                                                  const std::string& path, const std::string& key) {
-  const cv::Mat matrix = ReadMatrix(storage, path, key);
-  if (matrix.rows != Rows || matrix.cols != Cols) {
+Eigen::Matrix<double, Rows, Cols> ReadFixedMatrix(const YAML::Node& root, const std::string& path,
+                                                  const std::string& key) {
+  const Eigen::MatrixXd matrix = ReadMatrix(root, path, key);
+  if (matrix.rows() != Rows || matrix.cols() != Cols) {
     ThrowFileError(path, "'" + key + "' must be " + std::to_string(Rows) + "x" +
-                             std::to_string(Cols) + ", not " + std::to_string(matrix.rows) + "x" +
-                             std::to_string(matrix.cols));
+                             std::to_string(Cols) + ", not " + std::to_string(matrix.rows()) +
+                             "x" + std::to_string(matrix.cols()));
   }
-  Eigen::Matrix<double, Rows, Cols> result;
-  cv::cv2eigen(matrix, result);
-  return result;
+  return matrix;
 }
 
 // OpenCV writes 4, 5, 8, 12 or 14 coefficients depending on the flags used in
 // calibration; the first five are always k1 k2 p1 p2 k3. Higher-order terms
 // are accepted only when zero, since Project() does not model them.
-Eigen::Matrix<double, 5, 1> ReadDistortion(const cv::FileStorage& storage,
-                                           const std::string& path) {
+Eigen::Matrix<double, 5, 1> ReadDistortion(const YAML::Node& root, const std::string& path) {
   const std::string key = "distortion_coefficients";
-  const cv::Mat matrix = ReadMatrix(storage, path, key);
-  if (matrix.rows != 1 && matrix.cols != 1) ThrowFileError(path, "'" + key + "' must be a vector");
-  const cv::Mat values = matrix.reshape(1, 1);
-  const int count = values.cols;
-  if (count < 4) ThrowFileError(path, "'" + key + "' needs at least 4 coefficients");
+  const Eigen::MatrixXd matrix = ReadMatrix(root, path, key);
+  if (matrix.rows() != 1 && matrix.cols() != 1) {
+    ThrowFileError(path, "'" + key + "' must be a vector");
+  }
+  const Eigen::VectorXd values = matrix.reshaped();
+  if (values.size() < 4) ThrowFileError(path, "'" + key + "' needs at least 4 coefficients");
   Eigen::Matrix<double, 5, 1> distortion = Eigen::Matrix<double, 5, 1>::Zero();
-  for (int i = 0; i < count; ++i) {
-    const double value = values.at<double>(0, i);
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
     if (i < 5) {
-      distortion[i] = value;
-    } else if (value != 0.0) {
+      distortion[i] = values[i];
+    } else if (values[i] != 0.0) {
       ThrowFileError(path, "'" + key +
                                "' has non-zero coefficients beyond k3 (only the 5-coefficient "
                                "model k1 k2 p1 p2 k3 is supported)");
@@ -147,47 +202,36 @@ Eigen::Matrix<double, 5, 1> ReadDistortion(const cv::FileStorage& storage,
   return distortion;
 }
 
-Camera ReadCameraFromStorage(const cv::FileStorage& storage, const std::string& path) {
+Camera ReadCameraFromYaml(const YAML::Node& root, const std::string& path) {
   Camera camera;
-  const cv::FileNode name = storage["name"];
-  if (!name.empty() && !name.isNone()) {
-    if (!name.isString()) ThrowFileError(path, "'name' must be a string");
-    camera.name = static_cast<std::string>(name);
+  const YAML::Node name = root["name"];
+  if (name && !name.IsNull()) {
+    if (!name.IsScalar()) ThrowFileError(path, "'name' must be a string");
+    camera.name = name.Scalar();
   }
-  camera.width = ReadImageSize(storage, path, "image_width");
-  camera.height = ReadImageSize(storage, path, "image_height");
-  camera.K = ReadFixedMatrix<3, 3>(storage, path, "camera_matrix");
-  camera.distortion = ReadDistortion(storage, path);
-  camera.R = ReadFixedMatrix<3, 3>(storage, path, "rotation");
-  camera.t = ReadFixedMatrix<3, 1>(storage, path, "translation");
+  camera.width = ReadImageSize(root, path, "image_width");
+  camera.height = ReadImageSize(root, path, "image_height");
+  camera.K = ReadFixedMatrix<3, 3>(root, path, "camera_matrix");
+  camera.distortion = ReadDistortion(root, path);
+  camera.R = ReadFixedMatrix<3, 3>(root, path, "rotation");
+  camera.t = ReadFixedMatrix<3, 1>(root, path, "translation");
   return camera;
 }
 
 }  // namespace
 
+// Read with yaml-cpp rather than cv::FileStorage: OpenCV 4.6's YAML parser
+// never returns on some malformed files (a NUL inside a block, a run of 0xff
+// after a value, a second "%YAML" directive after "---": found by fuzzing,
+// tests/fuzz/corpus/camera_yaml/regression_*), and a calibration is user input.
 Camera ReadCameraYaml(const std::string& path) {
-  Camera camera;
-  try {
-    // Checked first because OpenCV also logs its own error for a missing file.
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) ThrowFileError(path, "no such camera file");
-    if (std::filesystem::file_size(path, ec) == 0) ThrowFileError(path, "empty camera file");
-    RejectControlCharacters(path);
-    cv::FileStorage storage;
-    if (!storage.open(path, cv::FileStorage::READ) || !storage.isOpened()) {
-      ThrowFileError(path, "cannot open camera file");
-    }
-    camera = ReadCameraFromStorage(storage, path);
-  } catch (const cv::Exception& e) {
-    // Raised by OpenCV's parser on malformed YAML (and on a few bad values).
-    ThrowOpenCvReadError(path, e);
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    // OpenCV's parser lets a few standard exceptions escape on corrupted
-    // files (std::length_error from a garbled block; found by fuzzing).
-    ThrowFileError(path, std::string("malformed YAML (") + e.what() + ")");
-  }
+  std::error_code ec;
+  // Checked first: a folder or a missing file gets its own message.
+  if (!std::filesystem::is_regular_file(path, ec)) ThrowFileError(path, "no such camera file");
+  const std::string text = ReadWholeFile(path);
+  if (text.empty()) ThrowFileError(path, "empty camera file");
+  CheckYamlCharacters(path, text);
+  Camera camera = ReadCameraFromYaml(ParseYaml(path, text), path);
   camera.Validate(path);
   return camera;
 }

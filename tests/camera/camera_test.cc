@@ -345,7 +345,9 @@ TEST_F(CameraYamlTest, YamlSyntaxErrorNamesTheLine) {
     ReadCameraYaml(path);
     ADD_FAILURE() << "accepted";
   } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(path + ":4: malformed YAML", 0), 0u) << e.what();
+    // Line 4, column 15: where the unclosed "[" flow sequence turns out to
+    // run into the next key.
+    EXPECT_EQ(std::string(e.what()).rfind(path + ":4:15: malformed YAML", 0), 0u) << e.what();
   }
 }
 
@@ -360,6 +362,22 @@ TEST_F(CameraYamlTest, ControlCharacterIsRefusedWithItsPosition) {
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()), path + ":4:2: control character 0x00 is not allowed in YAML");
   }
+}
+
+TEST_F(CameraYamlTest, InvalidUtf8IsRefusedAndValidUtf8Accepted) {
+  const std::string bad = WriteText("ff.yaml", "%YAML:1.0\n---\nname: \"cam\xff\"\n");
+  try {
+    ReadCameraYaml(bad);
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), bad + ":3:11: byte 0xff is not valid UTF-8");
+  }
+  // A name in UTF-8 (two 2-byte sequences) is fine.
+  Camera camera = TestCamera();
+  camera.name = "cam\xc3\xa9\xc3\xa9";
+  const std::string good = (dir_ / "utf8.yaml").string();
+  WriteCameraYaml(good, camera);
+  EXPECT_EQ(ReadCameraYaml(good).name, camera.name);
 }
 
 TEST_F(CameraYamlTest, WritingToAMissingFolderFailsCleanly) {
