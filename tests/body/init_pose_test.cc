@@ -2,7 +2,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -19,10 +18,8 @@ using ::testing::HasSubstr;
 using testing::MakeStickSkeleton;
 
 std::string TempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("llctrack_body_init_test_" + std::to_string(::getpid()));  // ctest -j runs tests as parallel processes
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  static const testing::ProcessScratch scratch("llctrack_body_init_test");
+  return scratch.File(name);
 }
 
 TEST(InitPose, RoundTripsAFrameOfCmuData) {

@@ -99,9 +99,8 @@ const Trained& SharedModel() {
 }
 
 std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          ("llctrack_gplvm_" + std::to_string(::getpid()) + "_" + name))
-      .string();
+  static const testing::ProcessScratch scratch("llctrack_gplvm_test");
+  return scratch.File(name);
 }
 
 // ---------------------------------------------------------------- L-BFGS
