@@ -338,7 +338,9 @@ cv::Mat Figure::Render() const {
                 cv::Scalar(255, 255, 255));
   if (!title_.empty()) PutText(image, title_, image.cols / 2, 15, kTitleFontScale, 0, kBlack, 1);
   for (int row = 0; row < rows_; ++row) {
-    for (int col = 0; col < cols_; ++col) panel(row, col).Render(image, PanelRect(row, col));
+    for (int col = 0; col < cols_; ++col) {
+      if (!panel(row, col).IsBlank()) panel(row, col).Render(image, PanelRect(row, col));
+    }
   }
   return image;
 }

@@ -204,6 +204,16 @@ TEST(FigureTest, PanelsTileTheImageBelowTheTitle) {
   EXPECT_EQ(figure.PanelRect(0, 1).x, 200);
 }
 
+TEST(FigureTest, UnusedPanelsStayWhite) {
+  Figure figure(1, 2, 200, 160);
+  figure.panel(0, 0).Line(Values({0, 1}), Values({0, 1}), PaletteColor(0));
+  const cv::Mat image = figure.Render();
+  const cv::Mat unused = image(figure.PanelRect(0, 1));
+  EXPECT_EQ(cv::countNonZero(unused.reshape(1) != 255), 0) << "no axes drawn in the empty cell";
+  const cv::Mat used = image(figure.PanelRect(0, 0));
+  EXPECT_GT(cv::countNonZero(used.reshape(1) != 255), 0);
+}
+
 TEST(FigureTest, SavePngWritesTheRenderedImageAtomically) {
   const fs::path folder =
       fs::temp_directory_path() / ("llctrack_plot_test_" + std::to_string(::getpid()));

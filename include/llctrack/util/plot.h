@@ -76,6 +76,12 @@ class Axes {
   void Ellipse(const Eigen::Vector2d& center, const Eigen::Matrix2d& covariance, double sigmas,
                Rgb color, const std::string& label = "", int thickness_px = 2);
 
+  // Nothing was drawn or labelled: Figure leaves such a panel white (a grid
+  // with fewer plots than cells).
+  bool IsBlank() const {
+    return items_.empty() && title_.empty() && x_label_.empty() && y_label_.empty();
+  }
+
   // Where the data go when this Axes fills `panel` (a rectangle of an image).
   AxesLayout Layout(const cv::Rect& panel) const;
   // Draws into `image` (CV_8UC3, BGR) inside `panel`.
