@@ -53,8 +53,11 @@ Camera LookAtCamera(const Eigen::Vector3d& center_mm, const Eigen::Vector3d& tar
 
 // OpenCV FileStorage YAML: keys image_width, image_height, camera_matrix (3x3),
 // distortion_coefficients (1x5), rotation (3x3, cam_from_world), translation
-// (3x1, mm), and optional name. Reading validates (see Camera::Validate) and
-// throws llctrack::Error "path: problem" on any missing key or bad value.
+// (3x1, mm), and optional name (docs/formats/camera.md). Written by OpenCV;
+// read with yaml-cpp, so a malformed file cannot hang OpenCV's parser.
+// Reading validates (see Camera::Validate) and throws llctrack::Error
+// "path: problem" on any missing key or bad value, "path:line:column:
+// problem" on YAML syntax, control characters or invalid UTF-8.
 Camera ReadCameraYaml(const std::string& path);
 void WriteCameraYaml(const std::string& path, const Camera& camera);  // atomic
 
