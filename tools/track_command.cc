@@ -3,7 +3,6 @@
 // (include/llctrack/track/track_video.h).
 #include <tbb/global_control.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -29,8 +28,11 @@ namespace {
 namespace fs = std::filesystem;
 
 struct TrackArgs {
-  std::string model, video, camera, subject, init, method = "mht", likelihood = "raster";
-  std::string background, resolution = "320x240", out, skeleton, gplvm, priors;
+  std::string model, video, camera, subject, init, method = "mht";
+  std::string likelihood = TrackOptions().likelihood;
+  std::string resolution = std::to_string(TrackOptions::DefaultObservation().width) + "x" +
+                           std::to_string(TrackOptions::DefaultObservation().height);
+  std::string background, out, skeleton, gplvm, priors;
   std::uint64_t seed = 1;
   int frames = 0;
   int threads = 0;
@@ -84,11 +86,7 @@ void RunTrack(const TrackArgs& args) {
   options.method = ParseTrackMethod(args.method, "--method");
   options.likelihood = args.likelihood;
   const cv::Size resolution = ParseResolution(args.resolution, "--resolution");
-  options.observation.width = resolution.width;
-  options.observation.height = resolution.height;
-  // Outline samples about as many per hypothesis as 1 pixel apart at 160 x
-  // 120 (TrackOptions::DefaultLikelihoodOptions: 2 pixels at 320 x 240).
-  options.likelihood_options.sample_spacing_px = std::max(1.0, resolution.width / 160.0);
+  options.SetResolution(resolution.width, resolution.height);
   options.seed = args.seed;
   options.max_frames = args.frames;
   if (args.frames < 0) throw Error("--frames: must be >= 0");
@@ -147,12 +145,15 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--init", args->init, "the frame-0 pose (init.json), or 'auto' to search for it")
       ->required();
   cmd->add_option("--method", args->method, "mht (default), pf, apf or gplvm-pf");
-  cmd->add_option("--likelihood", args->likelihood, "raster (default: batched OSMesa rendering) or analytic (projected outlines, no rendering)");
+  cmd->add_option("--likelihood", args->likelihood,
+                  "raster (batched OSMesa rendering) or analytic (projected outlines)")
+      ->capture_default_str();
   cmd->add_option("--background", args->background,
                   "image of the empty scene; default: a background learned from the video");
   cmd->add_option("--seed", args->seed, "random seed (default 1): same seed, same track");
   cmd->add_option("--frames", args->frames, "track only the first N frames");
-  cmd->add_option("--resolution", args->resolution, "likelihood resolution (default 320x240)");
+  cmd->add_option("--resolution", args->resolution, "likelihood resolution")
+      ->capture_default_str();
   cmd->add_option("--out", args->out, "output folder (replaced atomically)")->required();
   cmd->add_option("--skeleton", args->skeleton,
                   "the subject's skeleton: .asf, or a mocap file on it (default: the one the "

@@ -60,18 +60,19 @@ size_t Utf8SequenceLength(const std::string& text, size_t i) {
 void CheckYamlCharacters(const std::string& path, const std::string& text) {
   int line = 1;
   int column = 1;
-  for (size_t i = 0; i < text.size();) {
-    const auto byte = static_cast<unsigned char>(text[i]);
+  const auto hex = [](unsigned char byte) {
     char code[8];
     std::snprintf(code, sizeof(code), "0x%02x", byte);
+    return std::string(code);
+  };
+  for (size_t i = 0; i < text.size();) {
+    const auto byte = static_cast<unsigned char>(text[i]);
     if ((byte < 0x20 && byte != '\t' && byte != '\n' && byte != '\r') || byte == 0x7f) {
       ThrowParseError(path, line, column,
-                      std::string("control character ") + code + " is not allowed in YAML");
+                      "control character " + hex(byte) + " is not allowed in YAML");
     }
     const size_t length = Utf8SequenceLength(text, i);
-    if (length == 0) {
-      ThrowParseError(path, line, column, std::string("byte ") + code + " is not valid UTF-8");
-    }
+    if (length == 0) ThrowParseError(path, line, column, "byte " + hex(byte) + " is not valid UTF-8");
     if (byte == '\n') {
       ++line;
       column = 1;

@@ -1,5 +1,6 @@
 #include "llctrack/track/track_video.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -101,9 +102,16 @@ TrackMethod ParseTrackMethod(const std::string& name, const std::string& source)
   ThrowFileError(source, "unknown tracking method '" + name + "' (expected mht, pf, apf or gplvm-pf)");
 }
 
+namespace {
+
+// Outline samples about as many per hypothesis as 1 pixel apart at 160 x 120.
+double SampleSpacingForWidth(int width_px) { return std::max(1.0, width_px / 160.0); }
+
+}  // namespace
+
 LikelihoodOptions TrackOptions::DefaultLikelihoodOptions() {
   LikelihoodOptions options;
-  options.sample_spacing_px = 2.0;
+  options.sample_spacing_px = SampleSpacingForWidth(DefaultObservation().width);
   return options;
 }
 
@@ -112,6 +120,12 @@ ObservationOptions TrackOptions::DefaultObservation() {
   options.width = 320;
   options.height = 240;
   return options;
+}
+
+void TrackOptions::SetResolution(int width_px, int height_px) {
+  observation.width = width_px;
+  observation.height = height_px;
+  likelihood_options.sample_spacing_px = SampleSpacingForWidth(width_px);
 }
 
 ParticleFilterOptions TrackOptions::DefaultPfOptions() {

@@ -111,6 +111,11 @@ struct TrackOptions {
   // Called after each frame with its result and the number of frames to track.
   std::function<void(const FrameResult&, int)> progress;
 
+  // The likelihood resolution, and the outline sample spacing that keeps
+  // the analytic likelihood's samples per hypothesis near those 1 pixel
+  // apart at 160 x 120 (2 pixels at 320 x 240).
+  void SetResolution(int width_px, int height_px);
+
   static LikelihoodOptions DefaultLikelihoodOptions();   // sample_spacing_px 2
   static ObservationOptions DefaultObservation();        // 320 x 240
   static ParticleFilterOptions DefaultPfOptions();       // "pf", 2000 particles
