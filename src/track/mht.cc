@@ -72,6 +72,7 @@ bool MhtOptions::Check(std::string* error) const {
     return fail("mht: velocity_damping must be in [0, 1]");
   }
   if (!(motion_gain >= 0 && motion_gain <= 1)) return fail("mht: motion_gain must be in [0, 1]");
+  if (!(flow_blend >= 0 && flow_blend <= 1)) return fail("mht: flow_blend must be in [0, 1]");
   if (!(merge_distance >= 0) || !(merge_pelvis_mm >= 0)) {
     return fail("mht: merge_distance and merge_pelvis_mm must be >= 0");
   }
@@ -86,13 +87,20 @@ bool MhtOptions::Check(std::string* error) const {
 }
 
 MhtTracker::MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clusters,
-                       GlobalDynamics dynamics)
-    : options_(options), clusters_(std::move(clusters)), dynamics_(std::move(dynamics)) {
+                       GlobalDynamics dynamics, LatentFlow flow)
+    : options_(options),
+      clusters_(std::move(clusters)),
+      dynamics_(std::move(dynamics)),
+      flow_(std::move(flow)) {
   std::string error;
   if (!options_.Check(&error)) throw Error(error);
   if (clusters_.empty()) throw Error("mht: the latent model has no clusters");
   latent_dims_ = static_cast<int>(clusters_[0].mean.size());
   if (latent_dims_ < 1) throw Error("mht: latent clusters have no dimensions");
+  if (!flow_.empty() && flow_.dims() != latent_dims_) {
+    throw Error("mht: the latent flow has " + std::to_string(flow_.dims()) +
+                " dimensions, the latent clusters " + std::to_string(latent_dims_));
+  }
   for (size_t s = 0; s < clusters_.size(); ++s) {
     const LatentCluster& c = clusters_[s];
     if (c.mean.size() != latent_dims_ || c.covariance.rows() != latent_dims_ ||
@@ -137,7 +145,7 @@ MhtMode MhtTracker::SpawnAt(int cluster, const MhtMode& template_mode) {
   mode.cluster = cluster;
   mode.state = template_mode.state;
   mode.state.tail(latent_dims_) = clusters_[cluster].mean;
-  mode.latent_velocity = Eigen::VectorXd::Zero(latent_dims_);
+  mode.latent_velocity = flow_.StepAt(clusters_[cluster].mean);
   mode.motion = template_mode.motion;
   mode.local_mean = mode.state;
   mode.local_covariance = Eigen::MatrixXd::Zero(mode.state.size(), mode.state.size());
@@ -161,7 +169,7 @@ void MhtTracker::InitializeModes(const std::vector<Eigen::VectorXd>& states) {
     mode.id = next_id_++;
     mode.state = state;
     mode.cluster = MostLikelyCluster(state.tail(latent_dims_));
-    mode.latent_velocity = Eigen::VectorXd::Zero(latent_dims_);
+    mode.latent_velocity = flow_.StepAt(state.tail(latent_dims_));
     mode.motion = dynamics_.MeanMotion();
     mode.local_mean = state;
     mode.local_covariance = Eigen::MatrixXd::Zero(state.size(), state.size());
@@ -176,8 +184,9 @@ void MhtTracker::PredictModes(std::mt19937_64& rng) {
   predicted_clusters_.clear();
   for (MhtMode& mode : modes_) {
     previous_states_.push_back(mode.state);
-    // Algorithm 2, Prediction: the constant-velocity predictor in latent space ...
-    mode.state.tail(latent_dims_) += mode.latent_velocity;
+    // Algorithm 2, Prediction: the constant-velocity predictor in latent
+    // space (blended with the training walk's flow, see MhtOptions) ...
+    mode.state.tail(latent_dims_) += PredictedLatentStep(mode);
     // ... and the global dynamics' mean step for pelvis and heading.
     Eigen::MatrixXd state = mode.state;
     Eigen::MatrixXd motion = mode.motion;
@@ -186,6 +195,12 @@ void MhtTracker::PredictModes(std::mt19937_64& rng) {
     mode.motion = motion.col(0);
     predicted_clusters_.push_back(MostLikelyCluster(mode.state.tail(latent_dims_)));
   }
+}
+
+Eigen::VectorXd MhtTracker::PredictedLatentStep(const MhtMode& mode) const {
+  if (flow_.empty() || options_.flow_blend == 0) return mode.latent_velocity;
+  return (1.0 - options_.flow_blend) * mode.latent_velocity +
+         options_.flow_blend * flow_.StepAt(mode.state.tail(latent_dims_));
 }
 
 // `count` hypotheses around `center`: g from the mode's cluster covariance

@@ -60,6 +60,7 @@ MotionPriors MotionPriors::ForInterval(double frame_interval_s) const {
   out.frame_interval_s = frame_interval_s;
   out.dynamics = dynamics.ForInterval(frame_interval_s);
   out.pose_step_sd = pose_step_sd * (frame_interval_s / this->frame_interval_s);
+  out.latent_flow = latent_flow.Scaled(frame_interval_s / this->frame_interval_s);
   return out;
 }
 
@@ -72,6 +73,7 @@ nlohmann::json MotionPriors::ToJson() const {
   json["pose_components"] = component_names;
   json["pose_step_sd_rad"] =
       std::vector<double>(pose_step_sd.data(), pose_step_sd.data() + pose_step_sd.size());
+  if (!latent_flow.empty()) json["latent_flow"] = latent_flow.ToJson();
   return json;
 }
 
@@ -102,11 +104,15 @@ MotionPriors MotionPriors::FromJson(const nlohmann::json& json, const std::strin
     if (!name.is_string()) ThrowFileError(source, "motion priors: component names must be strings");
     priors.component_names.push_back(name.get<std::string>());
   }
+  if (json.contains("latent_flow")) {
+    priors.latent_flow = LatentFlow::FromJson(json["latent_flow"], source);
+  }
   return priors;
 }
 
 MotionPriors FitMotionPriors(const std::vector<const Motion*>& motions,
-                             const PoseParameterization& pose, double frame_interval_s) {
+                             const PoseParameterization& pose, double frame_interval_s,
+                             const LatentModel* latent) {
   if (motions.empty()) throw Error("motion priors: no training motions");
   LLCTRACK_CHECK(frame_interval_s > 0);
   std::vector<std::vector<PoseState>> states;
@@ -133,6 +139,7 @@ MotionPriors FitMotionPriors(const std::vector<const Motion*>& motions,
   const double measured_interval = strides.front() / fps;
   priors.pose_step_sd = PoseStepSd(poses, strides) * (frame_interval_s / measured_interval);
   priors.component_names = pose.ComponentNames();
+  if (latent) priors.latent_flow = FitLatentFlow(motions, pose, *latent, frame_interval_s);
   return priors;
 }
 

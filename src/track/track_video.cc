@@ -249,7 +249,7 @@ FrameTracker::FrameTracker(const TrackOptions& options, const TrackingModel& mod
   switch (options_.method) {
     case TrackMethod::kMht:
       tracker_ = std::make_unique<MhtTracker>(options_.mht, model_.latent.clusters(),
-                                              priors.dynamics);
+                                              priors.dynamics, priors.latent_flow);
       break;
     case TrackMethod::kParticleFilter: {
       ParticleFilterOptions pf = options_.pf;

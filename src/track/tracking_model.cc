@@ -39,7 +39,7 @@ MotionPriors RefitPriors(const LearnedModel& learned, const std::string& model_p
                                                                   : tracking_fps);
   std::vector<const Motion*> motions;
   for (const MotionClip& clip : read) motions.push_back(&clip.motion);
-  return FitMotionPriors(motions, learned.pose, 1.0 / tracking_fps);
+  return FitMotionPriors(motions, learned.pose, 1.0 / tracking_fps, &learned.latent);
 }
 
 }  // namespace
@@ -190,7 +190,8 @@ ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
   ModelFile file = ToModelFile(learned);
   std::vector<const Motion*> motions;
   for (const MotionClip& clip : train) motions.push_back(&clip.motion);
-  SetMotionPriorsSection(FitMotionPriors(motions, learned.pose, 1.0 / options.fps), &file);
+  SetMotionPriorsSection(FitMotionPriors(motions, learned.pose, 1.0 / options.fps, &learned.latent),
+                         &file);
   if (options.gplvm) {
     const Gplvm gplvm = TrainGplvmOnClips(poses, train, options, report);
     file.Set({kGplvmSectionName, kGplvmJsonVersion, gplvm.ToJson()});

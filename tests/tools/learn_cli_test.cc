@@ -53,6 +53,12 @@ TEST_F(LearnCliTest, WritesModelReportAndLatentPictures) {
   const TrackingModel loaded = LoadTrackingModel(model.string(), {});
   EXPECT_EQ(loaded.latent.num_components(), 6);
   EXPECT_EQ(loaded.priors.pose_step_sd.size(), 28);
+  // The latent flow: every training frame but the last of each of the two
+  // clips (resampled to the tracking rate: one frame per step), moving.
+  const LatentFlow& flow = loaded.priors.latent_flow;
+  EXPECT_EQ(flow.dims(), loaded.latent.latent_dim());
+  EXPECT_EQ(flow.size(), frames - 2);
+  EXPECT_GT(flow.steps().colwise().norm().mean(), 0.05);
 
   // latent.csv: a header and one row per training frame; latent.png: three
   // panels.

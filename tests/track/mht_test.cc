@@ -164,7 +164,50 @@ TEST(MhtTest, PredictHoldsWithoutEvaluating) {
   EXPECT_LT(step, 80.0);
 }
 
+// A flow whose step grows along x: 0.5 (1 + x) latent units per frame.
+LatentFlow GrowingFlow() {
+  Eigen::MatrixXd points(2, 51 * 5), steps(2, 51 * 5);
+  Eigen::Index n = 0;
+  for (int i = -10; i <= 40; ++i) {
+    for (int j = -2; j <= 2; ++j, ++n) {
+      points.col(n) << 0.1 * i, 0.1 * j;
+      steps.col(n) << 0.5 * (1 + 0.1 * i), 0.0;
+    }
+  }
+  return LatentFlow(points, steps);
+}
+
+TEST(MhtTest, PredictionFollowsTheLatentFlow) {
+  std::vector<Eigen::VectorXd> poses(2, Eigen::Vector2d(0.0, 0.0));
+  ToyProblem problem = MakeProblem(poses);
+  auto two_predictions = [&](double flow_blend) {
+    MhtOptions options = ToyOptions();
+    options.flow_blend = flow_blend;
+    MhtTracker tracker(options, LineClusters(), testing::ToyWalkerDynamics(1.0 / 30), GrowingFlow());
+    std::mt19937_64 rng(1);
+    tracker.Initialize(problem.targets[0], rng);
+    tracker.Predict(rng);
+    return tracker.Predict(rng).state.tail(2).eval();
+  };
+  // flow_blend 1: each prediction takes the flow's step where the mode is:
+  // 0.5 from x = 0, then 0.75 from x = 0.5.
+  EXPECT_NEAR(two_predictions(1.0)[0], 1.25, 0.01);
+  // flow_blend 0: the flow only starts the mode; then constant velocity.
+  EXPECT_NEAR(two_predictions(0.0)[0], 1.0, 0.01);
+  // Without a flow the initial mode starts at rest.
+  MhtTracker still(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  std::mt19937_64 rng(1);
+  still.Initialize(problem.targets[0], rng);
+  EXPECT_NEAR(still.Predict(rng).state.tail(2).norm(), 0.0, 1e-12);
+}
+
 TEST(MhtTest, InvalidOptionsAndClustersAreErrors) {
+  EXPECT_THROW(MhtTracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(0.04),
+                          LatentFlow(Eigen::MatrixXd::Zero(3, 4), Eigen::MatrixXd::Zero(3, 4))),
+               Error);  // a 3-D flow for 2-D clusters
+  MhtOptions blend = ToyOptions();
+  blend.flow_blend = 1.5;
+  EXPECT_THROW(MhtTracker(blend, LineClusters(), testing::ToyWalkerDynamics(0.04)), Error);
   MhtOptions bad = ToyOptions();
   bad.temperature = 0;
   EXPECT_THROW(MhtTracker(bad, LineClusters(), testing::ToyWalkerDynamics(0.04)), Error);

@@ -6,8 +6,10 @@
 // covariance, the latent velocity of its constant-velocity predictor and the
 // heading-frame motion of the global dynamics (track/global_dynamics.h).
 // One Update:
-//   Prediction    every mode passes through the constant-velocity predictor
-//                 (g += damped latent velocity) and the global dynamics' mean.
+//   Prediction    every mode passes through the latent predictor (g += the
+//                 training walk's latent flow at g by default, Algorithm 2's
+//                 constant velocity with flow_blend 0; see MhtOptions) and
+//                 the global dynamics' mean.
 //   Likelihood 1  seeds are sampled around each predicted mode: g from the
 //                 covariance of the mode's LLC cluster (Eq. 3), pelvis and
 //                 heading from the global dynamics (sampled jointly);
@@ -30,6 +32,7 @@
 
 #include "llctrack/learn/latent_model.h"  // LatentCluster: a latent Gaussian (Fig. 3)
 #include "llctrack/track/global_dynamics.h"
+#include "llctrack/track/latent_flow.h"
 #include "llctrack/track/tracker.h"
 
 namespace llctrack {
@@ -73,6 +76,19 @@ struct MhtOptions {
   // frame's latent displacement (Algorithm 2: constant velocity, 1). Less
   // makes a mode lag the walk's fast latent motion.
   double velocity_damping = 1.0;
+  // With a latent flow (track/latent_flow.h, learned from the training
+  // walks): a mode's predicted latent step is
+  //   (1 - flow_blend) x its measured velocity + flow_blend x the flow's step at its g,
+  // and a mode without a measured velocity (the initial one, a re-spawned
+  // one) starts with the flow's step. 0 is Algorithm 2's constant velocity,
+  // under which a mode starts at rest and, from its first measurement on,
+  // carries straight on where the walk's latent loop bends (the first
+  // measurement sent the initial mode backwards along the loop on 39_05
+  // cam0). Over CMU 39 clips 01/05/09 x 4 cameras, seeds 1-3 (36 runs):
+  // mean error 95.4 mm at 1 (16 runs below 80 mm), 105.8 mm at 0 (6 runs).
+  // Without a flow (priors fitted before it existed) the predictor is the
+  // constant velocity whatever flow_blend says.
+  double flow_blend = 1.0;
   // The global motion after an update: this fraction of the measured motion
   // (from the previous maximum to the new one), the rest the prediction, i.e.
   // an exponential average of the measured velocity over about 1 / gain
@@ -130,8 +146,9 @@ class MhtTracker : public Tracker {
  public:
   // clusters: at least one, all of the same latent dims. Throws llctrack::Error
   // when the options fail Check() or a cluster is malformed.
+  // `flow` may be empty: the constant-velocity predictor, unmeasured modes at rest.
   MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clusters,
-             GlobalDynamics dynamics);
+             GlobalDynamics dynamics, LatentFlow flow = {});
 
   std::string method() const override { return "mht"; }
   int pose_dims() const override { return latent_dims_; }
@@ -159,6 +176,7 @@ class MhtTracker : public Tracker {
   };
 
   void PredictModes(std::mt19937_64& rng);
+  Eigen::VectorXd PredictedLatentStep(const MhtMode& mode) const;
   Eigen::MatrixXd SampleAround(int mode_index, const Eigen::VectorXd& center, double scale,
                                int count, bool sample_dynamics, std::mt19937_64& rng) const;
   Eigen::VectorXd Energies(int mode_index, const Eigen::MatrixXd& states,
@@ -176,6 +194,7 @@ class MhtTracker : public Tracker {
   std::vector<LatentCluster> clusters_;
   std::vector<ClusterCache> cache_;
   GlobalDynamics dynamics_;
+  LatentFlow flow_;
   int latent_dims_ = 0;
   std::vector<MhtMode> modes_;
   // The state each mode had before the current prediction, for the motion

@@ -18,6 +18,7 @@
 #include "llctrack/body/pose_vector.h"
 #include "llctrack/mocap/skeleton.h"
 #include "llctrack/track/global_dynamics.h"
+#include "llctrack/track/latent_flow.h"
 
 namespace llctrack {
 
@@ -31,6 +32,9 @@ struct MotionPriors {
   // The names of y's components (PoseParameterization::ComponentNames), so
   // priors made for another parameterisation are detected.
   std::vector<std::string> component_names;
+  // The training walk's steps through the latent space (track/latent_flow.h);
+  // empty for priors fitted without a latent model (older model files).
+  LatentFlow latent_flow;
 
   // The priors at another frame interval: the dynamics by their OU
   // conversion; the pose step by linear scaling (joint angles move smoothly,
@@ -47,9 +51,10 @@ struct MotionPriors {
 // skeletons `pose` matches) for the given tracking frame interval: frames are
 // taken `round(frame_interval_s * fps)` apart from every phase. Throws
 // llctrack::Error when a motion does not match `pose` or the motions are too
-// short.
+// short. With `latent`, the latent flow is fitted too.
 MotionPriors FitMotionPriors(const std::vector<const Motion*>& motions,
-                             const PoseParameterization& pose, double frame_interval_s);
+                             const PoseParameterization& pose, double frame_interval_s,
+                             const LatentModel* latent = nullptr);
 
 // Atomic JSON file; Load throws llctrack::Error naming the path.
 void SaveMotionPriors(const std::string& path, const MotionPriors& priors);
