@@ -36,6 +36,7 @@ struct TrackArgs {
   std::uint64_t seed = 1;
   int frames = 0;
   int threads = 0;
+  bool no_ground_contact = false;
 };
 
 // A synthetic clip's manifest.json (beside subject.json) names the mocap
@@ -88,6 +89,7 @@ void RunTrack(const TrackArgs& args) {
   const cv::Size resolution = ParseResolution(args.resolution, "--resolution");
   options.SetResolution(resolution.width, resolution.height);
   options.seed = args.seed;
+  options.ground_contact = !args.no_ground_contact;
   options.max_frames = args.frames;
   if (args.frames < 0) throw Error("--frames: must be >= 0");
 
@@ -162,6 +164,9 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--priors", args->priors,
                   "motion priors JSON (default: the model's 'priors' section)");
   cmd->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  cmd->add_flag("--no-ground-contact", args->no_ground_contact,
+                "let hypotheses float: by default every pose stands on the ground of the initial pose "
+                "(its lowest point); use for stairs, slopes or running");
   cmd->callback([args] { RunTrack(*args); });
 }
 

@@ -1,6 +1,8 @@
 #include "llctrack/track/hypothesis_cost.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "llctrack/util/error.h"
 
@@ -17,15 +19,47 @@ HypothesisCost::HypothesisCost(const BodyModel& body, const PoseDecoder& decoder
   }
 }
 
-std::vector<PoseState> HypothesisCost::ToPoseStates(const Eigen::MatrixXd& states) const {
+double HypothesisCost::LowestPoint(const BodyGeometry& geometry) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const TaperedCylinder& part : geometry.parts) {
+    const Eigen::Vector3d axis = part.end_mm - part.start_mm;
+    const double length = axis.norm();
+    // A cap circle of radius r around an axis with vertical component a_y
+    // reaches r sqrt(1 - a_y^2) below its centre.
+    const double horizontal = length > 0 ? std::sqrt(std::max(0.0, 1.0 - std::pow(axis.y() / length, 2))) : 1.0;
+    lowest = std::min({lowest, part.start_mm.y() - part.start_radius_mm * horizontal,
+                       part.end_mm.y() - part.end_radius_mm * horizontal});
+  }
+  return lowest;
+}
+
+void HypothesisCost::PoseBatch(const Eigen::MatrixXd& states, std::vector<PoseState>* poses,
+                               std::vector<BodyGeometry>* geometries) const {
   LLCTRACK_CHECK(states.rows() == state_dims());
   const Eigen::MatrixXd y = decoder_.Decode(states.bottomRows(decoder_.coordinate_dims()));
-  std::vector<PoseState> poses(states.cols());
+  poses->resize(states.cols());
   for (Eigen::Index k = 0; k < states.cols(); ++k) {
-    poses[k].pelvis_mm = states.col(k).segment<3>(kStatePelvisRow);
-    poses[k].heading_rad = states(kStateHeadingRow, k);
-    poses[k].y = y.col(k);
+    (*poses)[k].pelvis_mm = states.col(k).segment<3>(kStatePelvisRow);
+    (*poses)[k].heading_rad = states(kStateHeadingRow, k);
+    (*poses)[k].y = y.col(k);
   }
+  body_.Pose(*poses, geometries, nullptr);
+  if (!ground_y_mm_) return;
+  for (size_t k = 0; k < poses->size(); ++k) {
+    BodyGeometry& geometry = (*geometries)[k];
+    const double lift = *ground_y_mm_ - LowestPoint(geometry);
+    (*poses)[k].pelvis_mm.y() += lift;
+    for (TaperedCylinder& part : geometry.parts) {
+      part.start_mm.y() += lift;
+      part.end_mm.y() += lift;
+    }
+  }
+}
+
+std::vector<PoseState> HypothesisCost::ToPoseStates(const Eigen::MatrixXd& states) const {
+  std::vector<PoseState> poses;
+  std::vector<BodyGeometry> geometries;
+  PoseBatch(states, &poses, &geometries);
   return poses;
 }
 
@@ -43,8 +77,8 @@ Eigen::VectorXd HypothesisCost::ToTrackerState(const PoseState& pose) const {
 
 Eigen::VectorXd HypothesisCost::Evaluate(const Observation& observation,
                                          const Eigen::MatrixXd& states) {
-  const std::vector<PoseState> poses = ToPoseStates(states);
-  body_.Pose(poses, &geometries_, nullptr);
+  PoseBatch(states, &poses_, &geometries_);
+  const std::vector<PoseState>& poses = poses_;
   likelihood_->Score(observation, geometries_, &terms_);
   LLCTRACK_CHECK(terms_.size() == poses.size());
   Eigen::VectorXd costs(static_cast<Eigen::Index>(terms_.size()));

@@ -280,6 +280,15 @@ void FrameTracker::Initialize(const PoseState& pose) {
     throw Error("track: the initial pose is malformed");
   }
   initial_state_ = cost_->ToTrackerState(pose);
+  if (options_.ground_contact) {
+    // The ground of the initial pose as the method represents it (its
+    // coordinates decoded), not of `pose` itself: the two differ by the
+    // pose model's reconstruction (31 mm lower feet on the tiny test clip's
+    // one-clip model), which would otherwise lift every frame.
+    BodyGeometry geometry;
+    body_.Pose(cost_->ToPoseState(initial_state_), &geometry, nullptr);
+    cost_->SetGround(HypothesisCost::LowestPoint(geometry));
+  }
   tracker_->Initialize(initial_state_, rng_);
   initialized_ = true;
   initial_frame_pending_ = true;

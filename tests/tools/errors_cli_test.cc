@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -204,9 +205,12 @@ TEST_F(ErrorsCli, ModelFileOfAnotherVersionOrTruncated) {
   ExpectTrackRejected(inputs, inputs.model, "not an llctrack model file");
 }
 
-// Flipping the lowest bit of any byte of a model file is caught: inside the
+// Flipping the lowest bit of a model file's byte is caught: inside the
 // sections by the checksum, elsewhere because the JSON or the header breaks
-// (the JSON whitespace and punctuation bytes all flip to invalid ones).
+// (the JSON whitespace and punctuation bytes all flip to invalid ones). The
+// evenly spaced positions move past digits, whose flips are the checksum's
+// case below: a flip of a 17th significant digit can leave the double, and
+// so the model, as it was.
 TEST_F(ErrorsCli, ModelFileWithAFlippedByte) {
   const TrackInputs good = GoodInputs();
   const std::string model = ReadText(good.model);
@@ -215,7 +219,8 @@ TEST_F(ErrorsCli, ModelFileWithAFlippedByte) {
   constexpr int kPositions = 9;
   for (int k = 0; k < kPositions; ++k) {
     std::string bytes = model;
-    const size_t at = (bytes.size() - 1) * k / (kPositions - 1);
+    size_t at = (bytes.size() - 1) * k / (kPositions - 1);
+    while (at + 1 < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[at]))) ++at;
     bytes[at] = static_cast<char>(bytes[at] ^ 1);
     WriteText(inputs.model, bytes);
     SCOPED_TRACE("byte " + std::to_string(at) + " of " + std::to_string(bytes.size()));

@@ -105,11 +105,11 @@ TEST_F(TrackCli, MhtWritesMarkersBvhAndTrackJson) {
   EXPECT_NE(last_stderr_.find("frames/s"), std::string::npos);
 }
 
-// Measured at 80 x 60 with the one-clip model: MHT 37-40 mm over seeds 1-4
-// with the raster likelihood (the default), 36-43 mm with the analytic one;
-// before the latent flow predictor (constant velocity from rest) 69-96 mm
-// raster, 67-128 mm analytic; the frozen frame-0 pose: 173 mm. The bound is
-// 80 mm.
+// Measured at 80 x 60 with the one-clip model: MHT 35-40 mm over seeds 1-4
+// with the raster likelihood (the default), 34-39 mm with the analytic one;
+// 37-40 / 36-43 mm without ground contact; before the latent flow predictor
+// (constant velocity from rest) 69-96 mm raster, 67-128 mm analytic; the
+// frozen frame-0 pose: 173 mm. The bound is 80 mm.
 TEST_F(TrackCli, MhtErrorIsBelowMeasuredBound) {
   const fs::path model = LearnTinyModel();
   EXPECT_LT(MeanError(Track(model, "mht", "out")), 80.0);

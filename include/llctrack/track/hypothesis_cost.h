@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <vector>
 
 #include "llctrack/body/body_model.h"
@@ -25,6 +26,16 @@ class HypothesisCost {
   HypothesisCost(const BodyModel& body, const PoseDecoder& decoder, Likelihood* likelihood);
 
   int state_dims() const { return StateDims(decoder_.coordinate_dims()); }
+
+  // Ground contact: from now on every decoded pose is lifted or lowered so
+  // that the lowest point of its cylinders lies at `ground_y_mm` (world +Y
+  // up); the state's pelvis height is then ignored. A walker always has a
+  // foot on the ground, while a monocular likelihood barely sees height
+  // and depth: without contact, tracks float with both feet 100-190 mm up.
+  void SetGround(double ground_y_mm) { ground_y_mm_ = ground_y_mm; }
+  // The lowest point of a posed body (world Y, mm): each cylinder's cap
+  // circles' lowest points.
+  static double LowestPoint(const BodyGeometry& geometry);
 
   // Tracker states ((4 + k) x N) -> pose states (pelvis, heading, y).
   std::vector<PoseState> ToPoseStates(const Eigen::MatrixXd& states) const;
@@ -45,7 +56,12 @@ class HypothesisCost {
   const PoseDecoder& decoder_;
   Likelihood* likelihood_;
   long long evaluations_ = 0;
+  std::optional<double> ground_y_mm_;
+  // Decodes and poses a batch, with ground contact when set.
+  void PoseBatch(const Eigen::MatrixXd& states, std::vector<PoseState>* poses,
+                 std::vector<BodyGeometry>* geometries) const;
   // Reused between batches (the trackers call from one thread).
+  std::vector<PoseState> poses_;
   std::vector<BodyGeometry> geometries_;
   std::vector<CostTerms> terms_;
 };
