@@ -80,6 +80,9 @@ bool MhtOptions::Check(std::string* error) const {
   if (!(spawn_weight > 0 && spawn_weight <= 1)) return fail("mht: spawn_weight must be in (0, 1]");
   if (!(weight_floor >= 0 && weight_floor < 1)) return fail("mht: weight_floor must be in [0, 1)");
   if (!(variance_floor > 0)) return fail("mht: variance_floor must be > 0");
+  if (redetect_modes < 0 || !(redetect_heading_rad >= 0)) {
+    return fail("mht: redetect_modes and redetect_heading_rad must be >= 0");
+  }
   if (!(cluster_variance_floor > 0) || !std::isfinite(cluster_variance_floor)) {
     return fail("mht: cluster_variance_floor must be > 0");
   }
@@ -399,9 +402,44 @@ void MhtTracker::Respawn() {
   for (MhtMode& mode : modes_) mode.weight /= total;
 }
 
+void MhtTracker::ApplyRedetections() {
+  if (redetections_.empty() || modes_.size() < 2) {
+    redetections_.clear();
+    return;
+  }
+  std::vector<int> order(modes_.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return modes_[a].weight < modes_[b].weight; });
+  const MhtMode heaviest = modes_[order.back()];
+  const size_t count = std::min(redetections_.size(), modes_.size() - 1);
+  for (size_t k = 0; k < count; ++k) {
+    const Eigen::VectorXd& state = redetections_[k];
+    LLCTRACK_CHECK(state.size() == StateDims(latent_dims_) && state.allFinite());
+    const int m = order[k];
+    MhtMode mode;
+    mode.id = next_id_++;
+    mode.state = state;
+    mode.cluster = MostLikelyCluster(state.tail(latent_dims_));
+    mode.latent_velocity = flow_.StepAt(state.tail(latent_dims_));
+    mode.motion = heaviest.motion;
+    mode.local_mean = state;
+    mode.local_covariance = Eigen::MatrixXd::Zero(state.size(), state.size());
+    mode.weight = options_.spawn_weight / options_.modes;
+    modes_[m] = mode;
+    previous_states_[m] = state;
+    predicted_clusters_[m] = mode.cluster;
+  }
+  redetections_.clear();
+  double total = 0;
+  for (const MhtMode& mode : modes_) total += mode.weight;
+  for (MhtMode& mode : modes_) mode.weight /= total;
+}
+
 FrameEstimate MhtTracker::Update(const BatchCost& cost, std::mt19937_64& rng) {
   LLCTRACK_CHECK(!modes_.empty()) << "Initialize() first";
   PredictModes(rng);
+  ApplyRedetections();
   // Algorithm 2, step 1: the seeds of every mode (its predicted state first)
   // form one batch.
   const int num_modes = static_cast<int>(modes_.size());

@@ -8,6 +8,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "llctrack/mocap/bvh.h"
+#include "llctrack/track/auto_init.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
@@ -332,11 +333,13 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
     }
     estimate.summary["initial"] = true;
   } else if (measurable) {
+    Redetect(observation);
     estimate = tracker_->Update(cost_->For(observation), rng_);
   } else {
     estimate = tracker_->Predict(rng_);
   }
   LLCTRACK_CHECK(estimate.state.allFinite()) << "tracker produced a non-finite state";
+  last_state_ = estimate.state;
   result.pose = cost_->ToPoseState(estimate.state);
   result.ms = MillisecondsSince(start);
   LLCTRACK_CHECK(result.pose.y.allFinite()) << "decoder produced a non-finite pose";
@@ -345,6 +348,39 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   result.evaluations = estimate.evaluations;
   result.summary = estimate.summary;
   return result;
+}
+
+// The last estimate's pose placed where the silhouette is
+// (PelvisFromSilhouette: on the ray through its box, at the depth that
+// matches the box's height), at the last heading and turned both ways:
+// modes that catch a walker the prediction lost, at a turn the heading
+// dynamics did not foresee or after a drift along the viewing ray. Not
+// below kMinRedetectionHeightPx likelihood rows: at 80 x 60 the placements
+// were 300-500 mm off in depth and won against the tracked modes (the tiny
+// test clip: 110-495 mm against 35-40 mm without); keeping the tracked
+// modes' depth instead made the 36 clip runs at 320 x 240 worse (130 mm
+// against 86).
+void FrameTracker::Redetect(const Observation& observation) {
+  constexpr int kMinRedetectionHeightPx = 120;
+  auto* mht = dynamic_cast<MhtTracker*>(tracker_.get());
+  const int count = options_.mht.redetect_modes;
+  if (!mht || count == 0 || last_state_.size() == 0 || observation.silhouette_area_px == 0 ||
+      observation.height() < kMinRedetectionHeightPx) {
+    return;
+  }
+  const PoseState last = cost_->ToPoseState(last_state_);
+  const Eigen::Vector3d pelvis = PelvisFromSilhouette(observation, body_, last);
+  std::vector<Eigen::VectorXd> states;
+  for (int k = 0; k < count; ++k) {
+    // Offsets 0, +d, -d, +2d, -2d, ...
+    const int step = (k + 1) / 2;
+    const double offset = (k % 2 == 1 ? 1 : -1) * step * options_.mht.redetect_heading_rad;
+    Eigen::VectorXd state = last_state_;
+    state.segment<3>(kStatePelvisRow) = pelvis;
+    state[kStateHeadingRow] += offset;
+    states.push_back(state);
+  }
+  mht->SetRedetections(std::move(states));
 }
 
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,

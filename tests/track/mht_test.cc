@@ -201,6 +201,33 @@ TEST(MhtTest, PredictionFollowsTheLatentFlow) {
   EXPECT_NEAR(still.Predict(rng).state.tail(2).norm(), 0.0, 1e-12);
 }
 
+// The walker is displaced sideways by 600 mm at frame 10 (a turn the
+// dynamics did not foresee, 60 sd of the pelvis search): the modes
+// creep after it, a re-detected mode placed at the new position takes over.
+TEST(MhtTest, RedetectionsCatchAWalkerThePredictionLost) {
+  std::vector<Eigen::VectorXd> poses(30, Eigen::Vector2d(0.0, 0.0));
+  ToyProblem problem = MakeProblem(poses);
+  for (size_t f = 10; f < problem.targets.size(); ++f) problem.targets[f][0] += 600.0;
+  auto final_pelvis_error = [&](bool redetect) {
+    MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+    std::mt19937_64 rng(4);
+    tracker.Initialize(problem.targets[0], rng);
+    FrameEstimate estimate;
+    for (int f = 1; f < static_cast<int>(problem.targets.size()); ++f) {
+      if (redetect) {
+        // A detector that sees where the walker is but not its pose.
+        Eigen::VectorXd found = problem.targets[f];
+        found.tail(2) = Eigen::Vector2d(0.5, -0.5);
+        tracker.SetRedetections({found});
+      }
+      estimate = tracker.Update(problem.CostAt(f), rng);
+    }
+    return (estimate.state.head<3>() - problem.targets.back().head<3>()).norm();
+  };
+  EXPECT_GT(final_pelvis_error(false), 150.0);  // measured 264 mm: the modes creep after it
+  EXPECT_LT(final_pelvis_error(true), 30.0);
+}
+
 TEST(MhtTest, InvalidOptionsAndClustersAreErrors) {
   EXPECT_THROW(MhtTracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(0.04),
                           LatentFlow(Eigen::MatrixXd::Zero(3, 4), Eigen::MatrixXd::Zero(3, 4))),

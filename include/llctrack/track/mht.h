@@ -21,7 +21,9 @@
 //   Posterior     Eq. (11): weight ∝ likelihood at the maximum x prior weight;
 //   Maintenance   modes that reach the same place are merged, negligible
 //                 ones pruned, and the free slots re-spawned at unoccupied
-//                 cluster centres, so a jump between clusters is caught.
+//                 cluster centres, so a jump between clusters is caught;
+//                 beyond the paper, the lightest modes are replaced by
+//                 re-detections from the silhouette (MhtOptions).
 // The estimate is the heaviest mode's maximum.
 #pragma once
 
@@ -114,6 +116,20 @@ struct MhtOptions {
   // Prior weights are mixed with the uniform distribution by this fraction
   // before Eq. (11), so no surviving mode's prior is ever zero.
   double weight_floor = 0.02;
+  // Re-detection, beyond the paper: modes that the caller places each frame
+  // from the silhouette (SetRedetections; FrameTracker places the last
+  // estimate's pose by PelvisFromSilhouette, at the last heading and at
+  // +-redetect_heading_rad, +-2 x, ...), replacing the lightest modes after
+  // the prediction. Monocular depth drifts and turns the heading dynamics
+  // did not foresee leave every predicted mode behind; a mode placed where
+  // the silhouette is catches up. Over CMU 39 clips 01/05/09 x 4 cameras,
+  // seeds 1-3 (36 runs, 320 x 240): 3 modes 79.3 mm mean, worst run 123 mm;
+  // 0 86.4 mm, worst 192. On 300 frames of the chained long walk (its first
+  // corner turns 90 degrees within 0.4 s; camera 0, seed 1): 0 5,449 mm
+  // (lost at the corner), 1 (no turned headings) 225, 3 118, 5 158 mm.
+  // 0 turns it off; FrameTracker skips it below 120 likelihood rows.
+  int redetect_modes = 3;
+  double redetect_heading_rad = 0.4;
   // Floor of the variances of the local statistics.
   double variance_floor = 1e-8;
   // Floor of the eigenvalues of every cluster covariance used for seeding,
@@ -161,6 +177,10 @@ class MhtTracker : public Tracker {
   // centres as usual. For searches from several candidates (track/auto_init.h).
   void InitializeModes(const std::vector<Eigen::VectorXd>& states);
   FrameEstimate Update(const BatchCost& cost, std::mt19937_64& rng) override;
+  // States (pelvis, heading, g) that the next Update puts in place of its
+  // lightest predicted modes (never the heaviest), each a new mode with the
+  // spawn weight, the flow's latent step and the heaviest mode's motion.
+  void SetRedetections(std::vector<Eigen::VectorXd> states) { redetections_ = std::move(states); }
   FrameEstimate Predict(std::mt19937_64& rng) override;
 
   const std::vector<MhtMode>& modes() const { return modes_; }
@@ -176,6 +196,7 @@ class MhtTracker : public Tracker {
   };
 
   void PredictModes(std::mt19937_64& rng);
+  void ApplyRedetections();
   Eigen::VectorXd PredictedLatentStep(const MhtMode& mode) const;
   Eigen::MatrixXd SampleAround(int mode_index, const Eigen::VectorXd& center, double scale,
                                int count, bool sample_dynamics, std::mt19937_64& rng) const;
@@ -201,6 +222,7 @@ class MhtTracker : public Tracker {
   // measurement (same order as modes_ during an Update).
   std::vector<Eigen::VectorXd> previous_states_;
   std::vector<int> predicted_clusters_;  // cluster of each predicted mode
+  std::vector<Eigen::VectorXd> redetections_;  // for the next Update
   int next_id_ = 0;
 };
 

@@ -184,6 +184,9 @@ class FrameTracker {
   // frame's estimate (Track()'s first call) without a tracker step.
   Eigen::VectorXd initial_state_;
   bool initial_frame_pending_ = false;
+  // The last frame's estimate (tracker state), for the MHT's re-detections.
+  Eigen::VectorXd last_state_;
+  void Redetect(const Observation& observation);
 };
 
 // The video to track and how to see the person in it.
