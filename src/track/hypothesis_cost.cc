@@ -26,7 +26,8 @@ double HypothesisCost::LowestPoint(const BodyGeometry& geometry) {
     const double length = axis.norm();
     // A cap circle of radius r around an axis with vertical component a_y
     // reaches r sqrt(1 - a_y^2) below its centre.
-    const double horizontal = length > 0 ? std::sqrt(std::max(0.0, 1.0 - std::pow(axis.y() / length, 2))) : 1.0;
+    const double vertical = length > 0 ? axis.y() / length : 0.0;
+    const double horizontal = std::sqrt(std::max(0.0, 1.0 - vertical * vertical));
     lowest = std::min({lowest, part.start_mm.y() - part.start_radius_mm * horizontal,
                        part.end_mm.y() - part.end_radius_mm * horizontal});
   }

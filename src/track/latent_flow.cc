@@ -55,8 +55,9 @@ Eigen::VectorXd LatentFlow::StepAt(const Eigen::VectorXd& g, int neighbors) cons
   std::vector<int> order(distances.size());
   std::iota(order.begin(), order.end(), 0);
   const int count = std::min<int>(neighbors, static_cast<int>(order.size()));
-  std::partial_sort(order.begin(), order.begin() + count, order.end(),
-                    [&](int a, int b) { return distances[a] < distances[b] || (distances[a] == distances[b] && a < b); });
+  std::partial_sort(order.begin(), order.begin() + count, order.end(), [&](int a, int b) {
+    return distances[a] < distances[b] || (distances[a] == distances[b] && a < b);
+  });
   // Bandwidth: the median neighbour distance, so the weights adapt to how
   // densely the training frames cover the neighbourhood; floored so a query
   // exactly on a training point does not divide by zero.
@@ -117,7 +118,9 @@ LatentFlow FitLatentFlow(const std::vector<const Motion*>& motions,
       steps.push_back(scale * (g.row(t + stride) - g.row(t)).transpose());
     }
   }
-  if (points.empty()) throw Error("latent flow: the training motions are shorter than one frame interval");
+  if (points.empty()) {
+    throw Error("latent flow: the training motions are shorter than one frame interval");
+  }
   Eigen::MatrixXd p(points.front().size(), static_cast<Eigen::Index>(points.size()));
   Eigen::MatrixXd s(p.rows(), p.cols());
   for (size_t n = 0; n < points.size(); ++n) {

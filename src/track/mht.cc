@@ -142,17 +142,24 @@ int MhtTracker::MostLikelyCluster(const Eigen::VectorXd& g) const {
   return best;
 }
 
-MhtMode MhtTracker::SpawnAt(int cluster, const MhtMode& template_mode) {
+MhtMode MhtTracker::NewModeAt(const Eigen::VectorXd& state, const Eigen::VectorXd& motion) {
+  LLCTRACK_CHECK(state.size() == StateDims(latent_dims_) && state.allFinite());
   MhtMode mode;
   mode.id = next_id_++;
+  mode.state = state;
+  mode.cluster = MostLikelyCluster(state.tail(latent_dims_));
+  mode.latent_velocity = flow_.StepAt(state.tail(latent_dims_));
+  mode.motion = motion;
+  mode.local_mean = state;
+  mode.local_covariance = Eigen::MatrixXd::Zero(state.size(), state.size());
+  return mode;
+}
+
+MhtMode MhtTracker::SpawnAt(int cluster, const MhtMode& template_mode) {
+  Eigen::VectorXd state = template_mode.state;
+  state.tail(latent_dims_) = clusters_[cluster].mean;
+  MhtMode mode = NewModeAt(state, template_mode.motion);
   mode.cluster = cluster;
-  mode.state = template_mode.state;
-  mode.state.tail(latent_dims_) = clusters_[cluster].mean;
-  mode.latent_velocity = flow_.StepAt(clusters_[cluster].mean);
-  mode.motion = template_mode.motion;
-  mode.local_mean = mode.state;
-  mode.local_covariance = Eigen::MatrixXd::Zero(mode.state.size(), mode.state.size());
-  mode.evaluated = false;
   return mode;
 }
 
@@ -166,16 +173,7 @@ void MhtTracker::InitializeModes(const std::vector<Eigen::VectorXd>& states) {
   next_id_ = 0;
   const int count = std::min<int>(options_.modes, static_cast<int>(states.size()));
   for (int k = 0; k < count; ++k) {
-    const Eigen::VectorXd& state = states[k];
-    LLCTRACK_CHECK(state.size() == StateDims(latent_dims_) && state.allFinite());
-    MhtMode mode;
-    mode.id = next_id_++;
-    mode.state = state;
-    mode.cluster = MostLikelyCluster(state.tail(latent_dims_));
-    mode.latent_velocity = flow_.StepAt(state.tail(latent_dims_));
-    mode.motion = dynamics_.MeanMotion();
-    mode.local_mean = state;
-    mode.local_covariance = Eigen::MatrixXd::Zero(state.size(), state.size());
+    MhtMode mode = NewModeAt(states[k], dynamics_.MeanMotion());
     mode.weight = 1.0 / count;
     modes_.push_back(mode);
   }
@@ -414,21 +412,11 @@ void MhtTracker::ApplyRedetections() {
   const MhtMode heaviest = modes_[order.back()];
   const size_t count = std::min(redetections_.size(), modes_.size() - 1);
   for (size_t k = 0; k < count; ++k) {
-    const Eigen::VectorXd& state = redetections_[k];
-    LLCTRACK_CHECK(state.size() == StateDims(latent_dims_) && state.allFinite());
     const int m = order[k];
-    MhtMode mode;
-    mode.id = next_id_++;
-    mode.state = state;
-    mode.cluster = MostLikelyCluster(state.tail(latent_dims_));
-    mode.latent_velocity = flow_.StepAt(state.tail(latent_dims_));
-    mode.motion = heaviest.motion;
-    mode.local_mean = state;
-    mode.local_covariance = Eigen::MatrixXd::Zero(state.size(), state.size());
-    mode.weight = options_.spawn_weight / options_.modes;
-    modes_[m] = mode;
-    previous_states_[m] = state;
-    predicted_clusters_[m] = mode.cluster;
+    modes_[m] = NewModeAt(redetections_[k], heaviest.motion);
+    modes_[m].weight = options_.spawn_weight / options_.modes;
+    previous_states_[m] = redetections_[k];
+    predicted_clusters_[m] = modes_[m].cluster;
   }
   redetections_.clear();
   double total = 0;

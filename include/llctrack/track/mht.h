@@ -207,6 +207,9 @@ class MhtTracker : public Tracker {
   void UpdatePosterior(const std::vector<ModeSamples>& samples);
   void MergeAndPrune();
   void Respawn();
+  // A new mode at `state`: the flow's latent step, the given global motion,
+  // no local statistics yet.
+  MhtMode NewModeAt(const Eigen::VectorXd& state, const Eigen::VectorXd& motion);
   MhtMode SpawnAt(int cluster, const MhtMode& template_mode);
   FrameEstimate Report(int evaluations, bool measured) const;
   double LatentDistance(const MhtMode& a, const MhtMode& b) const;
