@@ -52,14 +52,15 @@ class HypothesisCost {
   long long evaluations() const { return evaluations_; }
 
  private:
+  // Decodes and poses a batch, with ground contact when set.
+  void PoseBatch(const Eigen::MatrixXd& states, std::vector<PoseState>* poses,
+                 std::vector<BodyGeometry>* geometries) const;
+
   const BodyModel& body_;
   const PoseDecoder& decoder_;
   Likelihood* likelihood_;
   long long evaluations_ = 0;
   std::optional<double> ground_y_mm_;
-  // Decodes and poses a batch, with ground contact when set.
-  void PoseBatch(const Eigen::MatrixXd& states, std::vector<PoseState>* poses,
-                 std::vector<BodyGeometry>* geometries) const;
   // Reused between batches (the trackers call from one thread).
   std::vector<PoseState> poses_;
   std::vector<BodyGeometry> geometries_;

@@ -101,10 +101,10 @@ struct TrackOptions {
   // Ground contact (HypothesisCost::SetGround): the ground is the lowest
   // point of the initial pose (init.json's, or --init auto's, as the
   // method's pose coordinates represent it), and every hypothesis of every
-  // method stands on it. Over CMU 39 clips 01/05/09 x 4
-  // cameras, seeds 1-3 (36 MHT runs): mean error 86.4 mm with contact
-  // (20 runs below 80 mm), 95.4 mm without (16). Off for a walker on
-  // stairs or slopes, or a runner (a flight phase).
+  // method stands on it. Over CMU 39 clips 01/05/09 x 4 cameras, seeds 1-3
+  // (36 MHT runs, before re-detection): mean error 86.4 mm with contact (20
+  // runs below 80 mm), 95.4 mm without (16). Off for a walker on stairs or
+  // slopes, or a runner (a flight phase).
   bool ground_contact = true;
   // A frame is "person absent" when its silhouette covers less than this
   // fraction of the likelihood image (0.001 of 160 x 120 = 19 pixels).
