@@ -34,8 +34,8 @@ double HypothesisCost::LowestPoint(const BodyGeometry& geometry) {
   return lowest;
 }
 
-void HypothesisCost::PoseBatch(const Eigen::MatrixXd& states, std::vector<PoseState>* poses,
-                               std::vector<BodyGeometry>* geometries) const {
+void HypothesisCost::Pose(const Eigen::MatrixXd& states, std::vector<PoseState>* poses,
+                          std::vector<BodyGeometry>* geometries) const {
   LLCTRACK_CHECK(states.rows() == state_dims());
   const Eigen::MatrixXd y = decoder_.Decode(states.bottomRows(decoder_.coordinate_dims()));
   poses->resize(states.cols());
@@ -44,8 +44,14 @@ void HypothesisCost::PoseBatch(const Eigen::MatrixXd& states, std::vector<PoseSt
     (*poses)[k].heading_rad = states(kStateHeadingRow, k);
     (*poses)[k].y = y.col(k);
   }
+  if (!ground_y_mm_) {
+    if (geometries) body_.Pose(*poses, geometries, nullptr);
+    return;
+  }
+  // The lift needs the bodies even when the caller does not.
+  std::vector<BodyGeometry> local;
+  if (!geometries) geometries = &local;
   body_.Pose(*poses, geometries, nullptr);
-  if (!ground_y_mm_) return;
   for (size_t k = 0; k < poses->size(); ++k) {
     BodyGeometry& geometry = (*geometries)[k];
     const double lift = *ground_y_mm_ - LowestPoint(geometry);
@@ -59,8 +65,7 @@ void HypothesisCost::PoseBatch(const Eigen::MatrixXd& states, std::vector<PoseSt
 
 std::vector<PoseState> HypothesisCost::ToPoseStates(const Eigen::MatrixXd& states) const {
   std::vector<PoseState> poses;
-  std::vector<BodyGeometry> geometries;
-  PoseBatch(states, &poses, &geometries);
+  Pose(states, &poses, nullptr);
   return poses;
 }
 
@@ -78,7 +83,7 @@ Eigen::VectorXd HypothesisCost::ToTrackerState(const PoseState& pose) const {
 
 Eigen::VectorXd HypothesisCost::Evaluate(const Observation& observation,
                                          const Eigen::MatrixXd& states) {
-  PoseBatch(states, &poses_, &geometries_);
+  Pose(states, &poses_, &geometries_);
   const std::vector<PoseState>& poses = poses_;
   likelihood_->Score(observation, geometries_, &terms_);
   LLCTRACK_CHECK(terms_.size() == poses.size());

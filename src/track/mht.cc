@@ -362,9 +362,7 @@ void MhtTracker::MergeAndPrune() {
   modes_ = std::move(kept);
   const int limit = options_.modes;
   if (static_cast<int>(modes_.size()) > limit) modes_.resize(limit);
-  double total = 0;
-  for (const MhtMode& mode : modes_) total += mode.weight;
-  for (MhtMode& mode : modes_) mode.weight /= total;
+  NormalizeWeights();
 }
 
 // Free slots go to cluster centres that no mode occupies, most probable
@@ -395,6 +393,10 @@ void MhtTracker::Respawn() {
     mode.weight = spawn;
     modes_.push_back(mode);
   }
+  NormalizeWeights();
+}
+
+void MhtTracker::NormalizeWeights() {
   double total = 0;
   for (const MhtMode& mode : modes_) total += mode.weight;
   for (MhtMode& mode : modes_) mode.weight /= total;
@@ -419,9 +421,7 @@ void MhtTracker::ApplyRedetections() {
     predicted_clusters_[m] = modes_[m].cluster;
   }
   redetections_.clear();
-  double total = 0;
-  for (const MhtMode& mode : modes_) total += mode.weight;
-  for (MhtMode& mode : modes_) mode.weight /= total;
+  NormalizeWeights();
 }
 
 FrameEstimate MhtTracker::Update(const BatchCost& cost, std::mt19937_64& rng) {

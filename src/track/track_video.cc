@@ -248,10 +248,13 @@ FrameTracker::FrameTracker(const TrackOptions& options, const TrackingModel& mod
   cost_ = std::make_unique<HypothesisCost>(body_, *decoder_, likelihood_.get());
 
   switch (options_.method) {
-    case TrackMethod::kMht:
-      tracker_ = std::make_unique<MhtTracker>(options_.mht, model_.latent.clusters(),
+    case TrackMethod::kMht: {
+      auto mht = std::make_unique<MhtTracker>(options_.mht, model_.latent.clusters(),
                                               priors.dynamics, priors.latent_flow);
+      mht_ = mht.get();
+      tracker_ = std::move(mht);
       break;
+    }
     case TrackMethod::kParticleFilter: {
       ParticleFilterOptions pf = options_.pf;
       pf.diffusion.pose_step_sd = options_.joint_noise_scale * priors.pose_step_sd;
@@ -286,9 +289,10 @@ void FrameTracker::Initialize(const PoseState& pose) {
     // coordinates decoded), not of `pose` itself: the two differ by the
     // pose model's reconstruction (31 mm lower feet on the tiny test clip's
     // one-clip model), which would otherwise lift every frame.
-    BodyGeometry geometry;
-    body_.Pose(cost_->ToPoseState(initial_state_), &geometry, nullptr);
-    cost_->SetGround(HypothesisCost::LowestPoint(geometry));
+    std::vector<PoseState> poses;
+    std::vector<BodyGeometry> geometries;
+    cost_->Pose(initial_state_, &poses, &geometries);
+    cost_->SetGround(HypothesisCost::LowestPoint(geometries.front()));
   }
   tracker_->Initialize(initial_state_, rng_);
   initialized_ = true;
@@ -341,6 +345,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   LLCTRACK_CHECK(estimate.state.allFinite()) << "tracker produced a non-finite state";
   last_state_ = estimate.state;
   result.pose = cost_->ToPoseState(estimate.state);
+  last_pose_ = result.pose;
   result.ms = MillisecondsSince(start);
   LLCTRACK_CHECK(result.pose.y.allFinite()) << "decoder produced a non-finite pose";
   body_.Pose(result.pose, nullptr, &result.markers);
@@ -362,14 +367,12 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
 // against 86).
 void FrameTracker::Redetect(const Observation& observation) {
   constexpr int kMinRedetectionHeightPx = 120;
-  auto* mht = dynamic_cast<MhtTracker*>(tracker_.get());
   const int count = options_.mht.redetect_modes;
-  if (!mht || count == 0 || last_state_.size() == 0 || observation.silhouette_area_px == 0 ||
+  if (!mht_ || count == 0 || last_state_.size() == 0 || observation.silhouette_area_px == 0 ||
       observation.height() < kMinRedetectionHeightPx) {
     return;
   }
-  const PoseState last = cost_->ToPoseState(last_state_);
-  const Eigen::Vector3d pelvis = PelvisFromSilhouette(observation, body_, last);
+  const Eigen::Vector3d pelvis = PelvisFromSilhouette(observation, body_, last_pose_);
   std::vector<Eigen::VectorXd> states;
   for (int k = 0; k < count; ++k) {
     // Offsets 0, +d, -d, +2d, -2d, ...
@@ -380,7 +383,7 @@ void FrameTracker::Redetect(const Observation& observation) {
     state[kStateHeadingRow] += offset;
     states.push_back(state);
   }
-  mht->SetRedetections(std::move(states));
+  mht_->SetRedetections(std::move(states));
 }
 
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,

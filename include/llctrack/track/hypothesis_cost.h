@@ -37,7 +37,10 @@ class HypothesisCost {
   // circles' lowest points.
   static double LowestPoint(const BodyGeometry& geometry);
 
-  // Tracker states ((4 + k) x N) -> pose states (pelvis, heading, y).
+  // Tracker states ((4 + k) x N) -> pose states (pelvis, heading, y), and
+  // their posed bodies when `geometries` is not null; with ground contact.
+  void Pose(const Eigen::MatrixXd& states, std::vector<PoseState>* poses,
+            std::vector<BodyGeometry>* geometries) const;
   std::vector<PoseState> ToPoseStates(const Eigen::MatrixXd& states) const;
   PoseState ToPoseState(const Eigen::VectorXd& state) const;
   // The tracker state of a known pose (Encode of its y).
@@ -52,10 +55,6 @@ class HypothesisCost {
   long long evaluations() const { return evaluations_; }
 
  private:
-  // Decodes and poses a batch, with ground contact when set.
-  void PoseBatch(const Eigen::MatrixXd& states, std::vector<PoseState>* poses,
-                 std::vector<BodyGeometry>* geometries) const;
-
   const BodyModel& body_;
   const PoseDecoder& decoder_;
   Likelihood* likelihood_;

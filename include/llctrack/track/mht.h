@@ -197,6 +197,7 @@ class MhtTracker : public Tracker {
 
   void PredictModes(std::mt19937_64& rng);
   void ApplyRedetections();
+  void NormalizeWeights();  // modes' weights to sum to one
   Eigen::VectorXd PredictedLatentStep(const MhtMode& mode) const;
   Eigen::MatrixXd SampleAround(int mode_index, const Eigen::VectorXd& center, double scale,
                                int count, bool sample_dynamics, std::mt19937_64& rng) const;

@@ -184,8 +184,11 @@ class FrameTracker {
   // frame's estimate (Track()'s first call) without a tracker step.
   Eigen::VectorXd initial_state_;
   bool initial_frame_pending_ = false;
-  // The last frame's estimate (tracker state), for the MHT's re-detections.
+  // The MHT, when the method is mht (owned by tracker_), and the last
+  // frame's estimate as tracker state and pose, for its re-detections.
+  MhtTracker* mht_ = nullptr;
   Eigen::VectorXd last_state_;
+  PoseState last_pose_;
   void Redetect(const Observation& observation);
 };
 
