@@ -474,6 +474,11 @@ FrameEstimate MhtTracker::Report(int evaluations, bool measured) const {
       [](const MhtMode& a, const MhtMode& b) { return a.weight < b.weight; });
   FrameEstimate estimate;
   estimate.state = heaviest->state;
+  if (options_.mean_pelvis) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const MhtMode& mode : modes_) mean += mode.weight * mode.state.head<3>();
+    estimate.state.head<3>() = mean;
+  }
   estimate.cost = measured && heaviest->evaluated ? heaviest->cost : 0;
   estimate.evaluations = evaluations;
   estimate.measured = measured;

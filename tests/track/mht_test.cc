@@ -228,6 +228,55 @@ TEST(MhtTest, RedetectionsCatchAWalkerThePredictionLost) {
   EXPECT_LT(final_pelvis_error(true), 30.0);
 }
 
+// Two equally good places for the walker, 200 mm apart along x (monocular
+// depth): a mode on each, and the estimate's pelvis is the modes' weighted
+// mean, between the two, while the pose stays the heaviest mode's.
+TEST(MhtTest, EstimatePelvisIsTheModesWeightedMean) {
+  std::vector<Eigen::VectorXd> poses(2, Eigen::Vector2d(0.0, 0.0));
+  ToyProblem problem = MakeProblem(poses);
+  Eigen::VectorXd other = problem.targets[1];
+  other[0] += 200.0;
+  ToyProblem second = problem;
+  second.targets[1] = other;
+  const BatchCost either = [&](const Eigen::MatrixXd& states) {
+    return Eigen::VectorXd(problem.CostAt(1)(states).cwiseMin(second.CostAt(1)(states)));
+  };
+  auto estimate = [&](bool mean_pelvis) {
+    MhtOptions options = ToyOptions();
+    options.mean_pelvis = mean_pelvis;
+    options.redetect_modes = 0;
+    MhtTracker tracker(options, LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+    Eigen::VectorXd start = problem.targets[0];
+    Eigen::VectorXd start_other = start;
+    start_other[0] += 200.0;
+    tracker.InitializeModes({start, start_other});
+    std::mt19937_64 rng(3);
+    return tracker.Update(either, rng);
+  };
+  const FrameEstimate mean = estimate(true);
+  Eigen::Vector3d expected = Eigen::Vector3d::Zero();
+  double heaviest_weight = 0;
+  Eigen::VectorXd heaviest_latent;
+  for (const auto& mode : mean.summary["modes"]) {
+    const std::vector<double> pelvis = mode["pelvis_mm"].get<std::vector<double>>();
+    expected += mode["weight"].get<double>() * Eigen::Vector3d(pelvis[0], pelvis[1], pelvis[2]);
+    if (mode["weight"].get<double>() > heaviest_weight) {
+      heaviest_weight = mode["weight"].get<double>();
+      const std::vector<double> latent = mode["latent"].get<std::vector<double>>();
+      heaviest_latent = Eigen::Map<const Eigen::VectorXd>(latent.data(), 2);
+    }
+  }
+  EXPECT_LT((mean.state.head<3>() - expected).norm(), 1e-9);
+  EXPECT_LT((mean.state.tail(2) - heaviest_latent).norm(), 1e-12);
+  // Both places hold weight, so the mean lies well inside the 200 mm gap.
+  EXPECT_GT(mean.state[0] - problem.targets[1][0], 40.0);
+  EXPECT_LT(mean.state[0] - problem.targets[1][0], 160.0);
+  // Without it, the estimate is one of the two places.
+  const FrameEstimate heaviest = estimate(false);
+  const double offset = heaviest.state[0] - problem.targets[1][0];
+  EXPECT_LT(std::min(std::abs(offset), std::abs(offset - 200.0)), 30.0);
+}
+
 TEST(MhtTest, InvalidOptionsAndClustersAreErrors) {
   EXPECT_THROW(MhtTracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(0.04),
                           LatentFlow(Eigen::MatrixXd::Zero(3, 4), Eigen::MatrixXd::Zero(3, 4))),
