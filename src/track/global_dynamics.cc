@@ -101,6 +101,12 @@ Eigen::VectorXd GlobalDynamics::MeanMotion() const {
   return mean;
 }
 
+double GlobalDynamics::HeadingAlong(const Eigen::Vector3d& displacement) const {
+  // Ry(h) turns the horizontal direction of yaw a (atan2(x, z)) into yaw a + h.
+  const double walk_yaw = std::atan2(components_[0].mean, components_[2].mean);
+  return std::remainder(std::atan2(displacement.x(), displacement.z()) - walk_yaw, 2.0 * M_PI);
+}
+
 Eigen::VectorXd GlobalDynamics::NoiseSd() const {
   Eigen::VectorXd sd(kMotionDims);
   for (int i = 0; i < kMotionDims; ++i) sd[i] = components_[i].noise_sd;

@@ -19,6 +19,8 @@ namespace llctrack {
 namespace {
 
 constexpr const char* kTrackFormat = "llctrack.track";
+// Frames over which the re-detection measures the walker's travel.
+constexpr size_t kTravelFrames = 10;
 constexpr int kTrackVersion = 1;
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
@@ -225,6 +227,7 @@ FrameTracker::FrameTracker(const TrackOptions& options, const TrackingModel& mod
   }
   CheckPriorsMatch(model_.priors, model_.pose, "motion priors");
   const MotionPriors priors = model_.priors.ForInterval(frame_interval_s);
+  dynamics_ = priors.dynamics;
 
   switch (options_.method) {
     case TrackMethod::kMht:
@@ -284,6 +287,7 @@ void FrameTracker::Initialize(const PoseState& pose) {
     throw Error("track: the initial pose is malformed");
   }
   initial_state_ = cost_->ToTrackerState(pose);
+  recent_pelvis_.clear();
   if (options_.ground_contact) {
     // The ground of the initial pose as the method represents it (its
     // coordinates decoded), not of `pose` itself: the two differ by the
@@ -346,6 +350,8 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   last_state_ = estimate.state;
   result.pose = cost_->ToPoseState(estimate.state);
   last_pose_ = result.pose;
+  recent_pelvis_.push_back(result.pose.pelvis_mm);
+  if (recent_pelvis_.size() > kTravelFrames + 1) recent_pelvis_.pop_front();
   result.ms = MillisecondsSince(start);
   LLCTRACK_CHECK(result.pose.y.allFinite()) << "decoder produced a non-finite pose";
   body_.Pose(result.pose, nullptr, &result.markers);
@@ -357,14 +363,14 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
 
 // The last estimate's pose placed where the silhouette is
 // (PelvisFromSilhouette: on the ray through its box, at the depth that
-// matches the box's height), at the last heading and turned both ways:
-// modes that catch a walker the prediction lost, at a turn the heading
-// dynamics did not foresee or after a drift along the viewing ray. Not
-// below kMinRedetectionHeightPx likelihood rows: at 80 x 60 the placements
-// were 300-500 mm off in depth and won against the tracked modes (the tiny
-// test clip: 110-495 mm against 35-40 mm without); keeping the tracked
-// modes' depth instead made the 36 clip runs at 320 x 240 worse (130 mm
-// against 86).
+// matches the box's height), at the last heading (turned both ways for more
+// than one mode) and, at a turn, at the heading of travel: modes that catch
+// a walker the prediction lost, at a turn the heading dynamics did not
+// foresee or after a drift along the viewing ray. Not below
+// kMinRedetectionHeightPx likelihood rows: at 80 x 60 the placements were
+// 300-500 mm off in depth and won against the tracked modes (the tiny test
+// clip: 110-495 mm against 35-40 mm without); keeping the tracked modes'
+// depth instead made the 36 clip runs at 320 x 240 worse (130 mm against 86).
 void FrameTracker::Redetect(const Observation& observation) {
   constexpr int kMinRedetectionHeightPx = 120;
   const int count = options_.mht.redetect_modes;
@@ -373,17 +379,38 @@ void FrameTracker::Redetect(const Observation& observation) {
     return;
   }
   const Eigen::Vector3d pelvis = PelvisFromSilhouette(observation, body_, last_pose_);
+  auto placed = [&](double heading_rad) {
+    Eigen::VectorXd state = last_state_;
+    state.segment<3>(kStatePelvisRow) = pelvis;
+    state[kStateHeadingRow] = heading_rad;
+    return state;
+  };
   std::vector<Eigen::VectorXd> states;
   for (int k = 0; k < count; ++k) {
     // Offsets 0, +d, -d, +2d, -2d, ...
     const int step = (k + 1) / 2;
     const double offset = (k % 2 == 1 ? 1 : -1) * step * options_.mht.redetect_heading_rad;
-    Eigen::VectorXd state = last_state_;
-    state.segment<3>(kStatePelvisRow) = pelvis;
-    state[kStateHeadingRow] += offset;
-    states.push_back(state);
+    states.push_back(placed(last_state_[kStateHeadingRow] + offset));
   }
+  if (const std::optional<double> turn = TurnHeading()) states.push_back(placed(*turn));
   mht_->SetRedetections(std::move(states));
+}
+
+// The heading of the walker's travel over the last kTravelFrames frames
+// (unwrapped next to the last heading), when the walker has moved at least
+// kMinTravelMm and the travel turns away from the last heading by more than
+// redetect_turn_rad; otherwise none.
+std::optional<double> FrameTracker::TurnHeading() const {
+  constexpr double kMinTravelMm = 200.0;  // about a third of a normal walk's 10 frames
+  if (options_.mht.redetect_turn_rad <= 0 || recent_pelvis_.size() < kTravelFrames + 1) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3d travel = recent_pelvis_.back() - recent_pelvis_.front();
+  if (std::hypot(travel.x(), travel.z()) < kMinTravelMm) return std::nullopt;
+  const double last = last_state_[kStateHeadingRow];
+  const double turn = std::remainder(dynamics_.HeadingAlong(travel) - last, 2.0 * M_PI);
+  if (std::abs(turn) <= options_.mht.redetect_turn_rad) return std::nullopt;
+  return last + turn;
 }
 
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,

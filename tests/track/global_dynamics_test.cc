@@ -107,6 +107,28 @@ TEST(GlobalDynamicsTest, MeasureMotionInvertsIntegrate) {
   EXPECT_NEAR(next(0, 0) - 100, (50 * std::cos(mid) + 1400 * std::sin(mid)) * 0.04, 1e-9);
 }
 
+// A walker at heading h that moves by the mean motion (without turning)
+// travels along a displacement whose HeadingAlong is h again, whichever
+// way the mean motion points in the heading frame.
+TEST(GlobalDynamicsTest, HeadingAlongInvertsTheMeanMotion) {
+  std::array<Ar1Component, 4> c;
+  c[0] = {300.0, 0.8, 20.0};  // a mean drift to the side, so forward is not +z
+  c[1] = {0.0, 0.5, 30.0};
+  c[2] = {1300.0, 0.9, 40.0};
+  c[3] = {0.0, 0.95, 0.01};
+  const GlobalDynamics d(c, 1.0 / 30);
+  Eigen::MatrixXd motion = d.MeanMotion();
+  for (double heading : {-3.0, -1.2, 0.0, 0.4, 2.5, 7.0}) {
+    Eigen::MatrixXd state = Eigen::VectorXd::Zero(StateDims(0));
+    state(kStateHeadingRow, 0) = heading;
+    Eigen::MatrixXd next = state;
+    d.Integrate(motion, &next);
+    const Eigen::Vector3d travel = next.col(0).head<3>() - state.col(0).head<3>() +
+                                   Eigen::Vector3d(0, 250, 0);  // height is ignored
+    EXPECT_NEAR(d.HeadingAlong(travel), std::remainder(heading, 2 * M_PI), 1e-9) << heading;
+  }
+}
+
 TEST(GlobalDynamicsTest, ZeroNoisePropagationIsTheMean) {
   const GlobalDynamics d = KnownDynamics(1.0 / 30);
   Eigen::MatrixXd state = Eigen::MatrixXd::Zero(StateDims(0), 2);

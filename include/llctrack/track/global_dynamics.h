@@ -77,6 +77,12 @@ class GlobalDynamics {
   // inverse of Integrate), 4-vector.
   Eigen::VectorXd MeasureMotion(const Eigen::VectorXd& from, const Eigen::VectorXd& to) const;
 
+  // The heading (radians, in [-pi, pi]) at which the mean motion's
+  // horizontal velocity points along the horizontal part of `displacement`
+  // (world mm): a walker faces where it walks. With no mean horizontal
+  // velocity, the displacement's own yaw.
+  double HeadingAlong(const Eigen::Vector3d& displacement) const;
+
   // {"frame_interval_s": .., "components": [{"name": "v_x", "mean": .., "coefficient": ..,
   //  "noise_sd": ..}, ...]} (docs/formats/track.md). FromJson throws llctrack::Error
   // "source: problem" on anything missing, non-finite or out of range.

@@ -119,18 +119,33 @@ struct MhtOptions {
   double weight_floor = 0.02;
   // Re-detection, beyond the paper: modes that the caller places each frame
   // from the silhouette (SetRedetections; FrameTracker places the last
-  // estimate's pose by PelvisFromSilhouette, at the last heading and at
-  // +-redetect_heading_rad, +-2 x, ...), replacing the lightest modes after
-  // the prediction. Monocular depth drifts and turns the heading dynamics
-  // did not foresee leave every predicted mode behind; a mode placed where
-  // the silhouette is catches up. Over CMU 39 clips 01/05/09 x 4 cameras,
-  // seeds 1-3 (36 runs, 320 x 240): 3 modes 79.3 mm mean, worst run 123 mm;
-  // 0 86.4 mm, worst 192. On 300 frames of the chained long walk (its first
-  // corner turns 90 degrees within 0.4 s; camera 0, seed 1): 0 5,449 mm
-  // (lost at the corner), 1 (no turned headings) 225, 3 118, 5 158 mm.
-  // 0 turns it off; FrameTracker skips it below 120 likelihood rows.
-  int redetect_modes = 3;
+  // estimate's pose by PelvisFromSilhouette, at the last heading and, from
+  // the second on, at +-redetect_heading_rad, +-2 x, ...), replacing the
+  // lightest modes after the prediction. Monocular depth drifts and turns
+  // the heading dynamics did not foresee leave every predicted mode behind;
+  // a mode placed where the silhouette is catches up. Over CMU 39 clips
+  // 01/05/09 x 4 cameras, seeds 1-3 (36 runs, 320 x 240, mean_pelvis): 1 mode
+  // 68.9 mm mean error, 3 modes 73.3, 5 modes 75.4 (before mean_pelvis: 3
+  // modes 79.3, none 86.4 mm). The placements are biased: the true pose
+  // placed on 39_05's 4 cameras (every 10th frame) lands 68 mm too far on
+  // average (-31 to +276), the box's height against the body model's, so
+  // more of them put more modes at a biased depth. 0 turns it off; FrameTracker skips it below 120
+  // likelihood rows.
+  int redetect_modes = 1;
   double redetect_heading_rad = 0.4;
+  // At a turn, one more re-detection at the heading of the walker's travel
+  // (the estimates' pelvis over the last 10 frames, GlobalDynamics::
+  // HeadingAlong) when that differs from the last heading by more than
+  // redetect_turn_rad: a walker faces where it walks, and a corner turns
+  // faster (90 degrees in 0.4 s on the chained long walk) than the heading
+  // dynamics follow. On straight walks the two differ by more than 0.44 rad
+  // in 0-6 % of the frames (the 36 runs above: mean error unchanged);
+  // without the threshold, the extra mode every frame cost 4.6 mm there
+  // (73.5 against 68.9).
+  // On the chained long walk (600 frames, 4 cameras, seed 1), mean error
+  // with 1 re-detection: 168 mm with it, 227 without; with 3: 149 / 195.
+  // 0 turns it off.
+  double redetect_turn_rad = 0.44;
   // Floor of the variances of the local statistics.
   double variance_floor = 1e-8;
   // Floor of the eigenvalues of every cluster covariance used for seeding,

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -184,12 +185,17 @@ class FrameTracker {
   // frame's estimate (Track()'s first call) without a tracker step.
   Eigen::VectorXd initial_state_;
   bool initial_frame_pending_ = false;
-  // The MHT, when the method is mht (owned by tracker_), and the last
-  // frame's estimate as tracker state and pose, for its re-detections.
+  // The MHT, when the method is mht (owned by tracker_), and, for its
+  // re-detections, the last frame's estimate as tracker state and pose, the
+  // estimates' recent pelvis positions (oldest first) and the dynamics whose
+  // mean motion says which way a walker faces.
   MhtTracker* mht_ = nullptr;
   Eigen::VectorXd last_state_;
   PoseState last_pose_;
+  std::deque<Eigen::Vector3d> recent_pelvis_;
+  GlobalDynamics dynamics_;
   void Redetect(const Observation& observation);
+  std::optional<double> TurnHeading() const;
 };
 
 // The video to track and how to see the person in it.
