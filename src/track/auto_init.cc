@@ -150,6 +150,13 @@ PoseState AutoInitialize(const Observation& observation, const BodyModel& body,
                          const LatentModel& latent, HypothesisCost* cost,
                          const AutoInitOptions& options, std::mt19937_64& rng,
                          nlohmann::json* report) {
+  return cost->ToPoseState(AutoInitializeState(observation, body, latent, cost, options, rng, report));
+}
+
+Eigen::VectorXd AutoInitializeState(const Observation& observation, const BodyModel& body,
+                                    const LatentModel& latent, HypothesisCost* cost,
+                                    const AutoInitOptions& options, std::mt19937_64& rng,
+                                    nlohmann::json* report) {
   std::string error;
   if (!options.Check(&error)) throw Error(error);
   const int clusters = static_cast<int>(latent.clusters().size());
@@ -206,7 +213,7 @@ PoseState AutoInitialize(const Observation& observation, const BodyModel& body,
                {"best_candidate_cost", costs.minCoeff()},
                {"refined_costs", rounds}};
   }
-  return cost->ToPoseState(kept.front());
+  return kept.front();
 }
 
 }  // namespace llctrack

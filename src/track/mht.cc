@@ -80,8 +80,10 @@ bool MhtOptions::Check(std::string* error) const {
   if (!(spawn_weight > 0 && spawn_weight <= 1)) return fail("mht: spawn_weight must be in (0, 1]");
   if (!(weight_floor >= 0 && weight_floor < 1)) return fail("mht: weight_floor must be in [0, 1)");
   if (!(variance_floor > 0)) return fail("mht: variance_floor must be > 0");
-  if (redetect_modes < 0 || !(redetect_heading_rad >= 0) || !(redetect_turn_rad >= 0)) {
-    return fail("mht: redetect_modes, redetect_heading_rad and redetect_turn_rad must be >= 0");
+  if (redetect_modes < 0 || !(redetect_heading_rad >= 0) || !(redetect_turn_rad >= 0) ||
+      !(redetect_lost_ratio >= 0)) {
+    return fail("mht: redetect_modes, redetect_heading_rad, redetect_turn_rad and "
+                "redetect_lost_ratio must be >= 0");
   }
   if (!(cluster_variance_floor > 0) || !std::isfinite(cluster_variance_floor)) {
     return fail("mht: cluster_variance_floor must be > 0");

@@ -19,9 +19,13 @@ namespace llctrack {
 namespace {
 
 constexpr const char* kTrackFormat = "llctrack.track";
+constexpr int kTrackVersion = 1;
 // Frames over which the re-detection measures the walker's travel.
 constexpr size_t kTravelFrames = 10;
-constexpr int kTrackVersion = 1;
+// Measured frames whose median cost tells a lost track (MhtOptions::redetect_lost_ratio).
+constexpr size_t kCostHistoryFrames = 30;
+// Frames between two searches of a lost track, at least.
+constexpr int kFramesBetweenSearches = 5;
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -288,6 +292,7 @@ void FrameTracker::Initialize(const PoseState& pose) {
   }
   initial_state_ = cost_->ToTrackerState(pose);
   recent_pelvis_.clear();
+  recent_costs_.clear();
   if (options_.ground_contact) {
     // The ground of the initial pose as the method represents it (its
     // coordinates decoded), not of `pose` itself: the two differ by the
@@ -352,6 +357,10 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   last_pose_ = result.pose;
   recent_pelvis_.push_back(result.pose.pelvis_mm);
   if (recent_pelvis_.size() > kTravelFrames + 1) recent_pelvis_.pop_front();
+  if (estimate.measured) {
+    recent_costs_.push_back(estimate.cost);
+    if (recent_costs_.size() > kCostHistoryFrames + 1) recent_costs_.pop_front();
+  }
   result.ms = MillisecondsSince(start);
   LLCTRACK_CHECK(result.pose.y.allFinite()) << "decoder produced a non-finite pose";
   body_.Pose(result.pose, nullptr, &result.markers);
@@ -393,7 +402,26 @@ void FrameTracker::Redetect(const Observation& observation) {
     states.push_back(placed(last_state_[kStateHeadingRow] + offset));
   }
   if (const std::optional<double> turn = TurnHeading()) states.push_back(placed(*turn));
+  ++frames_since_search_;
+  if (TrackLooksLost() && frames_since_search_ >= kFramesBetweenSearches) {
+    // The frame-0 search, on this frame: every cluster centre's pose at
+    // every heading, refined (track/auto_init.h); first, so it replaces the
+    // lightest mode.
+    states.insert(states.begin(), AutoInitializeState(observation, body_, model_.latent, cost_.get(),
+                                                      options_.auto_init, rng_));
+    frames_since_search_ = 0;
+  }
   mht_->SetRedetections(std::move(states));
+}
+
+// The last measured frame cost more than redetect_lost_ratio x the median of
+// the ones before it (at least 10 of them).
+bool FrameTracker::TrackLooksLost() const {
+  constexpr size_t kMinHistory = 10;
+  if (options_.mht.redetect_lost_ratio <= 0 || recent_costs_.size() < kMinHistory + 1) return false;
+  std::vector<double> before(recent_costs_.begin(), recent_costs_.end() - 1);
+  std::nth_element(before.begin(), before.begin() + before.size() / 2, before.end());
+  return recent_costs_.back() > options_.mht.redetect_lost_ratio * before[before.size() / 2];
 }
 
 // The heading of the walker's travel over the last kTravelFrames frames
@@ -401,7 +429,7 @@ void FrameTracker::Redetect(const Observation& observation) {
 // kMinTravelMm and the travel turns away from the last heading by more than
 // redetect_turn_rad; otherwise none.
 std::optional<double> FrameTracker::TurnHeading() const {
-  constexpr double kMinTravelMm = 200.0;  // about a third of a normal walk's 10 frames
+  constexpr double kMinTravelMm = 200.0;  // under half of 10 frames of walking
   if (options_.mht.redetect_turn_rad <= 0 || recent_pelvis_.size() < kTravelFrames + 1) {
     return std::nullopt;
   }

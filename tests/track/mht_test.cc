@@ -287,6 +287,15 @@ TEST(MhtTest, InvalidOptionsAndClustersAreErrors) {
   MhtOptions bad = ToyOptions();
   bad.temperature = 0;
   EXPECT_THROW(MhtTracker(bad, LineClusters(), testing::ToyWalkerDynamics(0.04)), Error);
+  for (double MhtOptions::*redetect :
+       {&MhtOptions::redetect_heading_rad, &MhtOptions::redetect_turn_rad,
+        &MhtOptions::redetect_lost_ratio}) {
+    MhtOptions negative = ToyOptions();
+    negative.*redetect = -0.1;
+    std::string error;
+    EXPECT_FALSE(negative.Check(&error));
+    EXPECT_NE(error.find("must be >= 0"), std::string::npos) << error;
+  }
   std::vector<LatentCluster> clusters = LineClusters();
   clusters[1].covariance(0, 0) = -1;
   EXPECT_THROW(MhtTracker(ToyOptions(), clusters, testing::ToyWalkerDynamics(0.04)), Error);

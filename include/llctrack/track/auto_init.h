@@ -56,5 +56,12 @@ PoseState AutoInitialize(const Observation& observation, const BodyModel& body,
                          const LatentModel& latent, HypothesisCost* cost,
                          const AutoInitOptions& options, std::mt19937_64& rng,
                          nlohmann::json* report = nullptr);
+// The same search, its result as the tracker state (pelvis, heading, g) in
+// `cost`'s coordinates: for the MHT's search of a lost track
+// (MhtOptions::redetect_lost_ratio).
+Eigen::VectorXd AutoInitializeState(const Observation& observation, const BodyModel& body,
+                                    const LatentModel& latent, HypothesisCost* cost,
+                                    const AutoInitOptions& options, std::mt19937_64& rng,
+                                    nlohmann::json* report = nullptr);
 
 }  // namespace llctrack

@@ -129,8 +129,8 @@ struct MhtOptions {
   // modes 79.3, none 86.4 mm). The placements are biased: the true pose
   // placed on 39_05's 4 cameras (every 10th frame) lands 68 mm too far on
   // average (-31 to +276), the box's height against the body model's, so
-  // more of them put more modes at a biased depth. 0 turns it off; FrameTracker skips it below 120
-  // likelihood rows.
+  // more of them put more modes at a biased depth. 0 turns it off;
+  // FrameTracker skips it below 120 likelihood rows.
   int redetect_modes = 1;
   double redetect_heading_rad = 0.4;
   // At a turn, one more re-detection at the heading of the walker's travel
@@ -146,6 +146,20 @@ struct MhtOptions {
   // with 1 re-detection: 168 mm with it, 227 without; with 3: 149 / 195.
   // 0 turns it off.
   double redetect_turn_rad = 0.44;
+  // A lost track: when the last frame's cost exceeds redetect_lost_ratio x
+  // the median of the 30 measured frames before it, FrameTracker runs the
+  // frame-0 search (track/auto_init.h: every cluster centre's pose at 12
+  // headings, placed from the silhouette and refined) on the frame and adds
+  // its result as one more re-detection; at most every 5 frames. At the
+  // long walk's corners every mode can end up facing 60-110 degrees wrong,
+  // costs doubling, where neither the last heading nor the travel's (which
+  // lags a corner) is near the truth. On the 36 runs above the cost rose
+  // 1.5-fold over the median in 0.8 % of the frames (on the long walk 8.6
+  // %). Mean error, 36 runs / long walk (600 frames, 4 cameras, seed 1):
+  // off 68.9 / 168 mm, 1.6 69.4 / 147, 1.4 73.8 / 113 (a search's refined
+  // pose, placed at the silhouette's biased depth, sometimes wins on a
+  // straight walk: worst run 146 mm), 1.2 - / 122. 0 turns it off.
+  double redetect_lost_ratio = 1.6;
   // Floor of the variances of the local statistics.
   double variance_floor = 1e-8;
   // Floor of the eigenvalues of every cluster covariance used for seeding,
@@ -159,10 +173,11 @@ struct MhtOptions {
   // The estimate's pelvis: the posterior mean of the modes' pelvis positions
   // (weights as reported) instead of the heaviest mode's own; the pose and
   // heading stay the heaviest mode's. Monocular depth leaves modes 100-250
-  // mm apart along the viewing ray with similar weights (the body model's
-  // round torso against the person's elliptic one biases each view's
-  // depth), and the mean minimises the expected squared error where the
-  // heaviest mode is a coin toss between them. Over CMU 39 clips 01/05/09 x
+  // mm apart along the viewing ray with similar weights (the likelihood's
+  // depth minimum is itself 90 mm off on average where the person's shape
+  // differs from the cylinders; PERFORMANCE.md, "What limits depth"), and
+  // the mean minimises the expected squared error where the heaviest mode
+  // is a coin toss between them. Over CMU 39 clips 01/05/09 x
   // 4 cameras, seeds 1-3 (36 runs): 73.3 mm mean error against 79.3 with
   // the heaviest mode's pelvis (computed from the same runs' reported modes).
   // FrameEstimate::cost stays the heaviest mode's (the maximum's cost).

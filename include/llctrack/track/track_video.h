@@ -187,15 +187,19 @@ class FrameTracker {
   bool initial_frame_pending_ = false;
   // The MHT, when the method is mht (owned by tracker_), and, for its
   // re-detections, the last frame's estimate as tracker state and pose, the
-  // estimates' recent pelvis positions (oldest first) and the dynamics whose
-  // mean motion says which way a walker faces.
+  // estimates' recent pelvis positions and costs (oldest first), the
+  // dynamics whose mean motion says which way a walker faces, and the
+  // frames since the last search of a lost track.
   MhtTracker* mht_ = nullptr;
   Eigen::VectorXd last_state_;
   PoseState last_pose_;
   std::deque<Eigen::Vector3d> recent_pelvis_;
+  std::deque<double> recent_costs_;
   GlobalDynamics dynamics_;
+  int frames_since_search_ = 0;
   void Redetect(const Observation& observation);
   std::optional<double> TurnHeading() const;
+  bool TrackLooksLost() const;
 };
 
 // The video to track and how to see the person in it.
