@@ -332,6 +332,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   const auto start = std::chrono::steady_clock::now();
   const bool measurable = !result.person_absent && !result.foreground_everywhere;
   FrameEstimate estimate;
+  bool searched = false;
   if (initial_frame_pending_) {
     // The initial pose is the first frame's estimate (init.json is frame 0's
     // pose; --init auto searched frame 0): the trackers' first prediction
@@ -346,7 +347,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
     }
     estimate.summary["initial"] = true;
   } else if (measurable) {
-    Redetect(observation);
+    searched = Redetect(observation);
     estimate = tracker_->Update(cost_->For(observation), rng_);
   } else {
     estimate = tracker_->Predict(rng_);
@@ -367,6 +368,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   result.cost = estimate.measured ? estimate.cost : 0.0;
   result.evaluations = estimate.evaluations;
   result.summary = estimate.summary;
+  if (searched) result.summary["lost_search"] = true;
   return result;
 }
 
@@ -380,12 +382,12 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
 // 300-500 mm off in depth and won against the tracked modes (the tiny test
 // clip: 110-495 mm against 35-40 mm without); keeping the tracked modes'
 // depth instead made the 36 clip runs at 320 x 240 worse (130 mm against 86).
-void FrameTracker::Redetect(const Observation& observation) {
+bool FrameTracker::Redetect(const Observation& observation) {
   constexpr int kMinRedetectionHeightPx = 120;
   const int count = options_.mht.redetect_modes;
   if (!mht_ || count == 0 || last_state_.size() == 0 || observation.silhouette_area_px == 0 ||
       observation.height() < kMinRedetectionHeightPx) {
-    return;
+    return false;
   }
   const Eigen::Vector3d pelvis = PelvisFromSilhouette(observation, body_, last_pose_);
   auto placed = [&](double heading_rad) {
@@ -403,15 +405,17 @@ void FrameTracker::Redetect(const Observation& observation) {
   }
   if (const std::optional<double> turn = TurnHeading()) states.push_back(placed(*turn));
   ++frames_since_search_;
-  if (TrackLooksLost() && frames_since_search_ >= kFramesBetweenSearches) {
+  const bool search = TrackLooksLost() && frames_since_search_ >= kFramesBetweenSearches;
+  if (search) {
     // The frame-0 search, on this frame: every cluster centre's pose at
     // every heading, refined (track/auto_init.h); first, so it replaces the
     // lightest mode.
-    states.insert(states.begin(), AutoInitializeState(observation, body_, model_.latent, cost_.get(),
-                                                      options_.auto_init, rng_));
+    states.insert(states.begin(), AutoInitializeState(observation, body_, model_.latent,
+                                                      cost_.get(), options_.auto_init, rng_));
     frames_since_search_ = 0;
   }
   mht_->SetRedetections(std::move(states));
+  return search;
 }
 
 // The last measured frame cost more than redetect_lost_ratio x the median of

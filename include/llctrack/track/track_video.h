@@ -197,7 +197,8 @@ class FrameTracker {
   std::deque<double> recent_costs_;
   GlobalDynamics dynamics_;
   int frames_since_search_ = 0;
-  void Redetect(const Observation& observation);
+  // True when the lost-track search ran.
+  bool Redetect(const Observation& observation);
   std::optional<double> TurnHeading() const;
   bool TrackLooksLost() const;
 };
