@@ -106,6 +106,7 @@ struct TrackInputs {
   fs::path model, video, camera, subject, init, background, skeleton;
   int frames = 3;
   int threads = 1;
+  std::string resolution = "80x60";
   std::string extra;  // further flags
 
   // From a clip written by SynthTinyClip and a model from LearnTinyModel.
@@ -124,8 +125,8 @@ struct TrackInputs {
     std::string args = "track --model " + model.string() + " --video " + video.string() +
                        " --camera " + camera.string() + " --subject " + subject.string() +
                        " --init " + init.string() + " --frames " + std::to_string(frames) +
-                       " --threads " + std::to_string(threads) + " --resolution 80x60 --out " +
-                       out.string();
+                       " --threads " + std::to_string(threads) + " --resolution " + resolution +
+                       " --out " + out.string();
     if (!background.empty()) args += " --background " + background.string();
     if (!skeleton.empty()) args += " --skeleton " + skeleton.string();
     return args + " " + extra;

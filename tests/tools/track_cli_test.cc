@@ -9,6 +9,8 @@
 // accuracy, which docs/PERFORMANCE.md reports on full clips at 640 x 480.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.h"
@@ -149,6 +151,33 @@ TEST_F(TrackCli, SameSeedGivesIdenticalOutputsForEveryMethod) {
     }
     EXPECT_EQ(ja, jb) << method;
   }
+}
+
+// The MHT's re-detections run from 120 likelihood rows on, its turn and
+// lost-track checks from the 11th frame on: 14 frames at 160 x 120 go
+// through all of them (whether they fire depends on the track), and the
+// same seed still gives the same outputs.
+TEST_F(TrackCli, MhtRedetectionPathsAreDeterministic) {
+  const fs::path model = LearnTinyModel();
+  const fs::path clip = SynthTinyClip(14, "clip14");
+  std::string outputs[2];
+  for (int k = 0; k < 2; ++k) {
+    TrackInputs inputs = TrackInputs::ForClip(model, clip);
+    inputs.frames = 14;
+    inputs.resolution = "160x120";
+    inputs.extra = "--method mht --seed 3";
+    const fs::path out = scratch_ / ("redetect_" + std::to_string(k));
+    const CliResult run = RunCli(inputs.Args(out), scratch_);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    outputs[k] = ReadText(out / "markers.csv");
+    const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
+    ASSERT_EQ(track["frames"].size(), 14u);
+    for (const nlohmann::json& frame : track["frames"]) {
+      EXPECT_FALSE(frame.contains("person_absent"));
+      for (const double v : frame["pelvis_mm"]) EXPECT_TRUE(std::isfinite(v));
+    }
+  }
+  EXPECT_EQ(outputs[0], outputs[1]);
 }
 
 // Measured: frame 0 of --init auto 500-570 mm from the truth on this clip
