@@ -4,6 +4,7 @@
 #include <set>
 
 #include "llctrack/body/joint_names.h"
+#include "llctrack/util/angle.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -60,10 +61,6 @@ void CheckRoot(const Skeleton& skeleton) {
 
 double CircularMeanDegrees(double sum_sin, double sum_cos) {
   return std::atan2(sum_sin, sum_cos) * kDegPerRad;
-}
-
-double Unwrapped(double value, double previous) {
-  return previous + std::remainder(value - previous, 2.0 * M_PI);
 }
 
 nlohmann::json MatrixToJson(const Eigen::Matrix3d& m) {
@@ -286,8 +283,8 @@ std::vector<PoseState> PoseParameterization::PoseStates(const Motion& motion) co
     PoseState state = FromChannels(motion.frames.row(f).transpose());
     if (f > 0) {
       const PoseState& previous = states.back();
-      state.heading_rad = Unwrapped(state.heading_rad, previous.heading_rad);
-      for (int k = 0; k < Dims(); ++k) state.y[k] = Unwrapped(state.y[k], previous.y[k]);
+      state.heading_rad = UnwrapNear(state.heading_rad, previous.heading_rad);
+      for (int k = 0; k < Dims(); ++k) state.y[k] = UnwrapNear(state.y[k], previous.y[k]);
     }
     states.push_back(std::move(state));
   }

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "llctrack/mocap/resample.h"
+#include "llctrack/util/angle.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -17,8 +18,6 @@ constexpr double kMinTravelMm = 100.0;
 constexpr double kOffsetToleranceMm = 0.01;
 constexpr double kAxisTolerance = 1e-6;
 constexpr int kMaxFrames = 10'000'000;
-
-double WrapAngle(double radians) { return std::remainder(radians, 2.0 * M_PI); }
 
 double DegToRad(double degrees) { return degrees * M_PI / 180.0; }
 

@@ -5,6 +5,7 @@
 
 #include "llctrack/track/sampling.h"
 #include "llctrack/track/tracker.h"
+#include "llctrack/util/angle.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -104,7 +105,7 @@ Eigen::VectorXd GlobalDynamics::MeanMotion() const {
 double GlobalDynamics::HeadingAlong(const Eigen::Vector3d& displacement) const {
   // Ry(h) turns the horizontal direction of yaw a (atan2(x, z)) into yaw a + h.
   const double walk_yaw = std::atan2(components_[0].mean, components_[2].mean);
-  return std::remainder(std::atan2(displacement.x(), displacement.z()) - walk_yaw, 2.0 * M_PI);
+  return WrapAngle(std::atan2(displacement.x(), displacement.z()) - walk_yaw);
 }
 
 Eigen::VectorXd GlobalDynamics::NoiseSd() const {

@@ -9,6 +9,7 @@
 
 #include "llctrack/mocap/bvh.h"
 #include "llctrack/track/auto_init.h"
+#include "llctrack/util/angle.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
@@ -440,9 +441,9 @@ std::optional<double> FrameTracker::TurnHeading() const {
   const Eigen::Vector3d travel = recent_pelvis_.back() - recent_pelvis_.front();
   if (std::hypot(travel.x(), travel.z()) < kMinTravelMm) return std::nullopt;
   const double last = last_state_[kStateHeadingRow];
-  const double turn = std::remainder(dynamics_.HeadingAlong(travel) - last, 2.0 * M_PI);
-  if (std::abs(turn) <= options_.mht.redetect_turn_rad) return std::nullopt;
-  return last + turn;
+  const double travel_heading = UnwrapNear(dynamics_.HeadingAlong(travel), last);
+  if (std::abs(travel_heading - last) <= options_.mht.redetect_turn_rad) return std::nullopt;
+  return travel_heading;
 }
 
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
