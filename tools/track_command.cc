@@ -37,6 +37,7 @@ struct TrackArgs {
   int frames = 0;
   int threads = 0;
   bool no_ground_contact = false;
+  bool calibrate_subject = false;
 };
 
 // A synthetic clip's manifest.json (beside subject.json) names the mocap
@@ -90,6 +91,7 @@ void RunTrack(const TrackArgs& args) {
   options.SetResolution(resolution.width, resolution.height);
   options.seed = args.seed;
   options.ground_contact = !args.no_ground_contact;
+  options.calibrate_subject = args.calibrate_subject;
   options.max_frames = args.frames;
   if (args.frames < 0) throw Error("--frames: must be >= 0");
 
@@ -164,6 +166,10 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--priors", args->priors,
                   "motion priors JSON (default: the model's 'priors' section)");
   cmd->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  cmd->add_flag("--calibrate-subject", args->calibrate_subject,
+                "with --init FILE: first measure the body's radii and head length on frame 0 at the "
+                "given pose, and the silhouette placement's depth scale (written to OUT/subject.json "
+                "and track.json)");
   cmd->add_flag("--no-ground-contact", args->no_ground_contact,
                 "let hypotheses float: by default every pose stands on the ground of the initial pose "
                 "(its lowest point); use for stairs, slopes or running");

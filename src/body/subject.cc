@@ -13,6 +13,7 @@ namespace llctrack {
 namespace {
 constexpr const char* kFormat = "llctrack.subject";
 constexpr int kVersion = 1;
+constexpr double kMaxHeadLengthScale = 3.0;
 
 // Default radii as fractions of the skeleton's rest height (RestStatureMm),
 // from average adult proportions: for a CMU adult of 1.75 m the skeleton
@@ -149,6 +150,7 @@ nlohmann::json SubjectToJson(const Subject& subject) {
           {"version", kVersion},
           {"skeleton", {{"name", subject.skeleton_name}, {"bone_lengths_mm", lengths}}},
           {"include_feet", subject.include_feet},
+          {"head_length_scale", subject.head_length_scale},
           {"radii_mm", radii}};
 }
 
@@ -167,6 +169,14 @@ Subject SubjectFromJson(const nlohmann::json& json, const std::string& source) {
   const nlohmann::json& feet = RequireKey(json, "include_feet", source);
   if (!feet.is_boolean()) ThrowFileError(source, "include_feet must be true or false");
   subject.include_feet = feet.get<bool>();
+  // Optional: files written before it existed mean the bone's own length.
+  if (json.contains("head_length_scale")) {
+    subject.head_length_scale =
+        PositiveNumber(json["head_length_scale"], source, "head_length_scale");
+    if (subject.head_length_scale > kMaxHeadLengthScale)
+      ThrowFileError(source, "head_length_scale must be at most " +
+                                 std::to_string(static_cast<int>(kMaxHeadLengthScale)));
+  }
 
   const nlohmann::json& radii = RequireKey(json, "radii_mm", source);
   if (!radii.is_object()) ThrowFileError(source, "radii_mm must be an object");

@@ -158,7 +158,7 @@ bool TrackOptions::Check(std::string* error) const {
   if (!likelihood_options.Check(error) || !observation.Check(error) || !silhouette.Check(error)) {
     return false;
   }
-  if (!mht.Check(error) || !auto_init.Check(error)) return false;
+  if (!mht.Check(error) || !auto_init.Check(error) || !calibration.Check(error)) return false;
   // Pose dims are only known with the model; the diffusion is filled in then.
   if (pf.particles < 1 || gplvm_pf.particles < 1) return fail("track: particles must be >= 1");
   if (!(pf.temperature > 0) || !(gplvm_pf.temperature > 0)) {
@@ -196,6 +196,10 @@ nlohmann::json TrackResult::ToJson() const {
   json["fps"] = fps;
   json["init"] = auto_init ? "auto" : "file";
   if (auto_init) json["init_search"] = init_report;
+  if (calibration) {
+    json["subject_calibration"] = calibration->ToJson();
+    json["subject_calibration"]["placement_depth_scale"] = placement_depth_scale;
+  }
   double total_ms = 0;
   int absent = 0, foreground_everywhere = 0;
   nlohmann::json list = nlohmann::json::array();
@@ -292,6 +296,7 @@ void FrameTracker::Initialize(const PoseState& pose) {
     throw Error("track: the initial pose is malformed");
   }
   initial_state_ = cost_->ToTrackerState(pose);
+  initial_pose_ = pose;
   recent_pelvis_.clear();
   recent_costs_.clear();
   if (options_.ground_contact) {
@@ -318,6 +323,18 @@ PoseState FrameTracker::InitializeAuto(const Observation& first, nlohmann::json*
       AutoInitialize(first, body_, model_.latent, &llc_cost, options_.auto_init, rng_, report);
   Initialize(pose);
   return pose;
+}
+
+double FrameTracker::CalibratePlacement(const Observation& first) {
+  LLCTRACK_CHECK(initialized_) << "Initialize() first";
+  constexpr double kMinScale = 0.8, kMaxScale = 1.25;
+  placement_depth_scale_ = 1.0;
+  if (first.silhouette_area_px == 0) return placement_depth_scale_;
+  const Eigen::Vector3d center = first.camera.CenterInWorld();
+  const double placed = (PelvisFromSilhouette(first, body_, initial_pose_) - center).norm();
+  const double known = (initial_pose_.pelvis_mm - center).norm();
+  if (placed > 0) placement_depth_scale_ = std::clamp(known / placed, kMinScale, kMaxScale);
+  return placement_depth_scale_;
 }
 
 FrameResult FrameTracker::Track(int frame, const Observation& observation) {
@@ -390,7 +407,10 @@ bool FrameTracker::Redetect(const Observation& observation) {
       observation.height() < kMinRedetectionHeightPx) {
     return false;
   }
-  const Eigen::Vector3d pelvis = PelvisFromSilhouette(observation, body_, last_pose_);
+  const Eigen::Vector3d center = observation.camera.CenterInWorld();
+  const Eigen::Vector3d pelvis =
+      center +
+      placement_depth_scale_ * (PelvisFromSilhouette(observation, body_, last_pose_) - center);
   auto placed = [&](double heading_rad) {
     Eigen::VectorXd state = last_state_;
     state.segment<3>(kStatePelvisRow) = pelvis;
@@ -449,6 +469,8 @@ std::optional<double> FrameTracker::TurnHeading() const {
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,
                        const std::optional<PoseState>& init) {
+  std::string error;
+  if (!options.Check(&error)) throw Error(error);
   cv::VideoCapture video = OpenVideo(input.video_path);
   double fps = video.get(cv::CAP_PROP_FPS);
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
@@ -456,16 +478,16 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
   if (options.max_frames > 0 && (total <= 0 || options.max_frames < total)) total = options.max_frames;
 
   SilhouetteExtractor extractor = MakeExtractor(input, options.silhouette);
-  FrameTracker tracker(options, model, body, 1.0 / fps);
   TrackResult result;
   result.method = TrackMethodName(options.method);
   result.likelihood = options.likelihood;
   result.fps = fps;
   result.auto_init = !init.has_value();
-  if (init) tracker.Initialize(*init);
 
   Camera camera;
   cv::Mat frame_bgr;
+  std::optional<BodyModel> measured_body;
+  std::unique_ptr<FrameTracker> tracker;
   for (int f = 0; options.max_frames == 0 || f < options.max_frames; ++f) {
     ThrowIfStopRequested();
     if (!video.read(frame_bgr) || frame_bgr.empty()) break;
@@ -474,8 +496,26 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
     const Observation observation =
         MakeObservation(extractor.Extract(frame_bgr), camera, options.observation);
     const double observation_ms = MillisecondsSince(start);
-    if (f == 0 && !init) tracker.InitializeAuto(observation, &result.init_report);
-    FrameResult frame = tracker.Track(f, observation);
+    if (f == 0) {
+      const BodyModel* tracked_body = &body;
+      if (init && options.calibrate_subject) {
+        const auto likelihood = MakeLikelihood(options.likelihood, options.likelihood_options);
+        result.calibration =
+            CalibrateSubject(observation, body, *init, likelihood.get(), options.calibration);
+        measured_body.emplace(body.skeleton(), body.pose_parameterization(),
+                              result.calibration->subject);
+        tracked_body = &*measured_body;
+      }
+      tracker = std::make_unique<FrameTracker>(options, model, *tracked_body, 1.0 / fps);
+      if (init) {
+        tracker->Initialize(*init);
+        if (options.calibrate_subject)
+          result.placement_depth_scale = tracker->CalibratePlacement(observation);
+      } else {
+        tracker->InitializeAuto(observation, &result.init_report);
+      }
+    }
+    FrameResult frame = tracker->Track(f, observation);
     frame.observation_ms = observation_ms;
     if (options.progress) options.progress(frame, total);
     result.frames.push_back(std::move(frame));
@@ -501,6 +541,8 @@ void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
   }
   WriteBvh((folder / "poses.bvh").string(), motion);
   WriteJsonFile((folder / "track.json").string(), result.ToJson());
+  if (result.calibration)
+    WriteSubjectJson((folder / "subject.json").string(), result.calibration->subject);
   staged.Commit();
 }
 

@@ -151,6 +151,21 @@ TEST_F(StickBody, CylindersSpanTheirBonesWithTheSubjectsRadii) {
   EXPECT_EQ(footless.NumParts(), kNumBodyParts - 2);
 }
 
+TEST_F(StickBody, HeadLengthScaleLengthensTheHeadCylinderButNotTheHeadMarker) {
+  Subject tall = DefaultSubject(skeleton_);
+  tall.head_length_scale = 1.2;
+  const BodyModel model(skeleton_, pose_, tall);
+  BodyGeometry body;
+  Markers markers;
+  model.Pose(Standing(), &body, &markers);
+  const auto& head = body.parts[static_cast<int>(BodyPart::kHead)];
+  EXPECT_THAT(head.start_mm, IsNear(Eigen::Vector3d(0, 1250, 0)));
+  EXPECT_THAT(head.end_mm, IsNear(Eigen::Vector3d(0, 1250 + 1.2 * 150, 0)));
+  EXPECT_THAT(markers[MarkerId::kHead], IsNear(Eigen::Vector3d(0, 1400, 0)));
+  const auto& torso = body.parts[static_cast<int>(BodyPart::kTorso)];
+  EXPECT_THAT(torso.end_mm, IsNear(Eigen::Vector3d(0, 1200, 0)));
+}
+
 TEST_F(StickBody, RejectsMismatchedSubjectAndParameterisation) {
   Skeleton longer = skeleton_;
   longer.joints[13].offset_mm.y() = -450;  // longer thigh

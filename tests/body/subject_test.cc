@@ -85,11 +85,13 @@ TEST(Subject, JsonFileRoundTrip) {
   Subject subject = DefaultSubject(skeleton);
   subject.Radii(BodyPart::kHead) = {91.5, 88.25};
   subject.include_feet = false;
+  subject.head_length_scale = 1.25;
   const std::string path = TempPath("subject.json");
   WriteSubjectJson(path, subject);
   const Subject back = ReadSubjectJson(path);
   EXPECT_EQ(back.skeleton_name, subject.skeleton_name);
   EXPECT_FALSE(back.include_feet);
+  EXPECT_EQ(back.head_length_scale, 1.25);
   for (int i = 0; i < kNumBodyParts; ++i) {
     EXPECT_EQ(back.radii[i].start_mm, subject.radii[i].start_mm);
     EXPECT_EQ(back.radii[i].end_mm, subject.radii[i].end_mm);
@@ -97,6 +99,14 @@ TEST(Subject, JsonFileRoundTrip) {
   std::string why;
   EXPECT_TRUE(back.Matches(skeleton, &why)) << why;
   EXPECT_EQ(SubjectToJson(back), SubjectToJson(subject));
+}
+
+TEST(Subject, FilesWithoutAHeadLengthScaleMeanTheBonesOwnLength) {
+  nlohmann::json json = SubjectToJson(DefaultSubject(MakeStickSkeleton()));
+  json["head_length_scale"] = 1.4;
+  EXPECT_EQ(SubjectFromJson(json, "s.json").head_length_scale, 1.4);
+  json.erase("head_length_scale");
+  EXPECT_EQ(SubjectFromJson(json, "s.json").head_length_scale, 1.0);
 }
 
 TEST(Subject, DetectsAnotherSkeleton) {
@@ -172,6 +182,12 @@ TEST_F(MalformedSubject, WrongValues) {
   j = good_;
   j["skeleton"]["bone_lengths_mm"]["ltibia"] = -1;
   ExpectError(j, "bone_lengths_mm.ltibia");
+  j = good_;
+  j["head_length_scale"] = 0;
+  ExpectError(j, "head_length_scale must be finite and > 0");
+  j = good_;
+  j["head_length_scale"] = 3.5;
+  ExpectError(j, "head_length_scale must be at most 3");
 }
 
 TEST_F(MalformedSubject, NotJsonAtAll) {

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.h"
+#include "llctrack/body/subject.h"
 #include "llctrack/eval/marker_error.h"
 #include "llctrack/eval/marker_table.h"
 #include "llctrack/mocap/bvh.h"
@@ -185,11 +186,36 @@ TEST_F(TrackCli, MhtRedetectionPathsAreDeterministic) {
 // box puts the walker about 0.45 m too near the camera, and the pose is a
 // cluster centre's. The bound (800 mm) catches a search that lands on
 // another place in the scene; it is weak, a known limitation.
+// --calibrate-subject measures the body on frame 0 (track/subject_calibration.h):
+// the measured subject.json is written beside the track, reads back, and fits
+// frame 0 at least as well as the given one; by default, and with --init
+// auto, the given shape is left alone.
+TEST_F(TrackCli, CalibrateSubjectMeasuresTheBodyOnFrameZero) {
+  const fs::path model = LearnTinyModel();
+  const fs::path out = Track(model, "mht", "measured", "--calibrate-subject");
+  const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
+  ASSERT_TRUE(track.contains("subject_calibration"));
+  const nlohmann::json& calibration = track["subject_calibration"];
+  EXPECT_LE(calibration["cost_after"].get<double>(), calibration["cost_before"].get<double>());
+  EXPECT_EQ(calibration["scales"].size(), 8u);
+  const double depth_scale = calibration["placement_depth_scale"].get<double>();
+  EXPECT_GE(depth_scale, 0.8);
+  EXPECT_LE(depth_scale, 1.25);
+  const Subject measured = ReadSubjectJson((out / "subject.json").string());
+  EXPECT_DOUBLE_EQ(measured.head_length_scale,
+                   calibration["scales"]["head_length"].get<double>());
+
+  const fs::path given = Track(model, "mht", "given");
+  EXPECT_FALSE(fs::exists(given / "subject.json"));
+  EXPECT_FALSE(nlohmann::json::parse(ReadText(given / "track.json")).contains("subject_calibration"));
+}
+
 TEST_F(TrackCli, AutoInitLandsNearTheTruthOnFrameZero) {
   const fs::path model = LearnTinyModel();
   TrackInputs inputs = TrackInputs::ForClip(model, clip_);
   inputs.init = "auto";
   inputs.frames = 1;
+  inputs.extra = "--calibrate-subject";  // asks for nothing without a known pose
   const fs::path out = scratch_ / "auto";
   const CliResult run = RunCli(inputs.Args(out), scratch_);
   ASSERT_EQ(run.exit_code, 0) << run.err;
@@ -202,6 +228,7 @@ TEST_F(TrackCli, AutoInitLandsNearTheTruthOnFrameZero) {
   EXPECT_LT(error.mean_mm, 800.0);
   const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
   EXPECT_EQ(track["init"], "auto");
+  EXPECT_FALSE(fs::exists(out / "subject.json"));
 }
 
 }  // namespace

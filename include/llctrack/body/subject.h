@@ -35,6 +35,11 @@ struct Subject {
   // even when include_feet is false.
   std::array<PartRadii, kNumBodyParts> radii;
   bool include_feet = true;  // whether the body has the two foot cylinders
+  // The head cylinder's length over the skeleton's neck-to-head-end distance.
+  // A CMU head bone ends below the crown, and hair adds more: a measured
+  // subject (track/subject_calibration.h) has 1.1-1.3. Shapes the cylinder
+  // only; the head marker stays at the bone's end. In (0, 3].
+  double head_length_scale = 1.0;
 
   const PartRadii& Radii(BodyPart part) const { return radii[static_cast<int>(part)]; }
   PartRadii& Radii(BodyPart part) { return radii[static_cast<int>(part)]; }

@@ -42,6 +42,7 @@
 #include "llctrack/track/motion_priors.h"
 #include "llctrack/track/particle_filter.h"
 #include "llctrack/track/pose_decoder.h"
+#include "llctrack/track/subject_calibration.h"
 #include "llctrack/track/tracking_model.h"
 
 namespace llctrack {
@@ -99,6 +100,18 @@ struct TrackOptions {
   double latent_noise_scale = 1.0;
 
   AutoInitOptions auto_init;
+  // With a given initial pose (init.json): measure the subject's shape on
+  // frame 0 at that pose (track/subject_calibration.h), track every method
+  // with the measured body, and correct the MHT's silhouette placements by
+  // their depth error on frame 0 (FrameTracker::CalibratePlacement). Not
+  // with --init auto, whose pose and depth are themselves searched with the
+  // given shape. Off by default: on CMU 39 clips 01/05/09 x 4 cameras x
+  // seeds 1-3 (36 MHT runs) 69.6 mm against 69.4 without (worst run 95
+  // against 115; 10 of 12 cameras below 80 mm on average against 9), on
+  // the chained long walk 147 against 147, though it lowers the true pose's
+  // cost over the clips from 1.05 to 0.86 (docs/PERFORMANCE.md).
+  bool calibrate_subject = false;
+  SubjectCalibrationOptions calibration;
   // Ground contact (HypothesisCost::SetGround): the ground is the lowest
   // point of the initial pose (init.json's, or --init auto's, as the
   // method's pose coordinates represent it), and every hypothesis of every
@@ -138,6 +151,8 @@ struct TrackResult {
   double fps = 30.0;         // the video's frame rate
   bool auto_init = false;
   nlohmann::json init_report = nlohmann::json::object();  // --init auto's search
+  std::optional<SubjectCalibration> calibration;  // when the subject was measured
+  double placement_depth_scale = 1.0;  // FrameTracker::CalibratePlacement's, or 1
   std::vector<FrameResult> frames;
 
   // markers.csv's table (eval/marker_table.h), frames 0..F-1.
@@ -164,6 +179,17 @@ class FrameTracker {
   // Starts from a search on the first frame (track/auto_init.h); returns the
   // pose found. Throws llctrack::Error when the frame shows no person.
   PoseState InitializeAuto(const Observation& first, nlohmann::json* report = nullptr);
+  // With Initialize()'s pose known to be `first`'s: measures how far the
+  // silhouette placement (PelvisFromSilhouette, the MHT's re-detections)
+  // misjudges the pose's distance from the camera on this body, and scales
+  // every later placement's distance by the ratio (true / placed), clamped
+  // to [0.8, 1.25] (a person partly out of view). Returns the ratio; 1 and no
+  // change when `first` shows no person. The box-height placement is a
+  // proxy whose bias depends on how the body's outline differs from the
+  // person's: +63 mm on average for the default subject on CMU 39 clips
+  // 01/05/09 x 4 cameras, +240 for the frame-0-measured one (whose head
+  // reaches the hair), -20 (mean |error| 60 mm) with the ratio applied.
+  double CalibratePlacement(const Observation& first);
 
   // One frame (call Initialize* first).
   FrameResult Track(int frame, const Observation& observation);
@@ -197,6 +223,8 @@ class FrameTracker {
   std::deque<double> recent_costs_;
   GlobalDynamics dynamics_;
   int frames_since_search_ = 0;
+  PoseState initial_pose_;
+  double placement_depth_scale_ = 1.0;  // CalibratePlacement's ratio
   // True when the lost-track search ran.
   bool Redetect(const Observation& observation);
   std::optional<double> TurnHeading() const;
@@ -210,8 +238,9 @@ struct VideoInput {
   std::string background_path;  // empty: a MOG2 background learned from the video itself
 };
 
-// Tracks the video from `init` (or, when absent, by --init auto on frame 0).
-// Throws llctrack::Error when a file cannot be read, the camera's aspect
+// Tracks the video from `init` (or, when absent, by --init auto on frame 0),
+// with `body`'s subject measured on frame 0 first when
+// options.calibrate_subject and `init` is given. Throws llctrack::Error when a file cannot be read, the camera's aspect
 // ratio differs from the video's, or the person is absent from frame 0 with
 // automatic initialisation.
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
@@ -219,7 +248,9 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
                        const std::optional<PoseState>& init);
 
 // DIR/markers.csv, DIR/poses.bvh (the tracked motion on the body's skeleton,
-// via WriteBvh) and DIR/track.json, in a StagedDirectory committed at the end.
+// via WriteBvh), DIR/track.json and, when the subject was measured,
+// DIR/subject.json (the measured shape, for `llctrack overlay`), in a
+// StagedDirectory committed at the end.
 void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
                        const std::string& out_dir);
 

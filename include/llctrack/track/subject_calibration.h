@@ -1,0 +1,72 @@
+// Measuring the subject's shape on the first frame, where the pose is known.
+//
+// subject.json's radii are average proportions (DefaultSubject) unless
+// someone measured the person, and a person's widths differ from those by
+// 10-25 %; the head cylinder ends where the skeleton's head bone does, below
+// the crown and the hair. Monocular depth comes from the body's apparent
+// size, so a wrong shape is a wrong depth. With init.json the first frame's
+// pose and pelvis are given (the paper's set-up), which leaves the shape as
+// the only unknown of that frame's likelihood: CalibrateSubject minimises the
+// likelihood cost over
+//
+//   one radius scale per body part, left and right sharing one (torso, head,
+//   upper arms, lower arms, upper legs, lower legs, feet), and
+//   the head cylinder's length (Subject::head_length_scale),
+//
+// by coordinate descent: each sweep tries every scale of the grid
+// [min_scale, max_scale] for one parameter at a time, all of them in one
+// likelihood batch, and keeps the best; a parameter moves only when that
+// lowers the cost. Deterministic.
+//
+// Measured on CMU 39 clips 01/05/09 x 4 synthetic cameras (320 x 240 raster,
+// the true pose of every 10th frame): the true pose's cost over the clip
+// fell from 1.05 to 0.86 on average, and the minimum of the cost along the
+// viewing ray moved from 48 to 30 mm from the true depth. The MHT's error
+// did not follow (`llctrack track --calibrate-subject`, off by default;
+// numbers in docs/PERFORMANCE.md): with its tracked, not true, poses the
+// depth error stays 50-60 mm along the viewing ray.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "llctrack/body/body_model.h"
+#include "llctrack/body/subject.h"
+#include "llctrack/likelihood/likelihood.h"
+#include "llctrack/likelihood/observation.h"
+
+namespace llctrack {
+
+struct SubjectCalibrationOptions {
+  // Each parameter's grid, as a factor of the given subject's value.
+  double min_scale = 0.6;
+  double max_scale = 1.5;
+  double scale_step = 0.025;
+  int sweeps = 3;  // passes over the 8 parameters
+
+  bool Check(std::string* error) const;
+};
+
+// The parameters, in this order.
+inline constexpr int kNumCalibrationScales = 8;
+const char* CalibrationScaleName(int index);  // "torso", ..., "feet", "head_length"
+
+struct SubjectCalibration {
+  Subject subject;  // the given subject with the fitted scales applied
+  std::array<double, kNumCalibrationScales> scales{};  // factors applied
+  double cost_before = 0.0;  // the first frame's cost with the given subject
+  double cost_after = 0.0;   // ... with the fitted one (<= cost_before)
+  int evaluations = 0;       // hypotheses scored
+
+  // {"cost_before", "cost_after", "evaluations", "scales": {name: factor}}.
+  nlohmann::json ToJson() const;
+};
+
+// The subject of `body`, fitted to `observation` at `pose` (its pelvis and
+// heading included). Throws llctrack::Error when the options fail Check().
+SubjectCalibration CalibrateSubject(const Observation& observation, const BodyModel& body,
+                                    const PoseState& pose, Likelihood* likelihood,
+                                    const SubjectCalibrationOptions& options = {});
+
+}  // namespace llctrack
