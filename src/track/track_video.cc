@@ -349,6 +349,9 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
       observation.silhouette_area_px > options_.max_foreground_fraction * image_area;
   const auto start = std::chrono::steady_clock::now();
   const bool measurable = !result.person_absent && !result.foreground_everywhere;
+  // Every hypothesis scored on the frame goes through cost_: the tracker's,
+  // and the lost-track search's beside it.
+  const long long evaluations_before = cost_->evaluations();
   FrameEstimate estimate;
   bool searched = false;
   if (initial_frame_pending_) {
@@ -384,7 +387,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   LLCTRACK_CHECK(result.pose.y.allFinite()) << "decoder produced a non-finite pose";
   body_.Pose(result.pose, nullptr, &result.markers);
   result.cost = estimate.measured ? estimate.cost : 0.0;
-  result.evaluations = estimate.evaluations;
+  result.evaluations = static_cast<int>(cost_->evaluations() - evaluations_before);
   result.summary = estimate.summary;
   if (searched) result.summary["lost_search"] = true;
   return result;

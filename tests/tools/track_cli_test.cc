@@ -176,6 +176,15 @@ TEST_F(TrackCli, MhtRedetectionPathsAreDeterministic) {
     for (const nlohmann::json& frame : track["frames"]) {
       EXPECT_FALSE(frame.contains("person_absent"));
       for (const double v : frame["pelvis_mm"]) EXPECT_TRUE(std::isfinite(v));
+      // The MHT's budget (10 modes x 40), and more when the lost-track
+      // search ran beside it.
+      if (frame.value("initial", false)) continue;
+      const int evaluations = frame["evaluations"].get<int>();
+      if (frame.value("lost_search", false)) {
+        EXPECT_GT(evaluations, 400);
+      } else {
+        EXPECT_EQ(evaluations, 400);
+      }
     }
   }
   EXPECT_EQ(outputs[0], outputs[1]);
