@@ -70,11 +70,6 @@ bool SubjectCalibrationOptions::Check(std::string* error) const {
   return true;
 }
 
-const char* CalibrationScaleName(int index) {
-  LLCTRACK_CHECK(index >= 0 && index < kNumCalibrationScales) << "scale " << index;
-  return kScaleNames[index];
-}
-
 nlohmann::json SubjectCalibration::ToJson() const {
   nlohmann::json named = nlohmann::json::object();
   for (int i = 0; i < kNumCalibrationScales; ++i) named[kScaleNames[i]] = scales[i];

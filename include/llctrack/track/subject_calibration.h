@@ -48,9 +48,9 @@ struct SubjectCalibrationOptions {
   bool Check(std::string* error) const;
 };
 
-// The parameters, in this order.
+// The parameters, in this order: the radius scales of torso, head, upper
+// arms, lower arms, upper legs, lower legs and feet, then the head length's.
 inline constexpr int kNumCalibrationScales = 8;
-const char* CalibrationScaleName(int index);  // "torso", ..., "feet", "head_length"
 
 struct SubjectCalibration {
   Subject subject;  // the given subject with the fitted scales applied

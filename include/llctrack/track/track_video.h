@@ -239,10 +239,10 @@ struct VideoInput {
 };
 
 // Tracks the video from `init` (or, when absent, by --init auto on frame 0),
-// with `body`'s subject measured on frame 0 first when
-// options.calibrate_subject and `init` is given. Throws llctrack::Error when a file cannot be read, the camera's aspect
-// ratio differs from the video's, or the person is absent from frame 0 with
-// automatic initialisation.
+// with `body`'s subject first measured on frame 0 when
+// options.calibrate_subject and `init` is given. Throws llctrack::Error when
+// a file cannot be read, the camera's aspect ratio differs from the video's,
+// or the person is absent from frame 0 with automatic initialisation.
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,
                        const std::optional<PoseState>& init);
