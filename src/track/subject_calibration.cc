@@ -67,6 +67,8 @@ bool SubjectCalibrationOptions::Check(std::string* error) const {
   if (!(scale_step > 0.0 && (max_scale - min_scale) / scale_step <= 1000.0))
     return fail("scale_step must be > 0 and at least (max_scale - min_scale) / 1000");
   if (!(sweeps >= 1 && sweeps <= 20)) return fail("sweeps must be in [1, 20]");
+  if (!(radius_margin >= 0.5 && radius_margin <= 2.0))
+    return fail("radius_margin must be in [0.5, 2]");
   return true;
 }
 
@@ -74,6 +76,7 @@ nlohmann::json SubjectCalibration::ToJson() const {
   nlohmann::json named = nlohmann::json::object();
   for (int i = 0; i < kNumCalibrationScales; ++i) named[kScaleNames[i]] = scales[i];
   return {{"cost_before", cost_before},
+          {"cost_fit", cost_fit},
           {"cost_after", cost_after},
           {"evaluations", evaluations},
           {"scales", named}};
@@ -116,8 +119,11 @@ SubjectCalibration CalibrateSubject(const Observation& observation, const BodyMo
     }
     if (!moved) break;
   }
+  result.cost_fit = cost;
+  for (int k = 0; k < kHeadLengthScale; ++k) result.scales[k] *= options.radius_margin;
   result.subject = Scaled(given, result.scales);
-  result.cost_after = cost;
+  result.cost_after = likelihood->ScoreOne(observation, GeometryOf(body, result.subject, pose)).total;
+  ++result.evaluations;
   return result;
 }
 

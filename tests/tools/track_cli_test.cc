@@ -205,7 +205,8 @@ TEST_F(TrackCli, CalibrateSubjectMeasuresTheBodyOnFrameZero) {
   const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
   ASSERT_TRUE(track.contains("subject_calibration"));
   const nlohmann::json& calibration = track["subject_calibration"];
-  EXPECT_LE(calibration["cost_after"].get<double>(), calibration["cost_before"].get<double>());
+  EXPECT_LE(calibration["cost_fit"].get<double>(), calibration["cost_before"].get<double>());
+  EXPECT_GT(calibration["cost_after"].get<double>(), 0.0);
   EXPECT_EQ(calibration["scales"].size(), 8u);
   const double depth_scale = calibration["placement_depth_scale"].get<double>();
   EXPECT_GE(depth_scale, 0.8);

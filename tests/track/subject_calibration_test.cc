@@ -58,13 +58,16 @@ class SubjectCalibrationTest : public ::testing::Test {
 };
 
 TEST_F(SubjectCalibrationTest, RecoversTheRenderedPersonsProportions) {
+  SubjectCalibrationOptions exact;
+  exact.radius_margin = 1.0;
   const SubjectCalibration result = CalibrateSubject(
-      observation_, *LikelihoodScene::Get().model, pose_, likelihood_.get());
+      observation_, *LikelihoodScene::Get().model, pose_, likelihood_.get(), exact);
   EXPECT_NEAR(result.scales[0], 0.85, 0.03) << "torso";
   EXPECT_NEAR(result.scales[4], 1.15, 0.03) << "upper legs";
   EXPECT_NEAR(result.scales[7], 1.2, 0.06) << "head length";
   EXPECT_NEAR(result.subject.head_length_scale, result.scales[7], 1e-12);
-  EXPECT_LT(result.cost_after, 0.5 * result.cost_before) << result.cost_before;
+  EXPECT_LT(result.cost_fit, 0.5 * result.cost_before) << result.cost_before;
+  EXPECT_EQ(result.cost_after, result.cost_fit);
   EXPECT_GT(result.evaluations, kNumCalibrationScales);
 }
 
@@ -87,10 +90,29 @@ TEST_F(SubjectCalibrationTest, NothingMovesWithoutRoomToMove) {
   SubjectCalibrationOptions fixed;
   fixed.min_scale = 1.0;
   fixed.max_scale = 1.0;
+  fixed.radius_margin = 1.0;
   const SubjectCalibration result = CalibrateSubject(
       observation_, *LikelihoodScene::Get().model, pose_, likelihood_.get(), fixed);
   for (double scale : result.scales) EXPECT_EQ(scale, 1.0);
   EXPECT_EQ(result.cost_after, result.cost_before);
+}
+
+TEST_F(SubjectCalibrationTest, TheMarginWidensTheFittedRadiiOnly) {
+  const BodyModel& body = *LikelihoodScene::Get().model;
+  SubjectCalibrationOptions exact, wide;
+  exact.radius_margin = 1.0;
+  wide.radius_margin = 1.2;
+  const SubjectCalibration a = CalibrateSubject(observation_, body, pose_, likelihood_.get(), exact);
+  const SubjectCalibration b = CalibrateSubject(observation_, body, pose_, likelihood_.get(), wide);
+  for (int k = 0; k + 1 < kNumCalibrationScales; ++k)
+    EXPECT_NEAR(b.scales[k], 1.2 * a.scales[k], 1e-12) << k;
+  EXPECT_EQ(b.scales[kNumCalibrationScales - 1], a.scales[kNumCalibrationScales - 1]);
+  EXPECT_EQ(b.cost_fit, a.cost_fit);
+  EXPECT_NEAR(b.subject.Radii(BodyPart::kTorso).end_mm,
+              1.2 * a.subject.Radii(BodyPart::kTorso).end_mm, 1e-9);
+  // The reported cost is the widened body's: worse than the fit on a
+  // person rendered from cylinders exactly.
+  EXPECT_GT(b.cost_after, b.cost_fit);
 }
 
 TEST(SubjectCalibrationOptions, RejectsGridsThatCannotWork) {
@@ -108,6 +130,10 @@ TEST(SubjectCalibrationOptions, RejectsGridsThatCannotWork) {
   bad.sweeps = 0;
   EXPECT_FALSE(bad.Check(&error));
   EXPECT_THAT(error, HasSubstr("sweeps"));
+  bad = {};
+  bad.radius_margin = 0;
+  EXPECT_FALSE(bad.Check(&error));
+  EXPECT_THAT(error, HasSubstr("radius_margin"));
   const LikelihoodScene& scene = LikelihoodScene::Get();
   const PoseState pose = scene.model->pose_parameterization().FromChannels(scene.Channels(0));
   auto likelihood = MakeLikelihood("analytic", {});

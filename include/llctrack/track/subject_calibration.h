@@ -22,9 +22,9 @@
 // the true pose of every 10th frame): the true pose's cost over the clip
 // fell from 1.05 to 0.86 on average, and the minimum of the cost along the
 // viewing ray moved from 48 to 30 mm from the true depth. The MHT's error
-// did not follow (`llctrack track --calibrate-subject`, off by default;
-// numbers in docs/PERFORMANCE.md): with its tracked, not true, poses the
-// depth error stays 50-60 mm along the viewing ray.
+// did not clearly follow (`llctrack track --calibrate-subject`, off by
+// default; see radius_margin and docs/PERFORMANCE.md): with its tracked, not
+// true, poses the depth error stays 50-60 mm along the viewing ray.
 #pragma once
 
 #include <array>
@@ -44,6 +44,16 @@ struct SubjectCalibrationOptions {
   double max_scale = 1.5;
   double scale_step = 0.025;
   int sweeps = 3;  // passes over the 8 parameters
+  // Every fitted radius is multiplied by this after the fit (the head
+  // length is not). The fit is made at the true pose, while a tracker
+  // follows approximate poses (the latent model's floor on CMU 39 is 31 mm),
+  // whose cylinders a silhouette matches better a little wider than the
+  // person. MHT over CMU 39 clips 01/05/09 x 4 cameras x seeds 1-3 (36 runs):
+  // 1.0 69.6 mm, 1.05 69.7, 1.1 63.4, 1.15 66.7, 1.2 68.0; the default body
+  // (uncalibrated) x 1.1: 87.7 (x 1.0: 69.4). On the 10 other clips x 4
+  // cameras (seed 1), 1.1 gave 72.4 mm against 72.7 uncalibrated: the
+  // choice on three clips did not carry over beyond the seed-to-seed spread.
+  double radius_margin = 1.1;
 
   bool Check(std::string* error) const;
 };
@@ -53,13 +63,16 @@ struct SubjectCalibrationOptions {
 inline constexpr int kNumCalibrationScales = 8;
 
 struct SubjectCalibration {
-  Subject subject;  // the given subject with the fitted scales applied
-  std::array<double, kNumCalibrationScales> scales{};  // factors applied
+  Subject subject;  // the given subject with the scales applied
+  // Factors applied to the given subject: the fit's, radii x radius_margin.
+  std::array<double, kNumCalibrationScales> scales{};
   double cost_before = 0.0;  // the first frame's cost with the given subject
-  double cost_after = 0.0;   // ... with the fitted one (<= cost_before)
+  double cost_fit = 0.0;     // ... with the fitted one (<= cost_before)
+  double cost_after = 0.0;   // ... with `subject` (the margin applied)
   int evaluations = 0;       // hypotheses scored
 
-  // {"cost_before", "cost_after", "evaluations", "scales": {name: factor}}.
+  // {"cost_before", "cost_fit", "cost_after", "evaluations",
+  //  "scales": {name: factor}}.
   nlohmann::json ToJson() const;
 };
 

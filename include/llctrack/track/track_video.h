@@ -105,11 +105,11 @@ struct TrackOptions {
   // with the measured body, and correct the MHT's silhouette placements by
   // their depth error on frame 0 (FrameTracker::CalibratePlacement). Not
   // with --init auto, whose pose and depth are themselves searched with the
-  // given shape. Off by default: on CMU 39 clips 01/05/09 x 4 cameras x
-  // seeds 1-3 (36 MHT runs) 69.6 mm against 69.4 without (worst run 95
-  // against 115; 10 of 12 cameras below 80 mm on average against 9), on
-  // the chained long walk 147 against 147, though it lowers the true pose's
-  // cost over the clips from 1.05 to 0.86 (docs/PERFORMANCE.md).
+  // given shape. Off by default, not shown to help: MHT over CMU 39 clips
+  // 01/05/09 x 4 cameras x seeds 1-3 (36 runs) 63.4 mm against 69.4 without
+  // (with SubjectCalibrationOptions::radius_margin 1.1, chosen on these
+  // runs), but 72.4 against 72.7 on the 10 other clips x 4 cameras and 149
+  // against 136 on the chained long walk (docs/PERFORMANCE.md).
   bool calibrate_subject = false;
   SubjectCalibrationOptions calibration;
   // Ground contact (HypothesisCost::SetGround): the ground is the lowest
