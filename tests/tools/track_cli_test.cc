@@ -190,11 +190,6 @@ TEST_F(TrackCli, MhtRedetectionPathsAreDeterministic) {
   EXPECT_EQ(outputs[0], outputs[1]);
 }
 
-// Measured: frame 0 of --init auto 500-570 mm from the truth on this clip
-// (seeds 1-3, at 80 x 60 and 160 x 120): the placement by the silhouette's
-// box puts the walker about 0.45 m too near the camera, and the pose is a
-// cluster centre's. The bound (800 mm) catches a search that lands on
-// another place in the scene; it is weak, a known limitation.
 // --calibrate-subject measures the body on frame 0 (track/subject_calibration.h):
 // the measured subject.json is written beside the track, reads back, and fits
 // frame 0 at least as well as the given one; by default, and with --init
@@ -220,6 +215,11 @@ TEST_F(TrackCli, CalibrateSubjectMeasuresTheBodyOnFrameZero) {
   EXPECT_FALSE(nlohmann::json::parse(ReadText(given / "track.json")).contains("subject_calibration"));
 }
 
+// Measured: frame 0 of --init auto 500-570 mm from the truth on this clip
+// (seeds 1-3, at 80 x 60 and 160 x 120): the placement by the silhouette's
+// box puts the walker about 0.45 m too near the camera, and the pose is a
+// cluster centre's. The bound (800 mm) catches a search that lands on
+// another place in the scene; it is weak, a known limitation.
 TEST_F(TrackCli, AutoInitLandsNearTheTruthOnFrameZero) {
   const fs::path model = LearnTinyModel();
   TrackInputs inputs = TrackInputs::ForClip(model, clip_);
