@@ -88,9 +88,12 @@ SubjectCalibration CalibrateSubject(const Observation& observation, const BodyMo
   std::string error;
   if (!options.Check(&error)) throw Error(error);
   const Subject& given = body.subject();
+  // Each point from its index, so the scales read as the grid's own values
+  // (0.85, not a sum of steps).
   std::vector<double> grid;
-  for (double s = options.min_scale; s <= options.max_scale + 1e-9; s += options.scale_step)
-    grid.push_back(s);
+  const int steps =
+      static_cast<int>(std::floor((options.max_scale - options.min_scale) / options.scale_step + 1e-9));
+  for (int i = 0; i <= steps; ++i) grid.push_back(options.min_scale + i * options.scale_step);
 
   SubjectCalibration result;
   result.scales.fill(1.0);
@@ -122,7 +125,8 @@ SubjectCalibration CalibrateSubject(const Observation& observation, const BodyMo
   result.cost_fit = cost;
   for (int k = 0; k < kHeadLengthScale; ++k) result.scales[k] *= options.radius_margin;
   result.subject = Scaled(given, result.scales);
-  result.cost_after = likelihood->ScoreOne(observation, GeometryOf(body, result.subject, pose)).total;
+  result.cost_after =
+      likelihood->ScoreOne(observation, GeometryOf(body, result.subject, pose)).total;
   ++result.evaluations;
   return result;
 }
