@@ -18,20 +18,6 @@ double Quantile(const std::vector<double>& sorted, double q) {
   return sorted[lower] + fraction * (sorted[upper] - sorted[lower]);
 }
 
-std::vector<int> MatchMarkerOrder(const MarkerTable& truth, const MarkerTable& estimate,
-                                  const std::string& truth_source, const std::string& estimate_source) {
-  std::vector<int> index_in_estimate;
-  for (const std::string& name : truth.marker_names) {
-    const auto it = std::find(estimate.marker_names.begin(), estimate.marker_names.end(), name);
-    if (it == estimate.marker_names.end())
-      ThrowFileError(estimate_source, "has no marker '" + name + "' (present in " + truth_source + ")");
-    index_in_estimate.push_back(static_cast<int>(it - estimate.marker_names.begin()));
-  }
-  if (estimate.NumMarkers() != truth.NumMarkers())
-    ThrowFileError(estimate_source, "has " + std::to_string(estimate.NumMarkers()) + " markers, " +
-                                        truth_source + " has " + std::to_string(truth.NumMarkers()));
-  return index_in_estimate;
-}
 }  // namespace
 
 nlohmann::json MarkerErrorSummary::ToJson() const {
@@ -64,8 +50,9 @@ MarkerErrorSummary SummarizeErrors(std::vector<double> per_frame_mm) {
   return summary;
 }
 
-MarkerErrorSummary CompareMarkers(const MarkerTable& truth, const MarkerTable& estimate,
-                                  const std::string& truth_source, const std::string& estimate_source) {
+std::vector<int> MatchMarkerTables(const MarkerTable& truth, const MarkerTable& estimate,
+                                   const std::string& truth_source,
+                                   const std::string& estimate_source) {
   if (truth.frames != estimate.frames)
     ThrowFileError(estimate_source, "has " + std::to_string(estimate.NumFrames()) + " frames (" +
                                         (estimate.frames.empty() ? std::string("none")
@@ -73,7 +60,22 @@ MarkerErrorSummary CompareMarkers(const MarkerTable& truth, const MarkerTable& e
                                                                        std::to_string(estimate.frames.back())) +
                                         "), " + truth_source + " has " + std::to_string(truth.NumFrames()) +
                                         "; the frame lists must be equal");
-  const std::vector<int> order = MatchMarkerOrder(truth, estimate, truth_source, estimate_source);
+  std::vector<int> index_in_estimate;
+  for (const std::string& name : truth.marker_names) {
+    const auto it = std::find(estimate.marker_names.begin(), estimate.marker_names.end(), name);
+    if (it == estimate.marker_names.end())
+      ThrowFileError(estimate_source, "has no marker '" + name + "' (present in " + truth_source + ")");
+    index_in_estimate.push_back(static_cast<int>(it - estimate.marker_names.begin()));
+  }
+  if (estimate.NumMarkers() != truth.NumMarkers())
+    ThrowFileError(estimate_source, "has " + std::to_string(estimate.NumMarkers()) + " markers, " +
+                                        truth_source + " has " + std::to_string(truth.NumMarkers()));
+  return index_in_estimate;
+}
+
+MarkerErrorSummary CompareMarkers(const MarkerTable& truth, const MarkerTable& estimate,
+                                  const std::string& truth_source, const std::string& estimate_source) {
+  const std::vector<int> order = MatchMarkerTables(truth, estimate, truth_source, estimate_source);
   std::vector<double> per_frame;
   per_frame.reserve(truth.frames.size());
   for (int f = 0; f < truth.NumFrames(); ++f) {

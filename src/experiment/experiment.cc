@@ -8,6 +8,8 @@
 #include <set>
 #include <thread>
 
+#include "llctrack/camera/camera.h"
+#include "llctrack/eval/error_decomposition.h"
 #include "llctrack/eval/marker_error.h"
 #include "llctrack/eval/marker_table.h"
 #include "llctrack/util/atomic_file.h"
@@ -261,10 +263,15 @@ class Experiment {
 
   void Score(ExperimentRun* run) const {
     const fs::path track = RunDir(*run) / "track";
-    const fs::path truth_path = ClipDir(run->clip) / "truth_markers.csv";
-    const MarkerErrorSummary summary = CompareMarkers(
-        ReadMarkerCsv(truth_path.string()), ReadMarkerCsv((track / "markers.csv").string()),
-        truth_path.string(), (track / "markers.csv").string());
+    const std::string truth_path = (ClipDir(run->clip) / "truth_markers.csv").string();
+    const std::string estimate_path = (track / "markers.csv").string();
+    const MarkerTable truth = ReadMarkerCsv(truth_path);
+    const MarkerTable estimate = ReadMarkerCsv(estimate_path);
+    const MarkerErrorSummary summary = CompareMarkers(truth, estimate, truth_path, estimate_path);
+    const Camera camera =
+        ReadCameraYaml((ClipDir(run->clip) / run->camera / "camera.yaml").string());
+    const ErrorDecomposition decomposition = DecomposeMarkerError(
+        truth, estimate, camera.CenterInWorld(), truth_path, estimate_path);
     const nlohmann::json track_json = ReadJsonFile((track / "track.json").string());
     run->ok = true;
     run->frames = summary.frames;
@@ -274,6 +281,10 @@ class Experiment {
     run->max_mm = summary.max_mm;
     run->frames_over_200mm = summary.frames_over_200mm;
     run->per_frame_mm = summary.per_frame_mm;
+    run->decomposed = true;
+    run->pelvis_aligned_mm = decomposition.pelvis_aligned_mm;
+    run->along_ray_bias_mm = decomposition.along_ray_bias_mm;
+    run->along_ray_mm = decomposition.along_ray_mm;
     run->fps = track_json.value("timing", nlohmann::json::object()).value("frames_per_second", 0.0);
   }
 
@@ -292,6 +303,13 @@ class Experiment {
       run.frames_over_200mm = json.at("frames_over_200mm");
       run.fps = json.at("fps");
       run.per_frame_mm = json.at("per_frame_mm").get<std::vector<double>>();
+      if (json.contains("decomposition")) {
+        const nlohmann::json& d = json.at("decomposition");
+        run.decomposed = true;
+        run.pelvis_aligned_mm = d.at("pelvis_aligned_mm");
+        run.along_ray_bias_mm = d.at("along_ray_bias_mm");
+        run.along_ray_mm = d.at("along_ray_mm");
+      }
       return run;
     } catch (const nlohmann::json::exception& error) {
       ThrowFileError(source.string(), std::string("malformed run record: ") + error.what());
@@ -339,6 +357,11 @@ nlohmann::json ExperimentRun::ToJson() const {
                          {"frames_over_200mm", frames_over_200mm},
                          {"fps", fps},
                          {"per_frame_mm", per_frame_mm}};
+  if (decomposed) {
+    json["decomposition"] = {{"pelvis_aligned_mm", pelvis_aligned_mm},
+                             {"along_ray_bias_mm", along_ray_bias_mm},
+                             {"along_ray_mm", along_ray_mm}};
+  }
   if (!ok) json["error"] = error;
   return json;
 }

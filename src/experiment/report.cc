@@ -21,7 +21,12 @@ struct MethodSummary {
   MarkerErrorSummary errors;  // every frame of every successful run
   double fps = 0;             // mean over successful runs
   int runs = 0, failed = 0;
+  // Frame-weighted over the successful runs with a decomposition.
+  int decomposed_frames = 0;
+  double pelvis_aligned_mm = 0, along_ray_bias_mm = 0;
 };
+
+bool IsLongClip(const std::string& clip) { return clip.rfind("long-", 0) == 0; }
 
 MethodSummary Summarize(const std::vector<const ExperimentRun*>& runs) {
   MethodSummary summary;
@@ -35,17 +40,37 @@ MethodSummary Summarize(const std::vector<const ExperimentRun*>& runs) {
     ++summary.runs;
     fps_sum += run->fps;
     frames.insert(frames.end(), run->per_frame_mm.begin(), run->per_frame_mm.end());
+    if (run->decomposed) {
+      summary.decomposed_frames += run->frames;
+      summary.pelvis_aligned_mm += run->frames * run->pelvis_aligned_mm;
+      summary.along_ray_bias_mm += run->frames * run->along_ray_bias_mm;
+    }
   }
   if (!frames.empty()) summary.errors = SummarizeErrors(frames);
+  if (summary.decomposed_frames > 0) {
+    summary.pelvis_aligned_mm /= summary.decomposed_frames;
+    summary.along_ray_bias_mm /= summary.decomposed_frames;
+  }
   summary.fps = summary.runs > 0 ? fps_sum / summary.runs : 0.0;
   return summary;
 }
 
+// One clip's runs of `method`; every clip's when `clip` is empty.
 std::vector<const ExperimentRun*> Select(const ExperimentResults& results, const std::string& clip,
                                          const std::string& method) {
   std::vector<const ExperimentRun*> selected;
   for (const ExperimentRun& run : results.runs) {
     if ((clip.empty() || run.clip == clip) && run.method == method) selected.push_back(&run);
+  }
+  return selected;
+}
+
+// The runs of `method` on clips that are not long walks.
+std::vector<const ExperimentRun*> SelectShortClips(const ExperimentResults& results,
+                                                   const std::string& method) {
+  std::vector<const ExperimentRun*> selected;
+  for (const ExperimentRun* run : Select(results, "", method)) {
+    if (!IsLongClip(run->clip)) selected.push_back(run);
   }
   return selected;
 }
@@ -78,21 +103,33 @@ void TableRow(std::ostringstream& md, const std::string& label, const std::strin
               const MethodSummary& s) {
   const double over =
       s.errors.frames > 0 ? 100.0 * s.errors.frames_over_200mm / s.errors.frames : 0;
+  const bool decomposed = s.decomposed_frames > 0;
   md << "| " << label << " | " << method << " | " << s.runs
      << (s.failed ? " (+" + std::to_string(s.failed) + " failed)" : "") << " | "
      << Fixed(s.errors.mean_mm) << " | " << Fixed(s.errors.median_mm) << " | "
-     << Fixed(s.errors.p90_mm) << " | " << Fixed(over) << " | " << Fixed(s.fps) << " |\n";
+     << Fixed(s.errors.p90_mm) << " | " << Fixed(over) << " | "
+     << (decomposed ? Fixed(s.pelvis_aligned_mm) : "-") << " | "
+     << (decomposed ? (s.along_ray_bias_mm >= 0 ? "+" : "") + Fixed(s.along_ray_bias_mm) : "-")
+     << " | " << Fixed(s.fps) << " |\n";
 }
 
 std::string SummaryMarkdown(const ExperimentResults& results) {
   std::ostringstream md;
   md << "# Experiment summary\n\n"
      << "Mean 15-marker 3-D error (mm) of monocular tracks, pooled over every frame of every "
-        "camera.\n\n"
-     << "| clip | method | runs | mean mm | median mm | p90 mm | % frames > 200 mm | frames/s |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+        "camera. \"pose mm\": the same with each frame's pelvis error removed (the pose's own "
+        "error); \"depth bias mm\": the pelvis's mean signed error along the camera's viewing "
+        "ray (+ farther than the truth). ";
+  const bool any_long = std::any_of(results.clips.begin(), results.clips.end(), IsLongClip);
+  md << (any_long ? "The \"all clips\" rows leave out the long walks, which have rows of "
+                    "their own.\n\n"
+                  : "\n\n")
+     << "| clip | method | runs | mean mm | median mm | p90 mm | % frames > 200 mm | pose mm | "
+        "depth bias mm | frames/s |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& method : results.methods) {
-    TableRow(md, "**all**", method, Summarize(Select(results, "", method)));
+    TableRow(md, any_long ? "**all clips**" : "**all**", method,
+             Summarize(SelectShortClips(results, method)));
   }
   for (const std::string& clip : results.clips) {
     for (const std::string& method : results.methods) {

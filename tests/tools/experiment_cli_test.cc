@@ -56,6 +56,34 @@ TEST_F(ExperimentCliTest, WritesResultsSummaryAndPlot) {
   EXPECT_FALSE(plot.empty());
 }
 
+// Each run's error decomposition is the one `llctrack eval --camera` gives
+// for the same files.
+TEST_F(ExperimentCliTest, RunsCarryTheErrorDecompositionOfEval) {
+  const fs::path model = LearnTinyModel();
+  const fs::path out = scratch_ / "exp";
+  ASSERT_EQ(RunCli(Args(model, out, "mht"), scratch_).exit_code, 0);
+  const nlohmann::json run = Results(out)["runs"][1];
+  ASSERT_TRUE(run.contains("decomposition")) << run.dump();
+  const fs::path clip = out / "clips" / run["clip"].get<std::string>();
+  const fs::path report = scratch_ / "eval.json";
+  const testing::CliResult eval = RunCli(
+      "eval --truth " + (clip / "truth_markers.csv").string() + " --estimate " +
+          (out / "runs" / run["clip"].get<std::string>() / run["camera"].get<std::string>() /
+           "mht" / "track" / "markers.csv")
+              .string() +
+          " --camera " + (clip / run["camera"].get<std::string>() / "camera.yaml").string() +
+          " --report " + report.string(),
+      scratch_);
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_NE(eval.out.find("along the viewing ray"), std::string::npos) << eval.out;
+  const nlohmann::json d = nlohmann::json::parse(ReadText(report))["decomposition"];
+  for (const char* key : {"pelvis_aligned_mm", "along_ray_bias_mm", "along_ray_mm"}) {
+    EXPECT_DOUBLE_EQ(run["decomposition"][key].get<double>(), d[key].get<double>()) << key;
+  }
+  EXPECT_GT(d["pelvis_aligned_mm"].get<double>(), 0.0);
+  EXPECT_NE(ReadText(out / "summary.md").find("| pose mm | depth bias mm |"), std::string::npos);
+}
+
 // gplvm-pf needs a GPLVM the tiny model lacks: those runs fail with the
 // track's own message; the MHT runs are unaffected.
 TEST_F(ExperimentCliTest, AFailedRunIsRecordedAndTheRestGoOn) {
@@ -126,6 +154,10 @@ TEST_F(ExperimentCliTest, LongAddsTheChainedWalkOfEachSubject) {
   EXPECT_EQ(chained["frames"], 6);
   const std::string manifest = ReadText(out / "clips" / "long-39" / "manifest.json");
   EXPECT_NE(manifest.find("39_02.amc"), std::string::npos);
+  // The pooled row is over the two clips only; the long walk has its own.
+  const std::string summary = ReadText(out / "summary.md");
+  EXPECT_NE(summary.find("| **all clips** | mht | 2 |"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("| long-39 | mht | 1 |"), std::string::npos) << summary;
 }
 
 TEST_F(ExperimentCliTest, ResumingWithOtherOptionsIsRefused) {

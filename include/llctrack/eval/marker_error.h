@@ -28,6 +28,13 @@ MarkerErrorSummary CompareMarkers(const MarkerTable& truth, const MarkerTable& e
                                   const std::string& truth_source = "truth",
                                   const std::string& estimate_source = "estimate");
 
+// For each truth marker, its index in `estimate`, after checking that both
+// list the same frames and the same marker names; throws llctrack::Error as
+// CompareMarkers does.
+std::vector<int> MatchMarkerTables(const MarkerTable& truth, const MarkerTable& estimate,
+                                   const std::string& truth_source = "truth",
+                                   const std::string& estimate_source = "estimate");
+
 // Summary statistics of per-frame errors (median and p90 by linear
 // interpolation between order statistics).
 MarkerErrorSummary SummarizeErrors(std::vector<double> per_frame_mm);

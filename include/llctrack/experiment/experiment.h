@@ -61,6 +61,13 @@ struct ExperimentRun {
   int frames_over_200mm = 0;
   double fps = 0;  // tracking speed, frames per second (track.json)
   std::vector<double> per_frame_mm;
+  // Where the error comes from (eval/error_decomposition.h, against the
+  // run's camera): the pose's own error with the pelvis aligned, and the
+  // pelvis's signed and absolute offset along the viewing ray. Absent
+  // (decomposed false) in records of an older llctrack, which resume as they
+  // are.
+  bool decomposed = false;
+  double pelvis_aligned_mm = 0, along_ray_bias_mm = 0, along_ray_mm = 0;
   bool resumed = false;  // finished by an earlier invocation
 
   nlohmann::json ToJson() const;
@@ -82,7 +89,10 @@ ExperimentResults RunExperiment(const ExperimentOptions& options, const std::str
 //   results.json: {"runs": [ExperimentRun::ToJson()...],
 //                  "summary": {"<method>": {"mean_mm", "median_mm", "fps", "runs", "failed"}}}
 // The summary pools every frame of the method's successful runs (mean and
-// median over frames); fps is the mean over runs.
+// median over frames); fps is the mean over runs. summary.md's "all" rows
+// pool the clips that are not long walks ("long-<subject>"), whose own rows
+// follow the clips'; its pose and depth columns are frame-weighted means of
+// the runs' decompositions.
 void WriteExperimentReports(const ExperimentResults& results, const std::string& out_dir);
 
 }  // namespace llctrack
