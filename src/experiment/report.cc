@@ -23,7 +23,7 @@ struct MethodSummary {
   int runs = 0, failed = 0;
   // Frame-weighted over the successful runs with a decomposition.
   int decomposed_frames = 0;
-  double pelvis_aligned_mm = 0, along_ray_bias_mm = 0;
+  double pelvis_aligned_mm = 0, along_ray_bias_mm = 0, along_ray_mm = 0;
 };
 
 bool IsLongClip(const std::string& clip) { return clip.rfind("long-", 0) == 0; }
@@ -44,12 +44,14 @@ MethodSummary Summarize(const std::vector<const ExperimentRun*>& runs) {
       summary.decomposed_frames += run->frames;
       summary.pelvis_aligned_mm += run->frames * run->pelvis_aligned_mm;
       summary.along_ray_bias_mm += run->frames * run->along_ray_bias_mm;
+      summary.along_ray_mm += run->frames * run->along_ray_mm;
     }
   }
   if (!frames.empty()) summary.errors = SummarizeErrors(frames);
   if (summary.decomposed_frames > 0) {
     summary.pelvis_aligned_mm /= summary.decomposed_frames;
     summary.along_ray_bias_mm /= summary.decomposed_frames;
+    summary.along_ray_mm /= summary.decomposed_frames;
   }
   summary.fps = summary.runs > 0 ? fps_sum / summary.runs : 0.0;
   return summary;
@@ -109,7 +111,9 @@ void TableRow(std::ostringstream& md, const std::string& label, const std::strin
      << Fixed(s.errors.mean_mm) << " | " << Fixed(s.errors.median_mm) << " | "
      << Fixed(s.errors.p90_mm) << " | " << Fixed(over) << " | "
      << (decomposed ? Fixed(s.pelvis_aligned_mm) : "-") << " | "
-     << (decomposed ? (s.along_ray_bias_mm >= 0 ? "+" : "") + Fixed(s.along_ray_bias_mm) : "-")
+     << (decomposed ? Fixed(s.along_ray_mm) + " (" + (s.along_ray_bias_mm >= 0 ? "+" : "") +
+                          Fixed(s.along_ray_bias_mm) + ")"
+                    : "-")
      << " | " << Fixed(s.fps) << " |\n";
 }
 
@@ -118,14 +122,14 @@ std::string SummaryMarkdown(const ExperimentResults& results) {
   md << "# Experiment summary\n\n"
      << "Mean 15-marker 3-D error (mm) of monocular tracks, pooled over every frame of every "
         "camera. \"pose mm\": the same with each frame's pelvis error removed (the pose's own "
-        "error); \"depth bias mm\": the pelvis's mean signed error along the camera's viewing "
-        "ray (+ farther than the truth). ";
+        "error); \"depth mm (bias)\": the pelvis's mean absolute (and signed) error along the "
+        "camera's viewing ray (+ farther than the truth).";
   const bool any_long = std::any_of(results.clips.begin(), results.clips.end(), IsLongClip);
-  md << (any_long ? "The \"all clips\" rows leave out the long walks, which have rows of "
+  md << (any_long ? " The \"all clips\" rows leave out the long walks, which have rows of "
                     "their own.\n\n"
                   : "\n\n")
      << "| clip | method | runs | mean mm | median mm | p90 mm | % frames > 200 mm | pose mm | "
-        "depth bias mm | frames/s |\n"
+        "depth mm (bias) | frames/s |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& method : results.methods) {
     TableRow(md, any_long ? "**all clips**" : "**all**", method,

@@ -81,7 +81,7 @@ TEST_F(ExperimentCliTest, RunsCarryTheErrorDecompositionOfEval) {
     EXPECT_DOUBLE_EQ(run["decomposition"][key].get<double>(), d[key].get<double>()) << key;
   }
   EXPECT_GT(d["pelvis_aligned_mm"].get<double>(), 0.0);
-  EXPECT_NE(ReadText(out / "summary.md").find("| pose mm | depth bias mm |"), std::string::npos);
+  EXPECT_NE(ReadText(out / "summary.md").find("| pose mm | depth mm (bias) |"), std::string::npos);
 }
 
 // gplvm-pf needs a GPLVM the tiny model lacks: those runs fail with the
