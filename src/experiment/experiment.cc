@@ -64,7 +64,7 @@ std::vector<ClipPlan> PlanClips(const ExperimentOptions& options) {
   if (options.long_frames <= 0) return plans;
   for (const std::string& subject : subjects) {
     ClipPlan plan;
-    plan.name = "long-" + subject;
+    plan.name = kLongWalkPrefix + subject;
     plan.synth_args = {"--concat"};
     const std::vector<std::string>& clips = by_subject[subject];
     plan.synth_args.insert(plan.synth_args.end(), clips.begin(), clips.end());
@@ -343,6 +343,8 @@ bool ExperimentOptions::Check(std::string* error) const {
   if (frames < 0 || long_frames < 0 || jobs < 0) return fail("frames, long and jobs must be >= 0");
   return true;
 }
+
+bool IsLongWalkClip(const std::string& clip) { return clip.rfind(kLongWalkPrefix, 0) == 0; }
 
 nlohmann::json ExperimentRun::ToJson() const {
   nlohmann::json json = {{"clip", clip},

@@ -26,8 +26,6 @@ struct MethodSummary {
   double pelvis_aligned_mm = 0, along_ray_bias_mm = 0, along_ray_mm = 0;
 };
 
-bool IsLongClip(const std::string& clip) { return clip.rfind("long-", 0) == 0; }
-
 MethodSummary Summarize(const std::vector<const ExperimentRun*>& runs) {
   MethodSummary summary;
   std::vector<double> frames;
@@ -72,7 +70,7 @@ std::vector<const ExperimentRun*> SelectShortClips(const ExperimentResults& resu
                                                    const std::string& method) {
   std::vector<const ExperimentRun*> selected;
   for (const ExperimentRun* run : Select(results, "", method)) {
-    if (!IsLongClip(run->clip)) selected.push_back(run);
+    if (!IsLongWalkClip(run->clip)) selected.push_back(run);
   }
   return selected;
 }
@@ -124,7 +122,7 @@ std::string SummaryMarkdown(const ExperimentResults& results) {
         "camera. \"pose mm\": the same with each frame's pelvis error removed (the pose's own "
         "error); \"depth mm (bias)\": the pelvis's mean absolute (and signed) error along the "
         "camera's viewing ray (+ farther than the truth).";
-  const bool any_long = std::any_of(results.clips.begin(), results.clips.end(), IsLongClip);
+  const bool any_long = std::any_of(results.clips.begin(), results.clips.end(), IsLongWalkClip);
   md << (any_long ? " The \"all clips\" rows leave out the long walks, which have rows of "
                     "their own.\n\n"
                   : "\n\n")

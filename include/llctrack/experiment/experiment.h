@@ -51,6 +51,10 @@ struct ExperimentOptions {
   bool Check(std::string* error) const;
 };
 
+// The long walks' clip names: kLongWalkPrefix + the subject ("long-39").
+inline constexpr const char* kLongWalkPrefix = "long-";
+bool IsLongWalkClip(const std::string& clip);
+
 // One (clip, camera, method) run.
 struct ExperimentRun {
   std::string clip, camera, method;
