@@ -38,11 +38,12 @@ void AddEvalCommand(CLI::App& app) {
     if (camera) {
       const ErrorDecomposition d = DecomposeMarkerError(truth, estimate, camera->CenterInWorld(),
                                                         args->truth, args->estimate);
-      std::printf("pelvis %.1f mm: along the viewing ray %+.1f (mean |.| %.1f, sd %.1f; + farther), "
-                  "across %.1f, vertical %+.1f; pose alone (pelvis aligned) %.1f mm, "
-                  "with the depth right %.1f mm\n",
-                  d.pelvis_mm, d.along_ray_bias_mm, d.along_ray_mm, d.along_ray_sd_mm,
-                  d.across_ray_mm, d.vertical_bias_mm, d.pelvis_aligned_mm, d.depth_corrected_mm);
+      std::printf(
+          "pelvis %.1f mm: along the viewing ray %+.1f (mean |.| %.1f, sd %.1f; + farther), "
+          "across %.1f, vertical %+.1f; pose alone (pelvis aligned) %.1f mm, "
+          "with the depth right %.1f mm\n",
+          d.pelvis_mm, d.along_ray_bias_mm, d.along_ray_mm, d.along_ray_sd_mm, d.across_ray_mm,
+          d.vertical_bias_mm, d.pelvis_aligned_mm, d.depth_corrected_mm);
       report["decomposition"] = d.ToJson();
     }
     if (!args->report.empty()) WriteJsonFile(args->report, report);

@@ -29,8 +29,7 @@ double ShiftedMarkerError(const std::vector<Eigen::Vector3d>& truth,
                           const std::vector<Eigen::Vector3d>& estimate,
                           const std::vector<int>& order, const Eigen::Vector3d& shift) {
   double sum = 0.0;
-  for (size_t m = 0; m < truth.size(); ++m)
-    sum += (truth[m] - (estimate[order[m]] - shift)).norm();
+  for (size_t m = 0; m < truth.size(); ++m) sum += (truth[m] - (estimate[order[m]] - shift)).norm();
   return sum / static_cast<double>(truth.size());
 }
 
@@ -72,18 +71,19 @@ ErrorDecomposition DecomposeMarkerError(const MarkerTable& truth, const MarkerTa
     along_squares += along * along;
     result.across_ray_mm += std::hypot(rest.x(), rest.z());
     result.vertical_bias_mm += rest.y();
-    result.pelvis_aligned_mm += ShiftedMarkerError(truth.positions[f], estimate.positions[f], order, offset);
+    result.pelvis_aligned_mm +=
+        ShiftedMarkerError(truth.positions[f], estimate.positions[f], order, offset);
     result.depth_corrected_mm +=
         ShiftedMarkerError(truth.positions[f], estimate.positions[f], order, along * ray);
   }
   const double n = result.frames;
-  for (double* mean : {&result.pelvis_mm, &result.along_ray_bias_mm, &result.along_ray_mm,
-                       &result.across_ray_mm, &result.vertical_bias_mm, &result.pelvis_aligned_mm,
-                       &result.depth_corrected_mm}) {
+  for (double* mean :
+       {&result.pelvis_mm, &result.along_ray_bias_mm, &result.along_ray_mm, &result.across_ray_mm,
+        &result.vertical_bias_mm, &result.pelvis_aligned_mm, &result.depth_corrected_mm}) {
     *mean /= n;
   }
-  result.along_ray_sd_mm =
-      std::sqrt(std::max(0.0, along_squares / n - result.along_ray_bias_mm * result.along_ray_bias_mm));
+  result.along_ray_sd_mm = std::sqrt(
+      std::max(0.0, along_squares / n - result.along_ray_bias_mm * result.along_ray_bias_mm));
   return result;
 }
 

@@ -64,17 +64,20 @@ std::vector<int> MatchMarkerTables(const MarkerTable& truth, const MarkerTable& 
   for (const std::string& name : truth.marker_names) {
     const auto it = std::find(estimate.marker_names.begin(), estimate.marker_names.end(), name);
     if (it == estimate.marker_names.end())
-      ThrowFileError(estimate_source, "has no marker '" + name + "' (present in " + truth_source + ")");
+      ThrowFileError(estimate_source,
+                     "has no marker '" + name + "' (present in " + truth_source + ")");
     index_in_estimate.push_back(static_cast<int>(it - estimate.marker_names.begin()));
   }
   if (estimate.NumMarkers() != truth.NumMarkers())
     ThrowFileError(estimate_source, "has " + std::to_string(estimate.NumMarkers()) + " markers, " +
-                                        truth_source + " has " + std::to_string(truth.NumMarkers()));
+                                        truth_source + " has " +
+                                        std::to_string(truth.NumMarkers()));
   return index_in_estimate;
 }
 
 MarkerErrorSummary CompareMarkers(const MarkerTable& truth, const MarkerTable& estimate,
-                                  const std::string& truth_source, const std::string& estimate_source) {
+                                  const std::string& truth_source,
+                                  const std::string& estimate_source) {
   const std::vector<int> order = MatchMarkerTables(truth, estimate, truth_source, estimate_source);
   std::vector<double> per_frame;
   per_frame.reserve(truth.frames.size());

@@ -270,8 +270,8 @@ class Experiment {
     const MarkerErrorSummary summary = CompareMarkers(truth, estimate, truth_path, estimate_path);
     const Camera camera =
         ReadCameraYaml((ClipDir(run->clip) / run->camera / "camera.yaml").string());
-    const ErrorDecomposition decomposition = DecomposeMarkerError(
-        truth, estimate, camera.CenterInWorld(), truth_path, estimate_path);
+    const ErrorDecomposition decomposition =
+        DecomposeMarkerError(truth, estimate, camera.CenterInWorld(), truth_path, estimate_path);
     const nlohmann::json track_json = ReadJsonFile((track / "track.json").string());
     run->ok = true;
     run->frames = summary.frames;

@@ -21,8 +21,8 @@ MarkerTable Walker(int frames) {
   table.marker_names = {"pelvis", "head", "lankle"};
   for (int f = 0; f < frames; ++f) {
     const Eigen::Vector3d pelvis(100.0 * f, 900, 5000);
-    table.AddFrame(f, {pelvis, pelvis + Eigen::Vector3d(0, 800, 30),
-                       pelvis + Eigen::Vector3d(-90, -830, 60)});
+    table.AddFrame(
+        f, {pelvis, pelvis + Eigen::Vector3d(0, 800, 30), pelvis + Eigen::Vector3d(-90, -830, 60)});
   }
   return table;
 }
@@ -38,8 +38,7 @@ double Along(const ErrorDecomposition& d, int frame) { return d.per_frame_along_
 TEST(ErrorDecompositionTest, SplitsAWholeBodyShiftIntoDepthAcrossAndHeight) {
   const MarkerTable truth = Walker(1);
   // +40 mm along the ray (farther), 30 across, 10 down.
-  const ErrorDecomposition d =
-      DecomposeMarkerError(truth, Shifted(truth, {30, -10, 40}), kCamera);
+  const ErrorDecomposition d = DecomposeMarkerError(truth, Shifted(truth, {30, -10, 40}), kCamera);
   ASSERT_EQ(d.frames, 1);
   EXPECT_NEAR(d.along_ray_bias_mm, 40.0, 1e-9);
   EXPECT_NEAR(d.along_ray_mm, 40.0, 1e-9);
@@ -95,7 +94,8 @@ TEST(ErrorDecompositionTest, AlignedErrorsMatchABruteForceRecomputation) {
   const MarkerTable truth = Walker(20);
   MarkerTable estimate = truth;
   for (auto& frame : estimate.positions)
-    for (Eigen::Vector3d& marker : frame) marker += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    for (Eigen::Vector3d& marker : frame)
+      marker += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
   const ErrorDecomposition d = DecomposeMarkerError(truth, estimate, kCamera);
   double aligned = 0, corrected = 0;
   for (int f = 0; f < 20; ++f) {

@@ -108,9 +108,8 @@ TEST_F(ErrorsCli, MissingFileIsNamed) {
   ExpectRejected("eval --truth " + (missing / "truth.csv").string() + " --estimate " +
                      truth.string() + " --report " + out_.string(),
                  missing / "truth.csv", "cannot open");
-  ExpectRejected("eval --truth " + truth.string() + " --estimate " + truth.string() +
-                     " --camera " + (missing / "camera.yaml").string() + " --report " +
-                     out_.string(),
+  ExpectRejected("eval --truth " + truth.string() + " --estimate " + truth.string() + " --camera " +
+                     (missing / "camera.yaml").string() + " --report " + out_.string(),
                  missing / "camera.yaml", "no such camera file");
   ExpectRejected("learn --mocap " + (missing / "walk.bvh").string() + " --out " + out_.string(),
                  missing / "walk.bvh", "cannot open");

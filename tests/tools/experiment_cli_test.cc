@@ -66,14 +66,14 @@ TEST_F(ExperimentCliTest, RunsCarryTheErrorDecompositionOfEval) {
   ASSERT_TRUE(run.contains("decomposition")) << run.dump();
   const fs::path clip = out / "clips" / run["clip"].get<std::string>();
   const fs::path report = scratch_ / "eval.json";
-  const testing::CliResult eval = RunCli(
-      "eval --truth " + (clip / "truth_markers.csv").string() + " --estimate " +
-          (out / "runs" / run["clip"].get<std::string>() / run["camera"].get<std::string>() /
-           "mht" / "track" / "markers.csv")
-              .string() +
-          " --camera " + (clip / run["camera"].get<std::string>() / "camera.yaml").string() +
-          " --report " + report.string(),
-      scratch_);
+  const testing::CliResult eval =
+      RunCli("eval --truth " + (clip / "truth_markers.csv").string() + " --estimate " +
+                 (out / "runs" / run["clip"].get<std::string>() / run["camera"].get<std::string>() /
+                  "mht" / "track" / "markers.csv")
+                     .string() +
+                 " --camera " + (clip / run["camera"].get<std::string>() / "camera.yaml").string() +
+                 " --report " + report.string(),
+             scratch_);
   ASSERT_EQ(eval.exit_code, 0) << eval.err;
   EXPECT_NE(eval.out.find("along the viewing ray"), std::string::npos) << eval.out;
   const nlohmann::json d = nlohmann::json::parse(ReadText(report))["decomposition"];
