@@ -26,10 +26,12 @@ struct ExperimentArgs {
   ExperimentOptions options;
   std::string methods = "mht,pf,apf,gplvm-pf";
   std::string out;
+  bool no_smooth = false;
 };
 
 void RunExperimentCommand(ExperimentArgs& args) {
   args.options.methods = SplitCommas(args.methods);
+  args.options.smooth = !args.no_smooth;
   args.options.log = [](const std::string& line) {
     std::fprintf(stderr, "experiment: %s\n", line.c_str());
   };
@@ -63,6 +65,9 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option("--jobs", options.jobs, "runs in parallel (default: one per core)");
   cmd->add_option("--likelihood", options.likelihood, "raster or analytic (track's default)");
   cmd->add_option("--resolution", options.resolution, "likelihood resolution (track's default)");
+  cmd->add_flag("--no-smooth", args->no_smooth,
+                "track with --no-smooth: the trackers' own per-frame pelvis, without smoothing the "
+                "trajectory after tracking");
   cmd->add_option("--out", args->out, "output folder; rerun to resume")->required();
   cmd->callback([args] { RunExperimentCommand(*args); });
 }

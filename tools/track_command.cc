@@ -37,6 +37,7 @@ struct TrackArgs {
   int frames = 0;
   int threads = 0;
   bool no_ground_contact = false;
+  bool no_smooth = false;
   bool calibrate_subject = false;
 };
 
@@ -91,6 +92,7 @@ void RunTrack(const TrackArgs& args) {
   options.SetResolution(resolution.width, resolution.height);
   options.seed = args.seed;
   options.ground_contact = !args.no_ground_contact;
+  options.smooth_trajectory = !args.no_smooth;
   options.calibrate_subject = args.calibrate_subject;
   options.max_frames = args.frames;
   if (args.frames < 0) throw Error("--frames: must be >= 0");
@@ -173,6 +175,10 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_flag("--no-ground-contact", args->no_ground_contact,
                 "let hypotheses float: by default every pose stands on the ground of the initial pose "
                 "(its lowest point); use for stairs, slopes or running");
+  cmd->add_flag("--no-smooth", args->no_smooth,
+                "write the tracker's own per-frame pelvis: by default the pelvis trajectory is "
+                "smoothed over the whole video (its depth along the viewing ray follows the walk's "
+                "bearings)");
   cmd->callback([args] { RunTrack(*args); });
 }
 

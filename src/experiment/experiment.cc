@@ -99,7 +99,8 @@ nlohmann::json ExperimentIdentity(const ExperimentOptions& options) {
           {"long_frames", options.long_frames},
           {"seed", options.seed},
           {"likelihood", options.likelihood},
-          {"resolution", options.resolution}};
+          {"resolution", options.resolution},
+          {"smooth", options.smooth}};
 }
 
 void CheckOrWriteIdentity(const ExperimentOptions& options, const fs::path& out) {
@@ -230,6 +231,7 @@ class Experiment {
       argv.insert(argv.end(), {"--likelihood", options_.likelihood});
     if (!options_.resolution.empty())
       argv.insert(argv.end(), {"--resolution", options_.resolution});
+    if (!options_.smooth) argv.push_back("--no-smooth");
     return argv;
   }
 

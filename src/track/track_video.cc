@@ -85,6 +85,7 @@ nlohmann::json FrameJson(const FrameResult& frame) {
   if (frame.person_absent) json["person_absent"] = true;
   if (frame.foreground_everywhere) json["foreground_everywhere"] = true;
   json["pelvis_mm"] = ToStd(frame.pose.pelvis_mm);
+  json["tracked_pelvis_mm"] = ToStd(frame.tracked_pelvis_mm);
   json["heading_rad"] = frame.pose.heading_rad;
   return json;
 }
@@ -159,6 +160,7 @@ bool TrackOptions::Check(std::string* error) const {
     return false;
   }
   if (!mht.Check(error) || !auto_init.Check(error) || !calibration.Check(error)) return false;
+  if (!smoother.Check(error)) return false;
   // Pose dims are only known with the model; the diffusion is filled in then.
   if (pf.particles < 1 || gplvm_pf.particles < 1) return fail("track: particles must be >= 1");
   if (!(pf.temperature > 0) || !(gplvm_pf.temperature > 0)) {
@@ -199,6 +201,16 @@ nlohmann::json TrackResult::ToJson() const {
   if (calibration) {
     json["subject_calibration"] = calibration->ToJson();
     json["subject_calibration"]["placement_depth_scale"] = placement_depth_scale;
+  }
+  json["trajectory_smoothing"] = nlohmann::json(nullptr);
+  if (smoothed) {
+    json["trajectory_smoothing"] = {
+        {"along_ray_sd_mm", smoother.along_ray_sd_mm},
+        {"across_ray_sd_mm", smoother.across_ray_sd_mm},
+        {"acceleration_sd_mm_s2", smoother.acceleration_sd_mm_s2},
+        {"maneuver_acceleration_sd_mm_s2", smoother.maneuver_acceleration_sd_mm_s2},
+        {"passes", smoothing_passes},
+        {"maneuver_frames", maneuver_frames}};
   }
   double total_ms = 0;
   int absent = 0, foreground_everywhere = 0;
@@ -385,6 +397,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   }
   result.ms = MillisecondsSince(start);
   LLCTRACK_CHECK(result.pose.y.allFinite()) << "decoder produced a non-finite pose";
+  result.tracked_pelvis_mm = result.pose.pelvis_mm;
   body_.Pose(result.pose, nullptr, &result.markers);
   result.cost = estimate.measured ? estimate.cost : 0.0;
   result.evaluations = static_cast<int>(cost_->evaluations() - evaluations_before);
@@ -490,6 +503,7 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
   Camera camera;
   cv::Mat frame_bgr;
   std::optional<BodyModel> measured_body;
+  const BodyModel* tracked_body = &body;
   std::unique_ptr<FrameTracker> tracker;
   for (int f = 0; options.max_frames == 0 || f < options.max_frames; ++f) {
     ThrowIfStopRequested();
@@ -500,7 +514,6 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
         MakeObservation(extractor.Extract(frame_bgr), camera, options.observation);
     const double observation_ms = MillisecondsSince(start);
     if (f == 0) {
-      const BodyModel* tracked_body = &body;
       if (init && options.calibrate_subject) {
         const auto likelihood = MakeLikelihood(options.likelihood, options.likelihood_options);
         result.calibration =
@@ -524,7 +537,46 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
     result.frames.push_back(std::move(frame));
   }
   if (result.frames.empty()) ThrowFileError(input.video_path, "the video has no frames");
+  if (options.smooth_trajectory) {
+    const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / fps).dynamics;
+    SmoothTrajectory(options.smoother, dynamics, camera, init.has_value(), *tracked_body, &result);
+  }
   return result;
+}
+
+void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,
+                      const Camera& camera, bool start_known, const BodyModel& body,
+                      TrackResult* result) {
+  if (result->frames.empty()) return;
+  std::vector<TrackedPelvis> tracked;
+  for (const FrameResult& frame : result->frames) {
+    tracked.push_back(
+        {frame.tracked_pelvis_mm, !frame.person_absent && !frame.foreground_everywhere});
+  }
+  // The walk starts at the first frame's pelvis (known to ~1 mm from
+  // init.json, otherwise left to its measurement) at the dynamics' mean
+  // speed along the first heading, give or take the speed's stationary sd.
+  const FrameResult& first = result->frames.front();
+  TrajectoryStart start;
+  start.position_mm = Eigen::Vector2d(first.tracked_pelvis_mm.x(), first.tracked_pelvis_mm.z());
+  start.position_sd_mm = start_known ? 1.0 : 1e4;
+  const Eigen::VectorXd mean = dynamics.MeanMotion();
+  const Eigen::Vector3d velocity =
+      HeadingRotation(first.pose.heading_rad) * Eigen::Vector3d(mean[0], 0, mean[2]);
+  start.velocity_mm_s = Eigen::Vector2d(velocity.x(), velocity.z());
+  start.velocity_sd_mm_s =
+      std::max(dynamics.components()[0].StationarySd(), dynamics.components()[2].StationarySd());
+  const SmoothedTrajectory smoothed =
+      SmoothPelvisTrajectory(tracked, camera.CenterInWorld(), 1.0 / result->fps, start, options);
+  for (size_t f = 0; f < smoothed.pelvis_mm.size(); ++f) {
+    FrameResult& frame = result->frames[f];
+    frame.pose.pelvis_mm = smoothed.pelvis_mm[f];
+    body.Pose(frame.pose, nullptr, &frame.markers);
+  }
+  result->smoothed = true;
+  result->smoother = options;
+  result->smoothing_passes = smoothed.passes;
+  result->maneuver_frames = smoothed.maneuver_frames;
 }
 
 void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,

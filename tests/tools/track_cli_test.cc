@@ -9,8 +9,9 @@
 // accuracy, which docs/PERFORMANCE.md reports on full clips at 640 x 480.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.h"
@@ -106,6 +107,38 @@ TEST_F(TrackCli, MhtWritesMarkersBvhAndTrackJson) {
             std::string::npos)
       << last_stderr_;
   EXPECT_NE(last_stderr_.find("frames/s"), std::string::npos);
+}
+
+// The trajectory smoother is a step after tracking: the tracker's own
+// estimates (--no-smooth's) are kept in track.json, only the pelvis's
+// horizontal position moves, and every marker moves with it.
+TEST_F(TrackCli, SmoothingMovesOnlyThePelvisAndKeepsTheTrackersOwn) {
+  const fs::path model = LearnTinyModel();
+  const fs::path smoothed = Track(model, "mht", "smoothed");
+  const fs::path raw = Track(model, "mht", "raw", "--no-smooth");
+  const nlohmann::json s = nlohmann::json::parse(ReadText(smoothed / "track.json"));
+  const nlohmann::json r = nlohmann::json::parse(ReadText(raw / "track.json"));
+  EXPECT_TRUE(s["trajectory_smoothing"].is_object());
+  EXPECT_TRUE(r["trajectory_smoothing"].is_null());
+  const MarkerTable sm = ReadMarkerCsv((smoothed / "markers.csv").string());
+  const MarkerTable rm = ReadMarkerCsv((raw / "markers.csv").string());
+  double moved = 0;
+  for (int f = 0; f < kFrames; ++f) {
+    const nlohmann::json& sf = s["frames"][f];
+    const nlohmann::json& rf = r["frames"][f];
+    EXPECT_EQ(sf["tracked_pelvis_mm"], rf["pelvis_mm"]) << f;
+    EXPECT_EQ(sf["heading_rad"], rf["heading_rad"]) << f;
+    const Eigen::Vector3d pelvis(sf["pelvis_mm"][0], sf["pelvis_mm"][1], sf["pelvis_mm"][2]);
+    const Eigen::Vector3d tracked(sf["tracked_pelvis_mm"][0], sf["tracked_pelvis_mm"][1],
+                                  sf["tracked_pelvis_mm"][2]);
+    EXPECT_DOUBLE_EQ(pelvis.y(), tracked.y()) << f;
+    moved = std::max(moved, (pelvis - tracked).norm());
+    for (int m = 0; m < sm.NumMarkers(); ++m) {
+      const Eigen::Vector3d shift = sm.positions[f][m] - rm.positions[f][m];
+      EXPECT_LT((shift - (pelvis - tracked)).norm(), 0.01) << f << " " << sm.marker_names[m];
+    }
+  }
+  EXPECT_GT(moved, 0.1) << "the smoother moved no frame";
 }
 
 // Measured at 80 x 60 with the one-clip model: MHT 35-40 mm over seeds 1-4

@@ -42,6 +42,9 @@ struct ExperimentOptions {
   int jobs = 0;            // runs in parallel; 0: one per core
   std::string likelihood;  // empty: track's default
   std::string resolution;  // empty: track's default
+  // false: every run's track with --no-smooth (the trackers' own per-frame
+  // pelvis, no trajectory smoothing after tracking).
+  bool smooth = true;
   std::string executable;  // the llctrack binary; empty: this process's
   // One line per started or finished run; may be empty.
   std::function<void(const std::string&)> log;

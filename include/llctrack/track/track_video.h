@@ -44,6 +44,7 @@
 #include "llctrack/track/pose_decoder.h"
 #include "llctrack/track/subject_calibration.h"
 #include "llctrack/track/tracking_model.h"
+#include "llctrack/track/trajectory_smoother.h"
 
 namespace llctrack {
 
@@ -60,7 +61,8 @@ struct FrameResult {
   // Silhouette over (almost) the whole image: a lighting change or a moved
   // camera, not a person; predicted, not measured, like person_absent.
   bool foreground_everywhere = false;
-  PoseState pose;              // the estimate
+  PoseState pose;  // the estimate (its pelvis smoothed, see TrackOptions)
+  Eigen::Vector3d tracked_pelvis_mm = Eigen::Vector3d::Zero();  // the tracker's own pelvis
   Markers markers;             // its 15 markers, world mm
   double cost = 0;             // likelihood cost of the estimate (0 when absent)
   int evaluations = 0;         // hypotheses scored
@@ -120,6 +122,18 @@ struct TrackOptions {
   // runs below 80 mm), 95.4 mm without (16). Off for a walker on stairs or
   // slopes, or a runner (a flight phase).
   bool ground_contact = true;
+  // After the last frame, every method's pelvis trajectory is smoothed over
+  // the whole video (track/trajectory_smoother.h) and the poses and markers
+  // moved with it; track.json keeps the tracker's own pelvis per frame. The
+  // trackers' depth along the viewing ray is their largest error
+  // (PERFORMANCE.md, "Where the MHT's error is"), and a walk's bearings fix
+  // it better than each frame's silhouette size. Over the 52 CMU 39 clip
+  // runs (seed 1) the MHT's mean error falls from 71.3 to 55.3 mm (51 runs
+  // below 80 mm against 41); on the chained long walk, whose turns every
+  // 3 s the smoother must follow, from 136.7 to 134.0. false: the trackers'
+  // per-frame estimates, as online tracking gives them.
+  bool smooth_trajectory = true;
+  TrajectorySmootherOptions smoother;
   // A frame is "person absent" when its silhouette covers less than this
   // fraction of the likelihood image (0.001 of 160 x 120 = 19 pixels).
   double min_person_area_fraction = 0.001;
@@ -153,6 +167,10 @@ struct TrackResult {
   nlohmann::json init_report = nlohmann::json::object();  // --init auto's search
   std::optional<SubjectCalibration> calibration;  // when the subject was measured
   double placement_depth_scale = 1.0;  // FrameTracker::CalibratePlacement's, or 1
+  bool smoothed = false;               // the pelvis trajectory was smoothed
+  TrajectorySmootherOptions smoother;  // with these options
+  int smoothing_passes = 0;            // SmoothedTrajectory's passes and manoeuvre frames
+  int maneuver_frames = 0;
   std::vector<FrameResult> frames;
 
   // markers.csv's table (eval/marker_table.h), frames 0..F-1.
@@ -246,6 +264,15 @@ struct VideoInput {
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,
                        const std::optional<PoseState>& init);
+
+// Smooths *result's pelvis trajectory (track/trajectory_smoother.h; frames
+// without a person are propagated, not measured) as seen by `camera`, from
+// the first frame's pelvis (known when `start_known`: init.json's) at the
+// dynamics' mean walking speed along the first heading, and re-poses `body`
+// for every frame's markers. Each frame's tracked_pelvis_mm is kept.
+void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,
+                      const Camera& camera, bool start_known, const BodyModel& body,
+                      TrackResult* result);
 
 // DIR/markers.csv, DIR/poses.bvh (the tracked motion on the body's skeleton,
 // via WriteBvh), DIR/track.json and, when the subject was measured,

@@ -1,0 +1,240 @@
+#include "llctrack/track/trajectory_smoother.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "llctrack/util/error.h"
+
+namespace llctrack {
+namespace {
+
+constexpr double kDt = 1.0 / 30;
+
+// A walker on a straight line at 1.4 m/s, 45 degrees to the camera's ray,
+// from 8 m away, pelvis 950 mm high.
+Eigen::Vector3d TruePelvis(int frame) {
+  const Eigen::Vector3d start(0, 950, 8000);
+  const Eigen::Vector3d velocity(1400 * std::sqrt(0.5), 0, -1400 * std::sqrt(0.5));
+  return start + frame * kDt * velocity;
+}
+
+// The truth observed with sd `along` along the horizontal ray from the
+// camera at the origin and `across` across it, and a jittered height.
+std::vector<TrackedPelvis> Observe(int frames, double along, double across, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  std::vector<TrackedPelvis> observed(frames);
+  for (int f = 0; f < frames; ++f) {
+    const Eigen::Vector3d truth = TruePelvis(f);
+    const Eigen::Vector3d ray = Eigen::Vector3d(truth.x(), 0, truth.z()).normalized();
+    const Eigen::Vector3d across_ray(-ray.z(), 0, ray.x());
+    observed[f].pelvis_mm = truth + along * normal(rng) * ray + across * normal(rng) * across_ray +
+                            Eigen::Vector3d(0, 5 * normal(rng), 0);
+  }
+  return observed;
+}
+
+TrajectoryStart KnownStart() {
+  TrajectoryStart start;
+  start.position_mm = Eigen::Vector2d(TruePelvis(0).x(), TruePelvis(0).z());
+  start.position_sd_mm = 1;
+  start.velocity_mm_s = Eigen::Vector2d(1000, -1000);  // about right, as a walking prior is
+  start.velocity_sd_mm_s = 200;
+  return start;
+}
+
+double MeanHorizontalError(const std::vector<Eigen::Vector3d>& estimate) {
+  double total = 0;
+  for (size_t f = 0; f < estimate.size(); ++f) {
+    const Eigen::Vector3d d = estimate[f] - TruePelvis(static_cast<int>(f));
+    total += std::hypot(d.x(), d.z());
+  }
+  return total / estimate.size();
+}
+
+TEST(TrajectorySmootherTest, RecoversDepthFromBearingsOfAStraightWalk) {
+  const std::vector<TrackedPelvis> observed = Observe(100, 150, 10, 1);
+  std::vector<Eigen::Vector3d> raw;
+  for (const TrackedPelvis& p : observed) raw.push_back(p.pelvis_mm);
+  TrajectorySmootherOptions options;
+  options.along_ray_sd_mm = 150;
+  options.across_ray_sd_mm = 10;
+  const std::vector<Eigen::Vector3d> smoothed =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options)
+          .pelvis_mm;
+  ASSERT_EQ(smoothed.size(), observed.size());
+  // Raw: ~120 mm (the along-ray noise); smoothed: a few mm.
+  EXPECT_GT(MeanHorizontalError(raw), 80);
+  EXPECT_LT(MeanHorizontalError(smoothed), 20);
+  for (size_t f = 0; f < smoothed.size(); ++f) {
+    EXPECT_EQ(smoothed[f].y(), observed[f].pelvis_mm.y()) << "the height stays as tracked";
+  }
+}
+
+// The smoother's result is the posterior mean of a linear-Gaussian model:
+// computed here independently by conditioning the joint Gaussian of all
+// states and measurements (no recursion).
+TEST(TrajectorySmootherTest, EqualsGaussianConditioningOnAllFrames) {
+  const int n = 9;
+  std::vector<TrackedPelvis> observed = Observe(n, 120, 20, 7);
+  observed[4].measured = false;  // an absent frame: propagated, not measured
+  TrajectorySmootherOptions options;
+  options.along_ray_sd_mm = 120;
+  options.across_ray_sd_mm = 20;
+  options.acceleration_sd_mm_s2 = 500;
+  options.max_passes = 1;  // the plain smoother, no manoeuvre detection
+  TrajectoryStart start = KnownStart();
+  start.position_sd_mm = 30;
+  const Eigen::Vector3d camera(-500, 1400, 200);
+  const std::vector<Eigen::Vector3d> smoothed =
+      SmoothPelvisTrajectory(observed, camera, kDt, start, options).pelvis_mm;
+
+  Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
+  f(0, 2) = f(1, 3) = kDt;
+  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
+  g(0, 0) = g(1, 1) = 0.5 * kDt * kDt;
+  g(2, 0) = g(3, 1) = kDt;
+  const Eigen::Matrix4d q = 500.0 * 500.0 * g * g.transpose();
+  Eigen::Vector4d m0;
+  m0 << start.position_mm, start.velocity_mm_s;
+  Eigen::Matrix4d p0 = Eigen::Matrix4d::Zero();
+  p0.diagonal() << 30 * 30, 30 * 30, 200 * 200, 200 * 200;
+  // Power[t] = F^t; state covariance Cov(x_t, x_s) from x_t = F^t x_0 + sum_k F^(t-k) w_k.
+  std::vector<Eigen::Matrix4d> power(n, Eigen::Matrix4d::Identity());
+  for (int t = 1; t < n; ++t) power[t] = f * power[t - 1];
+  Eigen::MatrixXd cov(4 * n, 4 * n);
+  for (int t = 0; t < n; ++t) {
+    for (int s = 0; s < n; ++s) {
+      Eigen::Matrix4d c = power[t] * p0 * power[s].transpose();
+      for (int k = 1; k <= std::min(t, s); ++k) c += power[t - k] * q * power[s - k].transpose();
+      cov.block<4, 4>(4 * t, 4 * s) = c;
+    }
+  }
+  std::vector<int> measured;
+  for (int t = 0; t < n; ++t) {
+    if (observed[t].measured) measured.push_back(t);
+  }
+  const int m = static_cast<int>(measured.size());
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(2 * m, 4 * n);
+  Eigen::MatrixXd r = Eigen::MatrixXd::Zero(2 * m, 2 * m);
+  Eigen::VectorXd z(2 * m), mean(4 * n);
+  for (int t = 0; t < n; ++t) mean.segment<4>(4 * t) = power[t] * m0;
+  for (int i = 0; i < m; ++i) {
+    const Eigen::Vector3d& p = observed[measured[i]].pelvis_mm;
+    z.segment<2>(2 * i) << p.x(), p.z();
+    h(2 * i, 4 * measured[i]) = h(2 * i + 1, 4 * measured[i] + 1) = 1;
+    const Eigen::Vector2d ray =
+        Eigen::Vector2d(p.x() - camera.x(), p.z() - camera.z()).normalized();
+    const Eigen::Vector2d across(-ray.y(), ray.x());
+    r.block<2, 2>(2 * i, 2 * i) =
+        120.0 * 120.0 * ray * ray.transpose() + 20.0 * 20.0 * across * across.transpose();
+  }
+  const Eigen::MatrixXd szz = h * cov * h.transpose() + r;
+  const Eigen::VectorXd posterior = mean + cov * h.transpose() * szz.ldlt().solve(z - h * mean);
+  for (int t = 0; t < n; ++t) {
+    EXPECT_NEAR(smoothed[t].x(), posterior[4 * t], 1e-6) << t;
+    EXPECT_NEAR(smoothed[t].z(), posterior[4 * t + 1], 1e-6) << t;
+  }
+}
+
+// A walk that turns 90 degrees in 0.4 s (as the chained long walk does at
+// its corners): a stiff constant-velocity smoother cuts the corner; with
+// manoeuvre detection the frames around the turn follow it. On a straight
+// walk nothing is detected and the two agree.
+TEST(TrajectorySmootherTest, ManeuverDetectionFollowsACorner) {
+  const int n = 120, corner = 60, turn = 12;
+  std::vector<Eigen::Vector3d> truth(n);
+  Eigen::Vector2d position(-1500, 6000), velocity(1400, 0);
+  for (int f = 0; f < n; ++f) {
+    truth[f] = Eigen::Vector3d(position.x(), 950, position.y());
+    if (f >= corner && f < corner + turn) {  // turning right at pi/2 per 12 frames
+      const double a = -0.5 * M_PI / turn;
+      velocity = Eigen::Rotation2Dd(a) * velocity;
+    }
+    position += kDt * velocity;
+  }
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  std::vector<TrackedPelvis> observed(n);
+  for (int f = 0; f < n; ++f) {
+    const Eigen::Vector3d ray = Eigen::Vector3d(truth[f].x(), 0, truth[f].z()).normalized();
+    const Eigen::Vector3d across(-ray.z(), 0, ray.x());
+    observed[f].pelvis_mm = truth[f] + 100 * normal(rng) * ray + 10 * normal(rng) * across;
+  }
+  TrajectoryStart start;
+  start.position_mm = Eigen::Vector2d(truth[0].x(), truth[0].z());
+  start.position_sd_mm = 1;
+  start.velocity_mm_s = Eigen::Vector2d(1400, 0);
+  start.velocity_sd_mm_s = 200;
+  TrajectorySmootherOptions adaptive;
+  TrajectorySmootherOptions stiff = adaptive;
+  stiff.max_passes = 1;
+  const Eigen::Vector3d camera = Eigen::Vector3d::Zero();
+  auto corner_error = [&](const std::vector<Eigen::Vector3d>& estimate) {
+    double worst = 0;
+    for (int f = corner - 10; f < corner + turn + 10; ++f) {
+      worst = std::max(worst,
+                       std::hypot(estimate[f].x() - truth[f].x(), estimate[f].z() - truth[f].z()));
+    }
+    return worst;
+  };
+  const double stiff_error =
+      corner_error(SmoothPelvisTrajectory(observed, camera, kDt, start, stiff).pelvis_mm);
+  const SmoothedTrajectory followed =
+      SmoothPelvisTrajectory(observed, camera, kDt, start, adaptive);
+  const double adaptive_error = corner_error(followed.pelvis_mm);
+  EXPECT_GT(followed.passes, 1);
+  EXPECT_GT(followed.maneuver_frames, turn);
+  EXPECT_GT(stiff_error, 400);     // measured 788 mm
+  EXPECT_LT(adaptive_error, 250);  // measured 130 mm
+
+  const std::vector<TrackedPelvis> straight = Observe(100, 150, 10, 1);
+  const SmoothedTrajectory a =
+      SmoothPelvisTrajectory(straight, camera, kDt, KnownStart(), adaptive);
+  const SmoothedTrajectory b = SmoothPelvisTrajectory(straight, camera, kDt, KnownStart(), stiff);
+  EXPECT_EQ(a.maneuver_frames, 0);
+  EXPECT_EQ(a.passes, 1);
+  EXPECT_EQ(a.pelvis_mm, b.pelvis_mm);
+}
+
+TEST(TrajectorySmootherTest, AbsentFramesFollowTheLine) {
+  std::vector<TrackedPelvis> observed = Observe(60, 1, 1, 3);
+  for (int f = 20; f < 40; ++f) {
+    observed[f].pelvis_mm = Eigen::Vector3d(1e5, 0, 1e5);  // garbage a measurement must not use
+    observed[f].measured = false;
+  }
+  const std::vector<Eigen::Vector3d> smoothed =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(),
+                             TrajectorySmootherOptions())
+          .pelvis_mm;
+  for (int f = 20; f < 40; ++f) {
+    const Eigen::Vector3d d = smoothed[f] - TruePelvis(f);
+    EXPECT_LT(std::hypot(d.x(), d.z()), 10) << f;
+  }
+}
+
+TEST(TrajectorySmootherTest, EmptyTrackAndBadOptions) {
+  EXPECT_TRUE(SmoothPelvisTrajectory({}, Eigen::Vector3d::Zero(), kDt, TrajectoryStart(),
+                                     TrajectorySmootherOptions())
+                  .pelvis_mm.empty());
+  TrajectorySmootherOptions options;
+  std::string error;
+  EXPECT_TRUE(options.Check(&error));
+  options.along_ray_sd_mm = 0;
+  EXPECT_FALSE(options.Check(&error));
+  EXPECT_NE(error.find("trajectory smoother"), std::string::npos);
+  EXPECT_THROW(SmoothPelvisTrajectory(Observe(3, 1, 1, 1), Eigen::Vector3d::Zero(), kDt,
+                                      TrajectoryStart(), options),
+               Error);
+  options.along_ray_sd_mm = 200;
+  options.acceleration_sd_mm_s2 = std::nan("");
+  EXPECT_FALSE(options.Check(&error));
+}
+
+}  // namespace
+}  // namespace llctrack
