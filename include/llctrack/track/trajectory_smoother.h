@@ -39,8 +39,9 @@ struct TrajectorySmootherOptions {
   // viewing ray (mm). Along: the per-frame depth's spread within a track
   // and its bias (PERFORMANCE.md: sd 49 mm, mean |error| 57 mm over the 52
   // CMU 39 clip runs) are both treated as noise, so the smoother can average
-  // across a whole walk. Across: the MHT's error there, 15 mm. Chosen on
-  // the training subject's clips (CMU 07, PERFORMANCE.md).
+  // across a whole walk. Across: the MHT's error there, 15 mm. These and
+  // the acceleration were chosen over synthetic clips of CMU 07 and 39 and
+  // the chained long walk (PERFORMANCE.md, "Smoothing the trajectory").
   double along_ray_sd_mm = 200.0;
   double across_ray_sd_mm = 15.0;
   // White acceleration noise of the walker's mean horizontal velocity
