@@ -203,14 +203,15 @@ nlohmann::json TrackResult::ToJson() const {
     json["subject_calibration"]["placement_depth_scale"] = placement_depth_scale;
   }
   json["trajectory_smoothing"] = nlohmann::json(nullptr);
-  if (smoothed) {
+  if (smoothing) {
+    const TrajectorySmootherOptions& o = smoothing->options;
     json["trajectory_smoothing"] = {
-        {"along_ray_sd_mm", smoother.along_ray_sd_mm},
-        {"across_ray_sd_mm", smoother.across_ray_sd_mm},
-        {"acceleration_sd_mm_s2", smoother.acceleration_sd_mm_s2},
-        {"maneuver_acceleration_sd_mm_s2", smoother.maneuver_acceleration_sd_mm_s2},
-        {"passes", smoothing_passes},
-        {"maneuver_frames", maneuver_frames}};
+        {"along_ray_sd_mm", o.along_ray_sd_mm},
+        {"across_ray_sd_mm", o.across_ray_sd_mm},
+        {"acceleration_sd_mm_s2", o.acceleration_sd_mm_s2},
+        {"maneuver_acceleration_sd_mm_s2", o.maneuver_acceleration_sd_mm_s2},
+        {"passes", smoothing->passes},
+        {"maneuver_frames", smoothing->maneuver_frames}};
   }
   double total_ms = 0;
   int absent = 0, foreground_everywhere = 0;
@@ -573,10 +574,7 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
     frame.pose.pelvis_mm = smoothed.pelvis_mm[f];
     body.Pose(frame.pose, nullptr, &frame.markers);
   }
-  result->smoothed = true;
-  result->smoother = options;
-  result->smoothing_passes = smoothed.passes;
-  result->maneuver_frames = smoothed.maneuver_frames;
+  result->smoothing = TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames};
 }
 
 void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,

@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "llctrack/util/error.h"
 
@@ -35,18 +36,29 @@ Matrix4 ProcessNoise(double dt, double acceleration_sd) {
   return acceleration_sd * acceleration_sd * g * g.transpose();
 }
 
+// The horizontal unit direction across the ray from the camera through
+// `position` (the well-seen coordinate); none at the camera itself, where
+// the ray is undefined.
+std::optional<Eigen::Vector2d> AcrossRay(const Eigen::Vector2d& position,
+                                         const Eigen::Vector2d& camera) {
+  const Eigen::Vector2d offset = position - camera;
+  if (offset.norm() < 1e-9) return std::nullopt;
+  const Eigen::Vector2d ray = offset.normalized();
+  return Eigen::Vector2d(-ray.y(), ray.x());
+}
+
 // The measurement's covariance: along_sd along the horizontal ray from the
 // camera through `position`, across_sd across it (isotropic along_sd at the
-// camera itself, where the ray is undefined).
+// camera itself).
 Eigen::Matrix2d MeasurementNoise(const Eigen::Vector2d& position, const Eigen::Vector2d& camera,
                                  const TrajectorySmootherOptions& options) {
-  const Eigen::Vector2d offset = position - camera;
   const double along = options.along_ray_sd_mm * options.along_ray_sd_mm;
-  if (offset.norm() < 1e-9) return along * Eigen::Matrix2d::Identity();
-  const Eigen::Vector2d ray = offset.normalized();
-  const Eigen::Vector2d across_ray(-ray.y(), ray.x());
+  const std::optional<Eigen::Vector2d> across_ray = AcrossRay(position, camera);
+  if (!across_ray) return along * Eigen::Matrix2d::Identity();
   const double across = options.across_ray_sd_mm * options.across_ray_sd_mm;
-  return along * ray * ray.transpose() + across * across_ray * across_ray.transpose();
+  // along * ray ray^T + across * a a^T, with ray ray^T = I - a a^T.
+  const Eigen::Matrix2d across_projection = *across_ray * across_ray->transpose();
+  return along * (Eigen::Matrix2d::Identity() - across_projection) + across * across_projection;
 }
 
 void Update(const Eigen::Vector2d& measured, const Eigen::Matrix2d& noise, Gaussian* state) {
@@ -119,10 +131,9 @@ std::vector<bool> ManeuverFrames(const std::vector<TrackedPelvis>& frames,
   for (int t = 0; t < n; ++t) {
     if (!frames[t].measured) continue;
     const Eigen::Vector2d measured = Horizontal(frames[t].pelvis_mm);
-    const Eigen::Vector2d offset = measured - camera;
-    if (offset.norm() < 1e-9) continue;
-    const Eigen::Vector2d across(-offset.normalized().y(), offset.normalized().x());
-    const double residual = across.dot(measured - smoothed[t]);
+    const std::optional<Eigen::Vector2d> across = AcrossRay(measured, camera);
+    if (!across) continue;
+    const double residual = across->dot(measured - smoothed[t]);
     squared[t] = residual * residual;
   }
   const double limit = options.maneuver_threshold * options.across_ray_sd_mm;

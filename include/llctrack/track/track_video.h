@@ -167,10 +167,14 @@ struct TrackResult {
   nlohmann::json init_report = nlohmann::json::object();  // --init auto's search
   std::optional<SubjectCalibration> calibration;  // when the subject was measured
   double placement_depth_scale = 1.0;  // FrameTracker::CalibratePlacement's, or 1
-  bool smoothed = false;               // the pelvis trajectory was smoothed
-  TrajectorySmootherOptions smoother;  // with these options
-  int smoothing_passes = 0;            // SmoothedTrajectory's passes and manoeuvre frames
-  int maneuver_frames = 0;
+  // When the pelvis trajectory was smoothed: the smoother's options and its
+  // SmoothedTrajectory's passes and manoeuvre frames.
+  struct Smoothing {
+    TrajectorySmootherOptions options;
+    int passes = 0;
+    int maneuver_frames = 0;
+  };
+  std::optional<Smoothing> smoothing;
   std::vector<FrameResult> frames;
 
   // markers.csv's table (eval/marker_table.h), frames 0..F-1.
