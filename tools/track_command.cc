@@ -38,6 +38,7 @@ struct TrackArgs {
   int threads = 0;
   bool no_ground_contact = false;
   bool no_smooth = false;
+  bool no_heading_guide = false;
   bool calibrate_subject = false;
 };
 
@@ -73,10 +74,12 @@ Skeleton ReadSubjectSkeleton(const TrackArgs& args) {
   return ReadMotionFile(path).skeleton;
 }
 
+// `elapsed_s` since this pass began.
 void PrintProgress(const FrameResult& frame, int total, double elapsed_s) {
   const double fps = elapsed_s > 0 ? (frame.frame + 1) / elapsed_s : 0.0;
-  std::fprintf(stderr, "\rtrack: frame %d/%d  %.1f frames/s  cost %.3f%s   ", frame.frame + 1, total,
-               fps, frame.cost, frame.person_absent ? "  (person absent)" : "");
+  std::fprintf(stderr, "\rtrack%s: frame %d/%d  %.1f frames/s  cost %.3f%s   ",
+               frame.guided ? " (heading-guided pass)" : "", frame.frame + 1, total, fps,
+               frame.cost, frame.person_absent ? "  (person absent)" : "");
 }
 
 void RunTrack(const TrackArgs& args) {
@@ -93,6 +96,7 @@ void RunTrack(const TrackArgs& args) {
   options.seed = args.seed;
   options.ground_contact = !args.no_ground_contact;
   options.smooth_trajectory = !args.no_smooth;
+  options.guide_heading = !args.no_heading_guide;
   options.calibrate_subject = args.calibrate_subject;
   options.max_frames = args.frames;
   if (args.frames < 0) throw Error("--frames: must be >= 0");
@@ -124,9 +128,15 @@ void RunTrack(const TrackArgs& args) {
   input.background_path = args.background;
 
   const auto start = std::chrono::steady_clock::now();
-  options.progress = [start](const FrameResult& frame, int total) {
-    PrintProgress(frame, total,
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  auto pass_start = start;
+  options.progress = [&pass_start](const FrameResult& frame, int total) {
+    if (frame.guided && frame.frame == 0) {
+      std::fputc('\n', stderr);  // the first pass's line stays
+      pass_start = std::chrono::steady_clock::now();
+    }
+    PrintProgress(
+        frame, total,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - pass_start).count());
   };
   const TrackResult result = TrackVideo(options, model, body, input, init);
   std::fputc('\n', stderr);
@@ -178,7 +188,11 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_flag("--no-smooth", args->no_smooth,
                 "write the tracker's own per-frame pelvis: by default the pelvis trajectory is "
                 "smoothed over the whole video (its depth along the viewing ray follows the walk's "
-                "bearings)");
+                "bearings); also turns the heading guide off");
+  cmd->add_flag("--no-heading-guide", args->no_heading_guide,
+                "mht: never track a second time; by default, when the smoothed trajectory's "
+                "direction of travel and the tracked heading disagree (a missed turn), the video "
+                "is tracked again with that direction as a prior on the heading");
   cmd->callback([args] { RunTrack(*args); });
 }
 

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "llctrack/track/sampling.h"
+#include "llctrack/util/angle.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -130,6 +131,14 @@ MhtTracker::MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clu
   }
 }
 
+void MhtTracker::SetHeadingPrior(std::optional<HeadingPrior> prior) {
+  if (prior) {
+    LLCTRACK_CHECK(prior->sd_rad > 0 && std::isfinite(prior->sd_rad) &&
+                   std::isfinite(prior->heading_rad));
+  }
+  heading_prior_ = prior;
+}
+
 int MhtTracker::MostLikelyCluster(const Eigen::VectorXd& g) const {
   int best = 0;
   double best_log = -std::numeric_limits<double>::infinity();
@@ -241,12 +250,20 @@ Eigen::MatrixXd MhtTracker::SampleAround(int mode_index, const Eigen::VectorXd& 
 // pelvis_sd_mm, heading heading_sd_rad, g seed_scale^2 x its cluster's
 // covariance). Without the prior term a local search that wanders off the
 // prediction would be judged by the likelihood alone, and ambiguous
-// directions (monocular depth) would drift.
+// directions (monocular depth) would drift. A heading prior's term
+// (SetHeadingPrior) is added whatever prior_weight says.
 Eigen::VectorXd MhtTracker::Energies(int mode_index, const Eigen::MatrixXd& states,
                                      const Eigen::VectorXd& costs) const {
   const MhtMode& mode = modes_[mode_index];
   const ClusterCache& cluster = cache_[predicted_clusters_[mode_index]];
   Eigen::VectorXd energies = costs / options_.temperature;
+  if (heading_prior_) {
+    const double inverse_variance = 1.0 / (heading_prior_->sd_rad * heading_prior_->sd_rad);
+    for (Eigen::Index k = 0; k < states.cols(); ++k) {
+      const double off = WrapAngle(states(kStateHeadingRow, k) - heading_prior_->heading_rad);
+      energies[k] += 0.5 * off * off * inverse_variance;
+    }
+  }
   if (options_.prior_weight == 0) return energies;
   const double pelvis_var = std::max(options_.pelvis_sd_mm * options_.pelvis_sd_mm, 1e-12);
   const double heading_var = std::max(options_.heading_sd_rad * options_.heading_sd_rad, 1e-12);

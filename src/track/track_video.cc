@@ -87,6 +87,7 @@ nlohmann::json FrameJson(const FrameResult& frame) {
   json["pelvis_mm"] = ToStd(frame.pose.pelvis_mm);
   json["tracked_pelvis_mm"] = ToStd(frame.tracked_pelvis_mm);
   json["heading_rad"] = frame.pose.heading_rad;
+  if (frame.guide_heading_rad) json["guide_heading_rad"] = *frame.guide_heading_rad;
   return json;
 }
 
@@ -159,7 +160,10 @@ bool TrackOptions::Check(std::string* error) const {
   if (!likelihood_options.Check(error) || !observation.Check(error) || !silhouette.Check(error)) {
     return false;
   }
-  if (!mht.Check(error) || !auto_init.Check(error) || !calibration.Check(error)) return false;
+  if (!mht.Check(error) || !auto_init.Check(error) || !calibration.Check(error) ||
+      !heading_guide.Check(error)) {
+    return false;
+  }
   if (!smoother.Check(error)) return false;
   // Pose dims are only known with the model; the diffusion is filled in then.
   if (pf.particles < 1 || gplvm_pf.particles < 1) return fail("track: particles must be >= 1");
@@ -213,7 +217,22 @@ nlohmann::json TrackResult::ToJson() const {
         {"passes", smoothing->passes},
         {"maneuver_frames", smoothing->maneuver_frames}};
   }
+  json["heading_guide"] = nlohmann::json(nullptr);
   double total_ms = 0;
+  if (heading_guide) {
+    const HeadingGuideRecord& g = *heading_guide;
+    json["heading_guide"] = {
+        {"triggered", g.triggered},
+        {"trigger_deg", g.options.trigger_deg},
+        {"sd_rad", g.options.sd_rad},
+        {"first_pass_max_disagreement_deg", g.first_pass_max_disagreement_rad * 180.0 / M_PI},
+        {"second_pass_max_disagreement_deg",
+         g.triggered ? nlohmann::json(g.second_pass_max_disagreement_rad * 180.0 / M_PI)
+                     : nlohmann::json(nullptr)},
+        {"guided_frames", g.guided_frames},
+        {"first_pass_ms", g.first_pass_ms}};
+    total_ms += g.first_pass_ms;
+  }
   int absent = 0, foreground_everywhere = 0;
   nlohmann::json list = nlohmann::json::array();
   for (const FrameResult& frame : frames) {
@@ -382,6 +401,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
     estimate.summary["initial"] = true;
   } else if (measurable) {
     searched = Redetect(observation);
+    if (mht_) mht_->SetHeadingPrior(GuidePriorAt(frame));
     estimate = tracker_->Update(cost_->For(observation), rng_);
   } else {
     estimate = tracker_->Predict(rng_);
@@ -405,6 +425,18 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   result.summary = estimate.summary;
   if (searched) result.summary["lost_search"] = true;
   return result;
+}
+
+void FrameTracker::SetHeadingGuide(std::vector<std::optional<double>> heading_rad, double sd_rad) {
+  LLCTRACK_CHECK(sd_rad > 0 && std::isfinite(sd_rad));
+  heading_guide_ = std::move(heading_rad);
+  heading_guide_sd_rad_ = sd_rad;
+}
+
+std::optional<MhtTracker::HeadingPrior> FrameTracker::GuidePriorAt(int frame) const {
+  if (frame < 0 || frame >= static_cast<int>(heading_guide_.size()) || !heading_guide_[frame])
+    return std::nullopt;
+  return MhtTracker::HeadingPrior{*heading_guide_[frame], heading_guide_sd_rad_};
 }
 
 // The last estimate's pose placed where the silhouette is
@@ -483,11 +515,24 @@ std::optional<double> FrameTracker::TurnHeading() const {
   return travel_heading;
 }
 
-TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
+namespace {
+
+// One pass over the video. The shape measured on frame 0 (when asked) is
+// kept in `measured_body` for the smoothing and the outputs.
+struct TrackPass {
+  TrackResult result;
+  Camera camera;  // the video's frames' calibration
+  std::optional<BodyModel> measured_body;
+  double total_ms = 0;  // every frame's tracking and observation time
+
+  const BodyModel& Body(const BodyModel& given) const {
+    return measured_body ? *measured_body : given;
+  }
+};
+
+TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,
-                       const std::optional<PoseState>& init) {
-  std::string error;
-  if (!options.Check(&error)) throw Error(error);
+                       const std::optional<PoseState>& init, const HeadingGuide* guide) {
   cv::VideoCapture video = OpenVideo(input.video_path);
   double fps = video.get(cv::CAP_PROP_FPS);
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
@@ -495,35 +540,33 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
   if (options.max_frames > 0 && (total <= 0 || options.max_frames < total)) total = options.max_frames;
 
   SilhouetteExtractor extractor = MakeExtractor(input, options.silhouette);
-  TrackResult result;
+  TrackPass pass;
+  TrackResult& result = pass.result;
   result.method = TrackMethodName(options.method);
   result.likelihood = options.likelihood;
   result.fps = fps;
   result.auto_init = !init.has_value();
 
-  Camera camera;
   cv::Mat frame_bgr;
-  std::optional<BodyModel> measured_body;
-  const BodyModel* tracked_body = &body;
   std::unique_ptr<FrameTracker> tracker;
   for (int f = 0; options.max_frames == 0 || f < options.max_frames; ++f) {
     ThrowIfStopRequested();
     if (!video.read(frame_bgr) || frame_bgr.empty()) break;
-    if (f == 0) camera = CameraForFrames(input.camera, frame_bgr.size(), input.video_path);
+    if (f == 0) pass.camera = CameraForFrames(input.camera, frame_bgr.size(), input.video_path);
     const auto start = std::chrono::steady_clock::now();
     const Observation observation =
-        MakeObservation(extractor.Extract(frame_bgr), camera, options.observation);
+        MakeObservation(extractor.Extract(frame_bgr), pass.camera, options.observation);
     const double observation_ms = MillisecondsSince(start);
     if (f == 0) {
       if (init && options.calibrate_subject) {
         const auto likelihood = MakeLikelihood(options.likelihood, options.likelihood_options);
         result.calibration =
             CalibrateSubject(observation, body, *init, likelihood.get(), options.calibration);
-        measured_body.emplace(body.skeleton(), body.pose_parameterization(),
-                              result.calibration->subject);
-        tracked_body = &*measured_body;
+        pass.measured_body.emplace(body.skeleton(), body.pose_parameterization(),
+                                   result.calibration->subject);
       }
-      tracker = std::make_unique<FrameTracker>(options, model, *tracked_body, 1.0 / fps);
+      tracker = std::make_unique<FrameTracker>(options, model, pass.Body(body), 1.0 / fps);
+      if (guide) tracker->SetHeadingGuide(guide->heading_rad, options.heading_guide.sd_rad);
       if (init) {
         tracker->Initialize(*init);
         if (options.calibrate_subject)
@@ -534,15 +577,63 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
     }
     FrameResult frame = tracker->Track(f, observation);
     frame.observation_ms = observation_ms;
+    if (guide) {
+      frame.guided = true;
+      if (f < static_cast<int>(guide->heading_rad.size()))
+        frame.guide_heading_rad = guide->heading_rad[f];
+    }
+    pass.total_ms += frame.ms + frame.observation_ms;
     if (options.progress) options.progress(frame, total);
     result.frames.push_back(std::move(frame));
   }
   if (result.frames.empty()) ThrowFileError(input.video_path, "the video has no frames");
-  if (options.smooth_trajectory) {
-    const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / fps).dynamics;
-    SmoothTrajectory(options.smoother, dynamics, camera, init.has_value(), *tracked_body, &result);
+  return pass;
+}
+
+HeadingGuide GuideFromTrack(const TrackResult& result, const GlobalDynamics& dynamics,
+                            const HeadingGuideOptions& options) {
+  std::vector<Eigen::Vector3d> pelvis;
+  std::vector<double> heading;
+  for (const FrameResult& frame : result.frames) {
+    pelvis.push_back(frame.pose.pelvis_mm);
+    heading.push_back(frame.pose.heading_rad);
   }
-  return result;
+  return MakeHeadingGuide(pelvis, heading, 1.0 / result.fps, dynamics, options);
+}
+
+}  // namespace
+
+TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
+                       const BodyModel& body, const VideoInput& input,
+                       const std::optional<PoseState>& init) {
+  std::string error;
+  if (!options.Check(&error)) throw Error(error);
+  TrackPass first = RunTrackPass(options, model, body, input, init, nullptr);
+  if (!options.smooth_trajectory) return std::move(first.result);
+  const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / first.result.fps).dynamics;
+  SmoothTrajectory(options.smoother, dynamics, first.camera, init.has_value(), first.Body(body),
+                   &first.result);
+  if (options.method != TrackMethod::kMht || !options.guide_heading) return std::move(first.result);
+  const HeadingGuide guide = GuideFromTrack(first.result, dynamics, options.heading_guide);
+  TrackResult::HeadingGuideRecord record;
+  record.options = options.heading_guide;
+  record.first_pass_max_disagreement_rad = guide.max_disagreement_rad;
+  record.triggered = guide.triggered;
+  if (!guide.triggered) {
+    first.result.heading_guide = record;
+    return std::move(first.result);
+  }
+  TrackPass second = RunTrackPass(options, model, body, input, init, &guide);
+  SmoothTrajectory(options.smoother, dynamics, second.camera, init.has_value(), second.Body(body),
+                   &second.result);
+  record.first_pass_ms = first.total_ms;
+  record.guided_frames =
+      static_cast<int>(std::count_if(guide.heading_rad.begin(), guide.heading_rad.end(),
+                                     [](const std::optional<double>& h) { return h.has_value(); }));
+  record.second_pass_max_disagreement_rad =
+      GuideFromTrack(second.result, dynamics, options.heading_guide).max_disagreement_rad;
+  second.result.heading_guide = record;
+  return std::move(second.result);
 }
 
 void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,

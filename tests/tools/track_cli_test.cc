@@ -115,11 +115,19 @@ TEST_F(TrackCli, MhtWritesMarkersBvhAndTrackJson) {
 TEST_F(TrackCli, SmoothingMovesOnlyThePelvisAndKeepsTheTrackersOwn) {
   const fs::path model = LearnTinyModel();
   const fs::path smoothed = Track(model, "mht", "smoothed");
+  const std::string smoothed_stderr = last_stderr_;
   const fs::path raw = Track(model, "mht", "raw", "--no-smooth");
   const nlohmann::json s = nlohmann::json::parse(ReadText(smoothed / "track.json"));
   const nlohmann::json r = nlohmann::json::parse(ReadText(raw / "track.json"));
   EXPECT_TRUE(s["trajectory_smoothing"].is_object());
   EXPECT_TRUE(r["trajectory_smoothing"].is_null());
+  // The tiny clip walks straight: the heading guide is considered (after
+  // smoothing only) and finds no missed turn, so there is one pass.
+  ASSERT_TRUE(s["heading_guide"].is_object());
+  EXPECT_FALSE(s["heading_guide"]["triggered"].get<bool>());
+  EXPECT_LT(s["heading_guide"]["first_pass_max_disagreement_deg"].get<double>(), 20.0);
+  EXPECT_EQ(smoothed_stderr.find("heading-guided"), std::string::npos) << smoothed_stderr;
+  EXPECT_TRUE(r["heading_guide"].is_null());
   const MarkerTable sm = ReadMarkerCsv((smoothed / "markers.csv").string());
   const MarkerTable rm = ReadMarkerCsv((raw / "markers.csv").string());
   double moved = 0;

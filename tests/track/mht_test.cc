@@ -277,6 +277,45 @@ TEST(MhtTest, EstimatePelvisIsTheModesWeightedMean) {
   EXPECT_LT(std::min(std::abs(offset), std::abs(offset - 200.0)), 30.0);
 }
 
+// Two equally good headings, 0.6 rad apart (the silhouette's ambiguity at a
+// turn): a mode on each. A heading prior at the second makes its mode the
+// heaviest and the estimate face that way; without one the first mode,
+// its own prediction's, keeps its share.
+TEST(MhtTest, HeadingPriorDecidesBetweenEquallyGoodHeadings) {
+  std::vector<Eigen::VectorXd> poses(2, Eigen::Vector2d(0.0, 0.0));
+  ToyProblem problem = MakeProblem(poses);
+  ToyProblem turned = problem;
+  turned.targets[1][kStateHeadingRow] += 0.6;
+  const BatchCost either = [&](const Eigen::MatrixXd& states) {
+    return Eigen::VectorXd(problem.CostAt(1)(states).cwiseMin(turned.CostAt(1)(states)));
+  };
+  auto run = [&](std::optional<MhtTracker::HeadingPrior> prior) {
+    MhtOptions options = ToyOptions();
+    options.redetect_modes = 0;
+    MhtTracker tracker(options, LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+    Eigen::VectorXd start = problem.targets[0];
+    Eigen::VectorXd start_turned = start;
+    start_turned[kStateHeadingRow] += 0.6;
+    tracker.InitializeModes({start, start_turned});
+    tracker.SetHeadingPrior(prior);
+    std::mt19937_64 rng(5);
+    return tracker.Update(either, rng);
+  };
+  const double turned_heading = turned.targets[1][kStateHeadingRow];
+  const FrameEstimate guided = run(MhtTracker::HeadingPrior{turned_heading, 0.2});
+  EXPECT_NEAR(guided.state[kStateHeadingRow], turned_heading, 0.05);
+  double heaviest = 0;
+  for (const auto& mode : guided.summary["modes"]) {
+    heaviest = std::max(heaviest, mode["weight"].get<double>());
+  }
+  EXPECT_GT(heaviest, 0.9);  // the prior's 0.5 (0.6 / 0.2)^2 = 4.5 energy gap: e^-4.5 = 0.011
+  // A prior a full turn away is the same prior.
+  const FrameEstimate wrapped = run(MhtTracker::HeadingPrior{turned_heading + 2 * M_PI, 0.2});
+  EXPECT_NEAR(wrapped.state[kStateHeadingRow], guided.state[kStateHeadingRow], 1e-12);
+  const FrameEstimate free = run(std::nullopt);
+  EXPECT_NEAR(free.state[kStateHeadingRow], problem.targets[1][kStateHeadingRow], 0.05);
+}
+
 TEST(MhtTest, InvalidOptionsAndClustersAreErrors) {
   EXPECT_THROW(MhtTracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(0.04),
                           LatentFlow(Eigen::MatrixXd::Zero(3, 4), Eigen::MatrixXd::Zero(3, 4))),

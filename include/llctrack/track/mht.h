@@ -29,6 +29,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -225,6 +226,18 @@ class MhtTracker : public Tracker {
   void SetRedetections(std::vector<Eigen::VectorXd> states) { redetections_ = std::move(states); }
   FrameEstimate Predict(std::mt19937_64& rng) override;
 
+  // A prior on the heading from outside the tracker (beyond the paper): every
+  // later Update adds 0.5 (wrap(heading - heading_rad) / sd_rad)^2 to each
+  // sample's energy, so it steers both the local search and the modes'
+  // weights (Eq. 11), until it is replaced or cleared (nullopt). E.g. the
+  // direction of travel of a first pass's smoothed trajectory
+  // (track/heading_guide.h).
+  struct HeadingPrior {
+    double heading_rad = 0.0;
+    double sd_rad = 0.1;  // > 0
+  };
+  void SetHeadingPrior(std::optional<HeadingPrior> prior);
+
   const std::vector<MhtMode>& modes() const { return modes_; }
   // The cluster most responsible for latent point g (max P(s) N(g; kappa_s, Sigma_s)).
   int MostLikelyCluster(const Eigen::VectorXd& g) const;
@@ -269,6 +282,7 @@ class MhtTracker : public Tracker {
   std::vector<Eigen::VectorXd> previous_states_;
   std::vector<int> predicted_clusters_;  // cluster of each predicted mode
   std::vector<Eigen::VectorXd> redetections_;  // for the next Update
+  std::optional<HeadingPrior> heading_prior_;
   int next_id_ = 0;
 };
 

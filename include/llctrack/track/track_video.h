@@ -37,6 +37,7 @@
 #include "llctrack/likelihood/likelihood.h"
 #include "llctrack/likelihood/observation.h"
 #include "llctrack/track/auto_init.h"
+#include "llctrack/track/heading_guide.h"
 #include "llctrack/track/hypothesis_cost.h"
 #include "llctrack/track/mht.h"
 #include "llctrack/track/motion_priors.h"
@@ -68,6 +69,10 @@ struct FrameResult {
   int evaluations = 0;         // hypotheses scored
   double ms = 0;               // tracker step (prediction, scoring, update), milliseconds
   double observation_ms = 0;   // silhouette + observation
+  // Tracked in the heading-guided second pass (TrackOptions::guide_heading),
+  // with this frame's guide heading when it had one.
+  bool guided = false;
+  std::optional<double> guide_heading_rad;
   nlohmann::json summary = nlohmann::json::object();  // modes / particles (tracker-specific)
 };
 
@@ -134,6 +139,19 @@ struct TrackOptions {
   // per-frame estimates, as online tracking gives them.
   bool smooth_trajectory = true;
   TrajectorySmootherOptions smoother;
+  // MHT only, with smooth_trajectory: when the smoothed trajectory's
+  // direction of travel and the tracked heading disagree
+  // (track/heading_guide.h: a turn the tracker did not follow), the video is
+  // tracked a second time with each frame's travel heading as a prior on
+  // the MHT's heading (MhtTracker::SetHeadingPrior), and smoothed again; the
+  // second pass is the result. On the 52 CMU 39 clip runs (straight walks)
+  // it never triggers, so their results and speed are the first pass's; on
+  // the chained long walk (4 cameras, seed 1) the mean error per run fell
+  // from 114-153 mm to 102-115, the frames over 200 mm from 12-35 % to
+  // 11-13 %, at twice the tracking time (docs/PERFORMANCE.md, "The heading
+  // guide"). false: one pass, as before.
+  bool guide_heading = true;
+  HeadingGuideOptions heading_guide;
   // A frame is "person absent" when its silhouette covers less than this
   // fraction of the likelihood image (0.001 of 160 x 120 = 19 pixels).
   double min_person_area_fraction = 0.001;
@@ -175,6 +193,19 @@ struct TrackResult {
     int maneuver_frames = 0;
   };
   std::optional<Smoothing> smoothing;
+  // When the heading guide was considered (MHT, smoothed): whether it
+  // triggered a second pass, the first pass's largest disagreement and, after
+  // a second pass, its own, the frames it guided and the first pass's time
+  // (counted in the timing: the result cost both passes).
+  struct HeadingGuideRecord {
+    HeadingGuideOptions options;
+    bool triggered = false;
+    double first_pass_max_disagreement_rad = 0.0;
+    double second_pass_max_disagreement_rad = 0.0;
+    int guided_frames = 0;
+    double first_pass_ms = 0.0;
+  };
+  std::optional<HeadingGuideRecord> heading_guide;
   std::vector<FrameResult> frames;
 
   // markers.csv's table (eval/marker_table.h), frames 0..F-1.
@@ -216,6 +247,11 @@ class FrameTracker {
   // One frame (call Initialize* first).
   FrameResult Track(int frame, const Observation& observation);
 
+  // A heading prior per frame for the MHT (MhtTracker::SetHeadingPrior with
+  // sd_rad), by the frame index given to Track(); frames without a heading,
+  // or beyond the vector, are not guided. Other methods ignore it.
+  void SetHeadingGuide(std::vector<std::optional<double>> heading_rad, double sd_rad);
+
   const Tracker& tracker() const { return *tracker_; }
   HypothesisCost& cost() { return *cost_; }
 
@@ -247,10 +283,13 @@ class FrameTracker {
   int frames_since_search_ = 0;
   PoseState initial_pose_;
   double placement_depth_scale_ = 1.0;  // CalibratePlacement's ratio
+  std::vector<std::optional<double>> heading_guide_;  // SetHeadingGuide's
+  double heading_guide_sd_rad_ = 0.0;
   // True when the lost-track search ran.
   bool Redetect(const Observation& observation);
   std::optional<double> TurnHeading() const;
   bool TrackLooksLost() const;
+  std::optional<MhtTracker::HeadingPrior> GuidePriorAt(int frame) const;
 };
 
 // The video to track and how to see the person in it.
@@ -262,7 +301,9 @@ struct VideoInput {
 
 // Tracks the video from `init` (or, when absent, by --init auto on frame 0),
 // with `body`'s subject first measured on frame 0 when
-// options.calibrate_subject and `init` is given. Throws llctrack::Error when
+// options.calibrate_subject and `init` is given; then smooths the trajectory
+// and, for the MHT at a turn it missed, tracks the video again guided by the
+// heading of travel (TrackOptions::smooth_trajectory, guide_heading). Throws llctrack::Error when
 // a file cannot be read, the camera's aspect ratio differs from the video's,
 // or the person is absent from frame 0 with automatic initialisation.
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
