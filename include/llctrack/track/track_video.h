@@ -148,8 +148,10 @@ struct TrackOptions {
   // it never triggers, so their results and speed are the first pass's; on
   // the chained long walk (4 cameras, seed 1) the mean error per run fell
   // from 114-153 mm to 102-115, the frames over 200 mm from 12-35 % to
-  // 11-13 %, at twice the tracking time (docs/PERFORMANCE.md, "The heading
-  // guide"). false: one pass, as before.
+  // 11-13 %, at twice the tracking time; on a second seed the heading and
+  // pose were again corrected (heading 14-27 -> 12-14 degrees off per run)
+  // but the depth came out worse and the total rose (102-133 -> 114-142 mm;
+  // docs/PERFORMANCE.md, "The heading guide"). false: one pass, as before.
   bool guide_heading = true;
   HeadingGuideOptions heading_guide;
   // A frame is "person absent" when its silhouette covers less than this
