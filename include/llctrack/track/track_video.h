@@ -145,7 +145,8 @@ struct TrackOptions {
   // tracked a second time with each frame's travel heading as a prior on
   // the MHT's heading (MhtTracker::SetHeadingPrior), and smoothed again; the
   // second pass is the result. On the 52 CMU 39 clip runs (straight walks)
-  // it never triggers, so their results and speed are the first pass's; on
+  // it never triggers, so their results and speed are the first pass's (on
+  // a second seed it triggers on 3 of 52, pooled 61.4 -> 61.0 mm); on
   // the chained long walk (4 cameras, seed 1) the mean error per run fell
   // from 114-153 mm to 102-115, the frames over 200 mm from 12-35 % to
   // 11-13 %, at twice the tracking time; on a second seed the heading and
