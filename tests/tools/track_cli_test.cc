@@ -15,10 +15,14 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.h"
+#include "llctrack/body/init_pose.h"
 #include "llctrack/body/subject.h"
+#include "llctrack/camera/camera.h"
 #include "llctrack/eval/marker_error.h"
 #include "llctrack/eval/marker_table.h"
+#include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/bvh.h"
+#include "llctrack/track/track_video.h"
 
 namespace llctrack::testing {
 namespace {
@@ -147,6 +151,53 @@ TEST_F(TrackCli, SmoothingMovesOnlyThePelvisAndKeepsTheTrackersOwn) {
     }
   }
   EXPECT_GT(moved, 0.1) << "the smoother moved no frame";
+}
+
+// The heading-guided second pass, through the library with the trigger at 0
+// degrees (so the tiny straight clip takes it): the result is the second
+// pass's, every walking frame carries its guide heading, the timing counts
+// both passes, and the same seed gives the same result.
+TEST_F(TrackCli, ForcedHeadingGuideRunsASecondPassDeterministically) {
+  const fs::path model_path = LearnTinyModel();
+  const TrackingModel model = LoadTrackingModel(model_path.string(), {});
+  const Skeleton skeleton = ReadAsf(AssetPath("cmu/amc/39/39.asf"));
+  const BodyModel body(skeleton, model.pose, ReadSubjectJson((clip_ / "subject.json").string()));
+  const PoseState init = ReadInitJson((clip_ / "init.json").string(), model.pose);
+  VideoInput input;
+  input.video_path = (clip_ / "cam0" / "video.mp4").string();
+  input.camera = ReadCameraYaml((clip_ / "cam0" / "camera.yaml").string());
+  input.background_path = (clip_ / "cam0" / "background.png").string();
+  TrackOptions options;
+  options.SetResolution(80, 60);
+  options.heading_guide.trigger_deg = 0.0;
+  options.heading_guide.half_window = 2;  // 8 frames: the windows must fit
+  options.heading_guide.trigger_window = 3;
+  const TrackResult guided = TrackVideo(options, model, body, input, init);
+  ASSERT_TRUE(guided.heading_guide.has_value());
+  EXPECT_TRUE(guided.heading_guide->triggered);
+  EXPECT_GT(guided.heading_guide->first_pass_ms, 0.0);
+  EXPECT_EQ(guided.heading_guide->guided_frames, kFrames);
+  ASSERT_EQ(guided.frames.size(), static_cast<size_t>(kFrames));
+  double second_pass_ms = 0;
+  for (const FrameResult& frame : guided.frames) {
+    EXPECT_TRUE(frame.guided);
+    EXPECT_TRUE(frame.guide_heading_rad.has_value()) << frame.frame;
+    second_pass_ms += frame.ms + frame.observation_ms;
+  }
+  const nlohmann::json json = guided.ToJson();
+  EXPECT_TRUE(json["heading_guide"]["triggered"].get<bool>());
+  EXPECT_NEAR(json["timing"]["mean_ms_per_frame"].get<double>(),
+              (second_pass_ms + guided.heading_guide->first_pass_ms) / kFrames, 1e-6);
+  EXPECT_TRUE(json["frames"][1].contains("guide_heading_rad"));
+
+  const TrackResult again = TrackVideo(options, model, body, input, init);
+  for (int f = 0; f < kFrames; ++f) {
+    EXPECT_EQ(again.frames[f].markers.ToVector(), guided.frames[f].markers.ToVector()) << f;
+  }
+  options.guide_heading = false;
+  const TrackResult single = TrackVideo(options, model, body, input, init);
+  EXPECT_FALSE(single.heading_guide.has_value());
+  EXPECT_FALSE(single.frames[1].guided);
 }
 
 // Measured at 80 x 60 with the one-clip model: MHT 35-40 mm over seeds 1-4
