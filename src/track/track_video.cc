@@ -530,16 +530,26 @@ struct TrackPass {
   }
 };
 
+// What a second pass takes from the first: the guide, and the shape the
+// first measured on frame 0 (the same frame and pose give the same shape).
+struct GuidedPass {
+  const HeadingGuide& guide;
+  const TrackPass& first;
+};
+
+// `extractor` serves every pass: a background image, or a MOG2 model learned
+// from the video and then frozen, so the silhouettes are the same each time.
 TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,
-                       const std::optional<PoseState>& init, const HeadingGuide* guide) {
+                       const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
+                       const GuidedPass* guided) {
+  const HeadingGuide* guide = guided ? &guided->guide : nullptr;
   cv::VideoCapture video = OpenVideo(input.video_path);
   double fps = video.get(cv::CAP_PROP_FPS);
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
   int total = static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT));
   if (options.max_frames > 0 && (total <= 0 || options.max_frames < total)) total = options.max_frames;
 
-  SilhouetteExtractor extractor = MakeExtractor(input, options.silhouette);
   TrackPass pass;
   TrackResult& result = pass.result;
   result.method = TrackMethodName(options.method);
@@ -555,10 +565,13 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
     if (f == 0) pass.camera = CameraForFrames(input.camera, frame_bgr.size(), input.video_path);
     const auto start = std::chrono::steady_clock::now();
     const Observation observation =
-        MakeObservation(extractor.Extract(frame_bgr), pass.camera, options.observation);
+        MakeObservation(extractor->Extract(frame_bgr), pass.camera, options.observation);
     const double observation_ms = MillisecondsSince(start);
     if (f == 0) {
-      if (init && options.calibrate_subject) {
+      if (guided && guided->first.measured_body) {
+        result.calibration = guided->first.result.calibration;
+        pass.measured_body = guided->first.measured_body;
+      } else if (init && options.calibrate_subject) {
         const auto likelihood = MakeLikelihood(options.likelihood, options.likelihood_options);
         result.calibration =
             CalibrateSubject(observation, body, *init, likelihood.get(), options.calibration);
@@ -608,7 +621,8 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
                        const std::optional<PoseState>& init) {
   std::string error;
   if (!options.Check(&error)) throw Error(error);
-  TrackPass first = RunTrackPass(options, model, body, input, init, nullptr);
+  SilhouetteExtractor extractor = MakeExtractor(input, options.silhouette);
+  TrackPass first = RunTrackPass(options, model, body, input, init, &extractor, nullptr);
   if (!options.smooth_trajectory) return std::move(first.result);
   const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / first.result.fps).dynamics;
   SmoothTrajectory(options.smoother, dynamics, first.camera, init.has_value(), first.Body(body),
@@ -623,7 +637,8 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
     first.result.heading_guide = record;
     return std::move(first.result);
   }
-  TrackPass second = RunTrackPass(options, model, body, input, init, &guide);
+  const GuidedPass guided{guide, first};
+  TrackPass second = RunTrackPass(options, model, body, input, init, &extractor, &guided);
   SmoothTrajectory(options.smoother, dynamics, second.camera, init.has_value(), second.Body(body),
                    &second.result);
   record.first_pass_ms = first.total_ms;
