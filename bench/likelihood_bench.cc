@@ -134,12 +134,15 @@ std::vector<BodyGeometry> Batch(const BenchScene& scene, int size) {
 
 // Likelihoods live as long as the program: the raster one keeps its GL
 // context, created on this (the benchmark) thread.
-Likelihood& CachedLikelihood(const std::string& name, int threads, int slices) {
-  static std::map<std::tuple<std::string, int, int>, std::unique_ptr<Likelihood>> cache;
-  auto& likelihood = cache[{name, threads, slices}];
+// render_threads 0: the default (2 drawing threads when threads >= 2).
+Likelihood& CachedLikelihood(const std::string& name, int threads, int slices,
+                             int render_threads = 0) {
+  static std::map<std::tuple<std::string, int, int, int>, std::unique_ptr<Likelihood>> cache;
+  auto& likelihood = cache[{name, threads, slices, render_threads}];
   if (!likelihood) {
     LikelihoodOptions options;
     options.num_threads = threads;
+    options.render_threads = render_threads;
     if (slices > 0) options.render_slices = slices;
     likelihood = MakeLikelihood(name, options);
   }
@@ -166,7 +169,9 @@ void WholePath(benchmark::State& state, const std::string& name) {
   const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
   const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
   const int slices = state.range(3);  // 0: the default
-  Likelihood& likelihood = CachedLikelihood(name, static_cast<int>(state.range(2)), slices);
+  const int render_threads = state.range(4);  // 0: the default
+  Likelihood& likelihood =
+      CachedLikelihood(name, static_cast<int>(state.range(2)), slices, render_threads);
   std::vector<CostTerms> costs;
   // Untimed first call: the raster path creates its GL context and llvmpipe
   // compiles its shaders then; the renderer also sizes its target.
@@ -186,10 +191,10 @@ void BM_Analytic(benchmark::State& state) { WholePath(state, "analytic"); }
 void WholePathArgs(benchmark::internal::Benchmark* b) {
   for (int width : {160, 320}) {
     for (int batch : {1, 64, 256, 1024}) {
-      for (int threads : {1, 2}) b->Args({width, batch, threads, 0});
+      for (int threads : {1, 2}) b->Args({width, batch, threads, 0, 0});
     }
   }
-  b->ArgNames({"width", "batch", "threads", "slices"})
+  b->ArgNames({"width", "batch", "threads", "slices", "render_threads"})
       ->UseRealTime()
       ->MeasureProcessCPUTime()
       ->Unit(benchmark::kMillisecond);
@@ -200,8 +205,18 @@ BENCHMARK(BM_Analytic)->Apply(WholePathArgs);
 // The raster path's speed against the facets per cylinder (render_slices).
 void BM_RasterSlices(benchmark::State& state) { WholePath(state, "raster"); }
 BENCHMARK(BM_RasterSlices)
-    ->ArgsProduct({{160, 320}, {1024}, {2}, {6, 8, 12, 24}})
-    ->ArgNames({"width", "batch", "threads", "slices"})
+    ->ArgsProduct({{160, 320}, {1024}, {2}, {6, 8, 12, 24}, {0}})
+    ->ArgNames({"width", "batch", "threads", "slices", "render_threads"})
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
+
+// One or two drawing threads (LikelihoodOptions::render_threads) at the
+// MHT's batch sizes (a frame: one batch of 160 seeds, three of 80).
+void BM_RasterDrawingThreads(benchmark::State& state) { WholePath(state, "raster"); }
+BENCHMARK(BM_RasterDrawingThreads)
+    ->ArgsProduct({{160}, {80, 160, 1024}, {2}, {0}, {1, 2}})
+    ->ArgNames({"width", "batch", "threads", "slices", "render_threads"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
@@ -406,4 +421,13 @@ BENCHMARK(BM_Observation)->Arg(160)->Arg(320)->ArgName("width")->Unit(benchmark:
 }  // namespace
 }  // namespace llctrack
 
-BENCHMARK_MAIN();
+// llvmpipe rasterises on the drawing threads, as in `llctrack track`
+// (render/gl_context.h); LP_NUM_THREADS in the environment overrides it.
+int main(int argc, char** argv) {
+  llctrack::PreferRasterizingOnDrawingThreads();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -17,6 +17,7 @@
 #include "llctrack/camera/camera.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/motion_io.h"
+#include "llctrack/render/gl_context.h"
 #include "llctrack/track/track_video.h"
 #include "llctrack/track/tracking_model.h"
 #include "llctrack/util/error.h"
@@ -83,6 +84,7 @@ void PrintProgress(const FrameResult& frame, int total, double elapsed_s) {
 }
 
 void RunTrack(const TrackArgs& args) {
+  PreferRasterizingOnDrawingThreads();  // before the first GL context
   std::unique_ptr<tbb::global_control> threads;
   if (args.threads > 0) {
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -177,7 +179,9 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--gplvm", args->gplvm, "GPLVM file for gplvm-pf (default: the model's section)");
   cmd->add_option("--priors", args->priors,
                   "motion priors JSON (default: the model's 'priors' section)");
-  cmd->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  cmd->add_option("--threads", args->threads,
+                  "worker threads (default: all cores); with 2 or more the raster likelihood "
+                  "draws on 2 threads");
   cmd->add_flag("--calibrate-subject", args->calibrate_subject,
                 "with --init FILE: first measure the body's radii and head length on frame 0 at the "
                 "given pose, and the silhouette placement's depth scale (written to OUT/subject.json "

@@ -27,6 +27,7 @@ bool LikelihoodOptions::Check(std::string* error) const {
     return fail("cap_circle_samples must be in [8, 256]");
   }
   if (render_slices < 3 || render_slices > 256) return fail("render_slices must be in [3, 256]");
+  if (render_threads < 0 || render_threads > 8) return fail("render_threads must be in [0, 8]");
   if (max_tiles_per_pass < 1 || max_tiles_per_pass > 4096) {
     return fail("max_tiles_per_pass must be in [1, 4096]");
   }

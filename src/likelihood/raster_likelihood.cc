@@ -1,12 +1,15 @@
 #include "llctrack/likelihood/raster_likelihood.h"
 
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 
 #include "likelihood/parallel_for.h"
+#include "likelihood/render_lane.h"
 #include "llctrack/likelihood/chamfer.h"
 #include "llctrack/render/gl_context.h"
 #include "llctrack/render/renderer.h"
@@ -90,8 +93,17 @@ RasterLikelihood::RasterLikelihood(const LikelihoodOptions& options) : options_(
 }
 
 RasterLikelihood::~RasterLikelihood() {
+  lanes_.clear();     // each ends its thread and its own context
   renderer_.reset();  // GL objects before their context
   context_.reset();
+}
+
+int RasterLikelihood::RenderThreads() const {
+  if (options_.render_threads > 0) return options_.render_threads;
+  // A process-wide TBB limit (llctrack track --threads) counts too.
+  const size_t allowed =
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+  return parallel_->num_threads() >= 2 && allowed >= 2 ? 2 : 1;
 }
 
 void RasterLikelihood::EnsureRenderer() {
@@ -101,6 +113,8 @@ void RasterLikelihood::EnsureRenderer() {
     render_options.slices = options_.render_slices;
     renderer_ = std::make_unique<Renderer>(*context_, render_options);
     render_thread_ = std::this_thread::get_id();
+    for (int i = 1; i < RenderThreads(); ++i)
+      lanes_.push_back(std::make_unique<internal::RenderLane>(render_options));
   }
   LLCTRACK_CHECK(render_thread_ == std::this_thread::get_id())
       << "RasterLikelihood::Score called from another thread than its first call; use one "
@@ -162,31 +176,87 @@ void RasterLikelihood::ScorePass(const Observation& observation, const Pass& pas
   stage_seconds_.chamfer += SecondsSince(start);
 }
 
-void RasterLikelihood::Score(const Observation& observation, const std::vector<BodyGeometry>& batch,
-                             std::vector<CostTerms>* costs) {
-  EnsureRenderer();
-  costs->assign(batch.size(), CostTerms());
-  if (batch.empty()) return;
+void RasterLikelihood::ScoreRange(const Observation& observation,
+                                  const std::vector<BodyGeometry>& batch, size_t begin, size_t end,
+                                  std::vector<CostTerms>* costs) {
   // About 4 passes (>= kMinTilesPerPass tiles each), so that the CPU stages
   // of pass k run on the pool while this thread draws pass k + 1.
-  const size_t pass_size = std::clamp<size_t>((batch.size() + 3) / 4, kMinTilesPerPass,
+  const size_t pass_size = std::clamp<size_t>((end - begin + 3) / 4, kMinTilesPerPass,
                                               static_cast<size_t>(options_.max_tiles_per_pass));
   Pass passes[2];
-  PreparePass(observation, batch, 0, std::min(batch.size(), pass_size), costs, &passes[0]);
+  PreparePass(observation, batch, begin, std::min(end, begin + pass_size), costs, &passes[0]);
   RenderPass(&passes[0]);
   int current = 0;
-  for (size_t begin = pass_size; begin < batch.size(); begin += pass_size) {
+  for (size_t next_begin = begin + pass_size; next_begin < end; next_begin += pass_size) {
     Pass& drawn = passes[current];
     Pass& next = passes[1 - current];
     parallel_->RunAlongside([&] { ScorePass(observation, drawn, costs); },
                             [&] {
-                              PreparePass(observation, batch, begin,
-                                          std::min(batch.size(), begin + pass_size), costs, &next);
+                              PreparePass(observation, batch, next_begin,
+                                          std::min(end, next_begin + pass_size), costs, &next);
                               RenderPass(&next);
                             });
     current = 1 - current;
   }
   ScorePass(observation, passes[current], costs);
+}
+
+void RasterLikelihood::Score(const Observation& observation, const std::vector<BodyGeometry>& batch,
+                             std::vector<CostTerms>* costs) {
+  EnsureRenderer();
+  costs->assign(batch.size(), CostTerms());
+  if (batch.empty()) return;
+  // Contiguous shares, one per drawing thread; a batch too small to give
+  // every thread a pass's worth stays on this one.
+  const size_t threads = lanes_.size() + 1;
+  if (threads == 1 || batch.size() < threads * kMinTilesPerPass) {
+    ScoreRange(observation, batch, 0, batch.size(), costs);
+    return;
+  }
+  const size_t share = (batch.size() + threads - 1) / threads;
+  const size_t max_tiles = static_cast<size_t>(options_.max_tiles_per_pass);
+  std::vector<std::vector<Pass>> lane_passes(lanes_.size());
+  std::vector<double> lane_seconds(lanes_.size(), 0.0);
+  size_t started = 0;
+  try {
+    for (size_t l = 0; l < lanes_.size(); ++l) {
+      const size_t begin = std::min(batch.size(), (l + 1) * share);
+      const size_t end = std::min(batch.size(), begin + share);
+      for (size_t b = begin; b < end; b += max_tiles) {
+        lane_passes[l].emplace_back();
+        PreparePass(observation, batch, b, std::min(end, b + max_tiles), costs,
+                    &lane_passes[l].back());
+      }
+      lanes_[l]->Start([passes = &lane_passes[l], seconds = &lane_seconds[l]](Renderer& renderer) {
+        const auto start = std::chrono::steady_clock::now();
+        for (Pass& pass : *passes)
+          if (!pass.requests.empty()) pass.atlas = renderer.RenderTiles(pass.requests);
+        *seconds = SecondsSince(start);
+      });
+      ++started;
+    }
+    ScoreRange(observation, batch, 0, std::min(batch.size(), share), costs);
+  } catch (...) {
+    WaitForLanes(started);  // they draw into lane_passes: let them finish before it goes
+    throw;
+  }
+  if (std::exception_ptr error = WaitForLanes(lanes_.size())) std::rethrow_exception(error);
+  for (size_t l = 0; l < lanes_.size(); ++l) {
+    stage_seconds_.render_and_read_back += lane_seconds[l];
+    for (const Pass& pass : lane_passes[l]) ScorePass(observation, pass, costs);
+  }
+}
+
+std::exception_ptr RasterLikelihood::WaitForLanes(size_t count) {
+  std::exception_ptr first;
+  for (size_t l = 0; l < count; ++l) {
+    try {
+      lanes_[l]->Wait();
+    } catch (...) {
+      if (!first) first = std::current_exception();
+    }
+  }
+  return first;
 }
 
 }  // namespace llctrack

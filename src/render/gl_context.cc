@@ -6,6 +6,7 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>
 
+#include <cstdlib>
 #include <mutex>
 #include <vector>
 
@@ -33,6 +34,10 @@ struct GlContext::Impl {
   // goes to framebuffer objects, so one pixel suffices.
   std::vector<unsigned char> dummy_buffer = std::vector<unsigned char>(4);
 };
+
+void PreferRasterizingOnDrawingThreads() {
+  setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);  // a value the user set stays
+}
 
 GlContext::GlContext() : impl_(std::make_unique<Impl>()) {
   const int attributes[] = {OSMESA_FORMAT,

@@ -138,6 +138,47 @@ TEST(Likelihood, ResultsDoNotDependOnTheThreadCount) {
   }
 }
 
+// The raster path's drawing threads share a batch out; the costs are those of
+// one drawing thread, bit for bit, whatever the count, the batch size (one
+// too small to split, one with hypotheses off the image in every share, one
+// split over several passes per share) and call after call.
+TEST(Likelihood, RasterCostsDoNotDependOnTheDrawingThreads) {
+  const LikelihoodScene& scene = LikelihoodScene::Get();
+  const StudyFrame frame = StudyFrames({40}).front();
+  std::vector<BodyGeometry> batch = PerturbedBatch(frame.truth_channels, 150, 17);
+  BodyGeometry off_image = scene.Geometry(frame.truth_channels);
+  for (TaperedCylinder& part : off_image.parts) part.start_mm.x() += 1e7, part.end_mm.x() += 1e7;
+  for (size_t i = 0; i < batch.size(); i += 37) batch[i] = off_image;
+  const std::vector<BodyGeometry> small(batch.begin(), batch.begin() + 20);
+  LikelihoodOptions options;
+  options.silhouette_weight = 2.0;
+  options.max_tiles_per_pass = 24;  // several passes per share
+  options.render_threads = 1;
+  RasterLikelihood reference(options);
+  std::vector<CostTerms> expected, expected_small;
+  reference.Score(frame.observation, batch, &expected);
+  reference.Score(frame.observation, small, &expected_small);
+  for (int threads : {2, 3}) {
+    options.render_threads = threads;
+    RasterLikelihood likelihood(options);
+    for (int call = 0; call < 2; ++call) {
+      std::vector<CostTerms> costs, costs_small;
+      likelihood.Score(frame.observation, batch, &costs);
+      likelihood.Score(frame.observation, small, &costs_small);
+      ASSERT_EQ(costs.size(), expected.size());
+      for (size_t i = 0; i < costs.size(); ++i) {
+        EXPECT_EQ(costs[i].total, expected[i].total) << threads << " threads, hypothesis " << i;
+        EXPECT_EQ(costs[i].silhouette, expected[i].silhouette) << threads << " " << i;
+        EXPECT_EQ(costs[i].model_edge_points, expected[i].model_edge_points) << threads << " " << i;
+      }
+      for (size_t i = 0; i < small.size(); ++i)
+        EXPECT_EQ(costs_small[i].total, expected_small[i].total) << threads << " small " << i;
+    }
+  }
+  EXPECT_EQ(expected[0].model_edge_points, 0);  // the off-image ones were scored as such
+  EXPECT_GT(expected[1].model_edge_points, 0);
+}
+
 // Two likelihoods of each kind on two threads at once (the raster ones each
 // with their own OSMesa context, made on its thread) give the costs of one
 // likelihood on one thread, bit for bit.
@@ -268,6 +309,12 @@ TEST(Likelihood, FactoryAndOptions) {
   bad = LikelihoodOptions();
   bad.max_tiles_per_pass = 0;
   EXPECT_THROW(MakeLikelihood("raster", bad), Error);
+  for (int threads : {-1, 9}) {
+    bad = LikelihoodOptions();
+    bad.render_threads = threads;
+    EXPECT_FALSE(bad.Check(&error)) << threads;
+    EXPECT_NE(error.find("render_threads"), std::string::npos) << error;
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -178,6 +179,25 @@ TEST(GlContextTest, TwoThreadsWithOwnContextsRenderConcurrently) {
   b.join();
   EXPECT_EQ(mismatches[0], 0);
   EXPECT_EQ(mismatches[1], 0);
+}
+
+// The preference sets LP_NUM_THREADS=0 only where the environment is silent:
+// a value the user chose stays.
+TEST(GlContextTest, RasterizingPreferenceKeepsTheUsersSetting) {
+  const char* before = std::getenv("LP_NUM_THREADS");
+  const std::string saved = before ? before : "";
+  unsetenv("LP_NUM_THREADS");
+  PreferRasterizingOnDrawingThreads();
+  ASSERT_NE(std::getenv("LP_NUM_THREADS"), nullptr);
+  EXPECT_STREQ(std::getenv("LP_NUM_THREADS"), "0");
+  setenv("LP_NUM_THREADS", "3", 1);
+  PreferRasterizingOnDrawingThreads();
+  EXPECT_STREQ(std::getenv("LP_NUM_THREADS"), "3");
+  if (before) {
+    setenv("LP_NUM_THREADS", saved.c_str(), 1);
+  } else {
+    unsetenv("LP_NUM_THREADS");
+  }
 }
 
 }  // namespace

@@ -72,6 +72,12 @@ struct LikelihoodOptions {
   // times the radius: -5.2 .. +2.6 % at n = 8 (-0.3 .. +0.1 px for a torso
   // of radius 5 px at 160x120), -2.3 .. +1.2 % at 12, -9.3 .. +4.7 % at 6.
   int render_slices = 8;
+  // Raster path: OpenGL contexts that draw a batch's tiles at once, each on
+  // its own thread (llvmpipe does a draw's vertex work on the drawing
+  // thread, so one context keeps one core busy). The batch is shared out in
+  // contiguous parts; costs do not depend on it. 0 = 2 when the CPU stages
+  // get 2 or more threads, else 1; at most 8.
+  int render_threads = 0;
 
   bool Check(std::string* error) const;
 };

@@ -20,10 +20,15 @@
 // Threads: the GL context is created on the first Score() call, on that
 // thread, and every later call must come from the same thread (checked);
 // scoring from several threads needs one RasterLikelihood per thread, each
-// with its own context. The CPU stages use num_threads threads; results do
-// not depend on the thread count, the batch size or the pass split.
+// with its own context. With render_threads > 1 the first call also starts
+// render_threads - 1 drawing threads, each with a context of its own, which
+// draw the later parts of every batch while the calling thread draws the
+// first (steps 1 and 3 stay with the caller and the pool). The CPU stages
+// use num_threads threads; results do not depend on the thread counts, the
+// batch size or the pass split.
 #pragma once
 
+#include <exception>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -36,6 +41,7 @@
 namespace llctrack {
 namespace internal {
 class BatchParallelFor;
+class RenderLane;
 }
 class GlContext;
 class Renderer;
@@ -67,12 +73,20 @@ class RasterLikelihood : public Likelihood {
                    size_t begin, size_t end, std::vector<CostTerms>* costs, Pass* pass) const;
   void RenderPass(Pass* pass);
   void ScorePass(const Observation& observation, const Pass& pass, std::vector<CostTerms>* costs);
+  // batch[begin, end) drawn by this thread's renderer, its CPU stages on the
+  // pool alongside the drawing of the next pass.
+  void ScoreRange(const Observation& observation, const std::vector<BodyGeometry>& batch,
+                  size_t begin, size_t end, std::vector<CostTerms>* costs);
+  int RenderThreads() const;
+  // Waits for lanes_[0, count) to finish their jobs; the first error, if any.
+  std::exception_ptr WaitForLanes(size_t count);
 
   LikelihoodOptions options_;
   std::unique_ptr<internal::BatchParallelFor> parallel_;
   std::unique_ptr<Workspaces> workspaces_;  // per-thread chamfer scratch, kept across calls
   std::unique_ptr<GlContext> context_;
   std::unique_ptr<Renderer> renderer_;
+  std::vector<std::unique_ptr<internal::RenderLane>> lanes_;  // the other drawing threads
   std::thread::id render_thread_;
   StageSeconds stage_seconds_;
 };

@@ -62,6 +62,15 @@ class GlContext {
   std::unique_ptr<Impl> impl_;
 };
 
+// Asks llvmpipe to rasterise on the thread that draws instead of on a pool
+// of its own, by setting LP_NUM_THREADS=0 unless the environment already sets
+// it; effective only before the process's first GlContext. For programs
+// that draw many small tiles from several threads at once (the raster
+// likelihood with render_threads > 1): there llvmpipe's pool only adds hand-
+// offs between threads, while a large frame (the synthetic videos) gains from
+// it. Measured in docs/PERFORMANCE.md ("Drawing on two threads").
+void PreferRasterizingOnDrawingThreads();
+
 // GLSL source of shaders/<file_name> (e.g. "cylinder_labels.vert.glsl"):
 // read from the "shaders" folder beside the running binary when that folder
 // holds the file (so shaders can be edited without rebuilding), else the copy
