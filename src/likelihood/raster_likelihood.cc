@@ -155,11 +155,15 @@ void RasterLikelihood::PreparePass(const Observation& observation,
   }
 }
 
-void RasterLikelihood::RenderPass(Pass* pass) {
-  if (pass->requests.empty()) return;
+double RasterLikelihood::DrawPass(Renderer& renderer, Pass* pass) {
+  if (pass->requests.empty()) return 0.0;
   const auto start = std::chrono::steady_clock::now();
-  pass->atlas = renderer_->RenderTiles(pass->requests);
-  stage_seconds_.render_and_read_back += SecondsSince(start);
+  pass->atlas = renderer.RenderTiles(pass->requests);
+  return SecondsSince(start);
+}
+
+void RasterLikelihood::RenderPass(Pass* pass) {
+  stage_seconds_.render_and_read_back += DrawPass(*renderer_, pass);
 }
 
 void RasterLikelihood::ScorePass(const Observation& observation, const Pass& pass,
@@ -228,10 +232,7 @@ void RasterLikelihood::Score(const Observation& observation, const std::vector<B
                     &lane_passes[l].back());
       }
       lanes_[l]->Start([passes = &lane_passes[l], seconds = &lane_seconds[l]](Renderer& renderer) {
-        const auto start = std::chrono::steady_clock::now();
-        for (Pass& pass : *passes)
-          if (!pass.requests.empty()) pass.atlas = renderer.RenderTiles(pass.requests);
-        *seconds = SecondsSince(start);
+        for (Pass& pass : *passes) *seconds += DrawPass(renderer, &pass);
       });
       ++started;
     }

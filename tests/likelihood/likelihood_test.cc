@@ -147,7 +147,10 @@ TEST(Likelihood, RasterCostsDoNotDependOnTheDrawingThreads) {
   const StudyFrame frame = StudyFrames({40}).front();
   std::vector<BodyGeometry> batch = PerturbedBatch(frame.truth_channels, 150, 17);
   BodyGeometry off_image = scene.Geometry(frame.truth_channels);
-  for (TaperedCylinder& part : off_image.parts) part.start_mm.x() += 1e7, part.end_mm.x() += 1e7;
+  for (TaperedCylinder& part : off_image.parts) {
+    part.start_mm.x() += 1e7;
+    part.end_mm.x() += 1e7;
+  }
   for (size_t i = 0; i < batch.size(); i += 37) batch[i] = off_image;
   const std::vector<BodyGeometry> small(batch.begin(), batch.begin() + 20);
   LikelihoodOptions options;

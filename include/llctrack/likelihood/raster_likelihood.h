@@ -71,7 +71,10 @@ class RasterLikelihood : public Likelihood {
   void EnsureRenderer();
   void PreparePass(const Observation& observation, const std::vector<BodyGeometry>& batch,
                    size_t begin, size_t end, std::vector<CostTerms>* costs, Pass* pass) const;
-  void RenderPass(Pass* pass);
+  // Draws pass->requests into pass->atlas with `renderer` (on the thread that
+  // owns it); the seconds it took.
+  static double DrawPass(Renderer& renderer, Pass* pass);
+  void RenderPass(Pass* pass);  // DrawPass on this thread's renderer, timed
   void ScorePass(const Observation& observation, const Pass& pass, std::vector<CostTerms>* costs);
   // batch[begin, end) drawn by this thread's renderer, its CPU stages on the
   // pool alongside the drawing of the next pass.
