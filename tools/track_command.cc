@@ -41,6 +41,7 @@ struct TrackArgs {
   bool no_smooth = false;
   bool no_heading_guide = false;
   bool calibrate_subject = false;
+  bool suppress_shadows = false;
 };
 
 // A synthetic clip's manifest.json (beside subject.json) names the mocap
@@ -100,6 +101,7 @@ void RunTrack(const TrackArgs& args) {
   options.smooth_trajectory = !args.no_smooth;
   options.guide_heading = !args.no_heading_guide;
   options.calibrate_subject = args.calibrate_subject;
+  options.silhouette.suppress_shadows = args.suppress_shadows;
   options.max_frames = args.frames;
   if (args.frames < 0) throw Error("--frames: must be >= 0");
 
@@ -186,6 +188,10 @@ void AddTrackCommand(CLI::App& app) {
                 "with --init FILE: first measure the body's radii and head length on frame 0 at the "
                 "given pose, and the silhouette placement's depth scale (written to OUT/subject.json "
                 "and track.json)");
+  cmd->add_flag("--suppress-shadows", args->suppress_shadows,
+                "drop cast shadows from the silhouette (darker pixels of the background's "
+                "colour); off by default, as it also drops the person's own dark grey parts, "
+                "e.g. shoes on a grey floor");
   cmd->add_flag("--no-ground-contact", args->no_ground_contact,
                 "let hypotheses float: by default every pose stands on the ground of the initial pose "
                 "(its lowest point); use for stairs, slopes or running");

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
@@ -29,13 +28,32 @@ cv::Mat UndistortedSilhouette(const cv::Mat& binary, const Camera& camera) {
   return resampled >= 128;
 }
 
+// Area-averaged down to `size`: a likelihood pixel is the person when more
+// than half of it is covered, and a pixel covered exactly half (an edge
+// through its middle, common at 2 x 2) on alternate pixels of a
+// checkerboard. Counting every half-covered pixel in grew the outline by an
+// eighth of a pixel per edge, and the true pose's depth minimum came out
+// about 20 mm nearer than the truth (docs/PERFORMANCE.md, "The silhouette's
+// biases").
 cv::Mat DownsampledSilhouette(const cv::Mat& frame_silhouette, const Camera& camera,
                               cv::Size size) {
   const cv::Mat binary = UndistortedSilhouette(frame_silhouette != 0, camera);  // 0/255
   if (binary.size() == size) return binary;
-  cv::Mat averaged;
-  cv::resize(binary, averaged, size, 0, 0, cv::INTER_AREA);
-  return averaged >= 128;  // covered by the person for at least half its area
+  cv::Mat covered;
+  binary.convertTo(covered, CV_32F, 1.0 / 255.0);
+  cv::Mat coverage;
+  cv::resize(covered, coverage, size, 0, 0, cv::INTER_AREA);
+  constexpr float kTie = 1e-4f;  // float rounding of the area average
+  cv::Mat silhouette(size, CV_8UC1);
+  for (int y = 0; y < size.height; ++y) {
+    const float* c = coverage.ptr<float>(y);
+    uchar* out = silhouette.ptr<uchar>(y);
+    for (int x = 0; x < size.width; ++x) {
+      const bool half = std::abs(c[x] - 0.5f) <= kTie;
+      out[x] = (half ? (x + y) % 2 == 0 : c[x] > 0.5f) ? 255 : 0;
+    }
+  }
+  return silhouette;
 }
 
 }  // namespace

@@ -62,25 +62,44 @@ double Iou(const cv::Mat& a, const cv::Mat& b) {
   return union_area > 0 ? intersection / union_area : 1.0;
 }
 
-TEST(SilhouetteExtractor, BackgroundImageFindsThePersonAndSuppressesTheShadow) {
+TEST(SilhouetteExtractor, BackgroundImageFindsThePersonAndOptionallySuppressesTheShadow) {
   std::mt19937_64 rng(5);
   const cv::Size size(160, 120);
   const cv::Mat background = TexturedBackground(size, &rng);
   const cv::Rect person(60, 20, 24, 80);
   const cv::Mat frame = SceneFrame(background, person, &rng);
-  SilhouetteExtractor extractor = SilhouetteExtractor::FromBackgroundImage(background, {});
+  SilhouetteOptions suppression;
+  suppression.suppress_shadows = true;
+  SilhouetteExtractor extractor = SilhouetteExtractor::FromBackgroundImage(background, suppression);
   const cv::Mat silhouette = extractor.Extract(frame);
   ASSERT_EQ(silhouette.type(), CV_8UC1);
   EXPECT_GT(Iou(silhouette, PersonMask(size, person)), 0.95);
   EXPECT_EQ(silhouette.at<uchar>(15, 15), 0);  // the distractor is gone
 
-  // Without shadow suppression the shadow joins the person.
-  SilhouetteOptions no_shadow_suppression;
-  no_shadow_suppression.suppress_shadows = false;
-  SilhouetteExtractor naive =
-      SilhouetteExtractor::FromBackgroundImage(background, no_shadow_suppression);
+  // By default (no shadow suppression) the shadow joins the person.
+  SilhouetteExtractor naive = SilhouetteExtractor::FromBackgroundImage(background, {});
   const cv::Mat with_shadow = naive.Extract(frame);
   EXPECT_GT(cv::countNonZero(with_shadow), cv::countNonZero(silhouette) + 400);
+}
+
+// What suppression costs: a dark grey part of the person (a shoe) on a grey
+// floor has the floor's chromaticity at 60 % of its brightness, exactly what
+// the shadow rule looks for.
+TEST(SilhouetteExtractor, DefaultKeepsTheDarkGreyPartsThatShadowSuppressionDrops) {
+  const cv::Mat floor(120, 160, CV_8UC3, cv::Scalar(140, 140, 140));
+  cv::Mat frame = floor.clone();
+  const cv::Rect body(60, 10, 24, 80), shoe(58, 90, 30, 10);
+  frame(body).setTo(cv::Scalar(20, 30, 230));
+  frame(shoe).setTo(cv::Scalar(84, 84, 84));
+  SilhouetteOptions suppression;
+  suppression.suppress_shadows = true;
+  const cv::Mat dropped =
+      SilhouetteExtractor::FromBackgroundImage(floor, suppression).Extract(frame);
+  const cv::Mat kept = SilhouetteExtractor::FromBackgroundImage(floor, {}).Extract(frame);
+  EXPECT_EQ(cv::countNonZero(dropped(shoe)), 0);
+  // (The clean-up's opening rounds off a rectangle's corner pixels.)
+  EXPECT_GE(cv::countNonZero(kept(shoe)), shoe.area() - 4);
+  EXPECT_GE(cv::countNonZero(kept(body)), body.area() - 4);
 }
 
 TEST(SilhouetteExtractor, LearnedModelsFindTheMovingPerson) {
@@ -92,7 +111,9 @@ TEST(SilhouetteExtractor, LearnedModelsFindTheMovingPerson) {
     for (int i = 0; i < 45; ++i) {  // the person walks across the image
       training.push_back(SceneFrame(background, cv::Rect(3 * i - 10, 20, 24, 80), &rng));
     }
-    SilhouetteExtractor extractor = SilhouetteExtractor::LearnedFromFrames(training, kind, {});
+    SilhouetteOptions options;
+    options.suppress_shadows = true;  // the scene has a shadow
+    SilhouetteExtractor extractor = SilhouetteExtractor::LearnedFromFrames(training, kind, options);
     const cv::Rect person(70, 22, 24, 80);
     const cv::Mat silhouette = extractor.Extract(SceneFrame(background, person, &rng));
     EXPECT_GT(Iou(silhouette, PersonMask(size, person)), 0.85)
@@ -125,6 +146,21 @@ TEST(CleanSilhouette, KeepsTheLargestComponentsAndFillsHoles) {
   EXPECT_EQ(clean.at<uchar>(92, 92), 0);
   options.max_components = 1;
   EXPECT_EQ(CleanSilhouette(raw, options).at<uchar>(30, 70), 0);
+}
+
+// A forearm of a person 7-8 m away is 3-6 frame pixels wide; the default
+// clean-up keeps a 3-pixel limb and removes a 2-pixel-wide speckle.
+TEST(CleanSilhouette, DefaultKeepsAThreePixelLimbAndRemovesSpeckle) {
+  cv::Mat raw(100, 100, CV_8UC1, cv::Scalar(0));
+  raw(cv::Rect(20, 20, 30, 60)).setTo(255);  // torso
+  raw(cv::Rect(50, 40, 25, 3)).setTo(255);   // forearm, 3 px wide
+  raw(cv::Rect(20, 85, 2, 2)).setTo(255);    // speckle next to the body
+  const cv::Mat clean = CleanSilhouette(raw, {});
+  EXPECT_EQ(cv::countNonZero(clean(cv::Rect(52, 40, 21, 3))), 21 * 3);
+  EXPECT_EQ(cv::countNonZero(clean(cv::Rect(18, 83, 6, 6))), 0);
+  SilhouetteOptions wider;
+  wider.morphology_radius_px = 2;
+  EXPECT_EQ(cv::countNonZero(CleanSilhouette(raw, wider)(cv::Rect(52, 40, 21, 3))), 0);
 }
 
 TEST(SilhouetteExtractor, RejectsBadInput) {

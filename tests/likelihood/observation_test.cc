@@ -60,6 +60,28 @@ TEST(MakeObservation, DownsamplesAndBuildsDistances) {
   EXPECT_EQ(obs.SilhouetteAreaIn(cv::Rect(-10, -10, 5, 5)), 0);
 }
 
+// Edges through the middle of likelihood pixels (odd frame coordinates at
+// 2 x 2): the half-covered pixels alternate, so the downsampled area is the
+// frame's area / 4 and the outline does not grow.
+TEST(MakeObservation, SplitsHalfCoveredPixelsOnACheckerboard) {
+  const Camera camera = TestCamera(640, 480);
+  cv::Mat silhouette(480, 640, CV_8UC1, cv::Scalar(0));
+  silhouette(cv::Rect(201, 101, 80, 240)).setTo(255);  // every edge halves a pixel
+  ObservationOptions options;
+  options.width = 320;
+  options.height = 240;
+  const Observation obs = MakeObservation(silhouette, camera, options);
+  // Inside: 39 x 119 full pixels; of the 2 x (39 + 119) half-covered edge
+  // pixels those with x + y even (19, 19, 59 and 59); the 4 quarter-covered
+  // corners are out. (Counting every half-covered pixel in gave 316 more.)
+  EXPECT_EQ(obs.silhouette_area_px, 39 * 119 + 2 * 19 + 2 * 59);
+  for (int x = 101; x <= 139; ++x) {  // the top edge row alternates
+    EXPECT_EQ(obs.silhouette.at<uchar>(50, x), (x + 50) % 2 == 0 ? 255 : 0) << x;
+  }
+  EXPECT_EQ(obs.silhouette.at<uchar>(50, 100), 0);  // a quarter-covered corner
+  EXPECT_EQ(obs.silhouette.at<uchar>(51, 101), 255);
+}
+
 TEST(MakeObservation, EmptyAndFullSilhouettesHaveNoEdgesAndFiniteDistances) {
   const Camera camera = TestCamera(320, 240);
   ObservationOptions options;

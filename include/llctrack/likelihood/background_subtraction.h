@@ -3,7 +3,7 @@
 // Two background sources:
 //  * a background image (e.g. background.png of a synthetic clip, or a frame
 //    of the empty scene): a pixel is foreground when its colour is far from
-//    the background's, unless it looks like a shadow of it;
+//    the background's (and, with suppress_shadows, not a shadow of it);
 //  * a background model learned over the video itself: OpenCV's MOG2
 //    mixture of Gaussians, trained once on the given frames and then frozen
 //    (learning rate 0), so that a frame's silhouette does not depend on which
@@ -40,7 +40,13 @@ struct SilhouetteOptions {
   // chromaticity is a shadow, not the person. Brightness ratio I.B / B.B in
   // [shadow_min_brightness, shadow_max_brightness] and chromaticity
   // distortion |I - ratio*B| / |B| below shadow_max_chroma_distortion.
-  bool suppress_shadows = true;
+  // (MOG2: its own shadow detection.) Off by default: the rule cannot tell a
+  // shadow from the person's own dark, neutral parts, and took grey shoes on
+  // a grey floor and shaded hands before a dark wall for shadow, 7-9 % of the
+  // person on synthetic clips that have no shadow at all, which put the true
+  // pose's depth minimum 40-55 mm too far at 7-8 m (docs/PERFORMANCE.md,
+  // "The silhouette's biases"). Turn it on for footage with cast shadows.
+  bool suppress_shadows = false;
   double shadow_min_brightness = 0.5;
   double shadow_max_brightness = 0.95;
   double shadow_max_chroma_distortion = 0.06;
@@ -52,8 +58,11 @@ struct SilhouetteOptions {
   double mog2_variance_threshold = 16.0;
   double mog2_background_ratio = 0.75;
   // Morphological clean-up: opening then closing with a disc of this radius
-  // (frame pixels; 0 disables).
-  int morphology_radius_px = 2;
+  // (frame pixels; 0 disables). The opening removes what is narrower than
+  // the disc: radius 1 clears one- and two-pixel speckle and keeps a forearm
+  // 3-6 pixels wide (a person at 7-8 m in a 640 x 480 frame), which radius 2
+  // eroded.
+  int morphology_radius_px = 1;
   // Connected components (8-connected): keep at most max_components, largest
   // first, each at least min_component_fraction of the largest one and at
   // least min_component_area_px pixels.
