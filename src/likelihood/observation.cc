@@ -33,7 +33,7 @@ cv::Mat UndistortedSilhouette(const cv::Mat& binary, const Camera& camera) {
 // through its middle, common at 2 x 2) on alternate pixels of a
 // checkerboard. Counting every half-covered pixel in grew the outline by an
 // eighth of a pixel per edge, and the true pose's depth minimum came out
-// about 20 mm nearer than the truth (docs/PERFORMANCE.md, "The silhouette's
+// 10-25 mm nearer than the truth (docs/PERFORMANCE.md, "The silhouette's
 // biases").
 cv::Mat DownsampledSilhouette(const cv::Mat& frame_silhouette, const Camera& camera,
                               cv::Size size) {

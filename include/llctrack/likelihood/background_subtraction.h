@@ -43,8 +43,7 @@ struct SilhouetteOptions {
   // (MOG2: its own shadow detection.) Off by default: the rule cannot tell a
   // shadow from the person's own dark, neutral parts, and took grey shoes on
   // a grey floor and shaded hands before a dark wall for shadow, 7-9 % of the
-  // person on synthetic clips that have no shadow at all, which put the true
-  // pose's depth minimum 40-55 mm too far at 7-8 m (docs/PERFORMANCE.md,
+  // person on synthetic clips that have no shadow at all (docs/PERFORMANCE.md,
   // "The silhouette's biases"). Turn it on for footage with cast shadows.
   bool suppress_shadows = false;
   double shadow_min_brightness = 0.5;
