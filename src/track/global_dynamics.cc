@@ -7,6 +7,7 @@
 #include "llctrack/track/tracker.h"
 #include "llctrack/util/angle.h"
 #include "llctrack/util/error.h"
+#include "llctrack/util/json_io.h"
 
 namespace llctrack {
 namespace {
@@ -219,7 +220,7 @@ GlobalDynamics GlobalDynamics::FromJson(const nlohmann::json& json, const std::s
   for (int i = 0; i < kMotionDims; ++i) {
     const nlohmann::json& item = (*list)[i];
     const std::string where = std::string("global dynamics component '") + kComponentNames[i] + "'";
-    if (!item.is_object() || item.value("name", std::string()) != kComponentNames[i]) {
+    if (!HasString(item, "name", kComponentNames[i])) {
       ThrowFileError(source, where + " missing or out of order");
     }
     for (const char* key : {"mean", "coefficient", "noise_sd"}) {

@@ -78,7 +78,7 @@ nlohmann::json MotionPriors::ToJson() const {
 }
 
 MotionPriors MotionPriors::FromJson(const nlohmann::json& json, const std::string& source) {
-  if (!json.is_object() || json.value("format", std::string()) != kFormat) {
+  if (!HasString(json, "format", kFormat)) {
     ThrowFileError(source, std::string("not a motion priors file (format must be '") + kFormat + "')");
   }
   if (!json.contains("version") || json["version"] != kVersion) {

@@ -77,4 +77,10 @@ double RequireNumber(const nlohmann::json& object, const std::string& key, const
   return number;
 }
 
+bool HasString(const nlohmann::json& object, const std::string& key, const std::string& expected) {
+  if (!object.is_object()) return false;
+  const auto it = object.find(key);
+  return it != object.end() && it->is_string() && it->get_ref<const std::string&>() == expected;
+}
+
 }  // namespace llctrack

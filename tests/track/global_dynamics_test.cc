@@ -161,6 +161,11 @@ TEST(GlobalDynamicsTest, JsonRoundTripAndErrors) {
   nlohmann::json missing = d.ToJson();
   missing.erase("frame_interval_s");
   EXPECT_THROW(GlobalDynamics::FromJson(missing, "d.json"), Error);
+  // A name of the wrong type is a file error, not a JSON library exception
+  // (found by tests/fuzz/priors_fuzz).
+  nlohmann::json numeric_name = d.ToJson();
+  numeric_name["components"][0]["name"] = 7;
+  EXPECT_THROW(GlobalDynamics::FromJson(numeric_name, "d.json"), Error);
 }
 
 TEST(GlobalDynamicsTest, DriftsOfTheTrainingDataAreNotLearned) {

@@ -113,6 +113,10 @@ TEST(LatentFlowTest, MotionPriorsCarryTheFlowAndReadFilesWithout) {
   // Priors written before the flow existed load with an empty one.
   json.erase("latent_flow");
   EXPECT_TRUE(MotionPriors::FromJson(json, "old.json").latent_flow.empty());
+  // A format of the wrong type is a file error, not a JSON library exception
+  // (found by tests/fuzz/priors_fuzz).
+  json["format"] = 777;
+  EXPECT_THROW(MotionPriors::FromJson(json, "bad.json"), Error);
 }
 
 }  // namespace

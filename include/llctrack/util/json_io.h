@@ -17,5 +17,8 @@ void WriteJsonFile(const std::string& path, const nlohmann::json& value);
 const nlohmann::json& RequireKey(const nlohmann::json& object, const std::string& key,
                                  const std::string& path);
 double RequireNumber(const nlohmann::json& object, const std::string& key, const std::string& path);
+// True when `object` is an object whose `key` is the string `expected`;
+// false for anything else (no key, another type), never throws.
+bool HasString(const nlohmann::json& object, const std::string& key, const std::string& expected);
 
 }  // namespace llctrack
