@@ -263,8 +263,7 @@ void WriteModelFile(const std::string& path, const ModelFile& file) {
 ModelFile ReadModelFile(const std::string& path) {
   const json document = ReadJsonFile(path);  // "path:line:column: malformed JSON" if truncated
   if (!document.is_object()) Fail(path, "not an llctrack model file (expected a JSON object)");
-  const auto format = document.find("format");
-  if (format == document.end() || !format->is_string() || *format != kModelFormat) {
+  if (!HasString(document, "format", kModelFormat)) {
     Fail(path,
          std::string("not an llctrack model file ('format' is not \"") + kModelFormat + "\")");
   }

@@ -5,8 +5,8 @@
 // 640x480 frame scored at 160x120): the silhouette is area-averaged down and
 // re-thresholded at one half (pixels covered exactly half alternate on a
 // checkerboard, so the outline neither grows nor shrinks), and `camera` is
-// the frame's calibration scaled
-// to that size, so a model projected through it lands on the same pixels.
+// the frame's calibration scaled to that size, so a model projected through
+// it lands on the same pixels.
 // Lens distortion is removed here, once: a distorted frame's silhouette is
 // resampled to the undistorted pinhole image (the renderer draws pinhole
 // images) and `camera` has zero distortion.
