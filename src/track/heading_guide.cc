@@ -89,4 +89,20 @@ HeadingGuide MakeHeadingGuide(const std::vector<Eigen::Vector3d>& smoothed_pelvi
   return guide;
 }
 
+std::optional<double> TurnHeading(const TurnHeadingInput& input, const GlobalDynamics& dynamics) {
+  if (input.turn_rad <= 0) return std::nullopt;
+  double heading = 0.0;
+  if (input.guide_heading_rad) {
+    heading = *input.guide_heading_rad;
+  } else {
+    if (!input.recent_travel_mm) return std::nullopt;
+    const Eigen::Vector3d& travel = *input.recent_travel_mm;
+    if (std::hypot(travel.x(), travel.z()) < input.min_travel_mm) return std::nullopt;
+    heading = dynamics.HeadingAlong(travel);
+  }
+  heading = UnwrapNear(heading, input.last_heading_rad);
+  if (std::abs(heading - input.last_heading_rad) <= input.turn_rad) return std::nullopt;
+  return heading;
+}
+
 }  // namespace llctrack

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -214,6 +215,10 @@ nlohmann::json TrackResult::ToJson() const {
         {"across_ray_sd_mm", o.across_ray_sd_mm},
         {"acceleration_sd_mm_s2", o.acceleration_sd_mm_s2},
         {"maneuver_acceleration_sd_mm_s2", o.maneuver_acceleration_sd_mm_s2},
+        {"speed_sd_mm_s",
+         std::isinf(o.speed_sd_mm_s) ? nlohmann::json(nullptr) : nlohmann::json(o.speed_sd_mm_s)},
+        {"mean_pace_mm_s", smoothing->mean_pace_mm_s ? nlohmann::json(*smoothing->mean_pace_mm_s)
+                                                     : nlohmann::json(nullptr)},
         {"passes", smoothing->passes},
         {"maneuver_frames", smoothing->maneuver_frames}};
   }
@@ -400,7 +405,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
     }
     estimate.summary["initial"] = true;
   } else if (measurable) {
-    searched = Redetect(observation);
+    searched = Redetect(frame, observation);
     if (mht_) mht_->SetHeadingPrior(GuidePriorAt(frame));
     estimate = tracker_->Update(cost_->For(observation), rng_);
   } else {
@@ -442,14 +447,15 @@ std::optional<MhtTracker::HeadingPrior> FrameTracker::GuidePriorAt(int frame) co
 // The last estimate's pose placed where the silhouette is
 // (PelvisFromSilhouette: on the ray through its box, at the depth that
 // matches the box's height), at the last heading (turned both ways for more
-// than one mode) and, at a turn, at the heading of travel: modes that catch
+// than one mode) and, at a turn, at the heading of travel (the heading
+// guide's on a guided frame, see TurnHeading): modes that catch
 // a walker the prediction lost, at a turn the heading dynamics did not
 // foresee or after a drift along the viewing ray. Not below
 // kMinRedetectionHeightPx likelihood rows: at 80 x 60 the placements were
 // 300-500 mm off in depth and won against the tracked modes (the tiny test
 // clip: 110-495 mm against 35-40 mm without); keeping the tracked modes'
 // depth instead made the 36 clip runs at 320 x 240 worse (130 mm against 86).
-bool FrameTracker::Redetect(const Observation& observation) {
+bool FrameTracker::Redetect(int frame, const Observation& observation) {
   constexpr int kMinRedetectionHeightPx = 120;
   const int count = options_.mht.redetect_modes;
   if (!mht_ || count == 0 || last_state_.size() == 0 || observation.silhouette_area_px == 0 ||
@@ -473,7 +479,7 @@ bool FrameTracker::Redetect(const Observation& observation) {
     const double offset = (k % 2 == 1 ? 1 : -1) * step * options_.mht.redetect_heading_rad;
     states.push_back(placed(last_state_[kStateHeadingRow] + offset));
   }
-  if (const std::optional<double> turn = TurnHeading()) states.push_back(placed(*turn));
+  if (const std::optional<double> turn = TurnHeading(frame)) states.push_back(placed(*turn));
   ++frames_since_search_;
   const bool search = TrackLooksLost() && frames_since_search_ >= kFramesBetweenSearches;
   if (search) {
@@ -498,21 +504,19 @@ bool FrameTracker::TrackLooksLost() const {
   return recent_costs_.back() > options_.mht.redetect_lost_ratio * before[before.size() / 2];
 }
 
-// The heading of the walker's travel over the last kTravelFrames frames
-// (unwrapped next to the last heading), when the walker has moved at least
-// kMinTravelMm and the travel turns away from the last heading by more than
-// redetect_turn_rad; otherwise none.
-std::optional<double> FrameTracker::TurnHeading() const {
-  constexpr double kMinTravelMm = 200.0;  // under half of 10 frames of walking
-  if (options_.mht.redetect_turn_rad <= 0 || recent_pelvis_.size() < kTravelFrames + 1) {
-    return std::nullopt;
+// The turn re-detection's heading (track/heading_guide.h TurnHeading): the
+// guide's on a guided frame, else the estimates' travel over the last
+// kTravelFrames frames.
+std::optional<double> FrameTracker::TurnHeading(int frame) const {
+  TurnHeadingInput input;
+  input.last_heading_rad = last_state_[kStateHeadingRow];
+  input.turn_rad = options_.mht.redetect_turn_rad;
+  if (const std::optional<MhtTracker::HeadingPrior> guide = GuidePriorAt(frame)) {
+    input.guide_heading_rad = guide->heading_rad;
+  } else if (recent_pelvis_.size() >= kTravelFrames + 1) {
+    input.recent_travel_mm = recent_pelvis_.back() - recent_pelvis_.front();
   }
-  const Eigen::Vector3d travel = recent_pelvis_.back() - recent_pelvis_.front();
-  if (std::hypot(travel.x(), travel.z()) < kMinTravelMm) return std::nullopt;
-  const double last = last_state_[kStateHeadingRow];
-  const double travel_heading = UnwrapNear(dynamics_.HeadingAlong(travel), last);
-  if (std::abs(travel_heading - last) <= options_.mht.redetect_turn_rad) return std::nullopt;
-  return travel_heading;
+  return llctrack::TurnHeading(input, dynamics_);
 }
 
 namespace {
@@ -680,7 +684,13 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
     frame.pose.pelvis_mm = smoothed.pelvis_mm[f];
     body.Pose(frame.pose, nullptr, &frame.markers);
   }
-  result->smoothing = TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames};
+  std::optional<double> mean_pace;
+  if (!smoothed.pace_mm_s.empty()) {
+    mean_pace = std::accumulate(smoothed.pace_mm_s.begin(), smoothed.pace_mm_s.end(), 0.0) /
+                smoothed.pace_mm_s.size();
+  }
+  result->smoothing =
+      TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames, mean_pace};
 }
 
 void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,

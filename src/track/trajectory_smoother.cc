@@ -11,29 +11,36 @@
 namespace llctrack {
 namespace {
 
-using Vector4 = Eigen::Vector4d;
-using Matrix4 = Eigen::Matrix4d;
-using Matrix24 = Eigen::Matrix<double, 2, 4>;
+// The state: horizontal position (x, z), velocity (v_x, v_z) and the
+// walk's pace (the speed it keeps, mm/s).
+constexpr int kStateDims = 5;
+constexpr int kPaceRow = 4;
+using Vector5 = Eigen::Matrix<double, kStateDims, 1>;
+using Matrix5 = Eigen::Matrix<double, kStateDims, kStateDims>;
+using Matrix25 = Eigen::Matrix<double, 2, kStateDims>;
 
 struct Gaussian {
-  Vector4 mean;
-  Matrix4 covariance;
+  Vector5 mean;
+  Matrix5 covariance;
 };
 
-// Constant-velocity transition over dt: position += velocity dt.
-Matrix4 Transition(double dt) {
-  Matrix4 f = Matrix4::Identity();
+// Constant-velocity transition over dt: position += velocity dt; the pace
+// stays.
+Matrix5 Transition(double dt) {
+  Matrix5 f = Matrix5::Identity();
   f(0, 2) = f(1, 3) = dt;
   return f;
 }
 
 // White acceleration noise of sd a, integrated over dt (per axis:
-// [dt^4/4, dt^3/2; dt^3/2, dt^2] a^2).
-Matrix4 ProcessNoise(double dt, double acceleration_sd) {
-  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
+// [dt^4/4, dt^3/2; dt^3/2, dt^2] a^2), and the pace's random walk.
+Matrix5 ProcessNoise(double dt, double acceleration_sd, double pace_drift) {
+  Eigen::Matrix<double, kStateDims, 2> g = Eigen::Matrix<double, kStateDims, 2>::Zero();
   g(0, 0) = g(1, 1) = 0.5 * dt * dt;
   g(2, 0) = g(3, 1) = dt;
-  return acceleration_sd * acceleration_sd * g * g.transpose();
+  Matrix5 noise = acceleration_sd * acceleration_sd * g * g.transpose();
+  noise(kPaceRow, kPaceRow) = pace_drift * pace_drift * dt;
+  return noise;
 }
 
 // The horizontal unit direction across the ray from the camera through
@@ -61,93 +68,149 @@ Eigen::Matrix2d MeasurementNoise(const Eigen::Vector2d& position, const Eigen::V
   return along * (Eigen::Matrix2d::Identity() - across_projection) + across * across_projection;
 }
 
-void Update(const Eigen::Vector2d& measured, const Eigen::Matrix2d& noise, Gaussian* state) {
-  Matrix24 h = Matrix24::Zero();
-  h(0, 0) = h(1, 1) = 1;
-  const Eigen::Matrix2d innovation_covariance = h * state->covariance * h.transpose() + noise;
-  const Eigen::Matrix<double, 4, 2> gain =
+// The Kalman update by a linear measurement h x of the given covariance.
+template <int Rows>
+void Update(const Eigen::Matrix<double, Rows, kStateDims>& h,
+            const Eigen::Matrix<double, Rows, 1>& measured,
+            const Eigen::Matrix<double, Rows, Rows>& noise, Gaussian* state) {
+  const Eigen::Matrix<double, Rows, Rows> innovation_covariance =
+      h * state->covariance * h.transpose() + noise;
+  const Eigen::Matrix<double, kStateDims, Rows> gain =
       state->covariance * h.transpose() * innovation_covariance.inverse();
   state->mean += gain * (measured - h * state->mean);
   // Joseph form: stays symmetric positive definite whatever the round-off.
-  const Matrix4 i_kh = Matrix4::Identity() - gain * h;
+  const Matrix5 i_kh = Matrix5::Identity() - gain * h;
   state->covariance = i_kh * state->covariance * i_kh.transpose() + gain * noise * gain.transpose();
+}
+
+void UpdatePosition(const Eigen::Vector2d& measured, const Eigen::Matrix2d& noise,
+                    Gaussian* state) {
+  Matrix25 h = Matrix25::Zero();
+  h(0, 0) = h(1, 1) = 1;
+  Update<2>(h, measured, noise, state);
+}
+
+// The pace pseudo-measurement: the speed along `direction` (the last
+// solution's direction of travel, a unit vector) equals the pace, 0 = u . v
+// - pace, with sd speed_sd: linear in the state, so the smoother stays a
+// Kalman smoother and the iterations relinearize it (Gauss-Newton).
+void UpdatePace(const Eigen::Vector2d& direction, double speed_sd, Gaussian* state) {
+  Eigen::Matrix<double, 1, kStateDims> h = Eigen::Matrix<double, 1, kStateDims>::Zero();
+  h(0, 2) = direction.x();
+  h(0, 3) = direction.y();
+  h(0, kPaceRow) = -1;
+  Update<1>(h, Eigen::Matrix<double, 1, 1>::Zero(),
+            Eigen::Matrix<double, 1, 1>::Constant(speed_sd * speed_sd), state);
 }
 
 Eigen::Vector2d Horizontal(const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), p.z()); }
 
 // One forward Kalman pass and the backward Rauch-Tung-Striebel pass under
 // the per-frame acceleration sds (acceleration_sd[t]: over the step into
-// frame t); the smoothed horizontal positions.
-std::vector<Eigen::Vector2d> RunSmoother(const std::vector<TrackedPelvis>& frames,
-                                         const Eigen::Vector2d& camera, double dt,
-                                         const TrajectoryStart& start,
-                                         const TrajectorySmootherOptions& options,
-                                         const std::vector<double>& acceleration_sd) {
+// frame t) and, on the frames with a direction of travel, the pace
+// pseudo-measurement; the smoothed states.
+std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
+                                 const Eigen::Vector2d& camera, double dt,
+                                 const TrajectoryStart& start,
+                                 const TrajectorySmootherOptions& options,
+                                 const std::vector<double>& acceleration_sd,
+                                 const std::vector<std::optional<Eigen::Vector2d>>& directions) {
   const size_t n = frames.size();
-  const Matrix4 transition = Transition(dt);
+  const Matrix5 transition = Transition(dt);
   // Forward: filtered[t] given frames 0..t, predicted[t] given 0..t-1.
   std::vector<Gaussian> filtered(n), predicted(n);
   Gaussian state;
-  state.mean << start.position_mm, start.velocity_mm_s;
-  state.covariance = Matrix4::Zero();
+  state.mean << start.position_mm, start.velocity_mm_s, start.velocity_mm_s.norm();
+  state.covariance = Matrix5::Zero();
   state.covariance.diagonal() << Eigen::Vector2d::Constant(start.position_sd_mm).array().square(),
-      Eigen::Vector2d::Constant(start.velocity_sd_mm_s).array().square();
+      Eigen::Vector3d::Constant(start.velocity_sd_mm_s).array().square();
   for (size_t t = 0; t < n; ++t) {
     if (t > 0) {
       state.mean = transition * state.mean;
       state.covariance = transition * state.covariance * transition.transpose() +
-                         ProcessNoise(dt, acceleration_sd[t]);
+                         ProcessNoise(dt, acceleration_sd[t], options.pace_drift_mm_s);
     }
     predicted[t] = state;
     if (frames[t].measured) {
       const Eigen::Vector2d measured = Horizontal(frames[t].pelvis_mm);
-      Update(measured, MeasurementNoise(measured, camera, options), &state);
+      UpdatePosition(measured, MeasurementNoise(measured, camera, options), &state);
     }
+    if (directions[t]) UpdatePace(*directions[t], options.speed_sd_mm_s, &state);
     filtered[t] = state;
   }
   // Backward: smoothed[t] given every frame.
-  std::vector<Eigen::Vector2d> smoothed(n);
-  Vector4 next = filtered[n - 1].mean;
-  smoothed[n - 1] = next.head<2>();
+  std::vector<Vector5> smoothed(n);
+  smoothed[n - 1] = filtered[n - 1].mean;
   for (size_t t = n - 1; t-- > 0;) {
     // A = P_t F^T P_{t+1|t}^{-1}, through a Cholesky solve (P_{t+1|t} is SPD).
-    const Matrix4 gain =
+    const Matrix5 gain =
         predicted[t + 1].covariance.llt().solve(transition * filtered[t].covariance).transpose();
-    next = filtered[t].mean + gain * (next - predicted[t + 1].mean);
-    smoothed[t] = next.head<2>();
+    smoothed[t] = filtered[t].mean + gain * (smoothed[t + 1] - predicted[t + 1].mean);
   }
   return smoothed;
 }
 
-// Frames inside a manoeuvre: the RMS of the measured frames' across-ray
-// residuals over +-maneuver_window frames exceeds the threshold; each such
-// frame marks the frames within +-maneuver_spread.
+// Each frame's direction of travel in `smoothed`, none where it moves
+// slower than pace_min_speed_mm_s (standing: no direction, no pace) or the
+// pace constraint is off.
+std::vector<std::optional<Eigen::Vector2d>> TravelDirections(
+    const std::vector<Vector5>& smoothed, const TrajectorySmootherOptions& options) {
+  std::vector<std::optional<Eigen::Vector2d>> directions(smoothed.size());
+  if (std::isinf(options.speed_sd_mm_s)) return directions;
+  for (size_t t = 0; t < smoothed.size(); ++t) {
+    const Eigen::Vector2d velocity = smoothed[t].segment<2>(2);
+    if (velocity.norm() >= options.pace_min_speed_mm_s) directions[t] = velocity.normalized();
+  }
+  return directions;
+}
+
+std::vector<Eigen::Vector2d> Positions(const std::vector<Vector5>& states) {
+  std::vector<Eigen::Vector2d> positions;
+  for (const Vector5& state : states) positions.push_back(state.head<2>());
+  return positions;
+}
+
+// The RMS of `squared` over the measured frames within +-window of t (0
+// when none is measured).
+double WindowedRms(const std::vector<double>& squared, const std::vector<TrackedPelvis>& frames,
+                   int t, int window) {
+  const int n = static_cast<int>(frames.size());
+  double sum = 0;
+  int count = 0;
+  for (int k = std::max(0, t - window); k <= std::min(n - 1, t + window); ++k) {
+    if (!frames[k].measured) continue;
+    sum += squared[k];
+    ++count;
+  }
+  return count == 0 ? 0.0 : std::sqrt(sum / count);
+}
+
+// Frames inside a manoeuvre: the RMS of the measured frames' across-ray or
+// along-ray residuals over +-maneuver_window frames exceeds its threshold;
+// each such frame marks the frames within +-maneuver_spread.
 std::vector<bool> ManeuverFrames(const std::vector<TrackedPelvis>& frames,
                                  const std::vector<Eigen::Vector2d>& smoothed,
                                  const Eigen::Vector2d& camera,
                                  const TrajectorySmootherOptions& options) {
   const int n = static_cast<int>(frames.size());
-  std::vector<double> squared(n, 0.0);
+  std::vector<double> across_squared(n, 0.0), along_squared(n, 0.0);
   for (int t = 0; t < n; ++t) {
     if (!frames[t].measured) continue;
     const Eigen::Vector2d measured = Horizontal(frames[t].pelvis_mm);
     const std::optional<Eigen::Vector2d> across = AcrossRay(measured, camera);
     if (!across) continue;
-    const double residual = across->dot(measured - smoothed[t]);
-    squared[t] = residual * residual;
+    const Eigen::Vector2d residual = measured - smoothed[t];
+    across_squared[t] = std::pow(across->dot(residual), 2);
+    along_squared[t] = residual.squaredNorm() - across_squared[t];
   }
-  const double limit = options.maneuver_threshold * options.across_ray_sd_mm;
+  const double across_limit = options.maneuver_threshold * options.across_ray_sd_mm;
+  const double along_limit = options.maneuver_along_threshold * options.along_ray_sd_mm;
   std::vector<bool> marked(n, false);
   for (int t = 0; t < n; ++t) {
-    double sum = 0;
-    int count = 0;
-    for (int k = std::max(0, t - options.maneuver_window);
-         k <= std::min(n - 1, t + options.maneuver_window); ++k) {
-      if (!frames[k].measured) continue;
-      sum += squared[k];
-      ++count;
+    if (WindowedRms(across_squared, frames, t, options.maneuver_window) <= across_limit &&
+        WindowedRms(along_squared, frames, t, options.maneuver_window) <= along_limit) {
+      continue;
     }
-    if (count == 0 || std::sqrt(sum / count) <= limit) continue;
     for (int k = std::max(0, t - options.maneuver_spread);
          k <= std::min(n - 1, t + options.maneuver_spread); ++k) {
       marked[k] = true;
@@ -168,9 +231,17 @@ bool TrajectorySmootherOptions::Check(std::string* error) const {
       !positive(acceleration_sd_mm_s2) || !positive(maneuver_acceleration_sd_mm_s2)) {
     return fail("trajectory smoother: the measurement and acceleration sds must be positive");
   }
-  if (!positive(maneuver_threshold) || maneuver_window < 0 || maneuver_spread < 0) {
+  if (!positive(maneuver_threshold) || !(maneuver_along_threshold > 0) || maneuver_window < 0 ||
+      maneuver_spread < 0) {
     return fail(
-        "trajectory smoother: maneuver_threshold must be positive, the window and spread >= 0");
+        "trajectory smoother: maneuver_threshold must be positive, maneuver_along_threshold "
+        "positive or infinite, the window and spread >= 0");
+  }
+  if (!(speed_sd_mm_s > 0) || !(pace_drift_mm_s >= 0) || !std::isfinite(pace_drift_mm_s) ||
+      !(pace_min_speed_mm_s >= 0) || !std::isfinite(pace_min_speed_mm_s) || pace_iterations < 1) {
+    return fail(
+        "trajectory smoother: speed_sd_mm_s must be positive or infinite, pace_drift_mm_s and "
+        "pace_min_speed_mm_s finite and >= 0, pace_iterations >= 1");
   }
   if (max_passes < 1) return fail("trajectory smoother: max_passes must be >= 1");
   return true;
@@ -190,7 +261,11 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
   if (frames.empty()) return {};
   const Eigen::Vector2d camera = Horizontal(camera_center_mm);
   std::vector<bool> maneuver(frames.size(), false);
+  // No direction of travel is known before the first solution: the first
+  // run is the plain smoother.
+  std::vector<std::optional<Eigen::Vector2d>> directions(frames.size());
   std::vector<Eigen::Vector2d> smoothed;
+  std::vector<double> pace;
   SmoothedTrajectory result;
   for (int pass = 0; pass < options.max_passes; ++pass) {
     std::vector<double> acceleration_sd(frames.size());
@@ -198,7 +273,15 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
       acceleration_sd[t] =
           maneuver[t] ? options.maneuver_acceleration_sd_mm_s2 : options.acceleration_sd_mm_s2;
     }
-    smoothed = RunSmoother(frames, camera, frame_interval_s, start, options, acceleration_sd);
+    const int runs = std::isinf(options.speed_sd_mm_s) ? 1 : options.pace_iterations;
+    for (int run = 0; run < runs; ++run) {
+      const std::vector<Vector5> states = RunSmoother(frames, camera, frame_interval_s, start,
+                                                      options, acceleration_sd, directions);
+      directions = TravelDirections(states, options);
+      smoothed = Positions(states);
+      pace.clear();
+      for (const Vector5& state : states) pace.push_back(state[kPaceRow]);
+    }
     ++result.passes;
     std::vector<bool> marked = ManeuverFrames(frames, smoothed, camera, options);
     // Marks only grow: a frame once in a manoeuvre stays in it.
@@ -213,6 +296,7 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
     result.pelvis_mm[t].z() = smoothed[t].y();
   }
   result.maneuver_frames = static_cast<int>(std::count(maneuver.begin(), maneuver.end(), true));
+  if (!std::isinf(options.speed_sd_mm_s)) result.pace_mm_s = std::move(pace);
   return result;
 }
 

@@ -90,6 +90,39 @@ TEST(HeadingGuideTest, StandingFramesAreNotGuided) {
   EXPECT_TRUE(guide.heading_rad[35].has_value());  // walking
 }
 
+// The turn re-detection's heading: the guide's when there is one (it wins
+// over the online travel, which lags a corner), else the recent travel's;
+// none within turn_rad of the last heading, for a short travel, or when
+// turned off; always unwrapped next to the last heading.
+TEST(HeadingGuideTest, TurnHeadingPrefersTheGuideAndNeedsATurn) {
+  const GlobalDynamics dynamics = testing::ToyWalkerDynamics(kDt);  // faces its travel
+  TurnHeadingInput input;
+  input.last_heading_rad = 0.2;
+  input.turn_rad = 0.44;
+  const Eigen::Vector3d along_x(400, 0, 0);  // heading pi/2: 1.37 rad from the last
+  input.recent_travel_mm = along_x;
+  ASSERT_TRUE(TurnHeading(input, dynamics).has_value());
+  EXPECT_NEAR(*TurnHeading(input, dynamics), M_PI / 2, 1e-9);
+
+  input.guide_heading_rad = 0.5;  // the guide says the walker has not turned (yet)
+  EXPECT_FALSE(TurnHeading(input, dynamics).has_value());
+  input.guide_heading_rad = -1.0;
+  ASSERT_TRUE(TurnHeading(input, dynamics).has_value());
+  EXPECT_NEAR(*TurnHeading(input, dynamics), -1.0, 1e-12);
+  input.last_heading_rad = 0.2 + 2 * M_PI;  // the last heading unwrapped a turn further
+  EXPECT_NEAR(*TurnHeading(input, dynamics), -1.0 + 2 * M_PI, 1e-12);
+
+  input.last_heading_rad = 0.2;
+  input.guide_heading_rad.reset();
+  input.recent_travel_mm = Eigen::Vector3d(150, 0, 0);  // under min_travel_mm
+  EXPECT_FALSE(TurnHeading(input, dynamics).has_value());
+  input.recent_travel_mm.reset();  // no travel known yet
+  EXPECT_FALSE(TurnHeading(input, dynamics).has_value());
+  input.recent_travel_mm = along_x;
+  input.turn_rad = 0;  // off
+  EXPECT_FALSE(TurnHeading(input, dynamics).has_value());
+}
+
 TEST(HeadingGuideTest, BadOptionsAndInputsAreErrors) {
   const std::vector<Eigen::Vector3d> pelvis(5, Eigen::Vector3d::Zero());
   const GlobalDynamics dynamics = testing::ToyWalkerDynamics(kDt);

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "llctrack/util/error.h"
@@ -87,7 +88,8 @@ TEST(TrajectorySmootherTest, EqualsGaussianConditioningOnAllFrames) {
   options.along_ray_sd_mm = 120;
   options.across_ray_sd_mm = 20;
   options.acceleration_sd_mm_s2 = 500;
-  options.max_passes = 1;  // the plain smoother, no manoeuvre detection
+  options.max_passes = 1;  // the plain smoother: no manoeuvre detection,
+  options.speed_sd_mm_s = std::numeric_limits<double>::infinity();  // no pace
   TrajectoryStart start = KnownStart();
   start.position_sd_mm = 30;
   const Eigen::Vector3d camera(-500, 1400, 200);
@@ -142,52 +144,68 @@ TEST(TrajectorySmootherTest, EqualsGaussianConditioningOnAllFrames) {
   }
 }
 
+// A walk from `position` at `velocity` (x, z; mm and mm/s) that turns right
+// by 90 degrees in `turn` frames from frame `corner` on, and its
+// observation with sd 100 mm along the ray from the camera at the origin
+// and 10 mm across it.
+struct CornerWalk {
+  std::vector<Eigen::Vector3d> truth;
+  std::vector<TrackedPelvis> observed;
+  TrajectoryStart start;
+};
+CornerWalk WalkAroundACorner(Eigen::Vector2d position, Eigen::Vector2d velocity, int n, int corner,
+                             int turn) {
+  CornerWalk walk;
+  walk.start.position_mm = position;
+  walk.start.position_sd_mm = 1;
+  walk.start.velocity_mm_s = velocity;
+  walk.start.velocity_sd_mm_s = 200;
+  for (int f = 0; f < n; ++f) {
+    walk.truth.emplace_back(position.x(), 950, position.y());
+    if (f >= corner && f < corner + turn)
+      velocity = Eigen::Rotation2Dd(-0.5 * M_PI / turn) * velocity;
+    position += kDt * velocity;
+  }
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  for (const Eigen::Vector3d& truth : walk.truth) {
+    const Eigen::Vector3d ray = Eigen::Vector3d(truth.x(), 0, truth.z()).normalized();
+    const Eigen::Vector3d across(-ray.z(), 0, ray.x());
+    TrackedPelvis observed;
+    observed.pelvis_mm = truth + 100 * normal(rng) * ray + 10 * normal(rng) * across;
+    walk.observed.push_back(observed);
+  }
+  return walk;
+}
+
+// The largest horizontal error within 10 frames of the turn.
+double CornerError(const CornerWalk& walk, const SmoothedTrajectory& smoothed, int corner,
+                   int turn) {
+  double worst = 0;
+  for (int f = corner - 10; f < corner + turn + 10; ++f) {
+    const Eigen::Vector3d d = smoothed.pelvis_mm[f] - walk.truth[f];
+    worst = std::max(worst, std::hypot(d.x(), d.z()));
+  }
+  return worst;
+}
+
 // A walk that turns 90 degrees in 0.4 s (as the chained long walk does at
 // its corners): a stiff constant-velocity smoother cuts the corner; with
 // manoeuvre detection the frames around the turn follow it. On a straight
 // walk nothing is detected and the two agree.
 TEST(TrajectorySmootherTest, ManeuverDetectionFollowsACorner) {
   const int n = 120, corner = 60, turn = 12;
-  std::vector<Eigen::Vector3d> truth(n);
-  Eigen::Vector2d position(-1500, 6000), velocity(1400, 0);
-  for (int f = 0; f < n; ++f) {
-    truth[f] = Eigen::Vector3d(position.x(), 950, position.y());
-    if (f >= corner && f < corner + turn) {  // turning right at pi/2 per 12 frames
-      const double a = -0.5 * M_PI / turn;
-      velocity = Eigen::Rotation2Dd(a) * velocity;
-    }
-    position += kDt * velocity;
-  }
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> normal;
-  std::vector<TrackedPelvis> observed(n);
-  for (int f = 0; f < n; ++f) {
-    const Eigen::Vector3d ray = Eigen::Vector3d(truth[f].x(), 0, truth[f].z()).normalized();
-    const Eigen::Vector3d across(-ray.z(), 0, ray.x());
-    observed[f].pelvis_mm = truth[f] + 100 * normal(rng) * ray + 10 * normal(rng) * across;
-  }
-  TrajectoryStart start;
-  start.position_mm = Eigen::Vector2d(truth[0].x(), truth[0].z());
-  start.position_sd_mm = 1;
-  start.velocity_mm_s = Eigen::Vector2d(1400, 0);
-  start.velocity_sd_mm_s = 200;
+  const CornerWalk walk =
+      WalkAroundACorner(Eigen::Vector2d(-1500, 6000), Eigen::Vector2d(1400, 0), n, corner, turn);
   TrajectorySmootherOptions adaptive;
   TrajectorySmootherOptions stiff = adaptive;
   stiff.max_passes = 1;
   const Eigen::Vector3d camera = Eigen::Vector3d::Zero();
-  auto corner_error = [&](const std::vector<Eigen::Vector3d>& estimate) {
-    double worst = 0;
-    for (int f = corner - 10; f < corner + turn + 10; ++f) {
-      worst = std::max(worst,
-                       std::hypot(estimate[f].x() - truth[f].x(), estimate[f].z() - truth[f].z()));
-    }
-    return worst;
-  };
-  const double stiff_error =
-      corner_error(SmoothPelvisTrajectory(observed, camera, kDt, start, stiff).pelvis_mm);
+  const double stiff_error = CornerError(
+      walk, SmoothPelvisTrajectory(walk.observed, camera, kDt, walk.start, stiff), corner, turn);
   const SmoothedTrajectory followed =
-      SmoothPelvisTrajectory(observed, camera, kDt, start, adaptive);
-  const double adaptive_error = corner_error(followed.pelvis_mm);
+      SmoothPelvisTrajectory(walk.observed, camera, kDt, walk.start, adaptive);
+  const double adaptive_error = CornerError(walk, followed, corner, turn);
   EXPECT_GT(followed.passes, 1);
   EXPECT_GT(followed.maneuver_frames, turn);
   EXPECT_GT(stiff_error, 400);     // measured 788 mm
@@ -200,6 +218,104 @@ TEST(TrajectorySmootherTest, ManeuverDetectionFollowsACorner) {
   EXPECT_EQ(a.maneuver_frames, 0);
   EXPECT_EQ(a.passes, 1);
   EXPECT_EQ(a.pelvis_mm, b.pelvis_mm);
+}
+
+// A walker going away from the camera and to its right turns to come back,
+// still to the right: its across-ray velocity stays, only the along-ray one
+// reverses, so the across-ray residuals barely show the turn and the
+// along-ray test must find it.
+TEST(TrajectorySmootherTest, ManeuverDetectionFindsATurnAlongTheRay) {
+  const int n = 120, corner = 60, turn = 12;
+  const CornerWalk walk =
+      WalkAroundACorner(Eigen::Vector2d(-2000, 6000), Eigen::Vector2d(1000, 1000), n, corner, turn);
+  TrajectorySmootherOptions both;
+  TrajectorySmootherOptions across_only = both;
+  across_only.maneuver_along_threshold = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d camera = Eigen::Vector3d::Zero();
+  const SmoothedTrajectory blind =
+      SmoothPelvisTrajectory(walk.observed, camera, kDt, walk.start, across_only);
+  const SmoothedTrajectory found =
+      SmoothPelvisTrajectory(walk.observed, camera, kDt, walk.start, both);
+  EXPECT_GT(CornerError(walk, blind, corner, turn), 500);  // measured 895 mm
+  EXPECT_LT(CornerError(walk, found, corner, turn), 250);  // measured 139 mm
+  EXPECT_GT(found.maneuver_frames, blind.maneuver_frames);
+}
+
+// After a corner that reverses the along-ray velocity the tracked depth
+// lags (the tracker's pelvis keeps receding for a while): here 250 mm too
+// far over the 40 frames after the turn. Bearings cannot tell; the pace
+// can, since the across-ray velocity and the speed the walker keeps fix
+// the along-ray velocity.
+TEST(TrajectorySmootherTest, PaceHoldsTheDepthAfterATurnAlongTheRay) {
+  const int n = 150, corner = 60, turn = 12;
+  CornerWalk walk =
+      WalkAroundACorner(Eigen::Vector2d(-2000, 6000), Eigen::Vector2d(1000, 1000), n, corner, turn);
+  for (int f = corner + turn; f < corner + turn + 40; ++f) {
+    const Eigen::Vector3d& truth = walk.truth[f];
+    walk.observed[f].pelvis_mm += 250 * Eigen::Vector3d(truth.x(), 0, truth.z()).normalized();
+  }
+  TrajectorySmootherOptions with_pace;
+  TrajectorySmootherOptions without_pace = with_pace;
+  without_pace.speed_sd_mm_s = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d camera = Eigen::Vector3d::Zero();
+  auto error_after_turn = [&](const TrajectorySmootherOptions& options) {
+    const SmoothedTrajectory smoothed =
+        SmoothPelvisTrajectory(walk.observed, camera, kDt, walk.start, options);
+    double total = 0;
+    for (int f = corner + turn; f < corner + turn + 40; ++f) {
+      const Eigen::Vector3d d = smoothed.pelvis_mm[f] - walk.truth[f];
+      total += std::hypot(d.x(), d.z());
+    }
+    return total / 40;
+  };
+  const double with = error_after_turn(with_pace), without = error_after_turn(without_pace);
+  EXPECT_LT(with, 0.9 * without) << with << " vs " << without;  // measured 195 vs 237 mm
+}
+
+// A walker who slows down from 1,400 to 900 mm/s over 5 s: the pace
+// follows it (its random walk), at a small cost against the smoother
+// without a pace, whose constant-velocity model is no better suited.
+TEST(TrajectorySmootherTest, PaceFollowsAWalkerWhoSlowsDown) {
+  const int n = 150;
+  std::vector<Eigen::Vector3d> truth;
+  Eigen::Vector2d position(-2000, 5000);
+  for (int f = 0; f < n; ++f) {
+    truth.emplace_back(position.x(), 950, position.y());
+    const double speed = 1400 - 500.0 * f / (n - 1);
+    position += kDt * speed * Eigen::Vector2d(std::sqrt(0.5), std::sqrt(0.5));
+  }
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> normal;
+  std::vector<TrackedPelvis> observed(n);
+  for (int f = 0; f < n; ++f) {
+    const Eigen::Vector3d ray = Eigen::Vector3d(truth[f].x(), 0, truth[f].z()).normalized();
+    const Eigen::Vector3d across(-ray.z(), 0, ray.x());
+    observed[f].pelvis_mm = truth[f] + 100 * normal(rng) * ray + 10 * normal(rng) * across;
+  }
+  TrajectoryStart start;
+  start.position_mm = Eigen::Vector2d(truth[0].x(), truth[0].z());
+  start.position_sd_mm = 1;
+  start.velocity_mm_s = Eigen::Vector2d(1000, 1000);
+  start.velocity_sd_mm_s = 200;
+  TrajectorySmootherOptions with_pace;
+  TrajectorySmootherOptions without_pace = with_pace;
+  without_pace.speed_sd_mm_s = std::numeric_limits<double>::infinity();
+  auto mean_error = [&](const SmoothedTrajectory& smoothed) {
+    double total = 0;
+    for (int f = 0; f < n; ++f) {
+      const Eigen::Vector3d d = smoothed.pelvis_mm[f] - truth[f];
+      total += std::hypot(d.x(), d.z());
+    }
+    return total / n;
+  };
+  const SmoothedTrajectory paced =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, start, with_pace);
+  const SmoothedTrajectory plain =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, start, without_pace);
+  ASSERT_EQ(paced.pace_mm_s.size(), observed.size());
+  EXPECT_TRUE(plain.pace_mm_s.empty());
+  EXPECT_GT(paced.pace_mm_s.front() - paced.pace_mm_s.back(), 100);  // measured 1,273 -> 1,120
+  EXPECT_LT(mean_error(paced), 1.25 * mean_error(plain));            // measured 58.5 vs 51.5 mm
 }
 
 TEST(TrajectorySmootherTest, AbsentFramesFollowTheLine) {
@@ -233,6 +349,13 @@ TEST(TrajectorySmootherTest, EmptyTrackAndBadOptions) {
                Error);
   options.along_ray_sd_mm = 200;
   options.acceleration_sd_mm_s2 = std::nan("");
+  EXPECT_FALSE(options.Check(&error));
+  options.acceleration_sd_mm_s2 = 100;
+  options.maneuver_along_threshold = std::numeric_limits<double>::infinity();  // off
+  EXPECT_TRUE(options.Check(&error));
+  options.maneuver_along_threshold = std::nan("");
+  EXPECT_FALSE(options.Check(&error));
+  options.maneuver_along_threshold = 0;
   EXPECT_FALSE(options.Check(&error));
 }
 

@@ -62,4 +62,21 @@ HeadingGuide MakeHeadingGuide(const std::vector<Eigen::Vector3d>& smoothed_pelvi
                               double frame_interval_s, const GlobalDynamics& dynamics,
                               const HeadingGuideOptions& options);
 
+// The heading at which a re-detection should catch a turn (FrameTracker,
+// MhtOptions::redetect_turn_rad): the guide's heading on a guided frame
+// (`guide_heading_rad`); otherwise the direction of `recent_travel_mm`, the
+// tracked pelvis's horizontal displacement over the last frames, when it is
+// at least min_travel_mm long (none given: no travel known yet). Unwrapped
+// next to `last_heading_rad`; none unless it turns away from it by more than
+// `turn_rad` (<= 0: never). The online travel lags a corner by half its
+// window; the guide's, centred on the frame, does not.
+struct TurnHeadingInput {
+  double last_heading_rad = 0.0;
+  std::optional<double> guide_heading_rad;
+  std::optional<Eigen::Vector3d> recent_travel_mm;
+  double min_travel_mm = 200.0;
+  double turn_rad = 0.44;
+};
+std::optional<double> TurnHeading(const TurnHeadingInput& input, const GlobalDynamics& dynamics);
+
 }  // namespace llctrack

@@ -136,15 +136,18 @@ struct MhtOptions {
   double redetect_heading_rad = 0.4;
   // At a turn, one more re-detection at the heading of the walker's travel
   // (the estimates' pelvis over the last 10 frames, GlobalDynamics::
-  // HeadingAlong) when that differs from the last heading by more than
-  // redetect_turn_rad: a walker faces where it walks, and a corner turns
-  // faster (90 degrees in 0.4 s on the chained long walk) than the heading
-  // dynamics follow. On straight walks the two differ by more than 0.44 rad
-  // in 0-6 % of the frames (the 36 runs above: mean error unchanged);
-  // without the threshold, the extra mode every frame cost 4.6 mm there
-  // (73.5 against 68.9).
-  // On the chained long walk (600 frames, 4 cameras, seed 1), mean error
-  // with 1 re-detection: 168 mm with it, 227 without; with 3: 149 / 195.
+  // HeadingAlong; on a frame the heading guide covers, the guide's heading,
+  // which does not lag the corner) when that differs from the last heading
+  // by more than redetect_turn_rad: a walker faces where it walks, and a
+  // corner turns faster (90 degrees in 0.4 s on the chained long walk) than
+  // the heading dynamics follow. On straight walks the two differ by more
+  // than 0.44 rad in 0-6 % of the frames (the 36 runs above: mean error
+  // unchanged); without the threshold, the extra mode every frame cost 4.6
+  // mm there (73.5 against 68.9). On the chained long walk (600 frames, 4
+  // cameras, seed 1), mean error with 1 re-detection: 168 mm with it, 227
+  // without; with 3: 149 / 195. The guide's heading instead of the online
+  // travel on guided frames (docs/PERFORMANCE.md, "Turns along the ray"):
+  // frames over 200 mm per camera 6 / 9 / 3 / 9 % -> 2 / 1 / 5 / 7 %.
   // 0 turns it off.
   double redetect_turn_rad = 0.44;
   // A lost track: when the last frame's cost exceeds redetect_lost_ratio x

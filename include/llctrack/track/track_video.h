@@ -189,11 +189,13 @@ struct TrackResult {
   std::optional<SubjectCalibration> calibration;  // when the subject was measured
   double placement_depth_scale = 1.0;  // FrameTracker::CalibratePlacement's, or 1
   // When the pelvis trajectory was smoothed: the smoother's options and its
-  // SmoothedTrajectory's passes and manoeuvre frames.
+  // SmoothedTrajectory's passes, manoeuvre frames and mean pace (none when
+  // the pace is off).
   struct Smoothing {
     TrajectorySmootherOptions options;
     int passes = 0;
     int maneuver_frames = 0;
+    std::optional<double> mean_pace_mm_s;
   };
   std::optional<Smoothing> smoothing;
   // When the heading guide was considered (MHT, smoothed): whether it
@@ -289,8 +291,8 @@ class FrameTracker {
   std::vector<std::optional<double>> heading_guide_;  // SetHeadingGuide's
   double heading_guide_sd_rad_ = 0.0;
   // True when the lost-track search ran.
-  bool Redetect(const Observation& observation);
-  std::optional<double> TurnHeading() const;
+  bool Redetect(int frame, const Observation& observation);
+  std::optional<double> TurnHeading(int frame) const;
   bool TrackLooksLost() const;
   std::optional<MhtTracker::HeadingPrior> GuidePriorAt(int frame) const;
 };

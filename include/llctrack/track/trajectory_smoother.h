@@ -20,12 +20,29 @@
 // as tracked: ground contact already ties it to the feet.
 //
 // Turns. A stiff constant-velocity model cuts corners (the chained long
-// walk turns 90 degrees in 0.4 s). After each pass, frames whose across-ray
-// residual (the well-seen coordinate) stays large, an RMS over
-// +-maneuver_window frames above maneuver_threshold x across_ray_sd_mm, mark
-// a manoeuvre: the frames within +-maneuver_spread of them get
-// maneuver_acceleration_sd_mm_s2 and the smoother runs again, until no new
-// frame is marked (at most max_passes passes).
+// walk turns 90 degrees in 0.4 s). After each pass, frames whose residual
+// stays large mark a manoeuvre: over +-maneuver_window frames, the RMS of
+// the across-ray residuals (the well-seen coordinate) above
+// maneuver_threshold x across_ray_sd_mm, or that of the along-ray residuals
+// above maneuver_along_threshold x along_ray_sd_mm. The frames within
+// +-maneuver_spread of them get maneuver_acceleration_sd_mm_s2 and the
+// smoother runs again, until no new frame is marked (at most max_passes
+// passes). The along-ray test catches the turns the bearings cannot show:
+// a walker going away from the camera and to its right who turns to come
+// back, still to the right, keeps its across-ray velocity and reverses only
+// the along-ray one.
+//
+// Pace. Through a turn a walker changes direction, not speed: at the long
+// walk's corners its speed dips by 15 % at most while the along-ray
+// velocity reverses. The state carries the walk's pace (the speed it
+// keeps, a slow random walk), and every frame where the last solution
+// moves at least pace_min_speed_mm_s adds the pseudo-measurement "speed
+// along the last solution's direction of travel = pace" with sd
+// speed_sd_mm_s. Where the ray hides the along-ray motion the bearings give
+// the across-ray velocity and the pace gives the rest. The direction comes
+// from the previous solution, so each pass runs the smoother
+// pace_iterations times (Gauss-Newton on the nonlinear |v| = pace); the
+// very first run has no direction and no pace measurement.
 #pragma once
 
 #include <Eigen/Core>
@@ -51,10 +68,26 @@ struct TrajectorySmootherOptions {
   // Manoeuvre detection (see above). A walker turning at 1.4 m/s by 90
   // degrees in 0.4 s accelerates at about 5,500 mm/s^2.
   double maneuver_threshold = 2.5;
+  // Along the ray: the tracked depth is noisy and biased, so this test only
+  // fires far above a straight walk's residuals (their largest windowed RMS
+  // over 124 synthetic clip runs, CMU 07 and two seeds of CMU 39, was 286
+  // mm, 1.4 along_ray_sd_mm). Infinity turns it off.
+  double maneuver_along_threshold = 2.0;
   int maneuver_window = 5;
   int maneuver_spread = 10;
   double maneuver_acceleration_sd_mm_s2 = 3000.0;
   int max_passes = 4;
+  // Pace (see above): the sd of each frame's speed about the pace (a
+  // walker's mean speed swings little within a walk; at the corners it
+  // dipped 15 %), the pace's random-walk sd (mm/s per sqrt(s): 95 mm/s over
+  // 10 s), and the speed below which a frame has no direction. Chosen on
+  // the chained long walk and 124 synthetic clip runs (docs/PERFORMANCE.md,
+  // "Turns along the ray and the walker's pace"). An infinite speed_sd_mm_s
+  // turns the pace off.
+  double speed_sd_mm_s = 200.0;
+  double pace_drift_mm_s = 30.0;
+  double pace_min_speed_mm_s = 300.0;
+  int pace_iterations = 3;
 
   bool Check(std::string* error) const;
 };
@@ -68,7 +101,8 @@ struct TrajectoryStart {
   double position_sd_mm = 1e4;
   // Horizontal velocity (v_x, v_z; mm/s) and its sd per axis: e.g. the
   // global dynamics' mean walking speed along the initial heading, with the
-  // speed's stationary sd.
+  // speed's stationary sd. The pace starts at this velocity's speed, with
+  // the same sd.
   Eigen::Vector2d velocity_mm_s = Eigen::Vector2d::Zero();
   double velocity_sd_mm_s = 1e4;
 };
@@ -87,6 +121,8 @@ struct SmoothedTrajectory {
   std::vector<Eigen::Vector3d> pelvis_mm;
   int passes = 0;           // smoother passes run
   int maneuver_frames = 0;  // frames smoothed with the manoeuvre's acceleration
+  // The smoothed pace (mm/s) of every frame; empty when the pace is off.
+  std::vector<double> pace_mm_s;
 };
 
 // `camera_center_mm` is the camera centre in world mm; `frame_interval_s` >
