@@ -66,6 +66,7 @@ bool HeadingGuideOptions::Check(std::string* error) const {
     return fail("heading guide: trigger_deg must be in [0, 180]");
   }
   if (!(sd_rad > 0) || !std::isfinite(sd_rad)) return fail("heading guide: sd_rad must be > 0");
+  if (guided_passes < 1) return fail("heading guide: guided_passes must be >= 1");
   return true;
 }
 

@@ -231,12 +231,13 @@ nlohmann::json TrackResult::ToJson() const {
         {"trigger_deg", g.options.trigger_deg},
         {"sd_rad", g.options.sd_rad},
         {"first_pass_max_disagreement_deg", g.first_pass_max_disagreement_rad * 180.0 / M_PI},
-        {"second_pass_max_disagreement_deg",
-         g.triggered ? nlohmann::json(g.second_pass_max_disagreement_rad * 180.0 / M_PI)
+        {"last_pass_max_disagreement_deg",
+         g.triggered ? nlohmann::json(g.last_pass_max_disagreement_rad * 180.0 / M_PI)
                      : nlohmann::json(nullptr)},
+        {"guided_passes", g.guided_passes},
         {"guided_frames", g.guided_frames},
-        {"first_pass_ms", g.first_pass_ms}};
-    total_ms += g.first_pass_ms;
+        {"earlier_passes_ms", g.earlier_passes_ms}};
+    total_ms += g.earlier_passes_ms;
   }
   int absent = 0, foreground_everywhere = 0;
   nlohmann::json list = nlohmann::json::array();
@@ -641,18 +642,27 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
     first.result.heading_guide = record;
     return std::move(first.result);
   }
-  const GuidedPass guided{guide, first};
-  TrackPass second = RunTrackPass(options, model, body, input, init, &extractor, &guided);
-  SmoothTrajectory(options.smoother, dynamics, second.camera, init.has_value(), second.Body(body),
-                   &second.result);
-  record.first_pass_ms = first.total_ms;
+  // Each guided pass is guided by the previous pass's smoothed trajectory:
+  // a guided pass follows the corners better, so the next guide is better.
+  HeadingGuide last_guide = guide;
+  TrackPass previous = std::move(first);
+  for (int pass = 0; pass < options.heading_guide.guided_passes; ++pass) {
+    if (pass > 0) last_guide = GuideFromTrack(previous.result, dynamics, options.heading_guide);
+    const GuidedPass guided{last_guide, previous};
+    TrackPass next = RunTrackPass(options, model, body, input, init, &extractor, &guided);
+    SmoothTrajectory(options.smoother, dynamics, next.camera, init.has_value(), next.Body(body),
+                     &next.result);
+    record.earlier_passes_ms += previous.total_ms;
+    previous = std::move(next);
+  }
+  record.guided_passes = options.heading_guide.guided_passes;
   record.guided_frames =
-      static_cast<int>(std::count_if(guide.heading_rad.begin(), guide.heading_rad.end(),
+      static_cast<int>(std::count_if(last_guide.heading_rad.begin(), last_guide.heading_rad.end(),
                                      [](const std::optional<double>& h) { return h.has_value(); }));
-  record.second_pass_max_disagreement_rad =
-      GuideFromTrack(second.result, dynamics, options.heading_guide).max_disagreement_rad;
-  second.result.heading_guide = record;
-  return std::move(second.result);
+  record.last_pass_max_disagreement_rad =
+      GuideFromTrack(previous.result, dynamics, options.heading_guide).max_disagreement_rad;
+  previous.result.heading_guide = record;
+  return std::move(previous.result);
 }
 
 void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,

@@ -153,11 +153,11 @@ TEST_F(TrackCli, SmoothingMovesOnlyThePelvisAndKeepsTheTrackersOwn) {
   EXPECT_GT(moved, 0.1) << "the smoother moved no frame";
 }
 
-// The heading-guided second pass, through the library with the trigger at 0
-// degrees (so the tiny straight clip takes it): the result is the second
+// The heading-guided passes, through the library with the trigger at 0
+// degrees (so the tiny straight clip takes them): the result is the last
 // pass's, every walking frame carries its guide heading, the timing counts
-// both passes, and the same seed gives the same result.
-TEST_F(TrackCli, ForcedHeadingGuideRunsASecondPassDeterministically) {
+// every pass, and the same seed gives the same result.
+TEST_F(TrackCli, ForcedHeadingGuideRunsGuidedPassesDeterministically) {
   const fs::path model_path = LearnTinyModel();
   const TrackingModel model = LoadTrackingModel(model_path.string(), {});
   const Skeleton skeleton = ReadAsf(AssetPath("cmu/amc/39/39.asf"));
@@ -175,19 +175,22 @@ TEST_F(TrackCli, ForcedHeadingGuideRunsASecondPassDeterministically) {
   const TrackResult guided = TrackVideo(options, model, body, input, init);
   ASSERT_TRUE(guided.heading_guide.has_value());
   EXPECT_TRUE(guided.heading_guide->triggered);
-  EXPECT_GT(guided.heading_guide->first_pass_ms, 0.0);
+  EXPECT_GT(guided.heading_guide->earlier_passes_ms, 0.0);
+  EXPECT_EQ(guided.heading_guide->guided_passes, 2);
   EXPECT_EQ(guided.heading_guide->guided_frames, kFrames);
   ASSERT_EQ(guided.frames.size(), static_cast<size_t>(kFrames));
-  double second_pass_ms = 0;
+  double last_pass_ms = 0;
   for (const FrameResult& frame : guided.frames) {
     EXPECT_TRUE(frame.guided);
     EXPECT_TRUE(frame.guide_heading_rad.has_value()) << frame.frame;
-    second_pass_ms += frame.ms + frame.observation_ms;
+    last_pass_ms += frame.ms + frame.observation_ms;
   }
   const nlohmann::json json = guided.ToJson();
   EXPECT_TRUE(json["heading_guide"]["triggered"].get<bool>());
+  EXPECT_EQ(json["heading_guide"]["guided_passes"].get<int>(), 2);
+  EXPECT_TRUE(json["heading_guide"]["last_pass_max_disagreement_deg"].is_number());
   EXPECT_NEAR(json["timing"]["mean_ms_per_frame"].get<double>(),
-              (second_pass_ms + guided.heading_guide->first_pass_ms) / kFrames, 1e-6);
+              (last_pass_ms + guided.heading_guide->earlier_passes_ms) / kFrames, 1e-6);
   EXPECT_TRUE(json["frames"][1].contains("guide_heading_rad"));
 
   const TrackResult again = TrackVideo(options, model, body, input, init);

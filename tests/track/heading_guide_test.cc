@@ -131,6 +131,10 @@ TEST(HeadingGuideTest, BadOptionsAndInputsAreErrors) {
   EXPECT_THROW(MakeHeadingGuide(pelvis, std::vector<double>(5, 0.0), kDt, dynamics, options),
                Error);
   options = {};
+  options.guided_passes = 0;
+  EXPECT_THROW(MakeHeadingGuide(pelvis, std::vector<double>(5, 0.0), kDt, dynamics, options),
+               Error);
+  options = {};
   options.half_window = 0;
   EXPECT_THROW(MakeHeadingGuide(pelvis, std::vector<double>(5, 0.0), kDt, dynamics, options),
                Error);

@@ -1,4 +1,4 @@
-// A heading guide from the whole video's trajectory, for a second MHT pass
+// A heading guide from the whole video's trajectory, for guided MHT passes
 // (beyond the paper, whose trackers are online).
 //
 // Why. A walker faces where it walks, and after the whole video is tracked
@@ -44,6 +44,14 @@ struct HeadingGuideOptions {
   // 208 mm): 0.1 152 / 166 / 139 / 164, 0.2 159 / 186 / 138 / 177, 0.3 181 /
   // 171 / 162 / 181 (docs/PERFORMANCE.md, "The heading guide").
   double sd_rad = 0.1;
+  // Once triggered, the video is tracked this many more times, each pass
+  // guided by the previous one's smoothed trajectory: a guided pass follows
+  // the corners better, so the guide from it is better. On the long walk
+  // (CMU 39, seed 1, 4 cameras; mean mm, % of frames over 200 mm): 1 pass
+  // 81.1 / 78.4 / 81.1 / 90.7 (0.2 / 1.7 / 1.7 / 5.2 %), 2 passes 79.7 / 75.6
+  // / 78.8 / 89.6 (1.0 / 1.8 / 1.2 / 1.8 %), 3 passes 86.7 / 71.7 / 83.1 /
+  // 86.9 (1.8 / 3.2 / 1.8 / 1.5 %): the second gains, the third no longer.
+  int guided_passes = 2;
 
   bool Check(std::string* error) const;
 };

@@ -142,9 +142,10 @@ struct TrackOptions {
   // MHT only, with smooth_trajectory: when the smoothed trajectory's
   // direction of travel and the tracked heading disagree
   // (track/heading_guide.h: a turn the tracker did not follow), the video is
-  // tracked a second time with each frame's travel heading as a prior on
-  // the MHT's heading (MhtTracker::SetHeadingPrior), and smoothed again; the
-  // second pass is the result. On the 52 CMU 39 clip runs (straight walks)
+  // tracked again with each frame's travel heading as a prior on the MHT's
+  // heading (MhtTracker::SetHeadingPrior), and smoothed again,
+  // HeadingGuideOptions::guided_passes times, each pass guided by the one
+  // before; the last pass is the result. On the 52 CMU 39 clip runs (straight walks)
   // it never triggers, so their results and speed are the first pass's (on
   // a second seed it triggers on 3 of 52, pooled 61.4 -> 61.0 mm); on
   // the chained long walk (4 cameras, seed 1) the mean error per run fell
@@ -199,16 +200,18 @@ struct TrackResult {
   };
   std::optional<Smoothing> smoothing;
   // When the heading guide was considered (MHT, smoothed): whether it
-  // triggered a second pass, the first pass's largest disagreement and, after
-  // a second pass, its own, the frames it guided and the first pass's time
-  // (counted in the timing: the result cost both passes).
+  // triggered guided passes, the first pass's largest disagreement and,
+  // after the guided passes, the last one's, how many guided passes ran
+  // (0 untriggered), the frames the last guide covered and the time of every
+  // pass before the last (counted in the timing: the result cost them all).
   struct HeadingGuideRecord {
     HeadingGuideOptions options;
     bool triggered = false;
     double first_pass_max_disagreement_rad = 0.0;
-    double second_pass_max_disagreement_rad = 0.0;
+    double last_pass_max_disagreement_rad = 0.0;
+    int guided_passes = 0;
     int guided_frames = 0;
-    double first_pass_ms = 0.0;
+    double earlier_passes_ms = 0.0;
   };
   std::optional<HeadingGuideRecord> heading_guide;
   std::vector<FrameResult> frames;
