@@ -40,6 +40,7 @@ struct TrackArgs {
   bool no_ground_contact = false;
   bool no_smooth = false;
   bool no_heading_guide = false;
+  int guided_passes = HeadingGuideOptions().guided_passes;
   bool calibrate_subject = false;
   bool suppress_shadows = false;
 };
@@ -100,6 +101,7 @@ void RunTrack(const TrackArgs& args) {
   options.ground_contact = !args.no_ground_contact;
   options.smooth_trajectory = !args.no_smooth;
   options.guide_heading = !args.no_heading_guide;
+  options.heading_guide.guided_passes = args.guided_passes;
   options.calibrate_subject = args.calibrate_subject;
   options.silhouette.suppress_shadows = args.suppress_shadows;
   options.max_frames = args.frames;
@@ -200,9 +202,13 @@ void AddTrackCommand(CLI::App& app) {
                 "smoothed over the whole video (its depth along the viewing ray follows the walk's "
                 "bearings); also turns the heading guide off");
   cmd->add_flag("--no-heading-guide", args->no_heading_guide,
-                "mht: never track a second time; by default, when the smoothed trajectory's "
-                "direction of travel and the tracked heading disagree (a missed turn), the video "
-                "is tracked again with that direction as a prior on the heading");
+                "mht: track once; by default, when the smoothed trajectory's direction of travel "
+                "and the tracked heading disagree (a missed turn), the video is tracked again "
+                "with that direction as a prior on the heading, --guided-passes times, each pass "
+                "guided by the one before");
+  cmd->add_option("--guided-passes", args->guided_passes,
+                  "mht: how many heading-guided passes follow a missed turn (>= 1)")
+      ->capture_default_str();
   cmd->callback([args] { RunTrack(*args); });
 }
 

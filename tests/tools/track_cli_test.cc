@@ -203,6 +203,19 @@ TEST_F(TrackCli, ForcedHeadingGuideRunsGuidedPassesDeterministically) {
   EXPECT_FALSE(single.frames[1].guided);
 }
 
+// --guided-passes reaches the heading guide's options; 0 is a one-line
+// user error, not a run without guided passes (that is --no-heading-guide).
+TEST_F(TrackCli, GuidedPassesZeroIsAnError) {
+  TrackInputs inputs = TrackInputs::ForClip(LearnTinyModel(), clip_);
+  inputs.frames = kFrames;
+  inputs.extra = "--method mht --guided-passes 0";
+  const CliResult run = RunCli(inputs.Args(scratch_ / "zero"), scratch_);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_NE(run.err.find("guided_passes must be >= 1"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(scratch_ / "zero"));
+}
+
 // Measured at 80 x 60 with the one-clip model: MHT 35-40 mm over seeds 1-4
 // with the raster likelihood (the default), 34-39 mm with the analytic one;
 // 37-40 / 36-43 mm without ground contact; before the latent flow predictor
