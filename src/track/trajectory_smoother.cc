@@ -164,12 +164,6 @@ std::vector<std::optional<Eigen::Vector2d>> TravelDirections(
   return directions;
 }
 
-std::vector<Eigen::Vector2d> Positions(const std::vector<Vector5>& states) {
-  std::vector<Eigen::Vector2d> positions;
-  for (const Vector5& state : states) positions.push_back(state.head<2>());
-  return positions;
-}
-
 // The RMS of `squared` over the measured frames within +-window of t (0
 // when none is measured).
 double WindowedRms(const std::vector<double>& squared, const std::vector<TrackedPelvis>& frames,
@@ -189,7 +183,7 @@ double WindowedRms(const std::vector<double>& squared, const std::vector<Tracked
 // along-ray residuals over +-maneuver_window frames exceeds its threshold;
 // each such frame marks the frames within +-maneuver_spread.
 std::vector<bool> ManeuverFrames(const std::vector<TrackedPelvis>& frames,
-                                 const std::vector<Eigen::Vector2d>& smoothed,
+                                 const std::vector<Vector5>& smoothed,
                                  const Eigen::Vector2d& camera,
                                  const TrajectorySmootherOptions& options) {
   const int n = static_cast<int>(frames.size());
@@ -199,7 +193,7 @@ std::vector<bool> ManeuverFrames(const std::vector<TrackedPelvis>& frames,
     const Eigen::Vector2d measured = Horizontal(frames[t].pelvis_mm);
     const std::optional<Eigen::Vector2d> across = AcrossRay(measured, camera);
     if (!across) continue;
-    const Eigen::Vector2d residual = measured - smoothed[t];
+    const Eigen::Vector2d residual = measured - smoothed[t].head<2>();
     across_squared[t] = std::pow(across->dot(residual), 2);
     along_squared[t] = residual.squaredNorm() - across_squared[t];
   }
@@ -264,8 +258,7 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
   // No direction of travel is known before the first solution: the first
   // run is the plain smoother.
   std::vector<std::optional<Eigen::Vector2d>> directions(frames.size());
-  std::vector<Eigen::Vector2d> smoothed;
-  std::vector<double> pace;
+  std::vector<Vector5> smoothed;
   SmoothedTrajectory result;
   for (int pass = 0; pass < options.max_passes; ++pass) {
     std::vector<double> acceleration_sd(frames.size());
@@ -275,12 +268,9 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
     }
     const int runs = std::isinf(options.speed_sd_mm_s) ? 1 : options.pace_iterations;
     for (int run = 0; run < runs; ++run) {
-      const std::vector<Vector5> states = RunSmoother(frames, camera, frame_interval_s, start,
-                                                      options, acceleration_sd, directions);
-      directions = TravelDirections(states, options);
-      smoothed = Positions(states);
-      pace.clear();
-      for (const Vector5& state : states) pace.push_back(state[kPaceRow]);
+      smoothed = RunSmoother(frames, camera, frame_interval_s, start, options, acceleration_sd,
+                             directions);
+      directions = TravelDirections(smoothed, options);
     }
     ++result.passes;
     std::vector<bool> marked = ManeuverFrames(frames, smoothed, camera, options);
@@ -292,11 +282,11 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
   result.pelvis_mm.resize(frames.size());
   for (size_t t = 0; t < frames.size(); ++t) {
     result.pelvis_mm[t] = frames[t].pelvis_mm;
-    result.pelvis_mm[t].x() = smoothed[t].x();
-    result.pelvis_mm[t].z() = smoothed[t].y();
+    result.pelvis_mm[t].x() = smoothed[t][0];
+    result.pelvis_mm[t].z() = smoothed[t][1];
+    if (!std::isinf(options.speed_sd_mm_s)) result.pace_mm_s.push_back(smoothed[t][kPaceRow]);
   }
   result.maneuver_frames = static_cast<int>(std::count(maneuver.begin(), maneuver.end(), true));
-  if (!std::isinf(options.speed_sd_mm_s)) result.pace_mm_s = std::move(pace);
   return result;
 }
 
