@@ -168,7 +168,7 @@ void SetCpuRate(benchmark::State& state, size_t items_per_iteration, double star
 void WholePath(benchmark::State& state, const std::string& name) {
   const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
   const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
-  const int slices = state.range(3);  // 0: the default
+  const int slices = state.range(3);          // 0: the default
   const int render_threads = state.range(4);  // 0: the default
   Likelihood& likelihood =
       CachedLikelihood(name, static_cast<int>(state.range(2)), slices, render_threads);

@@ -12,7 +12,9 @@ namespace llctrack::testing {
 inline std::string SourcePath(const std::string& relative) {
   return std::string(LLCTRACK_SOURCE_DIR) + "/" + relative;
 }
-inline std::string AssetPath(const std::string& relative) { return SourcePath("assets/" + relative); }
+inline std::string AssetPath(const std::string& relative) {
+  return SourcePath("assets/" + relative);
+}
 inline std::string CliPath() { return LLCTRACK_CLI; }
 
 // Scratch files of one test process: `prefix_<pid>` in the system's temp
@@ -26,7 +28,8 @@ inline std::string CliPath() { return LLCTRACK_CLI; }
 class ProcessScratch {
  public:
   explicit ProcessScratch(const std::string& prefix)
-      : dir_(std::filesystem::temp_directory_path() / (prefix + "_" + std::to_string(::getpid()))) {}
+      : dir_(std::filesystem::temp_directory_path() / (prefix + "_" + std::to_string(::getpid()))) {
+  }
   ~ProcessScratch() {
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);

@@ -31,9 +31,10 @@ void AddEvalCommand(CLI::App& app) {
     std::optional<Camera> camera;
     if (!args->camera.empty()) camera = ReadCameraYaml(args->camera);
     const MarkerErrorSummary summary = CompareMarkers(truth, estimate, args->truth, args->estimate);
-    std::printf("frames %d  mean %.1f mm  median %.1f mm  p90 %.1f mm  max %.1f mm  >100mm %d  >200mm %d\n",
-                summary.frames, summary.mean_mm, summary.median_mm, summary.p90_mm, summary.max_mm,
-                summary.frames_over_100mm, summary.frames_over_200mm);
+    std::printf(
+        "frames %d  mean %.1f mm  median %.1f mm  p90 %.1f mm  max %.1f mm  >100mm %d  >200mm %d\n",
+        summary.frames, summary.mean_mm, summary.median_mm, summary.p90_mm, summary.max_mm,
+        summary.frames_over_100mm, summary.frames_over_200mm);
     nlohmann::json report = summary.ToJson();
     if (camera) {
       const ErrorDecomposition d = DecomposeMarkerError(truth, estimate, camera->CenterInWorld(),

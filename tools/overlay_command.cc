@@ -52,9 +52,9 @@ std::vector<cv::Mat> ReadVideo(const std::string& path, const Camera& camera) {
   cv::Mat frame;
   while (capture.read(frame)) {
     if (frame.cols != camera.width || frame.rows != camera.height)
-      ThrowFileError(path, "frame size " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
-                               " differs from the calibration's " + std::to_string(camera.width) + "x" +
-                               std::to_string(camera.height));
+      ThrowFileError(path, "frame size " + std::to_string(frame.cols) + "x" +
+                               std::to_string(frame.rows) + " differs from the calibration's " +
+                               std::to_string(camera.width) + "x" + std::to_string(camera.height));
     frames.push_back(frame.clone());
   }
   if (frames.empty()) ThrowFileError(path, "video has no readable frames");

@@ -68,8 +68,10 @@ Skeleton ReadSubjectSkeleton(const TrackArgs& args) {
   std::string path = args.skeleton;
   if (path.empty()) path = SkeletonFromManifest(args.subject);
   if (path.empty()) {
-    throw Error("track: --skeleton is needed (the subject's .asf, or a mocap file on the subject's "
-                "skeleton): no manifest.json beside " + args.subject + " names one");
+    throw Error(
+        "track: --skeleton is needed (the subject's .asf, or a mocap file on the subject's "
+        "skeleton): no manifest.json beside " +
+        args.subject + " names one");
   }
   if (fs::path(path).extension() == ".asf" || fs::path(path).extension() == ".ASF") {
     return ReadAsf(path);
@@ -121,7 +123,8 @@ void RunTrack(const TrackArgs& args) {
   const Skeleton skeleton = ReadSubjectSkeleton(args);
   std::string why;
   if (!model.pose.Matches(skeleton, &why)) {
-    throw Error(args.model + ": the model's pose vector does not fit the subject's skeleton: " + why);
+    throw Error(args.model +
+                ": the model's pose vector does not fit the subject's skeleton: " + why);
   }
   const BodyModel body(skeleton, model.pose, subject);
 
@@ -157,13 +160,15 @@ void RunTrack(const TrackArgs& args) {
 
 void AddTrackCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "track", "Track the 3-D pose of a walking person in a video (MHT in the LLC latent space, or "
-               "a baseline particle filter)");
+      "track",
+      "Track the 3-D pose of a walking person in a video (MHT in the LLC latent space, or "
+      "a baseline particle filter)");
   auto args = std::make_shared<TrackArgs>();
   cmd->add_option("--model", args->model, "model file from llctrack learn")->required();
   cmd->add_option("--video", args->video, "the video to track")->required();
   cmd->add_option("--camera", args->camera, "its calibration (camera.yaml)")->required();
-  cmd->add_option("--subject", args->subject, "the subject's body shape (subject.json)")->required();
+  cmd->add_option("--subject", args->subject, "the subject's body shape (subject.json)")
+      ->required();
   cmd->add_option("--init", args->init, "the frame-0 pose (init.json), or 'auto' to search for it")
       ->required();
   cmd->add_option("--method", args->method, "mht (default), pf, apf or gplvm-pf");
@@ -174,8 +179,7 @@ void AddTrackCommand(CLI::App& app) {
                   "image of the empty scene; default: a background learned from the video");
   cmd->add_option("--seed", args->seed, "random seed (default 1): same seed, same track");
   cmd->add_option("--frames", args->frames, "track only the first N frames");
-  cmd->add_option("--resolution", args->resolution, "likelihood resolution")
-      ->capture_default_str();
+  cmd->add_option("--resolution", args->resolution, "likelihood resolution")->capture_default_str();
   cmd->add_option("--out", args->out, "output folder (replaced atomically)")->required();
   cmd->add_option("--skeleton", args->skeleton,
                   "the subject's skeleton: .asf, or a mocap file on it (default: the one the "
@@ -186,17 +190,19 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--threads", args->threads,
                   "worker threads (default: all cores); with 2 or more the raster likelihood "
                   "draws on 2 threads");
-  cmd->add_flag("--calibrate-subject", args->calibrate_subject,
-                "with --init FILE: first measure the body's radii and head length on frame 0 at the "
-                "given pose, and the silhouette placement's depth scale (written to OUT/subject.json "
-                "and track.json)");
+  cmd->add_flag(
+      "--calibrate-subject", args->calibrate_subject,
+      "with --init FILE: first measure the body's radii and head length on frame 0 at the "
+      "given pose, and the silhouette placement's depth scale (written to OUT/subject.json "
+      "and track.json)");
   cmd->add_flag("--suppress-shadows", args->suppress_shadows,
                 "drop cast shadows from the silhouette (darker pixels of the background's "
                 "colour); off by default, as it also drops the person's own dark grey parts, "
                 "e.g. shoes on a grey floor");
-  cmd->add_flag("--no-ground-contact", args->no_ground_contact,
-                "let hypotheses float: by default every pose stands on the ground of the initial pose "
-                "(its lowest point); use for stairs, slopes or running");
+  cmd->add_flag(
+      "--no-ground-contact", args->no_ground_contact,
+      "let hypotheses float: by default every pose stands on the ground of the initial pose "
+      "(its lowest point); use for stairs, slopes or running");
   cmd->add_flag("--no-smooth", args->no_smooth,
                 "write the tracker's own per-frame pelvis: by default the pelvis trajectory is "
                 "smoothed over the whole video (its depth along the viewing ray follows the walk's "

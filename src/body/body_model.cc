@@ -205,8 +205,8 @@ void BodyModel::Emit(const std::vector<Eigen::Isometry3d>& world_from_joint, Bod
       cylinder.start_mm = place(part_points_[i].first);
       cylinder.end_mm = place(part_points_[i].second);
       if (parts_[i] == BodyPart::kHead)
-        cylinder.end_mm = cylinder.start_mm + subject_.head_length_scale *
-                                                  (cylinder.end_mm - cylinder.start_mm);
+        cylinder.end_mm =
+            cylinder.start_mm + subject_.head_length_scale * (cylinder.end_mm - cylinder.start_mm);
       cylinder.start_radius_mm = radii.start_mm;
       cylinder.end_radius_mm = radii.end_mm;
     }

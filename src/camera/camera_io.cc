@@ -1,4 +1,6 @@
 // Camera calibration files: OpenCV FileStorage YAML (see docs/formats/camera.md).
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Core>  // before opencv2/core/eigen.hpp, which requires it
 #include <cmath>
 #include <cstdio>
@@ -9,7 +11,6 @@
 #include <opencv2/core/eigen.hpp>
 #include <system_error>
 #include <type_traits>
-#include <yaml-cpp/yaml.h>
 
 #include "llctrack/camera/camera.h"
 #include "llctrack/util/atomic_file.h"
@@ -72,7 +73,8 @@ void CheckYamlCharacters(const std::string& path, const std::string& text) {
                       "control character " + hex(byte) + " is not allowed in YAML");
     }
     const size_t length = Utf8SequenceLength(text, i);
-    if (length == 0) ThrowParseError(path, line, column, "byte " + hex(byte) + " is not valid UTF-8");
+    if (length == 0)
+      ThrowParseError(path, line, column, "byte " + hex(byte) + " is not valid UTF-8");
     if (byte == '\n') {
       ++line;
       column = 1;
@@ -157,12 +159,12 @@ Eigen::MatrixXd ReadMatrix(const YAML::Node& root, const std::string& path,
   }
   const YAML::Node data = node["data"];
   if (!data || !data.IsSequence() || static_cast<int>(data.size()) != rows * cols) {
-    ThrowFileError(path, "'" + key + "' data must list " + std::to_string(rows * cols) + " numbers");
+    ThrowFileError(path,
+                   "'" + key + "' data must list " + std::to_string(rows * cols) + " numbers");
   }
   Eigen::MatrixXd matrix(rows, cols);
   for (int i = 0; i < rows * cols; ++i) {
-    matrix(i / cols, i % cols) =
-        MatrixEntry(data[i], path, "'" + key + "' data must be numbers");
+    matrix(i / cols, i % cols) = MatrixEntry(data[i], path, "'" + key + "' data must be numbers");
   }
   return matrix;
 }
@@ -173,8 +175,8 @@ Eigen::Matrix<double, Rows, Cols> ReadFixedMatrix(const YAML::Node& root, const 
   const Eigen::MatrixXd matrix = ReadMatrix(root, path, key);
   if (matrix.rows() != Rows || matrix.cols() != Cols) {
     ThrowFileError(path, "'" + key + "' must be " + std::to_string(Rows) + "x" +
-                             std::to_string(Cols) + ", not " + std::to_string(matrix.rows()) +
-                             "x" + std::to_string(matrix.cols()));
+                             std::to_string(Cols) + ", not " + std::to_string(matrix.rows()) + "x" +
+                             std::to_string(matrix.cols()));
   }
   return matrix;
 }

@@ -54,12 +54,13 @@ std::vector<int> MatchMarkerTables(const MarkerTable& truth, const MarkerTable& 
                                    const std::string& truth_source,
                                    const std::string& estimate_source) {
   if (truth.frames != estimate.frames)
-    ThrowFileError(estimate_source, "has " + std::to_string(estimate.NumFrames()) + " frames (" +
-                                        (estimate.frames.empty() ? std::string("none")
-                                                                 : std::to_string(estimate.frames.front()) + ".." +
-                                                                       std::to_string(estimate.frames.back())) +
-                                        "), " + truth_source + " has " + std::to_string(truth.NumFrames()) +
-                                        "; the frame lists must be equal");
+    ThrowFileError(estimate_source,
+                   "has " + std::to_string(estimate.NumFrames()) + " frames (" +
+                       (estimate.frames.empty() ? std::string("none")
+                                                : std::to_string(estimate.frames.front()) + ".." +
+                                                      std::to_string(estimate.frames.back())) +
+                       "), " + truth_source + " has " + std::to_string(truth.NumFrames()) +
+                       "; the frame lists must be equal");
   std::vector<int> index_in_estimate;
   for (const std::string& name : truth.marker_names) {
     const auto it = std::find(estimate.marker_names.begin(), estimate.marker_names.end(), name);

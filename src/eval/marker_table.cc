@@ -50,9 +50,10 @@ void FlushFrame(PendingFrame* pending, MarkerTable* table, const std::string& pa
   if (table->frames.empty()) {
     table->marker_names = pending->names;
   } else if (pending->names != table->marker_names) {
-    ThrowParseError(path, line, "frame " + std::to_string(pending->frame) +
-                                    " does not list the same markers as frame " +
-                                    std::to_string(table->frames.front()));
+    ThrowParseError(path, line,
+                    "frame " + std::to_string(pending->frame) +
+                        " does not list the same markers as frame " +
+                        std::to_string(table->frames.front()));
   }
   table->frames.push_back(pending->frame);
   table->positions.push_back(pending->positions);
@@ -69,10 +70,12 @@ MarkerTable ReadMarkerCsv(const std::string& path) {
   std::istringstream in(ReadFileToString(path));
   std::string line;
   int line_number = 0;
-  if (!std::getline(in, line)) ThrowFileError(path, "empty file, expected header '" + std::string(kHeader) + "'");
+  if (!std::getline(in, line))
+    ThrowFileError(path, "empty file, expected header '" + std::string(kHeader) + "'");
   ++line_number;
   if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != kHeader) ThrowParseError(path, 1, "expected header '" + std::string(kHeader) + "', got '" + line + "'");
+  if (line != kHeader)
+    ThrowParseError(path, 1, "expected header '" + std::string(kHeader) + "', got '" + line + "'");
   MarkerTable table;
   PendingFrame pending;
   while (std::getline(in, line)) {
@@ -81,11 +84,13 @@ MarkerTable ReadMarkerCsv(const std::string& path) {
     if (line.empty()) continue;
     const std::vector<std::string> fields = SplitCsvLine(line);
     if (fields.size() != 5)
-      ThrowParseError(path, line_number, "expected 5 comma-separated fields, got " + std::to_string(fields.size()));
+      ThrowParseError(path, line_number,
+                      "expected 5 comma-separated fields, got " + std::to_string(fields.size()));
     const int frame = ParseFrame(fields[0], path, line_number);
     if (frame != pending.frame) {
       if (frame < pending.frame || (!table.frames.empty() && frame <= table.frames.back()))
-        ThrowParseError(path, line_number, "frames out of order (frame " + std::to_string(frame) + ")");
+        ThrowParseError(path, line_number,
+                        "frames out of order (frame " + std::to_string(frame) + ")");
       FlushFrame(&pending, &table, path, line_number);
       pending.frame = frame;
     }
@@ -108,7 +113,10 @@ std::string MarkerCsvText(const MarkerTable& table) {
     for (int m = 0; m < table.NumMarkers(); ++m) {
       const Eigen::Vector3d& p = table.positions[f][m];
       // Round half away from zero, and print -0 as 0: byte-stable output.
-      auto clean = [](double v) { v = std::round(v * 1000.0) / 1000.0; return v == 0.0 ? 0.0 : v; };
+      auto clean = [](double v) {
+        v = std::round(v * 1000.0) / 1000.0;
+        return v == 0.0 ? 0.0 : v;
+      };
       std::snprintf(buffer, sizeof(buffer), "%d,%s,%.3f,%.3f,%.3f\n", table.frames[f],
                     table.marker_names[m].c_str(), clean(p.x()), clean(p.y()), clean(p.z()));
       text += buffer;

@@ -283,7 +283,8 @@ Mfa FitMfa(const Eigen::MatrixXd& data, const MfaOptions& options, MfaSummary* s
             << " (need at least " << options.components * min_rows << ")";
     throw Error(message.str());
   }
-  const Eigen::VectorXd floor = NoiseFloor(data, options.variance_floor, options.min_noise_variance);
+  const Eigen::VectorXd floor =
+      NoiseFloor(data, options.variance_floor, options.min_noise_variance);
 
   MfaSummary local_summary;
   MfaSummary& out = summary ? *summary : local_summary;

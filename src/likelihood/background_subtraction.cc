@@ -209,7 +209,8 @@ cv::Mat SilhouetteExtractor::RawForegroundFromModel(const cv::Mat& frame_bgr) {
 
 cv::Mat SilhouetteExtractor::Extract(const cv::Mat& frame_bgr) {
   CheckFrame(frame_bgr, frame_size_, "frame");
-  const cv::Mat raw = model_ ? RawForegroundFromModel(frame_bgr) : RawForegroundFromImage(frame_bgr);
+  const cv::Mat raw =
+      model_ ? RawForegroundFromModel(frame_bgr) : RawForegroundFromImage(frame_bgr);
   return CleanSilhouette(raw, options_);
 }
 
@@ -228,9 +229,8 @@ cv::Mat CleanSilhouette(const cv::Mat& raw_foreground, const SilhouetteOptions& 
   std::iota(components.begin(), components.end(), 1);  // label 0 is the background
   auto area = [&](int label) { return stats.at<int>(label, cv::CC_STAT_AREA); };
   // Ties broken by label, so the choice is deterministic.
-  std::sort(components.begin(), components.end(), [&](int a, int b) {
-    return area(a) != area(b) ? area(a) > area(b) : a < b;
-  });
+  std::sort(components.begin(), components.end(),
+            [&](int a, int b) { return area(a) != area(b) ? area(a) > area(b) : a < b; });
   std::vector<uchar> keep(count, 0);
   for (size_t i = 0; i < components.size() && static_cast<int>(i) < options.max_components; ++i) {
     const int label = components[i];

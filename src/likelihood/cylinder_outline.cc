@@ -85,9 +85,9 @@ std::vector<int> ConvexHullIndices(const std::vector<Eigen::Vector2d>& points) {
     return a < b;
   });
   // Drop exact duplicates (keep the first).
-  order.erase(std::unique(order.begin(), order.end(),
-                          [&](int a, int b) { return points[a] == points[b]; }),
-              order.end());
+  order.erase(
+      std::unique(order.begin(), order.end(), [&](int a, int b) { return points[a] == points[b]; }),
+      order.end());
   if (order.size() <= 2) return order;
   std::vector<int> hull(2 * order.size());
   size_t k = 0;
@@ -107,8 +107,7 @@ std::vector<int> ConvexHullIndices(const std::vector<Eigen::Vector2d>& points) {
   return hull;
 }
 
-double SignedDistanceInside(const std::vector<Eigen::Vector2d>& polygon,
-                            const Eigen::Vector2d& p) {
+double SignedDistanceInside(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
   const size_t n = polygon.size();
   if (n == 0) return -std::numeric_limits<double>::infinity();
   if (n == 1) return -(p - polygon[0]).norm();

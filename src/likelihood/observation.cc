@@ -75,8 +75,9 @@ int Observation::SilhouetteAreaIn(cv::Rect rect) const {
   rect &= cv::Rect(0, 0, width(), height());
   if (rect.empty()) return 0;
   const cv::Mat& s = silhouette_integral;
-  return s.at<int>(rect.y + rect.height, rect.x + rect.width) - s.at<int>(rect.y, rect.x + rect.width) -
-         s.at<int>(rect.y + rect.height, rect.x) + s.at<int>(rect.y, rect.x);
+  return s.at<int>(rect.y + rect.height, rect.x + rect.width) -
+         s.at<int>(rect.y, rect.x + rect.width) - s.at<int>(rect.y + rect.height, rect.x) +
+         s.at<int>(rect.y, rect.x);
 }
 
 cv::Mat SilhouetteEdges(const cv::Mat& mask) {

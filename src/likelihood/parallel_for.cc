@@ -2,8 +2,8 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_group.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 namespace llctrack::internal {
 
@@ -21,10 +21,9 @@ void BatchParallelFor::Run(size_t count, size_t grain,
                            const std::function<void(size_t, size_t)>& body) {
   if (count == 0) return;
   arena_->arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, grain > 0 ? grain : 1),
-                      [&](const tbb::blocked_range<size_t>& range) {
-                        body(range.begin(), range.end());
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, count, grain > 0 ? grain : 1),
+        [&](const tbb::blocked_range<size_t>& range) { body(range.begin(), range.end()); });
   });
 }
 

@@ -34,16 +34,22 @@ constexpr std::array<Limb, 10> kLimbs = {{
 // the sides apart at a glance (the usual convention in pose figures).
 cv::Scalar PartColor(BodyPart part) {
   switch (part) {
-    case BodyPart::kTorso: return {60, 180, 60};
-    case BodyPart::kHead: return {80, 220, 220};
+    case BodyPart::kTorso:
+      return {60, 180, 60};
+    case BodyPart::kHead:
+      return {80, 220, 220};
     case BodyPart::kLeftUpperArm:
-    case BodyPart::kLeftUpperLeg: return {40, 40, 230};
+    case BodyPart::kLeftUpperLeg:
+      return {40, 40, 230};
     case BodyPart::kLeftLowerArm:
     case BodyPart::kLeftLowerLeg:
-    case BodyPart::kLeftFoot: return {60, 140, 255};
+    case BodyPart::kLeftFoot:
+      return {60, 140, 255};
     case BodyPart::kRightUpperArm:
-    case BodyPart::kRightUpperLeg: return {230, 60, 40};
-    default: return {255, 180, 60};
+    case BodyPart::kRightUpperLeg:
+      return {230, 60, 40};
+    default:
+      return {255, 180, 60};
   }
 }
 
@@ -65,7 +71,8 @@ void BlendLabels(const cv::Mat& labels, double opacity, cv::Mat* image) {
       if (label[u] == 0) continue;
       const cv::Scalar color = PartColor(static_cast<BodyPart>(label[u] - 1));
       for (int c = 0; c < 3; ++c)
-        pixel[u][c] = cv::saturate_cast<uint8_t>((1.0 - opacity) * pixel[u][c] + opacity * color[c]);
+        pixel[u][c] =
+            cv::saturate_cast<uint8_t>((1.0 - opacity) * pixel[u][c] + opacity * color[c]);
     }
   }
 }
@@ -133,11 +140,12 @@ cv::Mat DrawOverlayFrame(const cv::Mat& frame, const Camera& camera, Renderer& r
                          const Subject& subject, const OverlayOptions& options) {
   CheckMarkers(estimate);
   if (truth) CheckMarkers(*truth);
-  LLCTRACK_CHECK(frame.type() == CV_8UC3 && frame.cols == camera.width && frame.rows == camera.height)
+  LLCTRACK_CHECK(frame.type() == CV_8UC3 && frame.cols == camera.width &&
+                 frame.rows == camera.height)
       << "overlay frame must be BGR at the camera's size";
   cv::Mat image = frame.clone();
-  const RenderedView view = renderer.Render(CylindersFromMarkers(estimate, subject), camera,
-                                            camera.width, camera.height);
+  const RenderedView view =
+      renderer.Render(CylindersFromMarkers(estimate, subject), camera, camera.width, camera.height);
   BlendLabels(view.labels, options.opacity, &image);
   DrawMarkersInImage(camera, estimate, &image);
   const int panel_width = options.panel_width > 0 ? options.panel_width : frame.rows;

@@ -324,8 +324,8 @@ void Renderer::Impl::DrawPass(int width, int height, int layers, size_t instance
   const GLfloat far_depth = 1.0f;
   glClearTexSubImage(label_layers, 0, 0, 0, 0, width, height, layers, GL_RED_INTEGER,
                      GL_UNSIGNED_BYTE, &background);
-  glClearTexSubImage(depth_layers, 0, 0, 0, 0, width, height, layers, GL_DEPTH_COMPONENT,
-                     GL_FLOAT, &far_depth);
+  glClearTexSubImage(depth_layers, 0, 0, 0, 0, width, height, layers, GL_DEPTH_COMPONENT, GL_FLOAT,
+                     &far_depth);
   if (instance_count == 0) return;
   program.Use();
   glBindVertexArray(vertex_array);

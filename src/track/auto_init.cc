@@ -124,7 +124,8 @@ Eigen::Vector3d PelvisFromSilhouette(const Observation& observation, const BodyM
   const cv::Rect rect = cv::boundingRect(observation.silhouette);
   // Pixel centres run from rect.y to rect.y + height - 1; the pixels' area
   // spans half a pixel more on each side.
-  const Eigen::Vector2d box_center(rect.x + 0.5 * (rect.width - 1), rect.y + 0.5 * (rect.height - 1));
+  const Eigen::Vector2d box_center(rect.x + 0.5 * (rect.width - 1),
+                                   rect.y + 0.5 * (rect.height - 1));
   const double box_height = rect.height;
   const Camera& camera = observation.camera;
   Eigen::Vector2d aim = box_center;
@@ -150,7 +151,8 @@ PoseState AutoInitialize(const Observation& observation, const BodyModel& body,
                          const LatentModel& latent, HypothesisCost* cost,
                          const AutoInitOptions& options, std::mt19937_64& rng,
                          nlohmann::json* report) {
-  return cost->ToPoseState(AutoInitializeState(observation, body, latent, cost, options, rng, report));
+  return cost->ToPoseState(
+      AutoInitializeState(observation, body, latent, cost, options, rng, report));
 }
 
 Eigen::VectorXd AutoInitializeState(const Observation& observation, const BodyModel& body,

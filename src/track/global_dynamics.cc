@@ -144,15 +144,15 @@ Eigen::VectorXd GlobalDynamics::MeasureMotion(const Eigen::VectorXd& from,
   const double dt = frame_interval_s_;
   const double h0 = from[kStateHeadingRow], h1 = to[kStateHeadingRow];
   Eigen::VectorXd motion(kMotionDims);
-  const Eigen::Vector3d step =
-      to.segment<3>(kStatePelvisRow) - from.segment<3>(kStatePelvisRow);
+  const Eigen::Vector3d step = to.segment<3>(kStatePelvisRow) - from.segment<3>(kStatePelvisRow);
   motion.head<3>() = HeadingRotation(0.5 * (h0 + h1)).transpose() * step / dt;
   motion[3] = (h1 - h0) / dt;
   return motion;
 }
 
 Eigen::MatrixXd MeasureMotionSequence(const std::vector<PoseState>& states, double dt) {
-  const Eigen::Index steps = std::max<Eigen::Index>(0, static_cast<Eigen::Index>(states.size()) - 1);
+  const Eigen::Index steps =
+      std::max<Eigen::Index>(0, static_cast<Eigen::Index>(states.size()) - 1);
   Eigen::MatrixXd motion(GlobalDynamics::kMotionDims, steps);
   for (Eigen::Index t = 0; t < steps; ++t) {
     const PoseState& a = states[t];

@@ -94,9 +94,8 @@ Eigen::VectorXd HypothesisCost::Evaluate(const Observation& observation,
 }
 
 BatchCost HypothesisCost::For(const Observation& observation) {
-  return [this, &observation](const Eigen::MatrixXd& states) {
-    return Evaluate(observation, states);
-  };
+  return
+      [this, &observation](const Eigen::MatrixXd& states) { return Evaluate(observation, states); };
 }
 
 }  // namespace llctrack

@@ -73,9 +73,7 @@ Eigen::VectorXd LatentFlow::StepAt(const Eigen::VectorXd& g, int neighbors) cons
   return sum / total;
 }
 
-LatentFlow LatentFlow::Scaled(double factor) const {
-  return LatentFlow(points_, steps_ * factor);
-}
+LatentFlow LatentFlow::Scaled(double factor) const { return LatentFlow(points_, steps_ * factor); }
 
 nlohmann::json LatentFlow::ToJson() const {
   nlohmann::json json;

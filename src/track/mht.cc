@@ -32,8 +32,9 @@ std::vector<int> LowestCosts(const Eigen::VectorXd& costs, int count) {
   std::vector<int> order(costs.size());
   std::iota(order.begin(), order.end(), 0);
   count = std::min<int>(count, static_cast<int>(order.size()));
-  std::partial_sort(order.begin(), order.begin() + count, order.end(),
-                    [&](int a, int b) { return costs[a] < costs[b] || (costs[a] == costs[b] && a < b); });
+  std::partial_sort(order.begin(), order.begin() + count, order.end(), [&](int a, int b) {
+    return costs[a] < costs[b] || (costs[a] == costs[b] && a < b);
+  });
   order.resize(count);
   return order;
 }
@@ -60,15 +61,19 @@ bool MhtOptions::Check(std::string* error) const {
   if (modes < 1) return fail("mht: modes must be >= 1");
   if (seeds_per_mode < 1) return fail("mht: seeds_per_mode must be >= 1");
   if (search_rounds < 0) return fail("mht: search_rounds must be >= 0");
-  if (search_rounds > 0 && samples_per_round < 1) return fail("mht: samples_per_round must be >= 1");
+  if (search_rounds > 0 && samples_per_round < 1)
+    return fail("mht: samples_per_round must be >= 1");
   if (elites < 1) return fail("mht: elites must be >= 1");
   if (!(seed_scale > 0)) return fail("mht: seed_scale must be > 0");
-  if (!(search_shrink > 0 && search_shrink <= 1)) return fail("mht: search_shrink must be in (0, 1]");
+  if (!(search_shrink > 0 && search_shrink <= 1))
+    return fail("mht: search_shrink must be in (0, 1]");
   if (!(pelvis_sd_mm >= 0) || !(heading_sd_rad >= 0) || !(dynamics_noise_scale >= 0)) {
     return fail("mht: pelvis_sd_mm, heading_sd_rad and dynamics_noise_scale must be >= 0");
   }
-  if (!(temperature > 0) || !std::isfinite(temperature)) return fail("mht: temperature must be > 0");
-  if (!(prior_weight >= 0) || !std::isfinite(prior_weight)) return fail("mht: prior_weight must be >= 0");
+  if (!(temperature > 0) || !std::isfinite(temperature))
+    return fail("mht: temperature must be > 0");
+  if (!(prior_weight >= 0) || !std::isfinite(prior_weight))
+    return fail("mht: prior_weight must be >= 0");
   if (!(velocity_damping >= 0 && velocity_damping <= 1)) {
     return fail("mht: velocity_damping must be in [0, 1]");
   }
@@ -83,8 +88,9 @@ bool MhtOptions::Check(std::string* error) const {
   if (!(variance_floor > 0)) return fail("mht: variance_floor must be > 0");
   if (redetect_modes < 0 || !(redetect_heading_rad >= 0) || !(redetect_turn_rad >= 0) ||
       !(redetect_lost_ratio >= 0)) {
-    return fail("mht: redetect_modes, redetect_heading_rad, redetect_turn_rad and "
-                "redetect_lost_ratio must be >= 0");
+    return fail(
+        "mht: redetect_modes, redetect_heading_rad, redetect_turn_rad and "
+        "redetect_lost_ratio must be >= 0");
   }
   if (!(cluster_variance_floor > 0) || !std::isfinite(cluster_variance_floor)) {
     return fail("mht: cluster_variance_floor must be > 0");
@@ -117,7 +123,8 @@ MhtTracker::MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clu
     }
     Eigen::LLT<Eigen::MatrixXd> llt(c.covariance);
     if (llt.info() != Eigen::Success) {
-      throw Error("mht: latent cluster " + std::to_string(s) + " covariance is not positive definite");
+      throw Error("mht: latent cluster " + std::to_string(s) +
+                  " covariance is not positive definite");
     }
     // The seeds' (and the prediction prior's) covariance: the cluster's, its
     // eigenvalues raised to cluster_variance_floor (see MhtOptions).
@@ -293,11 +300,11 @@ void MhtTracker::LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* sa
       const std::vector<int> elites = LowestCosts(s.energies, options_.elites);
       for (size_t e = 0; e < elites.size(); ++e) {
         // Proposals split evenly over the elites, the best taking the remainder.
-        const int share = options_.samples_per_round / static_cast<int>(elites.size()) +
-                          (e == 0 ? options_.samples_per_round % static_cast<int>(elites.size()) : 0);
+        const int share =
+            options_.samples_per_round / static_cast<int>(elites.size()) +
+            (e == 0 ? options_.samples_per_round % static_cast<int>(elites.size()) : 0);
         if (share == 0) continue;
-        AppendColumns(SampleAround(m, s.states.col(elites[e]), scale, share, false, rng),
-                      &batch);
+        AppendColumns(SampleAround(m, s.states.col(elites[e]), scale, share, false, rng), &batch);
         owner.insert(owner.end(), share, m);
       }
     }
@@ -342,7 +349,8 @@ void MhtTracker::UpdatePosterior(const std::vector<ModeSamples>& samples) {
     mode.local_mean = moments.mean;
     mode.local_covariance = moments.covariance;
 
-    const double prior = (1.0 - options_.weight_floor) * mode.weight + options_.weight_floor * uniform;
+    const double prior =
+        (1.0 - options_.weight_floor) * mode.weight + options_.weight_floor * uniform;
     log_weights[m] = std::log(prior) - s.energies[best];
   }
   const Eigen::VectorXd posterior = NormalizeLogWeights(log_weights);
@@ -365,8 +373,7 @@ void MhtTracker::MergeAndPrune() {
     const MhtMode& mode = modes_[index];
     bool merged = false;
     for (MhtMode& heavier : kept) {
-      const double pelvis_gap =
-          (heavier.state.head<3>() - mode.state.head<3>()).norm();
+      const double pelvis_gap = (heavier.state.head<3>() - mode.state.head<3>()).norm();
       if (LatentDistance(heavier, mode) < options_.merge_distance &&
           pelvis_gap < options_.merge_pelvis_mm) {
         heavier.weight += mode.weight;  // the heavier mode absorbs the lighter
@@ -396,16 +403,17 @@ void MhtTracker::Respawn() {
                    [&](int a, int b) { return clusters_[a].weight > clusters_[b].weight; });
   std::vector<int> candidates;
   for (int s : by_weight) {
-    const bool occupied = std::any_of(modes_.begin(), modes_.end(),
-                                      [&](const MhtMode& m) { return m.cluster == s; });
+    const bool occupied =
+        std::any_of(modes_.begin(), modes_.end(), [&](const MhtMode& m) { return m.cluster == s; });
     if (!occupied) candidates.push_back(s);
   }
   for (int s : by_weight) {
-    if (std::find(candidates.begin(), candidates.end(), s) == candidates.end()) candidates.push_back(s);
+    if (std::find(candidates.begin(), candidates.end(), s) == candidates.end())
+      candidates.push_back(s);
   }
-  const MhtMode heaviest = *std::max_element(
-      modes_.begin(), modes_.end(),
-      [](const MhtMode& a, const MhtMode& b) { return a.weight < b.weight; });
+  const MhtMode heaviest =
+      *std::max_element(modes_.begin(), modes_.end(),
+                        [](const MhtMode& a, const MhtMode& b) { return a.weight < b.weight; });
   const double spawn = options_.spawn_weight / options_.modes;
   for (int k = 0; k < free_slots; ++k) {
     MhtMode mode = SpawnAt(candidates[k % candidates.size()], heaviest);
@@ -454,8 +462,7 @@ FrameEstimate MhtTracker::Update(const BatchCost& cost, std::mt19937_64& rng) {
   for (int m = 0; m < num_modes; ++m) {
     AppendColumns(modes_[m].state, &batch);
     if (options_.seeds_per_mode > 1) {
-      AppendColumns(SampleAround(m, modes_[m].state, 1.0, options_.seeds_per_mode - 1,
-                                 true, rng),
+      AppendColumns(SampleAround(m, modes_[m].state, 1.0, options_.seeds_per_mode - 1, true, rng),
                     &batch);
     }
   }
@@ -488,9 +495,9 @@ FrameEstimate MhtTracker::Predict(std::mt19937_64& rng) {
 }
 
 FrameEstimate MhtTracker::Report(int evaluations, bool measured) const {
-  const auto heaviest = std::max_element(
-      modes_.begin(), modes_.end(),
-      [](const MhtMode& a, const MhtMode& b) { return a.weight < b.weight; });
+  const auto heaviest =
+      std::max_element(modes_.begin(), modes_.end(),
+                       [](const MhtMode& a, const MhtMode& b) { return a.weight < b.weight; });
   FrameEstimate estimate;
   estimate.state = heaviest->state;
   if (options_.mean_pelvis) {

@@ -36,7 +36,8 @@ Eigen::VectorXd PoseStepSd(const std::vector<Eigen::MatrixXd>& poses,
   return (sum_squares / count - mean.cwiseProduct(mean)).cwiseMax(0.0).cwiseSqrt();
 }
 
-Eigen::VectorXd NumberArray(const nlohmann::json& json, const char* key, const std::string& source) {
+Eigen::VectorXd NumberArray(const nlohmann::json& json, const char* key,
+                            const std::string& source) {
   const auto it = json.find(key);
   if (it == json.end() || !it->is_array()) {
     ThrowFileError(source, std::string("motion priors: '") + key + "' must be an array of numbers");
@@ -79,7 +80,8 @@ nlohmann::json MotionPriors::ToJson() const {
 
 MotionPriors MotionPriors::FromJson(const nlohmann::json& json, const std::string& source) {
   if (!HasString(json, "format", kFormat)) {
-    ThrowFileError(source, std::string("not a motion priors file (format must be '") + kFormat + "')");
+    ThrowFileError(source,
+                   std::string("not a motion priors file (format must be '") + kFormat + "')");
   }
   if (!json.contains("version") || json["version"] != kVersion) {
     ThrowFileError(source, "motion priors: unsupported version (expected 1)");
@@ -97,8 +99,9 @@ MotionPriors MotionPriors::FromJson(const nlohmann::json& json, const std::strin
   }
   const nlohmann::json& names = RequireKey(json, "pose_components", source);
   if (!names.is_array() || names.size() != static_cast<size_t>(priors.pose_step_sd.size())) {
-    ThrowFileError(source, "motion priors: 'pose_components' must list one name per "
-                           "'pose_step_sd_rad' entry");
+    ThrowFileError(source,
+                   "motion priors: 'pose_components' must list one name per "
+                   "'pose_step_sd_rad' entry");
   }
   for (const auto& name : names) {
     if (!name.is_string()) ThrowFileError(source, "motion priors: component names must be strings");
@@ -155,8 +158,8 @@ void CheckPriorsMatch(const MotionPriors& priors, const PoseParameterization& po
                       const std::string& source) {
   if (priors.component_names != pose.ComponentNames()) {
     ThrowFileError(source, "motion priors were made for another pose parameterisation (" +
-                               std::to_string(priors.component_names.size()) + " components, the model has " +
-                               std::to_string(pose.Dims()) + ")");
+                               std::to_string(priors.component_names.size()) +
+                               " components, the model has " + std::to_string(pose.Dims()) + ")");
   }
 }
 

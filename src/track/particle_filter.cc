@@ -41,16 +41,18 @@ FrameEstimate EstimateFromParticles(const ParticleSet& particles, const Eigen::V
 
 bool ParticleDiffusion::Check(int pose_dims, std::string* error) const {
   if (pose_step_sd.size() != pose_dims) {
-    return Fail(error, "particle diffusion: pose_step_sd has " + std::to_string(pose_step_sd.size()) +
-                           " values, the pose has " + std::to_string(pose_dims));
+    return Fail(error, "particle diffusion: pose_step_sd has " +
+                           std::to_string(pose_step_sd.size()) + " values, the pose has " +
+                           std::to_string(pose_dims));
   }
   if (!pose_step_sd.allFinite() || (pose_step_sd.array() < 0).any()) {
     return Fail(error, "particle diffusion: pose_step_sd must be finite and >= 0");
   }
   if (!(pelvis_sd_mm >= 0) || !(heading_sd_rad >= 0) || !(dynamics_noise_scale >= 0) ||
       !std::isfinite(pelvis_sd_mm + heading_sd_rad + dynamics_noise_scale)) {
-    return Fail(error, "particle diffusion: pelvis_sd_mm, heading_sd_rad and "
-                       "dynamics_noise_scale must be finite and >= 0");
+    return Fail(error,
+                "particle diffusion: pelvis_sd_mm, heading_sd_rad and "
+                "dynamics_noise_scale must be finite and >= 0");
   }
   return true;
 }
@@ -59,8 +61,7 @@ void DiffuseParticles(const GlobalDynamics& dynamics, const ParticleDiffusion& d
                       double scale, bool with_dynamics, std::mt19937_64& rng,
                       ParticleSet* particles) {
   if (with_dynamics) {
-    dynamics.Propagate(diffusion.dynamics_noise_scale, rng, &particles->states,
-                       &particles->motion);
+    dynamics.Propagate(diffusion.dynamics_noise_scale, rng, &particles->states, &particles->motion);
   }
   Eigen::VectorXd sd(particles->states.rows());
   sd.segment<3>(kStatePelvisRow).setConstant(diffusion.pelvis_sd_mm);

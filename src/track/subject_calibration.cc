@@ -15,19 +15,26 @@ constexpr int kHeadLengthScale = kNumCalibrationScales - 1;
 // The radius scale (index into the scales) that sizes `part`.
 int RadiusScaleOf(BodyPart part) {
   switch (part) {
-    case BodyPart::kTorso: return 0;
-    case BodyPart::kHead: return 1;
+    case BodyPart::kTorso:
+      return 0;
+    case BodyPart::kHead:
+      return 1;
     case BodyPart::kLeftUpperArm:
-    case BodyPart::kRightUpperArm: return 2;
+    case BodyPart::kRightUpperArm:
+      return 2;
     case BodyPart::kLeftLowerArm:
-    case BodyPart::kRightLowerArm: return 3;
+    case BodyPart::kRightLowerArm:
+      return 3;
     case BodyPart::kLeftUpperLeg:
-    case BodyPart::kRightUpperLeg: return 4;
+    case BodyPart::kRightUpperLeg:
+      return 4;
     case BodyPart::kLeftLowerLeg:
-    case BodyPart::kRightLowerLeg: return 5;
+    case BodyPart::kRightLowerLeg:
+      return 5;
     case BodyPart::kLeftFoot:
     case BodyPart::kRightFoot:
-    case BodyPart::kCount: break;
+    case BodyPart::kCount:
+      break;
   }
   return 6;
 }
@@ -91,8 +98,8 @@ SubjectCalibration CalibrateSubject(const Observation& observation, const BodyMo
   // Each point from its index, so the scales read as the grid's own values
   // (0.85, not a sum of steps).
   std::vector<double> grid;
-  const int steps =
-      static_cast<int>(std::floor((options.max_scale - options.min_scale) / options.scale_step + 1e-9));
+  const int steps = static_cast<int>(
+      std::floor((options.max_scale - options.min_scale) / options.scale_step + 1e-9));
   for (int i = 0; i <= steps; ++i) grid.push_back(options.min_scale + i * options.scale_step);
 
   SubjectCalibration result;

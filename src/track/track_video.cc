@@ -30,7 +30,8 @@ constexpr size_t kCostHistoryFrames = 30;
 constexpr int kFramesBetweenSearches = 5;
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 std::vector<double> ToStd(const Eigen::VectorXd& v) {
@@ -96,21 +97,26 @@ nlohmann::json FrameJson(const FrameResult& frame) {
 
 const char* TrackMethodName(TrackMethod method) {
   switch (method) {
-    case TrackMethod::kMht: return "mht";
-    case TrackMethod::kParticleFilter: return "pf";
-    case TrackMethod::kAnnealedParticleFilter: return "apf";
-    case TrackMethod::kGplvmParticleFilter: return "gplvm-pf";
+    case TrackMethod::kMht:
+      return "mht";
+    case TrackMethod::kParticleFilter:
+      return "pf";
+    case TrackMethod::kAnnealedParticleFilter:
+      return "apf";
+    case TrackMethod::kGplvmParticleFilter:
+      return "gplvm-pf";
   }
   return "?";
 }
 
 TrackMethod ParseTrackMethod(const std::string& name, const std::string& source) {
-  for (TrackMethod method : {TrackMethod::kMht, TrackMethod::kParticleFilter,
-                             TrackMethod::kAnnealedParticleFilter,
-                             TrackMethod::kGplvmParticleFilter}) {
+  for (TrackMethod method :
+       {TrackMethod::kMht, TrackMethod::kParticleFilter, TrackMethod::kAnnealedParticleFilter,
+        TrackMethod::kGplvmParticleFilter}) {
     if (name == TrackMethodName(method)) return method;
   }
-  ThrowFileError(source, "unknown tracking method '" + name + "' (expected mht, pf, apf or gplvm-pf)");
+  ThrowFileError(source,
+                 "unknown tracking method '" + name + "' (expected mht, pf, apf or gplvm-pf)");
 }
 
 namespace {
@@ -553,7 +559,8 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
   double fps = video.get(cv::CAP_PROP_FPS);
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
   int total = static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT));
-  if (options.max_frames > 0 && (total <= 0 || options.max_frames < total)) total = options.max_frames;
+  if (options.max_frames > 0 && (total <= 0 || options.max_frames < total))
+    total = options.max_frames;
 
   TrackPass pass;
   TrackResult& result = pass.result;

@@ -34,9 +34,8 @@ MotionPriors RefitPriors(const LearnedModel& learned, const std::string& model_p
   }
   if (clips.empty()) ThrowFileError(model_path, "no 'priors' section and no training clips listed");
   // The clips at their own rate (120 fps for CMU): the fit subsamples them.
-  const std::vector<MotionClip> read = ReadMotionClips(clips, learned.training.fps > 0
-                                                                  ? learned.training.fps
-                                                                  : tracking_fps);
+  const std::vector<MotionClip> read =
+      ReadMotionClips(clips, learned.training.fps > 0 ? learned.training.fps : tracking_fps);
   std::vector<const Motion*> motions;
   for (const MotionClip& clip : read) motions.push_back(&clip.motion);
   return FitMotionPriors(motions, learned.pose, 1.0 / tracking_fps, &learned.latent);

@@ -66,7 +66,8 @@ void WriteAtomicallyWith(const fs::path& path, const std::function<void(const fs
 
 StagedDirectory::StagedDirectory(fs::path destination) : destination_(std::move(destination)) {
   if (destination_.filename().empty()) destination_ = destination_.parent_path();
-  const fs::path parent = destination_.parent_path().empty() ? fs::path(".") : destination_.parent_path();
+  const fs::path parent =
+      destination_.parent_path().empty() ? fs::path(".") : destination_.parent_path();
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) ThrowFileError(parent.string(), "cannot create folder: " + ec.message());
@@ -88,7 +89,8 @@ void StagedDirectory::Commit() {
     // Move the old folder aside first so the swap leaves no mixed state.
     const fs::path old = TemporarySibling(destination_, "old");
     fs::rename(destination_, old, ec);
-    if (ec) ThrowFileError(destination_.string(), "cannot replace existing output: " + ec.message());
+    if (ec)
+      ThrowFileError(destination_.string(), "cannot replace existing output: " + ec.message());
     RenameOrThrow(staging_, destination_);
     fs::remove_all(old, ec);
   } else {

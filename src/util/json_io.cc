@@ -40,8 +40,9 @@ nlohmann::json ReadJsonFile(const std::string& path) {
     OffsetToLineColumn(text, e.byte, &line, &column);
     std::string what = e.what();
     const size_t colon = what.rfind(": ");
-    ThrowParseError(path, line, column,
-                    "malformed JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
+    ThrowParseError(
+        path, line, column,
+        "malformed JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
   } catch (const nlohmann::json::out_of_range& e) {
     // 406: a number beyond double's range ("1e999"). nlohmann names the
     // literal but not where it is; the first occurrence is good enough.
@@ -69,7 +70,8 @@ const nlohmann::json& RequireKey(const nlohmann::json& object, const std::string
   return *it;
 }
 
-double RequireNumber(const nlohmann::json& object, const std::string& key, const std::string& path) {
+double RequireNumber(const nlohmann::json& object, const std::string& key,
+                     const std::string& path) {
   const nlohmann::json& value = RequireKey(object, key, path);
   if (!value.is_number()) ThrowFileError(path, "key '" + key + "' must be a number");
   const double number = value.get<double>();

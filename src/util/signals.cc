@@ -1,7 +1,8 @@
 #include "llctrack/util/signals.h"
 
-#include <csignal>
 #include <unistd.h>
+
+#include <csignal>
 
 #include "llctrack/util/error.h"
 

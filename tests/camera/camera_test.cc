@@ -354,8 +354,10 @@ TEST_F(CameraYamlTest, YamlSyntaxErrorNamesTheLine) {
 // OpenCV's parser never returns on a NUL inside a block (a fuzzer find); the
 // reader must refuse the byte, with its position, before OpenCV sees it.
 TEST_F(CameraYamlTest, ControlCharacterIsRefusedWithItsPosition) {
-  const std::string path = WriteText(
-      "nul.yaml", std::string("%YAML:1.0\n---\nimage_width: 640\nc\0\0\0" "1.0\n", 39));
+  const std::string path =
+      WriteText("nul.yaml", std::string("%YAML:1.0\n---\nimage_width: 640\nc\0\0\0"
+                                        "1.0\n",
+                                        39));
   try {
     ReadCameraYaml(path);
     ADD_FAILURE() << "accepted";

@@ -68,9 +68,10 @@ TEST(MarkerErrorTest, MismatchedFramesOrMarkersAreUserErrors) {
 
 class MarkerCsvTest : public ::testing::Test {
  protected:
-  std::filesystem::path dir_ = std::filesystem::temp_directory_path() /
-                               ("llctrack_marker_csv_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  std::filesystem::path dir_ =
+      std::filesystem::temp_directory_path() /
+      ("llctrack_marker_csv_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+       ::testing::UnitTest::GetInstance()->current_test_info()->name());
   void SetUp() override { std::filesystem::create_directories(dir_); }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string Write(const std::string& name, const std::string& text) {
@@ -88,7 +89,8 @@ TEST_F(MarkerCsvTest, RoundTripKeepsMicrometres) {
   ASSERT_EQ(back.marker_names, table.marker_names);
   ASSERT_EQ(back.frames, table.frames);
   for (int f = 0; f < 3; ++f)
-    for (int m = 0; m < 3; ++m) EXPECT_LT((back.positions[f][m] - table.positions[f][m]).norm(), 1e-3);
+    for (int m = 0; m < 3; ++m)
+      EXPECT_LT((back.positions[f][m] - table.positions[f][m]).norm(), 1e-3);
   EXPECT_EQ(MarkerCsvText(back), MarkerCsvText(table));
 }
 

@@ -5,7 +5,8 @@
 #include "llctrack/util/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const llctrack::Skeleton skeleton = llctrack::ReadAsf(LLCTRACK_SOURCE_DIR "/assets/cmu/amc/07/07.asf");
+  static const llctrack::Skeleton skeleton =
+      llctrack::ReadAsf(LLCTRACK_SOURCE_DIR "/assets/cmu/amc/07/07.asf");
   llctrack::fuzz::FuzzInputFile file(data, size, ".amc");
   try {
     (void)llctrack::ReadAmc(file.path(), skeleton);

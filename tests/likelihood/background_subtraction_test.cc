@@ -30,10 +30,11 @@ cv::Mat SceneFrame(const cv::Mat& background, const cv::Rect& person, std::mt199
   const cv::Rect shadow(person.x + person.width, person.y + person.height - 20, 40, 20);
   cv::Mat shadow_region = frame(shadow & cv::Rect(0, 0, frame.cols, frame.rows));
   shadow_region.convertTo(shadow_region, -1, 0.7);
-  cv::ellipse(frame, cv::RotatedRect(cv::Point2f(person.x + person.width / 2.0f,
-                                                  person.y + person.height / 2.0f),
-                                     cv::Size2f(person.width, person.height), 0.0f),
-              cv::Scalar(20, 30, 230), cv::FILLED);
+  cv::ellipse(
+      frame,
+      cv::RotatedRect(cv::Point2f(person.x + person.width / 2.0f, person.y + person.height / 2.0f),
+                      cv::Size2f(person.width, person.height), 0.0f),
+      cv::Scalar(20, 30, 230), cv::FILLED);
   cv::circle(frame, cv::Point(15, 15), 2, cv::Scalar(250, 250, 250), cv::FILLED);  // distractor
   std::normal_distribution<double> noise(0.0, 3.0);
   for (int y = 0; y < frame.rows; ++y) {
@@ -49,10 +50,11 @@ cv::Mat SceneFrame(const cv::Mat& background, const cv::Rect& person, std::mt199
 
 cv::Mat PersonMask(cv::Size size, const cv::Rect& person) {
   cv::Mat mask(size, CV_8UC1, cv::Scalar(0));
-  cv::ellipse(mask, cv::RotatedRect(cv::Point2f(person.x + person.width / 2.0f,
-                                                 person.y + person.height / 2.0f),
-                                    cv::Size2f(person.width, person.height), 0.0f),
-              cv::Scalar(255), cv::FILLED);
+  cv::ellipse(
+      mask,
+      cv::RotatedRect(cv::Point2f(person.x + person.width / 2.0f, person.y + person.height / 2.0f),
+                      cv::Size2f(person.width, person.height), 0.0f),
+      cv::Scalar(255), cv::FILLED);
   return mask;
 }
 
@@ -136,9 +138,9 @@ TEST(SilhouetteExtractor, EmptySceneGivesAnEmptySilhouette) {
 TEST(CleanSilhouette, KeepsTheLargestComponentsAndFillsHoles) {
   cv::Mat raw(100, 100, CV_8UC1, cv::Scalar(0));
   raw(cv::Rect(10, 10, 30, 60)).setTo(255);
-  raw.at<uchar>(40, 25) = 0;                   // a hole
-  raw(cv::Rect(60, 10, 20, 40)).setTo(255);    // second, big enough
-  raw(cv::Rect(90, 90, 5, 5)).setTo(255);      // too small relative to the largest
+  raw.at<uchar>(40, 25) = 0;                 // a hole
+  raw(cv::Rect(60, 10, 20, 40)).setTo(255);  // second, big enough
+  raw(cv::Rect(90, 90, 5, 5)).setTo(255);    // too small relative to the largest
   SilhouetteOptions options;
   const cv::Mat clean = CleanSilhouette(raw, options);
   EXPECT_EQ(clean.at<uchar>(40, 25), 255);

@@ -15,9 +15,10 @@ cv::Mat BlobMask(cv::Size size, int blobs, std::mt19937_64* rng) {
   cv::Mat mask(size, CV_8UC1, cv::Scalar(0));
   std::uniform_real_distribution<float> x(0, size.width), y(0, size.height), r(2, 12), a(0, 180);
   for (int i = 0; i < blobs; ++i) {
-    cv::ellipse(mask, cv::RotatedRect(cv::Point2f(x(*rng), y(*rng)), cv::Size2f(r(*rng), 3 * r(*rng)),
-                                      a(*rng)),
-                cv::Scalar(255), cv::FILLED);
+    cv::ellipse(
+        mask,
+        cv::RotatedRect(cv::Point2f(x(*rng), y(*rng)), cv::Size2f(r(*rng), 3 * r(*rng)), a(*rng)),
+        cv::Scalar(255), cv::FILLED);
   }
   return mask;
 }
@@ -117,15 +118,18 @@ TEST(ScoreMaskTile, EmptyModelOrEmptyObservationGivesTheTruncation) {
   LikelihoodOptions options;
   options.silhouette_weight = 1.0;
   TileChamferWorkspace workspace;
-  const CostTerms no_model = ScoreMaskTile(ObservationOf(blob, 5), empty, {0, 0}, options, &workspace);
+  const CostTerms no_model =
+      ScoreMaskTile(ObservationOf(blob, 5), empty, {0, 0}, options, &workspace);
   EXPECT_EQ(no_model.model_to_obs, 5.0);
   EXPECT_EQ(no_model.obs_to_model, 5.0);
   EXPECT_EQ(no_model.silhouette, 1.0);
-  const CostTerms no_person = ScoreMaskTile(ObservationOf(empty, 5), blob, {0, 0}, options, &workspace);
+  const CostTerms no_person =
+      ScoreMaskTile(ObservationOf(empty, 5), blob, {0, 0}, options, &workspace);
   EXPECT_EQ(no_person.model_to_obs, 5.0);
   EXPECT_EQ(no_person.obs_to_model, 5.0);
   EXPECT_EQ(no_person.silhouette, 1.0);
-  const CostTerms nothing = ScoreMaskTile(ObservationOf(empty, 5), empty, {0, 0}, options, &workspace);
+  const CostTerms nothing =
+      ScoreMaskTile(ObservationOf(empty, 5), empty, {0, 0}, options, &workspace);
   EXPECT_EQ(nothing.silhouette, 0.0);
   EXPECT_TRUE(std::isfinite(nothing.total));
 }

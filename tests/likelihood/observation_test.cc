@@ -107,8 +107,9 @@ TEST(MakeObservation, RemovesLensDistortion) {
   const Eigen::Vector2d pinhole = camera.ProjectPinhole(point);
   ASSERT_GT((distorted - pinhole).norm(), 8.0);
   cv::Mat silhouette(480, 640, CV_8UC1, cv::Scalar(0));
-  cv::circle(silhouette, cv::Point(int(std::lround(distorted.x())), int(std::lround(distorted.y()))),
-             12, cv::Scalar(255), cv::FILLED);
+  cv::circle(silhouette,
+             cv::Point(int(std::lround(distorted.x())), int(std::lround(distorted.y()))), 12,
+             cv::Scalar(255), cv::FILLED);
   ObservationOptions options;
   options.width = 640;
   options.height = 480;
@@ -135,8 +136,8 @@ TEST(MakeObservation, RejectsMismatchedInput) {
 TEST(ParseResolution, AcceptsWidthXHeightOnly) {
   EXPECT_EQ(ParseResolution("160x120", "--resolution"), cv::Size(160, 120));
   EXPECT_EQ(ParseResolution("320x240", "--resolution"), cv::Size(320, 240));
-  for (const char* bad : {"", "160", "x120", "160x", "160x-1", "0x120", "16ax120", "160x120x2",
-                          "1e3x120"}) {
+  for (const char* bad :
+       {"", "160", "x120", "160x", "160x-1", "0x120", "16ax120", "160x120x2", "1e3x120"}) {
     EXPECT_THROW(ParseResolution(bad, "--resolution"), Error) << bad;
   }
   try {

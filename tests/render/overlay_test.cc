@@ -13,7 +13,9 @@ namespace {
 // A standing figure facing +Z, pelvis at (0, 900, 0), world mm.
 MarkerPositions StandingMarkers() {
   MarkerPositions m(kNumMarkers);
-  auto set = [&](MarkerId id, double x, double y, double z) { m[static_cast<int>(id)] = {x, y, z}; };
+  auto set = [&](MarkerId id, double x, double y, double z) {
+    m[static_cast<int>(id)] = {x, y, z};
+  };
   set(MarkerId::kPelvis, 0, 900, 0);
   set(MarkerId::kThorax, 0, 1400, 0);
   set(MarkerId::kHead, 0, 1650, 0);
@@ -79,7 +81,7 @@ TEST(OverlayTest, ContactSheetTilesImages) {
   const cv::Mat sheet = ContactSheet(images, 2);
   ASSERT_EQ(sheet.rows, 30);
   ASSERT_EQ(sheet.cols, 40);
-  EXPECT_EQ(sheet.at<cv::Vec3b>(25, 5)[0], 160);  // image 4: row 2, column 0
+  EXPECT_EQ(sheet.at<cv::Vec3b>(25, 5)[0], 160);   // image 4: row 2, column 0
   EXPECT_EQ(sheet.at<cv::Vec3b>(25, 25)[0], 255);  // empty cell stays white
 }
 

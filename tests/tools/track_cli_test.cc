@@ -42,10 +42,11 @@ class TrackCli : public CliTest {
     const fs::path model = scratch_ / "model_gplvm" / "model.json";
     fs::create_directories(model.parent_path());
     // Two clips: the GPLVM's active set (100) needs more frames than one has.
-    const CliResult run = RunCli("learn --mocap " + AssetPath("cmu/amc/07/07_01.amc") + " " +
-                                     AssetPath("cmu/amc/07/07_02.amc") + " --out " + model.string() +
-                                     " --factors 2 --em-iterations 20 --gplvm-iterations 60",
-                                 scratch_);
+    const CliResult run =
+        RunCli("learn --mocap " + AssetPath("cmu/amc/07/07_01.amc") + " " +
+                   AssetPath("cmu/amc/07/07_02.amc") + " --out " + model.string() +
+                   " --factors 2 --em-iterations 20 --gplvm-iterations 60",
+               scratch_);
     EXPECT_EQ(run.exit_code, 0) << run.err;
     return model;
   }
@@ -74,7 +75,8 @@ class TrackCli : public CliTest {
     MarkerTable truth = ReadMarkerCsv((clip_ / "truth_markers.csv").string());
     MarkerTable frozen;
     frozen.marker_names = truth.marker_names;
-    for (int f = 0; f < truth.NumFrames(); ++f) frozen.AddFrame(truth.frames[f], truth.positions[0]);
+    for (int f = 0; f < truth.NumFrames(); ++f)
+      frozen.AddFrame(truth.frames[f], truth.positions[0]);
     return CompareMarkers(truth, frozen).mean_mm;
   }
 
@@ -315,12 +317,12 @@ TEST_F(TrackCli, CalibrateSubjectMeasuresTheBodyOnFrameZero) {
   EXPECT_GE(depth_scale, 0.8);
   EXPECT_LE(depth_scale, 1.25);
   const Subject measured = ReadSubjectJson((out / "subject.json").string());
-  EXPECT_DOUBLE_EQ(measured.head_length_scale,
-                   calibration["scales"]["head_length"].get<double>());
+  EXPECT_DOUBLE_EQ(measured.head_length_scale, calibration["scales"]["head_length"].get<double>());
 
   const fs::path given = Track(model, "mht", "given");
   EXPECT_FALSE(fs::exists(given / "subject.json"));
-  EXPECT_FALSE(nlohmann::json::parse(ReadText(given / "track.json")).contains("subject_calibration"));
+  EXPECT_FALSE(
+      nlohmann::json::parse(ReadText(given / "track.json")).contains("subject_calibration"));
 }
 
 // Measured: frame 0 of --init auto 500-570 mm from the truth on this clip

@@ -30,10 +30,10 @@ std::vector<PoseState> SimulateWalker(const GlobalDynamics& truth, int frames, s
 
 GlobalDynamics KnownDynamics(double interval) {
   std::array<Ar1Component, 4> c;
-  c[0] = {0.0, 0.8, 20.0};      // lateral sway, mm/s
-  c[1] = {0.0, 0.5, 30.0};      // vertical bounce
-  c[2] = {1300.0, 0.9, 40.0};   // forward speed
-  c[3] = {0.0, 0.95, 0.01};     // turning, rad/s
+  c[0] = {0.0, 0.8, 20.0};     // lateral sway, mm/s
+  c[1] = {0.0, 0.5, 30.0};     // vertical bounce
+  c[2] = {1300.0, 0.9, 40.0};  // forward speed
+  c[3] = {0.0, 0.95, 0.01};    // turning, rad/s
   return GlobalDynamics(c, interval);
 }
 
@@ -48,7 +48,8 @@ TEST(GlobalDynamicsTest, FitRecoversKnownProcess) {
     const Ar1Component& f = fit.components()[i];
     EXPECT_NEAR(f.coefficient, t.coefficient, 0.03) << i;
     EXPECT_NEAR(f.noise_sd, t.noise_sd, 0.05 * t.noise_sd) << i;
-    EXPECT_NEAR(f.mean, t.mean, 4 * t.StationarySd() / std::sqrt(9000.0 * (1 - t.coefficient)) + 1e-3)
+    EXPECT_NEAR(f.mean, t.mean,
+                4 * t.StationarySd() / std::sqrt(9000.0 * (1 - t.coefficient)) + 1e-3)
         << i;
   }
 }
@@ -70,8 +71,7 @@ TEST(GlobalDynamicsTest, FitAtHigherMocapRateUsesStride) {
   // Simulated at 120 fps, fitted for 30 fps: the fit must agree with the
   // 120 fps truth converted to 1/30 s.
   const GlobalDynamics truth = KnownDynamics(1.0 / 120);
-  const GlobalDynamics fit =
-      FitGlobalDynamics({SimulateWalker(truth, 40000, 3)}, 120.0, 1.0 / 30);
+  const GlobalDynamics fit = FitGlobalDynamics({SimulateWalker(truth, 40000, 3)}, 120.0, 1.0 / 30);
   EXPECT_NEAR(fit.frame_interval_s(), 1.0 / 30, 1e-12);
   // A velocity measured over 4 mocap frames is the mean of 4 consecutive
   // AR(1) values, so its lag-one autocorrelation is that of block means,

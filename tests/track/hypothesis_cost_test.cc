@@ -36,8 +36,8 @@ TEST(HypothesisCostTest, LowestPointMatchesSampledCapCircles) {
       const Eigen::Vector3d end(coordinate(rng), coordinate(rng), coordinate(rng));
       const double r0 = radius(rng), r1 = radius(rng);
       geometry.parts.push_back(TaperedCylinder::Between(BodyPart::kTorso, start, end, r0, r1));
-      expected = std::min({expected, SampledLowest(start, end - start, r0),
-                           SampledLowest(end, end - start, r1)});
+      expected = std::min(
+          {expected, SampledLowest(start, end - start, r0), SampledLowest(end, end - start, r1)});
     }
     const double lowest = HypothesisCost::LowestPoint(geometry);
     EXPECT_LE(lowest, expected + 1e-9);

@@ -31,7 +31,8 @@ using Step = std::array<double, 2>;
 
 TEST(LatentFlowTest, ConstantFieldIsReturnedAnywhere) {
   const LatentFlow flow = GridFlow([](double, double) { return Step{0.3, -0.1}; });
-  const Eigen::MatrixXd queries = (Eigen::MatrixXd(2, 3) << 0.0, 1.234, 20.0, 0.0, 0.05, 5.0).finished();
+  const Eigen::MatrixXd queries =
+      (Eigen::MatrixXd(2, 3) << 0.0, 1.234, 20.0, 0.0, 0.05, 5.0).finished();
   for (Eigen::Index q = 0; q < queries.cols(); ++q) {
     const Eigen::VectorXd step = flow.StepAt(queries.col(q));
     EXPECT_NEAR(step[0], 0.3, 1e-12);
@@ -42,7 +43,9 @@ TEST(LatentFlowTest, ConstantFieldIsReturnedAnywhere) {
 TEST(LatentFlowTest, AveragesOnlyTheNearbySteps) {
   // Steps point right for x < 1.5 and left beyond: a query deep on either
   // side sees only its own side's steps.
-  const LatentFlow flow = GridFlow([](double x, double) { return Step{x < 1.5 ? 0.2 : -0.2, 0.0}; });
+  const LatentFlow flow = GridFlow([](double x, double) {
+    return Step{x < 1.5 ? 0.2 : -0.2, 0.0};
+  });
   EXPECT_NEAR(flow.StepAt(Eigen::Vector2d(0.42, 0.03))[0], 0.2, 1e-12);
   EXPECT_NEAR(flow.StepAt(Eigen::Vector2d(3.1, -0.07))[0], -0.2, 1e-12);
   // A linear field at a query with symmetric neighbours (itself, its 4
@@ -65,7 +68,9 @@ TEST(LatentFlowTest, ScaledScalesTheStepsOnly) {
 }
 
 TEST(LatentFlowTest, JsonRoundTripIsExact) {
-  const LatentFlow flow = GridFlow([](double x, double y) { return Step{std::sin(x) / 3.0, x * y}; });
+  const LatentFlow flow = GridFlow([](double x, double y) {
+    return Step{std::sin(x) / 3.0, x * y};
+  });
   const LatentFlow back = LatentFlow::FromJson(flow.ToJson(), "flow.json");
   EXPECT_EQ(back.points(), flow.points());
   EXPECT_EQ(back.steps(), flow.steps());
@@ -80,7 +85,8 @@ TEST(LatentFlowTest, MalformedJsonNamesTheSourceAndTheProblem) {
     }
     return std::string("no error");
   };
-  const nlohmann::json good = {{"points", {{0.0, 1.0}, {2.0, 3.0}}}, {"steps", {{0.1, 0.2}, {0.3, 0.4}}}};
+  const nlohmann::json good = {{"points", {{0.0, 1.0}, {2.0, 3.0}}},
+                               {"steps", {{0.1, 0.2}, {0.3, 0.4}}}};
   EXPECT_EQ(LatentFlow::FromJson(good, "m.json").size(), 2);
   nlohmann::json short_row = good;
   short_row["steps"][1] = {0.3};

@@ -100,7 +100,8 @@ TEST(MhtTest, SameSeedSameTrackDifferentSeedDifferentTrack) {
   MhtTracker ta(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   MhtTracker tb(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   MhtTracker tc(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
-  const RunResult ra = RunTracker(ta, a, 42), rb = RunTracker(tb, b, 42), rc = RunTracker(tc, c, 43);
+  const RunResult ra = RunTracker(ta, a, 42), rb = RunTracker(tb, b, 42),
+                  rc = RunTracker(tc, c, 43);
   bool differs = false;
   for (int f = 0; f < 15; ++f) {
     EXPECT_EQ(ra.estimates[f].state, rb.estimates[f].state);
@@ -142,7 +143,8 @@ TEST(MhtTest, KeepsModeCountWeightsAndDistinctModes) {
   // After the measurement, the mode at the target holds all the posterior
   // weight: the others sit at cluster centres 40 bowl-sds away.
   double heaviest = 0;
-  for (const auto& mode : e.summary["modes"]) heaviest = std::max(heaviest, mode["weight"].get<double>());
+  for (const auto& mode : e.summary["modes"])
+    heaviest = std::max(heaviest, mode["weight"].get<double>());
   EXPECT_GT(heaviest, 0.999);
 }
 
@@ -183,7 +185,8 @@ TEST(MhtTest, PredictionFollowsTheLatentFlow) {
   auto two_predictions = [&](double flow_blend) {
     MhtOptions options = ToyOptions();
     options.flow_blend = flow_blend;
-    MhtTracker tracker(options, LineClusters(), testing::ToyWalkerDynamics(1.0 / 30), GrowingFlow());
+    MhtTracker tracker(options, LineClusters(), testing::ToyWalkerDynamics(1.0 / 30),
+                       GrowingFlow());
     std::mt19937_64 rng(1);
     tracker.Initialize(problem.targets[0], rng);
     tracker.Predict(rng);

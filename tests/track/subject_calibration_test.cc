@@ -60,8 +60,8 @@ class SubjectCalibrationTest : public ::testing::Test {
 TEST_F(SubjectCalibrationTest, RecoversTheRenderedPersonsProportions) {
   SubjectCalibrationOptions exact;
   exact.radius_margin = 1.0;
-  const SubjectCalibration result = CalibrateSubject(
-      observation_, *LikelihoodScene::Get().model, pose_, likelihood_.get(), exact);
+  const SubjectCalibration result = CalibrateSubject(observation_, *LikelihoodScene::Get().model,
+                                                     pose_, likelihood_.get(), exact);
   EXPECT_NEAR(result.scales[0], 0.85, 0.03) << "torso";
   EXPECT_NEAR(result.scales[4], 1.15, 0.03) << "upper legs";
   EXPECT_NEAR(result.scales[7], 1.2, 0.06) << "head length";
@@ -72,8 +72,8 @@ TEST_F(SubjectCalibrationTest, RecoversTheRenderedPersonsProportions) {
 }
 
 TEST_F(SubjectCalibrationTest, TheMeasuredSubjectScoresTheReportedCost) {
-  const SubjectCalibration result = CalibrateSubject(
-      observation_, *LikelihoodScene::Get().model, pose_, likelihood_.get());
+  const SubjectCalibration result =
+      CalibrateSubject(observation_, *LikelihoodScene::Get().model, pose_, likelihood_.get());
   const double cost = likelihood_->ScoreOne(observation_, GeometryOf(result.subject)).total;
   EXPECT_DOUBLE_EQ(cost, result.cost_after);
   const BodyModel& body = *LikelihoodScene::Get().model;
@@ -91,8 +91,8 @@ TEST_F(SubjectCalibrationTest, NothingMovesWithoutRoomToMove) {
   fixed.min_scale = 1.0;
   fixed.max_scale = 1.0;
   fixed.radius_margin = 1.0;
-  const SubjectCalibration result = CalibrateSubject(
-      observation_, *LikelihoodScene::Get().model, pose_, likelihood_.get(), fixed);
+  const SubjectCalibration result = CalibrateSubject(observation_, *LikelihoodScene::Get().model,
+                                                     pose_, likelihood_.get(), fixed);
   for (double scale : result.scales) EXPECT_EQ(scale, 1.0);
   EXPECT_EQ(result.cost_after, result.cost_before);
 }
@@ -102,7 +102,8 @@ TEST_F(SubjectCalibrationTest, TheMarginWidensTheFittedRadiiOnly) {
   SubjectCalibrationOptions exact, wide;
   exact.radius_margin = 1.0;
   wide.radius_margin = 1.2;
-  const SubjectCalibration a = CalibrateSubject(observation_, body, pose_, likelihood_.get(), exact);
+  const SubjectCalibration a =
+      CalibrateSubject(observation_, body, pose_, likelihood_.get(), exact);
   const SubjectCalibration b = CalibrateSubject(observation_, body, pose_, likelihood_.get(), wide);
   for (int k = 0; k + 1 < kNumCalibrationScales; ++k)
     EXPECT_NEAR(b.scales[k], 1.2 * a.scales[k], 1e-12) << k;

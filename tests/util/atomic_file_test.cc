@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 class AtomicFileTest : public ::testing::Test {
  protected:
   fs::path dir_ = fs::temp_directory_path() /
-                  ("llctrack_atomic_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+                  ("llctrack_atomic_" +
+                   std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
   void SetUp() override {
     fs::remove_all(dir_);
     fs::create_directories(dir_);

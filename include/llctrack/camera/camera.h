@@ -48,8 +48,8 @@ Camera ScaleCamera(const Camera& camera, int width, int height);
 
 // A camera at `center_mm` looking at `target_mm`, world Y up, with the given
 // horizontal field of view; no distortion.
-Camera LookAtCamera(const Eigen::Vector3d& center_mm, const Eigen::Vector3d& target_mm,
-                    int width, int height, double horizontal_fov_deg);
+Camera LookAtCamera(const Eigen::Vector3d& center_mm, const Eigen::Vector3d& target_mm, int width,
+                    int height, double horizontal_fov_deg);
 
 // OpenCV FileStorage YAML: keys image_width, image_height, camera_matrix (3x3),
 // distortion_coefficients (1x5), rotation (3x3, cam_from_world), translation

@@ -13,8 +13,8 @@
 namespace llctrack {
 
 struct MarkerTable {
-  std::vector<std::string> marker_names;             // M names, in file order
-  std::vector<int> frames;                           // F frame numbers
+  std::vector<std::string> marker_names;                // M names, in file order
+  std::vector<int> frames;                              // F frame numbers
   std::vector<std::vector<Eigen::Vector3d>> positions;  // F x M, world mm
 
   int NumFrames() const { return static_cast<int>(frames.size()); }

@@ -110,7 +110,7 @@ class SilhouetteExtractor {
 
   SilhouetteOptions options_;
   cv::Size frame_size_;
-  cv::Mat background_;  // CV_32FC3, when subtracting against an image
+  cv::Mat background_;                       // CV_32FC3, when subtracting against an image
   cv::Ptr<cv::BackgroundSubtractor> model_;  // when learned
 };
 

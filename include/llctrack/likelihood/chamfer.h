@@ -49,8 +49,7 @@ struct TileChamferWorkspace {
 };
 
 // All stages for one tile: the hypothesis's CostTerms (total by `options`).
-CostTerms ScoreMaskTile(const Observation& observation, const cv::Mat& tile_mask,
-                        cv::Point origin, const LikelihoodOptions& options,
-                        TileChamferWorkspace* workspace);
+CostTerms ScoreMaskTile(const Observation& observation, const cv::Mat& tile_mask, cv::Point origin,
+                        const LikelihoodOptions& options, TileChamferWorkspace* workspace);
 
 }  // namespace llctrack

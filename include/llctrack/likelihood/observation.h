@@ -39,12 +39,12 @@ struct ObservationOptions {
 };
 
 struct Observation {
-  Camera camera;          // the frame's camera scaled to width x height, undistorted
+  Camera camera;  // the frame's camera scaled to width x height, undistorted
   int truncation_px = 10;
-  cv::Mat silhouette;     // CV_8UC1 0/255, height x width
-  cv::Mat edges;          // CV_8UC1 0/255: the silhouette's inner boundary
+  cv::Mat silhouette;                  // CV_8UC1 0/255, height x width
+  cv::Mat edges;                       // CV_8UC1 0/255: the silhouette's inner boundary
   std::vector<cv::Point> edge_points;  // the pixels of `edges`, row-major
-  cv::Mat edge_distance;  // CV_32F: min(distance to the nearest edge pixel, truncation)
+  cv::Mat edge_distance;        // CV_32F: min(distance to the nearest edge pixel, truncation)
   cv::Mat silhouette_distance;  // CV_32F: min(distance to the silhouette, truncation); 0 inside
   cv::Mat silhouette_integral;  // CV_32SC1 (height+1) x (width+1): integral of silhouette / 255
   int silhouette_area_px = 0;

@@ -35,8 +35,8 @@ struct PerturbationLevel {
 
 struct PerturbationStudyOptions {
   // Default: joint angles alone, the pelvis alone, then both, small to large.
-  std::vector<PerturbationLevel> levels = {
-      {3, 0}, {6, 0}, {12, 0}, {24, 0}, {0, 15}, {0, 30}, {0, 60}, {0, 120}, {6, 30}, {12, 60}};
+  std::vector<PerturbationLevel> levels = {{3, 0},  {6, 0},  {12, 0},  {24, 0}, {0, 15},
+                                           {0, 30}, {0, 60}, {0, 120}, {6, 30}, {12, 60}};
   int samples_per_level = 12;  // perturbations per level and frame
   std::uint64_t seed = 1;      // the only source of randomness
 
@@ -52,9 +52,8 @@ struct StudyFrame {
 
 // `count` perturbations of `truth_channels` at `level` (see above).
 std::vector<Eigen::VectorXd> PerturbChannels(const Eigen::VectorXd& truth_channels,
-                                             const BodyModel& model,
-                                             const PerturbationLevel& level, int count,
-                                             std::mt19937_64* rng);
+                                             const BodyModel& model, const PerturbationLevel& level,
+                                             int count, std::mt19937_64* rng);
 
 // Mean distance (mm) between corresponding cylinder end points of two bodies
 // with the same parts: the size of a perturbation in body space.

@@ -42,7 +42,7 @@ namespace llctrack {
 namespace internal {
 class BatchParallelFor;
 class RenderLane;
-}
+}  // namespace internal
 class GlContext;
 class Renderer;
 struct RenderOptions;

@@ -28,8 +28,8 @@ using MarkerPositions = std::vector<Eigen::Vector3d>;
 BodyGeometry CylindersFromMarkers(const MarkerPositions& markers, const Subject& subject);
 
 struct OverlayOptions {
-  double opacity = 0.45;   // of the coloured parts over the frame
-  int panel_width = 0;     // side panel width in pixels; 0 = the frame's height
+  double opacity = 0.45;          // of the coloured parts over the frame
+  int panel_width = 0;            // side panel width in pixels; 0 = the frame's height
   double panel_span_mm = 2200.0;  // world extent shown vertically in the panel
 };
 

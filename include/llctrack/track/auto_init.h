@@ -27,9 +27,9 @@
 namespace llctrack {
 
 struct AutoInitOptions {
-  int headings = 12;       // candidate headings, 2 pi / headings apart
-  int keep = 6;            // candidates refined
-  int refine_rounds = 8;   // MHT updates on frame 0
+  int headings = 12;      // candidate headings, 2 pi / headings apart
+  int keep = 6;           // candidates refined
+  int refine_rounds = 8;  // MHT updates on frame 0
   // Spreads of the first refinement round, multiplied by `shrink` per round.
   double pelvis_sd_mm = 150.0;
   double heading_sd_rad = 0.3;

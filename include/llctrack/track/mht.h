@@ -192,15 +192,15 @@ struct MhtOptions {
 
 // One mode as reported after a frame.
 struct MhtMode {
-  int id = 0;            // stable across frames; new modes take new ids
-  int cluster = 0;       // most responsible latent cluster of `state`'s g
-  double weight = 0;     // posterior weight (modes sum to one)
-  double cost = 0;       // cost at `state` (valid when evaluated)
-  bool evaluated = false;  // false for a mode spawned after the last measurement
-  Eigen::VectorXd state;   // the local maximum: pelvis, heading, g
-  Eigen::VectorXd latent_velocity;  // g per frame
-  Eigen::VectorXd motion;           // global dynamics motion (4)
-  Eigen::VectorXd local_mean;       // weighted mean of the mode's samples
+  int id = 0;                        // stable across frames; new modes take new ids
+  int cluster = 0;                   // most responsible latent cluster of `state`'s g
+  double weight = 0;                 // posterior weight (modes sum to one)
+  double cost = 0;                   // cost at `state` (valid when evaluated)
+  bool evaluated = false;            // false for a mode spawned after the last measurement
+  Eigen::VectorXd state;             // the local maximum: pelvis, heading, g
+  Eigen::VectorXd latent_velocity;   // g per frame
+  Eigen::VectorXd motion;            // global dynamics motion (4)
+  Eigen::VectorXd local_mean;        // weighted mean of the mode's samples
   Eigen::MatrixXd local_covariance;  // their weighted covariance
 };
 
@@ -250,7 +250,7 @@ class MhtTracker : public Tracker {
   struct ClusterCache {
     Eigen::MatrixXd lower_factor;  // Cholesky factor of the covariance
     Eigen::MatrixXd inverse;
-    double log_normaliser = 0;     // log P(s) - 0.5 log det(2 pi Sigma)
+    double log_normaliser = 0;  // log P(s) - 0.5 log det(2 pi Sigma)
   };
 
   void PredictModes(std::mt19937_64& rng);
@@ -283,7 +283,7 @@ class MhtTracker : public Tracker {
   // The state each mode had before the current prediction, for the motion
   // measurement (same order as modes_ during an Update).
   std::vector<Eigen::VectorXd> previous_states_;
-  std::vector<int> predicted_clusters_;  // cluster of each predicted mode
+  std::vector<int> predicted_clusters_;        // cluster of each predicted mode
   std::vector<Eigen::VectorXd> redetections_;  // for the next Update
   std::optional<HeadingPrior> heading_prior_;
   int next_id_ = 0;

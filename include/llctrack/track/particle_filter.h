@@ -92,8 +92,8 @@ class ParticleFilter : public Tracker {
 };
 
 struct AnnealedParticleFilterOptions {
-  int layers = 10;       // paper Sec. 4, after Deutscher et al.: 10 layers
-  int particles = 100;   // of 100 particles each
+  int layers = 10;      // paper Sec. 4, after Deutscher et al.: 10 layers
+  int particles = 100;  // of 100 particles each
   // Target fraction of particles surviving each layer's resampling (ESS / N);
   // Deutscher et al. use 0.5.
   double survival_rate = 0.5;

@@ -64,11 +64,11 @@ struct FrameResult {
   bool foreground_everywhere = false;
   PoseState pose;  // the estimate (its pelvis smoothed, see TrackOptions)
   Eigen::Vector3d tracked_pelvis_mm = Eigen::Vector3d::Zero();  // the tracker's own pelvis
-  Markers markers;             // its 15 markers, world mm
-  double cost = 0;             // likelihood cost of the estimate (0 when absent)
-  int evaluations = 0;         // hypotheses scored
-  double ms = 0;               // tracker step (prediction, scoring, update), milliseconds
-  double observation_ms = 0;   // silhouette + observation
+  Markers markers;                                              // its 15 markers, world mm
+  double cost = 0;            // likelihood cost of the estimate (0 when absent)
+  int evaluations = 0;        // hypotheses scored
+  double ms = 0;              // tracker step (prediction, scoring, update), milliseconds
+  double observation_ms = 0;  // silhouette + observation
   // Tracked in the heading-guided second pass (TrackOptions::guide_heading),
   // with this frame's guide heading when it had one.
   bool guided = false;
@@ -184,10 +184,10 @@ struct TrackOptions {
 struct TrackResult {
   std::string method;
   std::string likelihood;
-  double fps = 30.0;         // the video's frame rate
+  double fps = 30.0;  // the video's frame rate
   bool auto_init = false;
   nlohmann::json init_report = nlohmann::json::object();  // --init auto's search
-  std::optional<SubjectCalibration> calibration;  // when the subject was measured
+  std::optional<SubjectCalibration> calibration;          // when the subject was measured
   double placement_depth_scale = 1.0;  // FrameTracker::CalibratePlacement's, or 1
   // When the pelvis trajectory was smoothed: the smoother's options and its
   // SmoothedTrajectory's passes, manoeuvre frames and mean pace (none when
@@ -290,7 +290,7 @@ class FrameTracker {
   GlobalDynamics dynamics_;
   int frames_since_search_ = 0;
   PoseState initial_pose_;
-  double placement_depth_scale_ = 1.0;  // CalibratePlacement's ratio
+  double placement_depth_scale_ = 1.0;                // CalibratePlacement's ratio
   std::vector<std::optional<double>> heading_guide_;  // SetHeadingGuide's
   double heading_guide_sd_rad_ = 0.0;
   // True when the lost-track search ran.

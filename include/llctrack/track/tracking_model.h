@@ -18,10 +18,10 @@
 
 #include "llctrack/body/pose_vector.h"
 #include "llctrack/learn/gplvm.h"
-#include "llctrack/learn/learner.h"
-#include "llctrack/learn/round_trip.h"
 #include "llctrack/learn/latent_model.h"
+#include "llctrack/learn/learner.h"
 #include "llctrack/learn/model_file.h"
+#include "llctrack/learn/round_trip.h"
 #include "llctrack/track/motion_priors.h"
 
 namespace llctrack {
@@ -40,9 +40,9 @@ struct TrackingModel {
 void SetMotionPriorsSection(const MotionPriors& priors, ModelFile* file);
 
 struct TrackingModelSources {
-  std::string priors_path;  // optional: a priors JSON overriding the model's
-  std::string gplvm_path;   // optional: a .gplvm.json overriding the model's "gplvm" section
-  bool need_gplvm = false;  // throw when no GPLVM is found
+  std::string priors_path;     // optional: a priors JSON overriding the model's
+  std::string gplvm_path;      // optional: a .gplvm.json overriding the model's "gplvm" section
+  bool need_gplvm = false;     // throw when no GPLVM is found
   double tracking_fps = 30.0;  // frame rate priors are fitted at when refitting
 };
 

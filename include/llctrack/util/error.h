@@ -39,9 +39,9 @@ namespace internal {
 }  // namespace llctrack
 
 // LLCTRACK_CHECK(cond) << "extra context"; aborts when cond is false.
-#define LLCTRACK_CHECK(condition)                                                        \
-  if (condition) {                                                                      \
-  } else                                                                                \
+#define LLCTRACK_CHECK(condition) \
+  if (condition) {                \
+  } else                          \
     ::llctrack::internal::CheckMessage(__FILE__, __LINE__, #condition).stream()
 
 namespace llctrack::internal {
