@@ -5,6 +5,7 @@
 
 #include "llctrack/body/joint_names.h"
 #include "llctrack/util/angle.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -164,6 +165,7 @@ std::vector<std::string> DefaultPoseJoints() {
 }
 
 bool PoseParameterizationOptions::Check(std::string* error) const {
+  const CheckFailure fail(error);
   std::set<std::string> seen;
   for (const std::string& name : joints) {
     const CanonicalJoint* canonical = FindCanonicalJoint(name);
@@ -176,10 +178,7 @@ bool PoseParameterizationOptions::Check(std::string* error) const {
       problem = "joint '" + name + "' has no degrees of freedom";
     else if (!seen.insert(name).second)
       problem = "joint '" + name + "' is listed twice";
-    if (!problem.empty()) {
-      if (error != nullptr) *error = problem;
-      return false;
-    }
+    if (!problem.empty()) return fail(problem);
   }
   return true;
 }
@@ -399,10 +398,7 @@ PoseParameterization PoseParameterization::FromJson(const nlohmann::json& json,
 }
 
 bool PoseParameterization::Matches(const Skeleton& skeleton, std::string* why) const {
-  auto fail = [why](const std::string& reason) {
-    if (why != nullptr) *why = reason;
-    return false;
-  };
+  const CheckFailure fail(why);
   if (layout_.joints.empty()) return fail("the pose parameterisation is empty");
   if (skeleton.joints.size() != layout_.joints.size())
     return fail("skeleton has " + std::to_string(skeleton.joints.size()) + " joints, expected " +

@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 
@@ -77,10 +78,7 @@ std::vector<std::pair<std::string, double>> BoneLengthsFromJson(const nlohmann::
 }  // namespace
 
 bool Subject::Matches(const Skeleton& skeleton, std::string* why, double tolerance_mm) const {
-  auto fail = [why](const std::string& reason) {
-    if (why != nullptr) *why = reason;
-    return false;
-  };
+  const CheckFailure fail(why);
   if (skeleton.name != skeleton_name)
     return fail("skeleton is named '" + skeleton.name + "', the subject was made for '" +
                 skeleton_name + "'");

@@ -13,6 +13,7 @@
 #include "llctrack/eval/marker_error.h"
 #include "llctrack/eval/marker_table.h"
 #include "llctrack/util/atomic_file.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 #include "llctrack/util/signals.h"
@@ -329,10 +330,7 @@ class Experiment {
 }  // namespace
 
 bool ExperimentOptions::Check(std::string* error) const {
-  auto fail = [&](const std::string& why) {
-    *error = "experiment: " + why;
-    return false;
-  };
+  const CheckFailure fail(error, "experiment: ");
   if (model.empty()) return fail("no model given");
   if (clips.empty()) return fail("no clips given");
   if (methods.empty()) return fail("no methods given");

@@ -10,6 +10,7 @@
 
 #include "learn/gplvm_lbfgs.h"
 #include "learn/gplvm_objective.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/signals.h"
 
@@ -177,19 +178,13 @@ struct ProjectionModel {
 }  // namespace
 
 bool GplvmOptions::Check(std::string* error) const {
-  std::ostringstream problem;
-  if (latent_dim < 1)
-    problem << "latent_dim must be >= 1 (got " << latent_dim << ")";
-  else if (active_set < 2)
-    problem << "active_set must be >= 2 (got " << active_set << ")";
-  else if (iterations < 0)
-    problem << "iterations must be >= 0 (got " << iterations << ")";
-  else if (!(back_constraint_width >= 0 && std::isfinite(back_constraint_width)))
-    problem << "back_constraint_width must be finite and >= 0 (got " << back_constraint_width
-            << ")";
-  if (problem.str().empty()) return true;
-  if (error) *error = problem.str();
-  return false;
+  const CheckFailure fail(error);
+  if (latent_dim < 1) return fail("latent_dim must be >= 1 (got ", latent_dim, ")");
+  if (active_set < 2) return fail("active_set must be >= 2 (got ", active_set, ")");
+  if (iterations < 0) return fail("iterations must be >= 0 (got ", iterations, ")");
+  if (!(back_constraint_width >= 0 && std::isfinite(back_constraint_width)))
+    return fail("back_constraint_width must be finite and >= 0 (got ", back_constraint_width, ")");
+  return true;
 }
 
 LatentDynamics ComputeLatentDynamics(const Eigen::MatrixXd& latent,

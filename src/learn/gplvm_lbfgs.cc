@@ -4,9 +4,9 @@
 #include <cmath>
 #include <deque>
 #include <limits>
-#include <sstream>
 #include <utility>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack::internal {
@@ -163,22 +163,15 @@ Eigen::VectorXd LbfgsDirection(const std::deque<CorrectionPair>& pairs,
 }  // namespace
 
 bool LbfgsOptions::Check(std::string* error) const {
-  std::ostringstream problem;
-  if (max_iterations < 0)
-    problem << "max_iterations must be >= 0 (got " << max_iterations << ")";
-  else if (memory < 1)
-    problem << "memory must be >= 1 (got " << memory << ")";
-  else if (!(gradient_tolerance >= 0))
-    problem << "gradient_tolerance must be >= 0";
-  else if (!(function_tolerance >= 0))
-    problem << "function_tolerance must be >= 0";
-  else if (max_line_search_evaluations < 2)
-    problem << "max_line_search_evaluations must be >= 2";
-  else if (!(0 < wolfe_c1 && wolfe_c1 < wolfe_c2 && wolfe_c2 < 1))
-    problem << "Wolfe constants need 0 < c1 < c2 < 1";
-  if (problem.str().empty()) return true;
-  if (error) *error = problem.str();
-  return false;
+  const CheckFailure fail(error);
+  if (max_iterations < 0) return fail("max_iterations must be >= 0 (got ", max_iterations, ")");
+  if (memory < 1) return fail("memory must be >= 1 (got ", memory, ")");
+  if (!(gradient_tolerance >= 0)) return fail("gradient_tolerance must be >= 0");
+  if (!(function_tolerance >= 0)) return fail("function_tolerance must be >= 0");
+  if (max_line_search_evaluations < 2) return fail("max_line_search_evaluations must be >= 2");
+  if (!(0 < wolfe_c1 && wolfe_c1 < wolfe_c2 && wolfe_c2 < 1))
+    return fail("Wolfe constants need 0 < c1 < c2 < 1");
+  return true;
 }
 
 LbfgsResult MinimizeLbfgs(const SmoothObjective& objective, const LbfgsOptions& options,

@@ -3,6 +3,7 @@
 #include <limits>
 #include <sstream>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -45,14 +46,10 @@ Eigen::MatrixXd SeedPlusPlus(const Eigen::MatrixXd& data, int clusters, std::mt1
 }  // namespace
 
 bool KMeansOptions::Check(std::string* error) const {
-  std::ostringstream problem;
-  if (clusters < 1)
-    problem << "clusters must be >= 1 (got " << clusters << ")";
-  else if (max_iterations < 1)
-    problem << "max_iterations must be >= 1 (got " << max_iterations << ")";
-  if (problem.str().empty()) return true;
-  if (error) *error = problem.str();
-  return false;
+  const CheckFailure fail(error);
+  if (clusters < 1) return fail("clusters must be >= 1 (got ", clusters, ")");
+  if (max_iterations < 1) return fail("max_iterations must be >= 1 (got ", max_iterations, ")");
+  return true;
 }
 
 KMeansResult KMeans(const Eigen::MatrixXd& data, const KMeansOptions& options,

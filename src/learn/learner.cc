@@ -3,24 +3,17 @@
 #include <chrono>
 #include <cmath>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
 
 bool LearnOptions::Check(std::string* error) const {
+  const CheckFailure fail(error);
   std::string problem;
-  if (!mfa.Check(&problem)) {
-    if (error) *error = "mfa: " + problem;
-    return false;
-  }
-  if (!lle.Check(&problem)) {
-    if (error) *error = "lle: " + problem;
-    return false;
-  }
-  if (!llc.Check(&problem)) {
-    if (error) *error = "llc: " + problem;
-    return false;
-  }
+  if (!mfa.Check(&problem)) return fail("mfa: ", problem);
+  if (!lle.Check(&problem)) return fail("lle: ", problem);
+  if (!llc.Check(&problem)) return fail("llc: ", problem);
   return true;
 }
 

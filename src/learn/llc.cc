@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <sstream>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -25,9 +26,9 @@ void FixSigns(Coordination& coordination) {
 }  // namespace
 
 bool LlcOptions::Check(std::string* error) const {
-  if (latent_dim >= 1) return true;
-  if (error) *error = "latent_dim must be >= 1 (got " + std::to_string(latent_dim) + ")";
-  return false;
+  const CheckFailure fail(error);
+  if (latent_dim < 1) return fail("latent_dim must be >= 1 (got ", latent_dim, ")");
+  return true;
 }
 
 Eigen::MatrixXd CoordinationBasis(const MfaPosterior& posterior) {

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <vector>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -41,14 +42,11 @@ Eigen::VectorXd ReconstructionWeights(const Eigen::RowVectorXd& point,
 }  // namespace
 
 bool LleOptions::Check(std::string* error) const {
-  std::ostringstream problem;
-  if (neighbors < 1)
-    problem << "neighbors must be >= 1 (got " << neighbors << ")";
-  else if (!(regularization > 0) || !std::isfinite(regularization))
-    problem << "regularization must be positive (got " << regularization << ")";
-  if (problem.str().empty()) return true;
-  if (error) *error = problem.str();
-  return false;
+  const CheckFailure fail(error);
+  if (neighbors < 1) return fail("neighbors must be >= 1 (got ", neighbors, ")");
+  if (!(regularization > 0) || !std::isfinite(regularization))
+    return fail("regularization must be positive (got ", regularization, ")");
+  return true;
 }
 
 Eigen::MatrixXi FindNearestNeighbors(const Eigen::MatrixXd& data, int neighbors) {

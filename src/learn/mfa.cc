@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "llctrack/learn/kmeans.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/signals.h"
 
@@ -165,26 +166,18 @@ MStepResult MStep(const Eigen::MatrixXd& data, const MfaPosterior& posterior,
 }  // namespace
 
 bool MfaOptions::Check(std::string* error) const {
-  std::ostringstream problem;
-  if (components < 1)
-    problem << "components must be >= 1 (got " << components << ")";
-  else if (local_dim < 1)
-    problem << "local_dim must be >= 1 (got " << local_dim << ")";
-  else if (max_iterations < 0)
-    problem << "max_iterations must be >= 0";
-  else if (!(tolerance >= 0))
-    problem << "tolerance must be >= 0";
-  else if (!(variance_floor > 0) || !std::isfinite(variance_floor))
-    problem << "variance_floor must be positive (got " << variance_floor << ")";
-  else if (!(min_noise_variance >= 0) || !std::isfinite(min_noise_variance))
-    problem << "min_noise_variance must be >= 0 (got " << min_noise_variance << ")";
-  else if (!std::isfinite(min_component_rows))
-    problem << "min_component_rows must be finite";
-  else if (kmeans_iterations < 1)
-    problem << "kmeans_iterations must be >= 1";
-  if (problem.str().empty()) return true;
-  if (error) *error = problem.str();
-  return false;
+  const CheckFailure fail(error);
+  if (components < 1) return fail("components must be >= 1 (got ", components, ")");
+  if (local_dim < 1) return fail("local_dim must be >= 1 (got ", local_dim, ")");
+  if (max_iterations < 0) return fail("max_iterations must be >= 0");
+  if (!(tolerance >= 0)) return fail("tolerance must be >= 0");
+  if (!(variance_floor > 0) || !std::isfinite(variance_floor))
+    return fail("variance_floor must be positive (got ", variance_floor, ")");
+  if (!(min_noise_variance >= 0) || !std::isfinite(min_noise_variance))
+    return fail("min_noise_variance must be >= 0 (got ", min_noise_variance, ")");
+  if (!std::isfinite(min_component_rows)) return fail("min_component_rows must be finite");
+  if (kmeans_iterations < 1) return fail("kmeans_iterations must be >= 1");
+  return true;
 }
 
 Mfa::Mfa(std::vector<FactorAnalyzer> components) : components_(std::move(components)) {

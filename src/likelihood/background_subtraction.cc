@@ -7,6 +7,7 @@
 #include <opencv2/video.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/video_io.h"
 
@@ -67,10 +68,7 @@ BackgroundModelKind ParseBackgroundModelKind(const std::string& name, const std:
 }
 
 bool SilhouetteOptions::Check(std::string* error) const {
-  auto fail = [&](const std::string& message) {
-    *error = message;
-    return false;
-  };
+  const CheckFailure fail(error);
   if (!(color_threshold > 0.0)) return fail("color_threshold must be positive");
   if (!(shadow_min_brightness > 0.0 && shadow_min_brightness < shadow_max_brightness &&
         shadow_max_brightness <= 1.0)) {

@@ -4,15 +4,13 @@
 
 #include "llctrack/likelihood/analytic_likelihood.h"
 #include "llctrack/likelihood/raster_likelihood.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
 
 bool LikelihoodOptions::Check(std::string* error) const {
-  auto fail = [&](const std::string& message) {
-    *error = message;
-    return false;
-  };
+  const CheckFailure fail(error);
   for (double weight : {model_to_obs_weight, obs_to_model_weight, silhouette_weight}) {
     if (!(weight >= 0.0) || !std::isfinite(weight)) return fail("weights must be finite and >= 0");
   }

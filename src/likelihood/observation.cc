@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "llctrack/likelihood/distance_transform.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -59,15 +60,11 @@ cv::Mat DownsampledSilhouette(const cv::Mat& frame_silhouette, const Camera& cam
 }  // namespace
 
 bool ObservationOptions::Check(std::string* error) const {
-  if (width < 8 || height < 8 || width > kMaxLikelihoodSide || height > kMaxLikelihoodSide) {
-    *error = "likelihood resolution " + std::to_string(width) + "x" + std::to_string(height) +
-             " outside 8x8 .. 4096x4096";
-    return false;
-  }
-  if (truncation_px < 1 || truncation_px > std::max(width, height)) {
-    *error = "truncation_px must be in [1, max(width, height)]";
-    return false;
-  }
+  const CheckFailure fail(error);
+  if (width < 8 || height < 8 || width > kMaxLikelihoodSide || height > kMaxLikelihoodSide)
+    return fail("likelihood resolution ", width, "x", height, " outside 8x8 .. 4096x4096");
+  if (truncation_px < 1 || truncation_px > std::max(width, height))
+    return fail("truncation_px must be in [1, max(width, height)]");
   return true;
 }
 

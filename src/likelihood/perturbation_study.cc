@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -31,22 +32,16 @@ std::vector<double> TimedTotals(Likelihood* likelihood, const Observation& obser
 }  // namespace
 
 bool PerturbationStudyOptions::Check(std::string* error) const {
-  if (levels.empty()) {
-    *error = "at least one perturbation level is needed";
-    return false;
-  }
+  const CheckFailure fail(error);
+  if (levels.empty()) return fail("at least one perturbation level is needed");
   for (const PerturbationLevel& level : levels) {
     if (!(level.angle_sigma_deg >= 0.0 && level.pelvis_sigma_mm >= 0.0 &&
           level.angle_sigma_deg + level.pelvis_sigma_mm > 0.0 &&
           std::isfinite(level.angle_sigma_deg + level.pelvis_sigma_mm))) {
-      *error = "every level needs finite, non-negative sizes, not both zero";
-      return false;
+      return fail("every level needs finite, non-negative sizes, not both zero");
     }
   }
-  if (samples_per_level < 1) {
-    *error = "samples_per_level must be >= 1";
-    return false;
-  }
+  if (samples_per_level < 1) return fail("samples_per_level must be >= 1");
   return true;
 }
 

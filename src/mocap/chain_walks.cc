@@ -6,6 +6,7 @@
 
 #include "llctrack/mocap/resample.h"
 #include "llctrack/util/angle.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -340,10 +341,7 @@ std::vector<ClipTrack> PrepareClips(const std::vector<Motion>& clips, const Chai
 }  // namespace
 
 bool ChainOptions::Check(std::string* error) const {
-  const auto fail = [&](const std::string& why) {
-    if (error) *error = why;
-    return false;
-  };
+  const CheckFailure fail(error);
   if (!(fps > 0.0 && std::isfinite(fps))) return fail("the frame rate must be positive");
   if (min_frames < 0 || min_frames > kMaxFrames)
     return fail("the frame count must be in [0, " + std::to_string(kMaxFrames) + "]");
@@ -363,10 +361,7 @@ double RootHeading(const Eigen::Matrix3d& world_from_root) {
 }
 
 bool SameSkeleton(const Skeleton& a, const Skeleton& b, std::string* why) {
-  const auto differ = [&](const std::string& reason) {
-    if (why) *why = reason;
-    return false;
-  };
+  const CheckFailure differ(why);
   if (a.joints.size() != b.joints.size())
     return differ(std::to_string(a.joints.size()) + " joints vs " +
                   std::to_string(b.joints.size()));

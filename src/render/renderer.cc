@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "llctrack/render/gl.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "render/cylinder_mesh.h"
 
@@ -93,10 +94,7 @@ void BlankOutside(const cv::Rect& tile, const cv::Rect& layer, cv::Mat& atlas) {
 }  // namespace
 
 bool RenderOptions::Check(std::string* error) const {
-  auto fail = [&](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
+  const CheckFailure fail(error);
   if (slices < 3 || slices > 4096) return fail("slices must be in 3..4096");
   if (!(std::isfinite(near_mm) && near_mm > 0.0)) return fail("near_mm must be positive");
   if (!(std::isfinite(far_mm) && far_mm > near_mm)) return fail("far_mm must exceed near_mm");

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -62,10 +63,7 @@ double FitDistance(const Eigen::Vector3d& target, const Eigen::Vector3d& ground_
 }  // namespace
 
 bool CameraRigOptions::Check(std::string* error) const {
-  const auto fail = [&](const std::string& why) {
-    if (error) *error = why;
-    return false;
-  };
+  const CheckFailure fail(error);
   if (num_cameras < 1) return fail("the number of cameras must be at least 1");
   if (width < 16 || height < 16) return fail("the image size must be at least 16x16 pixels");
   if (!(horizontal_fov_deg > 1.0 && horizontal_fov_deg < 170.0))

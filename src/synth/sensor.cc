@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -28,10 +29,11 @@ double DrawGain(const SensorOptions& options, cv::RNG* rng) {
 }  // namespace
 
 bool SensorOptions::Check(std::string* error) const {
+  const CheckFailure fail(error);
   const auto ok = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  if (ok(noise_sigma) && ok(flicker_sigma) && ok(max_flicker) && max_flicker < 0.5) return true;
-  if (error) *error = "sensor noise and flicker must be finite, >= 0, and max flicker < 0.5";
-  return false;
+  if (!(ok(noise_sigma) && ok(flicker_sigma) && ok(max_flicker) && max_flicker < 0.5))
+    return fail("sensor noise and flicker must be finite, >= 0, and max flicker < 0.5");
+  return true;
 }
 
 std::uint64_t FrameSeed(std::uint64_t clip_seed, int camera, int frame) {

@@ -11,6 +11,7 @@
 #include "llctrack/body/subject.h"
 #include "llctrack/mocap/resample.h"
 #include "llctrack/synth/mesh_renderer.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/signals.h"
 
@@ -120,10 +121,7 @@ ClipExtent MeasureClip(const SynthScene& scene, const MarkerTable& markers) {
 }  // namespace
 
 bool SynthOptions::Check(std::string* error) const {
-  const auto fail = [&](const std::string& why) {
-    if (error) *error = why;
-    return false;
-  };
+  const CheckFailure fail(error);
   if (!(fps > 0.0 && std::isfinite(fps))) return fail("the video frame rate must be positive");
   if (max_frames < 0) return fail("the frame count must not be negative");
   std::string why;

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "llctrack/track/sampling.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -102,10 +103,7 @@ GlobalDynamics StaticDynamics() {
 }  // namespace
 
 bool AutoInitOptions::Check(std::string* error) const {
-  auto fail = [&](const std::string& message) {
-    if (error) *error = message;
-    return false;
-  };
+  const CheckFailure fail(error);
   if (headings < 1) return fail("auto init: headings must be >= 1");
   if (keep < 1) return fail("auto init: keep must be >= 1");
   if (refine_rounds < 0) return fail("auto init: refine_rounds must be >= 0");

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "llctrack/util/angle.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -52,10 +53,7 @@ double MaxDisagreement(const std::vector<std::optional<double>>& travel,
 }  // namespace
 
 bool HeadingGuideOptions::Check(std::string* error) const {
-  auto fail = [&](const char* message) {
-    if (error) *error = message;
-    return false;
-  };
+  const CheckFailure fail(error);
   if (half_window < 1 || trigger_window < 1) {
     return fail("heading guide: half_window and trigger_window must be >= 1");
   }

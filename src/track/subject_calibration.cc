@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -64,10 +65,7 @@ BodyGeometry GeometryOf(const BodyModel& body, const Subject& subject, const Pos
 }  // namespace
 
 bool SubjectCalibrationOptions::Check(std::string* error) const {
-  auto fail = [error](const std::string& why) {
-    if (error != nullptr) *error = "subject calibration: " + why;
-    return false;
-  };
+  const CheckFailure fail(error, "subject calibration: ");
   if (!(min_scale > 0.0 && min_scale <= 1.0)) return fail("min_scale must be in (0, 1]");
   if (!(max_scale >= 1.0 && max_scale <= 3.0)) return fail("max_scale must be in [1, 3]");
   // The grid's size bounds each batch: at most 1000 scales per parameter.

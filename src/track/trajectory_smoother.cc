@@ -6,6 +6,7 @@
 #include <cmath>
 #include <optional>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -216,10 +217,7 @@ std::vector<bool> ManeuverFrames(const std::vector<TrackedPelvis>& frames,
 }  // namespace
 
 bool TrajectorySmootherOptions::Check(std::string* error) const {
-  auto fail = [&](const char* message) {
-    if (error) *error = message;
-    return false;
-  };
+  const CheckFailure fail(error);
   auto positive = [](double x) { return x > 0 && std::isfinite(x); };
   if (!positive(along_ray_sd_mm) || !positive(across_ray_sd_mm) ||
       !positive(acceleration_sd_mm_s2) || !positive(maneuver_acceleration_sd_mm_s2)) {
