@@ -2,7 +2,6 @@
 // synthetic clip (from `llctrack synth`), scored on perturbations of the truth.
 #include <cstdio>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "commands.h"
@@ -10,7 +9,7 @@
 #include "llctrack/body/subject.h"
 #include "llctrack/camera/camera.h"
 #include "llctrack/likelihood/analytic_likelihood.h"
-#include "llctrack/likelihood/background_subtraction.h"
+#include "llctrack/likelihood/background_source.h"
 #include "llctrack/likelihood/perturbation_study.h"
 #include "llctrack/likelihood/raster_likelihood.h"
 #include "llctrack/mocap/bvh.h"
@@ -54,16 +53,16 @@ std::string ClipFile(const std::string& clip, const nlohmann::json& entry, const
   return path.string();
 }
 
-SilhouetteExtractor MakeExtractor(const CompareArgs& args, const std::string& background_path,
-                                  const std::string& video_path) {
+// --background auto: the clip's background.png when it exists, else MOG2.
+BackgroundSource Background(const CompareArgs& args, const std::string& background_path) {
+  BackgroundSource source;
   if (args.background == "image" || (args.background == "auto" && fs::exists(background_path))) {
-    const cv::Mat background = cv::imread(background_path, cv::IMREAD_COLOR);
-    if (background.empty()) ThrowFileError(background_path, "cannot read the background image");
-    return SilhouetteExtractor::FromBackgroundImage(background, {});
+    source.image_path = background_path;
+  } else {
+    const std::string kind = args.background == "auto" ? "mog2" : args.background;
+    source.learned = ParseBackgroundModelKind(kind, "--background");
   }
-  const std::string kind = args.background == "auto" ? "mog2" : args.background;
-  return SilhouetteExtractor::LearnedFromVideo(video_path,
-                                               ParseBackgroundModelKind(kind, "--background"), {});
+  return source;
 }
 
 // `count` frame indices spread evenly over [0, total).
@@ -136,7 +135,8 @@ void RunCompare(const CompareArgs& args) {
   observation_options.width = resolution.width;
   observation_options.height = resolution.height;
   observation_options.truncation_px = args.truncation_px;
-  SilhouetteExtractor extractor = MakeExtractor(args, background_path, video_path);
+  SilhouetteExtractor extractor =
+      MakeSilhouetteExtractor(video_path, Background(args, background_path), {});
   const std::vector<StudyFrame> frames =
       LoadStudyFrames(args, truth, camera, video_path, &extractor, observation_options);
 

@@ -1,6 +1,6 @@
 // llctrack track: track the 3-D pose in a video (output layout:
-// docs/formats/track.md). Flags only; the work is TrackVideo
-// (include/llctrack/track/track_video.h).
+// docs/formats/track.md). Flags only, bound to TrackOptions; the work is
+// TrackVideo (include/llctrack/track/track_pipeline.h).
 #include <tbb/global_control.h>
 
 #include <chrono>
@@ -18,7 +18,9 @@
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/motion_io.h"
 #include "llctrack/render/gl_context.h"
-#include "llctrack/track/track_video.h"
+#include "llctrack/track/track_options.h"
+#include "llctrack/track/track_pipeline.h"
+#include "llctrack/track/track_writer.h"
 #include "llctrack/track/tracking_model.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
@@ -28,21 +30,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The inputs; every tracking setting is a TrackOptions field.
 struct TrackArgs {
-  std::string model, video, camera, subject, init, method = "mht";
-  std::string likelihood = TrackOptions().likelihood;
-  std::string resolution = std::to_string(TrackOptions::DefaultObservation().width) + "x" +
-                           std::to_string(TrackOptions::DefaultObservation().height);
-  std::string background, out, skeleton, gplvm, priors;
-  std::uint64_t seed = 1;
-  int frames = 0;
+  std::string model, video, camera, subject, init, background, out, skeleton, gplvm, priors;
   int threads = 0;
-  bool no_ground_contact = false;
-  bool no_smooth = false;
-  bool no_heading_guide = false;
-  int guided_passes = HeadingGuideOptions().guided_passes;
-  bool calibrate_subject = false;
-  bool suppress_shadows = false;
+  TrackOptions options;
 };
 
 // A synthetic clip's manifest.json (beside subject.json) names the mocap
@@ -94,20 +86,8 @@ void RunTrack(const TrackArgs& args) {
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     args.threads);
   }
-  TrackOptions options;
-  options.method = ParseTrackMethod(args.method, "--method");
-  options.likelihood = args.likelihood;
-  const cv::Size resolution = ParseResolution(args.resolution, "--resolution");
-  options.SetResolution(resolution.width, resolution.height);
-  options.seed = args.seed;
-  options.ground_contact = !args.no_ground_contact;
-  options.smooth_trajectory = !args.no_smooth;
-  options.guide_heading = !args.no_heading_guide;
-  options.heading_guide.guided_passes = args.guided_passes;
-  options.calibrate_subject = args.calibrate_subject;
-  options.silhouette.suppress_shadows = args.suppress_shadows;
-  options.max_frames = args.frames;
-  if (args.frames < 0) throw Error("--frames: must be >= 0");
+  TrackOptions options = args.options;
+  if (options.max_frames < 0) throw Error("--frames: must be >= 0");
 
   TrackingModelSources sources;
   sources.priors_path = args.priors;
@@ -150,10 +130,10 @@ void RunTrack(const TrackArgs& args) {
   const TrackResult result = TrackVideo(options, model, body, input, init);
   std::fputc('\n', stderr);
   WriteTrackOutputs(result, body, args.out);
-  const nlohmann::json summary = result.ToJson();
+  const double mean_ms = result.MeanMsPerFrame();
   std::printf("%s: %zu frames (%d person absent), method %s, %.1f frames/s\n", args.out.c_str(),
-              result.frames.size(), summary["frames_person_absent"].get<int>(),
-              result.method.c_str(), summary["timing"]["frames_per_second"].get<double>());
+              result.frames.size(), result.PersonAbsentFrames(), result.method.c_str(),
+              mean_ms > 0 ? 1000.0 / mean_ms : 0.0);
 }
 
 }  // namespace
@@ -164,6 +144,7 @@ void AddTrackCommand(CLI::App& app) {
       "Track the 3-D pose of a walking person in a video (MHT in the LLC latent space, or "
       "a baseline particle filter)");
   auto args = std::make_shared<TrackArgs>();
+  TrackOptions* options = &args->options;
   cmd->add_option("--model", args->model, "model file from llctrack learn")->required();
   cmd->add_option("--video", args->video, "the video to track")->required();
   cmd->add_option("--camera", args->camera, "its calibration (camera.yaml)")->required();
@@ -171,15 +152,26 @@ void AddTrackCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--init", args->init, "the frame-0 pose (init.json), or 'auto' to search for it")
       ->required();
-  cmd->add_option("--method", args->method, "mht (default), pf, apf or gplvm-pf");
-  cmd->add_option("--likelihood", args->likelihood,
+  cmd->add_option_function<std::string>(
+      "--method",
+      [options](const std::string& name) { options->method = ParseTrackMethod(name, "--method"); },
+      "mht (default), pf, apf or gplvm-pf");
+  cmd->add_option("--likelihood", options->frame.likelihood,
                   "raster (batched OSMesa rendering) or analytic (projected outlines)")
       ->capture_default_str();
   cmd->add_option("--background", args->background,
                   "image of the empty scene; default: a background learned from the video");
-  cmd->add_option("--seed", args->seed, "random seed (default 1): same seed, same track");
-  cmd->add_option("--frames", args->frames, "track only the first N frames");
-  cmd->add_option("--resolution", args->resolution, "likelihood resolution")->capture_default_str();
+  cmd->add_option("--seed", options->frame.seed, "random seed (default 1): same seed, same track");
+  cmd->add_option("--frames", options->max_frames, "track only the first N frames");
+  cmd->add_option_function<std::string>(
+         "--resolution",
+         [options](const std::string& text) {
+           const cv::Size size = ParseResolution(text, "--resolution");
+           options->SetResolution(size.width, size.height);
+         },
+         "likelihood resolution")
+      ->default_str(std::to_string(options->observation.width) + "x" +
+                    std::to_string(options->observation.height));
   cmd->add_option("--out", args->out, "output folder (replaced atomically)")->required();
   cmd->add_option("--skeleton", args->skeleton,
                   "the subject's skeleton: .asf, or a mocap file on it (default: the one the "
@@ -191,28 +183,30 @@ void AddTrackCommand(CLI::App& app) {
                   "worker threads (default: all cores); with 2 or more the raster likelihood "
                   "draws on 2 threads");
   cmd->add_flag(
-      "--calibrate-subject", args->calibrate_subject,
+      "--calibrate-subject", options->init.calibrate_subject,
       "with --init FILE: first measure the body's radii and head length on frame 0 at the "
       "given pose, and the silhouette placement's depth scale (written to OUT/subject.json "
       "and track.json)");
-  cmd->add_flag("--suppress-shadows", args->suppress_shadows,
+  cmd->add_flag("--suppress-shadows", options->silhouette.suppress_shadows,
                 "drop cast shadows from the silhouette (darker pixels of the background's "
                 "colour); off by default, as it also drops the person's own dark grey parts, "
                 "e.g. shoes on a grey floor");
-  cmd->add_flag(
-      "--no-ground-contact", args->no_ground_contact,
+  cmd->add_flag_callback(
+      "--no-ground-contact", [options] { options->frame.ground_contact = false; },
       "let hypotheses float: by default every pose stands on the ground of the initial pose "
       "(its lowest point); use for stairs, slopes or running");
-  cmd->add_flag("--no-smooth", args->no_smooth,
-                "write the tracker's own per-frame pelvis: by default the pelvis trajectory is "
-                "smoothed over the whole video (its depth along the viewing ray follows the walk's "
-                "bearings); also turns the heading guide off");
-  cmd->add_flag("--no-heading-guide", args->no_heading_guide,
-                "mht: track once; by default, when the smoothed trajectory's direction of travel "
-                "and the tracked heading disagree (a missed turn), the video is tracked again "
-                "with that direction as a prior on the heading, --guided-passes times, each pass "
-                "guided by the one before");
-  cmd->add_option("--guided-passes", args->guided_passes,
+  cmd->add_flag_callback(
+      "--no-smooth", [options] { options->passes.smooth_trajectory = false; },
+      "write the tracker's own per-frame pelvis: by default the pelvis trajectory is "
+      "smoothed over the whole video (its depth along the viewing ray follows the walk's "
+      "bearings); also turns the heading guide off");
+  cmd->add_flag_callback(
+      "--no-heading-guide", [options] { options->passes.guide_heading = false; },
+      "mht: track once; by default, when the smoothed trajectory's direction of travel "
+      "and the tracked heading disagree (a missed turn), the video is tracked again "
+      "with that direction as a prior on the heading, --guided-passes times, each pass "
+      "guided by the one before");
+  cmd->add_option("--guided-passes", options->passes.heading_guide.guided_passes,
                   "mht: how many heading-guided passes follow a missed turn (>= 1)")
       ->capture_default_str();
   cmd->callback([args] { RunTrack(*args); });

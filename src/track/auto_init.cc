@@ -111,7 +111,7 @@ bool AutoInitOptions::Check(std::string* error) const {
     return fail("auto init: pelvis_sd_mm and heading_sd_rad must be >= 0");
   }
   if (!(shrink > 0 && shrink <= 1)) return fail("auto init: shrink must be in (0, 1]");
-  return mht.Check(error);
+  return true;
 }
 
 Eigen::Vector3d PelvisFromSilhouette(const Observation& observation, const BodyModel& body,
@@ -147,18 +147,18 @@ Eigen::Vector3d PelvisFromSilhouette(const Observation& observation, const BodyM
 
 PoseState AutoInitialize(const Observation& observation, const BodyModel& body,
                          const LatentModel& latent, HypothesisCost* cost,
-                         const AutoInitOptions& options, std::mt19937_64& rng,
-                         nlohmann::json* report) {
+                         const AutoInitOptions& options, const MhtOptions& mht,
+                         std::mt19937_64& rng, AutoInitReport* report) {
   return cost->ToPoseState(
-      AutoInitializeState(observation, body, latent, cost, options, rng, report));
+      AutoInitializeState(observation, body, latent, cost, options, mht, rng, report));
 }
 
 Eigen::VectorXd AutoInitializeState(const Observation& observation, const BodyModel& body,
                                     const LatentModel& latent, HypothesisCost* cost,
-                                    const AutoInitOptions& options, std::mt19937_64& rng,
-                                    nlohmann::json* report) {
+                                    const AutoInitOptions& options, const MhtOptions& mht,
+                                    std::mt19937_64& rng, AutoInitReport* report) {
   std::string error;
-  if (!options.Check(&error)) throw Error(error);
+  if (!options.Check(&error) || !mht.Check(&error)) throw Error(error);
   const int clusters = static_cast<int>(latent.clusters().size());
   const int dims = latent.latent_dim();
   // Step 1: every cluster centre at every heading, pelvis from the silhouette.
@@ -181,15 +181,15 @@ Eigen::VectorXd AutoInitializeState(const Observation& observation, const BodyMo
   const Eigen::VectorXd costs = EvaluateBatch(cost->For(observation), candidates);
   std::vector<Eigen::VectorXd> kept;
   for (int index : BestIndices(costs, options.keep)) kept.push_back(candidates.col(index));
-  nlohmann::json rounds = nlohmann::json::array();
+  std::vector<double> rounds;
   // Step 2: MHT refinement with shrinking global spreads.
   double scale = 1.0;
   for (int round = 0; round < options.refine_rounds; ++round) {
-    MhtOptions mht = options.mht;
-    mht.modes = static_cast<int>(kept.size());
-    mht.pelvis_sd_mm = options.pelvis_sd_mm * scale;
-    mht.heading_sd_rad = options.heading_sd_rad * scale;
-    MhtTracker tracker(mht, latent.clusters(), StaticDynamics());
+    MhtOptions refine = mht;
+    refine.modes = static_cast<int>(kept.size());
+    refine.pelvis_sd_mm = options.pelvis_sd_mm * scale;
+    refine.heading_sd_rad = options.heading_sd_rad * scale;
+    MhtTracker tracker(refine, latent.clusters(), StaticDynamics());
     tracker.InitializeModes(kept);
     const FrameEstimate estimate = tracker.Update(cost->For(observation), rng);
     std::vector<std::pair<double, Eigen::VectorXd>> ranked;
@@ -209,9 +209,9 @@ Eigen::VectorXd AutoInitializeState(const Observation& observation, const BodyMo
     scale *= options.shrink;
   }
   if (report) {
-    *report = {{"candidates", candidates.cols()},
-               {"best_candidate_cost", costs.minCoeff()},
-               {"refined_costs", rounds}};
+    report->candidates = static_cast<int>(candidates.cols());
+    report->best_candidate_cost = costs.minCoeff();
+    report->refined_costs = std::move(rounds);
   }
   return kept.front();
 }

@@ -23,10 +23,6 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
 
-std::vector<double> VectorToStd(const Eigen::VectorXd& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
-}
-
 // Indices of the `count` lowest costs, lowest first (ties by index).
 std::vector<int> LowestCosts(const Eigen::VectorXd& costs, int count) {
   std::vector<int> order(costs.size());
@@ -86,12 +82,6 @@ bool MhtOptions::Check(std::string* error) const {
   if (!(spawn_weight > 0 && spawn_weight <= 1)) return fail("mht: spawn_weight must be in (0, 1]");
   if (!(weight_floor >= 0 && weight_floor < 1)) return fail("mht: weight_floor must be in [0, 1)");
   if (!(variance_floor > 0)) return fail("mht: variance_floor must be > 0");
-  if (redetect_modes < 0 || !(redetect_heading_rad >= 0) || !(redetect_turn_rad >= 0) ||
-      !(redetect_lost_ratio >= 0)) {
-    return fail(
-        "mht: redetect_modes, redetect_heading_rad, redetect_turn_rad and "
-        "redetect_lost_ratio must be >= 0");
-  }
   if (!(cluster_variance_floor > 0) || !std::isfinite(cluster_variance_floor)) {
     return fail("mht: cluster_variance_floor must be > 0");
   }
@@ -508,23 +498,27 @@ FrameEstimate MhtTracker::Report(int evaluations, bool measured) const {
   estimate.cost = measured && heaviest->evaluated ? heaviest->cost : 0;
   estimate.evaluations = evaluations;
   estimate.measured = measured;
-  nlohmann::json modes = nlohmann::json::array();
-  for (const MhtMode& mode : modes_) modes.push_back(ModeToJson(mode));
-  estimate.summary["best_mode"] = heaviest->id;
-  estimate.summary["modes"] = modes;
+  MhtSummary summary = Summary();
+  summary.best_mode = heaviest->id;
+  estimate.summary = std::move(summary);
   return estimate;
 }
 
-nlohmann::json ModeToJson(const MhtMode& mode) {
-  nlohmann::json json;
-  json["id"] = mode.id;
-  json["cluster"] = mode.cluster;
-  json["weight"] = mode.weight;
-  if (mode.evaluated) json["cost"] = mode.cost;
-  json["latent"] = VectorToStd(mode.state.tail(mode.state.size() - kStateGlobalDims));
-  json["pelvis_mm"] = VectorToStd(mode.state.head<3>());
-  json["heading_rad"] = mode.state[kStateHeadingRow];
-  return json;
+// The modes as track.json reports them (track/tracker_summary.h).
+MhtSummary MhtTracker::Summary() const {
+  MhtSummary summary;
+  for (const MhtMode& mode : modes_) {
+    MhtModeSummary m;
+    m.id = mode.id;
+    m.cluster = mode.cluster;
+    m.weight = mode.weight;
+    if (mode.evaluated) m.cost = mode.cost;
+    m.latent = mode.state.tail(latent_dims_);
+    m.pelvis_mm = mode.state.head<3>();
+    m.heading_rad = mode.state[kStateHeadingRow];
+    summary.modes.push_back(std::move(m));
+  }
+  return summary;
 }
 
 }  // namespace llctrack

@@ -74,7 +74,7 @@ Eigen::VectorXd WeightedMeanState(const ParticleSet& particles) {
   return particles.states * particles.weights / particles.weights.sum();
 }
 
-nlohmann::json ParticleSummary(const ParticleSet& particles, const Eigen::VectorXd& costs) {
+ParticleStats ParticleSummary(const ParticleSet& particles, const Eigen::VectorXd& costs) {
   double best = std::numeric_limits<double>::infinity();
   double weighted = 0;
   for (Eigen::Index i = 0; i < costs.size(); ++i) {
@@ -83,17 +83,17 @@ nlohmann::json ParticleSummary(const ParticleSet& particles, const Eigen::Vector
     weighted += particles.weights[i] * costs[i];
   }
   const WeightedMoments moments = ComputeWeightedMoments(particles.states, particles.weights, 0.0);
-  nlohmann::json json;
-  json["particles"] = particles.size();
-  json["effective_sample_size"] = EffectiveSampleSize(particles.weights);
+  ParticleStats stats;
+  stats.particles = particles.size();
+  stats.effective_sample_size = EffectiveSampleSize(particles.weights);
   if (std::isfinite(best)) {
-    json["best_cost"] = best;
-    json["weighted_cost"] = weighted;
+    stats.best_cost = best;
+    stats.weighted_cost = weighted;
   }
-  json["pelvis_sd_mm"] =
+  stats.pelvis_sd_mm =
       std::sqrt(moments.covariance.block<3, 3>(kStatePelvisRow, kStatePelvisRow).trace() / 3.0);
-  json["heading_sd_rad"] = std::sqrt(moments.covariance(kStateHeadingRow, kStateHeadingRow));
-  return json;
+  stats.heading_sd_rad = std::sqrt(moments.covariance(kStateHeadingRow, kStateHeadingRow));
+  return stats;
 }
 
 bool ParticleFilterOptions::Check(int pose_dims, std::string* error) const {
@@ -204,7 +204,7 @@ FrameEstimate AnnealedParticleFilter::Update(const BatchCost& cost, std::mt19937
   const double shrink = std::sqrt(options_.survival_rate);
   double scale = 1.0;
   Eigen::VectorXd costs;
-  nlohmann::json exponents = nlohmann::json::array();
+  std::vector<double> exponents;
   int evaluations = 0;
   for (int layer = 0; layer < options_.layers; ++layer) {
     if (layer > 0) {
@@ -219,7 +219,7 @@ FrameEstimate AnnealedParticleFilter::Update(const BatchCost& cost, std::mt19937
     exponents.push_back(beta);
   }
   FrameEstimate estimate = EstimateFromParticles(particles_, costs, cost, evaluations);
-  estimate.summary["exponents"] = exponents;
+  std::get<ParticleStats>(estimate.summary).annealing_exponents = std::move(exponents);
   return estimate;
 }
 

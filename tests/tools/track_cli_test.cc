@@ -22,7 +22,8 @@
 #include "llctrack/eval/marker_table.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/bvh.h"
-#include "llctrack/track/track_video.h"
+#include "llctrack/track/track_pipeline.h"
+#include "llctrack/track/track_writer.h"
 
 namespace llctrack::testing {
 namespace {
@@ -171,9 +172,9 @@ TEST_F(TrackCli, ForcedHeadingGuideRunsGuidedPassesDeterministically) {
   input.background_path = (clip_ / "cam0" / "background.png").string();
   TrackOptions options;
   options.SetResolution(80, 60);
-  options.heading_guide.trigger_deg = 0.0;
-  options.heading_guide.half_window = 2;  // 8 frames: the windows must fit
-  options.heading_guide.trigger_window = 3;
+  options.passes.heading_guide.trigger_deg = 0.0;
+  options.passes.heading_guide.half_window = 2;  // 8 frames: the windows must fit
+  options.passes.heading_guide.trigger_window = 3;
   const TrackResult guided = TrackVideo(options, model, body, input, init);
   ASSERT_TRUE(guided.heading_guide.has_value());
   EXPECT_TRUE(guided.heading_guide->triggered);
@@ -187,7 +188,7 @@ TEST_F(TrackCli, ForcedHeadingGuideRunsGuidedPassesDeterministically) {
     EXPECT_TRUE(frame.guide_heading_rad.has_value()) << frame.frame;
     last_pass_ms += frame.ms + frame.observation_ms;
   }
-  const nlohmann::json json = guided.ToJson();
+  const nlohmann::json json = TrackJson(guided);
   EXPECT_TRUE(json["heading_guide"]["triggered"].get<bool>());
   EXPECT_EQ(json["heading_guide"]["guided_passes"].get<int>(), 2);
   EXPECT_TRUE(json["heading_guide"]["last_pass_max_disagreement_deg"].is_number());
@@ -199,7 +200,7 @@ TEST_F(TrackCli, ForcedHeadingGuideRunsGuidedPassesDeterministically) {
   for (int f = 0; f < kFrames; ++f) {
     EXPECT_EQ(again.frames[f].markers.ToVector(), guided.frames[f].markers.ToVector()) << f;
   }
-  options.guide_heading = false;
+  options.passes.guide_heading = false;
   const TrackResult single = TrackVideo(options, model, body, input, init);
   EXPECT_FALSE(single.heading_guide.has_value());
   EXPECT_FALSE(single.frames[1].guided);

@@ -105,8 +105,19 @@ TEST(MhtTest, SameSeedSameTrackDifferentSeedDifferentTrack) {
   bool differs = false;
   for (int f = 0; f < 15; ++f) {
     EXPECT_EQ(ra.estimates[f].state, rb.estimates[f].state);
-    EXPECT_EQ(ra.estimates[f].summary.dump(), rb.estimates[f].summary.dump());
     differs = differs || ra.estimates[f].state != rc.estimates[f].state;
+    if (f == 0) continue;  // the initial state, no update
+    const MhtSummary& sa = std::get<MhtSummary>(ra.estimates[f].summary);
+    const MhtSummary& sb = std::get<MhtSummary>(rb.estimates[f].summary);
+    EXPECT_EQ(sa.best_mode, sb.best_mode);
+    ASSERT_EQ(sa.modes.size(), sb.modes.size());
+    for (size_t m = 0; m < sa.modes.size(); ++m) {
+      EXPECT_EQ(sa.modes[m].id, sb.modes[m].id);
+      EXPECT_EQ(sa.modes[m].weight, sb.modes[m].weight);
+      EXPECT_EQ(sa.modes[m].cost, sb.modes[m].cost);
+      EXPECT_EQ(sa.modes[m].latent, sb.modes[m].latent);
+      EXPECT_EQ(sa.modes[m].pelvis_mm, sb.modes[m].pelvis_mm);
+    }
   }
   EXPECT_TRUE(differs);
 }
@@ -143,8 +154,8 @@ TEST(MhtTest, KeepsModeCountWeightsAndDistinctModes) {
   // After the measurement, the mode at the target holds all the posterior
   // weight: the others sit at cluster centres 40 bowl-sds away.
   double heaviest = 0;
-  for (const auto& mode : e.summary["modes"])
-    heaviest = std::max(heaviest, mode["weight"].get<double>());
+  for (const MhtModeSummary& mode : std::get<MhtSummary>(e.summary).modes)
+    heaviest = std::max(heaviest, mode.weight);
   EXPECT_GT(heaviest, 0.999);
 }
 
@@ -247,7 +258,6 @@ TEST(MhtTest, EstimatePelvisIsTheModesWeightedMean) {
   auto estimate = [&](bool mean_pelvis) {
     MhtOptions options = ToyOptions();
     options.mean_pelvis = mean_pelvis;
-    options.redetect_modes = 0;
     MhtTracker tracker(options, LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
     Eigen::VectorXd start = problem.targets[0];
     Eigen::VectorXd start_other = start;
@@ -260,13 +270,11 @@ TEST(MhtTest, EstimatePelvisIsTheModesWeightedMean) {
   Eigen::Vector3d expected = Eigen::Vector3d::Zero();
   double heaviest_weight = 0;
   Eigen::VectorXd heaviest_latent;
-  for (const auto& mode : mean.summary["modes"]) {
-    const std::vector<double> pelvis = mode["pelvis_mm"].get<std::vector<double>>();
-    expected += mode["weight"].get<double>() * Eigen::Vector3d(pelvis[0], pelvis[1], pelvis[2]);
-    if (mode["weight"].get<double>() > heaviest_weight) {
-      heaviest_weight = mode["weight"].get<double>();
-      const std::vector<double> latent = mode["latent"].get<std::vector<double>>();
-      heaviest_latent = Eigen::Map<const Eigen::VectorXd>(latent.data(), 2);
+  for (const MhtModeSummary& mode : std::get<MhtSummary>(mean.summary).modes) {
+    expected += mode.weight * mode.pelvis_mm;
+    if (mode.weight > heaviest_weight) {
+      heaviest_weight = mode.weight;
+      heaviest_latent = mode.latent;
     }
   }
   EXPECT_LT((mean.state.head<3>() - expected).norm(), 1e-9);
@@ -294,7 +302,6 @@ TEST(MhtTest, HeadingPriorDecidesBetweenEquallyGoodHeadings) {
   };
   auto run = [&](std::optional<MhtTracker::HeadingPrior> prior) {
     MhtOptions options = ToyOptions();
-    options.redetect_modes = 0;
     MhtTracker tracker(options, LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
     Eigen::VectorXd start = problem.targets[0];
     Eigen::VectorXd start_turned = start;
@@ -308,8 +315,8 @@ TEST(MhtTest, HeadingPriorDecidesBetweenEquallyGoodHeadings) {
   const FrameEstimate guided = run(MhtTracker::HeadingPrior{turned_heading, 0.2});
   EXPECT_NEAR(guided.state[kStateHeadingRow], turned_heading, 0.05);
   double heaviest = 0;
-  for (const auto& mode : guided.summary["modes"]) {
-    heaviest = std::max(heaviest, mode["weight"].get<double>());
+  for (const MhtModeSummary& mode : std::get<MhtSummary>(guided.summary).modes) {
+    heaviest = std::max(heaviest, mode.weight);
   }
   EXPECT_GT(heaviest, 0.9);  // the prior's 0.5 (0.6 / 0.2)^2 = 4.5 energy gap: e^-4.5 = 0.011
   // A prior a full turn away is the same prior.
@@ -329,15 +336,6 @@ TEST(MhtTest, InvalidOptionsAndClustersAreErrors) {
   MhtOptions bad = ToyOptions();
   bad.temperature = 0;
   EXPECT_THROW(MhtTracker(bad, LineClusters(), testing::ToyWalkerDynamics(0.04)), Error);
-  for (double MhtOptions::*redetect :
-       {&MhtOptions::redetect_heading_rad, &MhtOptions::redetect_turn_rad,
-        &MhtOptions::redetect_lost_ratio}) {
-    MhtOptions negative = ToyOptions();
-    negative.*redetect = -0.1;
-    std::string error;
-    EXPECT_FALSE(negative.Check(&error));
-    EXPECT_NE(error.find("must be >= 0"), std::string::npos) << error;
-  }
   std::vector<LatentCluster> clusters = LineClusters();
   clusters[1].covariance(0, 0) = -1;
   EXPECT_THROW(MhtTracker(ToyOptions(), clusters, testing::ToyWalkerDynamics(0.04)), Error);

@@ -137,11 +137,11 @@ TEST(ParticleFilterTest, PredictSpreadsWithoutScoring) {
   filter.Initialize(problem.targets[0], rng);
   filter.Update(problem.CostAt(0), rng);
   const int before = problem.evaluations;
-  const double sd_before = filter.Predict(rng).summary["pelvis_sd_mm"].get<double>();
+  const double sd_before = std::get<ParticleStats>(filter.Predict(rng).summary).pelvis_sd_mm;
   const FrameEstimate held = filter.Predict(rng);
   EXPECT_EQ(problem.evaluations, before);
   EXPECT_FALSE(held.measured);
-  EXPECT_GT(held.summary["pelvis_sd_mm"].get<double>(), sd_before);
+  EXPECT_GT(std::get<ParticleStats>(held.summary).pelvis_sd_mm, sd_before);
 }
 
 TEST(ParticleFilterTest, OptionErrors) {

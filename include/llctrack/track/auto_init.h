@@ -14,9 +14,9 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "llctrack/body/body_model.h"
 #include "llctrack/learn/latent_model.h"
@@ -34,7 +34,6 @@ struct AutoInitOptions {
   double pelvis_sd_mm = 150.0;
   double heading_sd_rad = 0.3;
   double shrink = 0.7;
-  MhtOptions mht;  // sample counts and temperature of the refinement
 
   bool Check(std::string* error) const;
 };
@@ -48,20 +47,27 @@ struct AutoInitOptions {
 Eigen::Vector3d PelvisFromSilhouette(const Observation& observation, const BodyModel& body,
                                      const PoseState& pose);
 
-// Steps 1-2 above. `cost` must decode LLC latent points (an LlcDecoder over
-// `latent`). Throws llctrack::Error when the silhouette is empty or the
-// options fail Check(). *report (optional) receives the candidates' costs
-// and the refinement's progress, for track.json.
+// What the search did, for track.json's init_search.
+struct AutoInitReport {
+  int candidates = 0;                 // S x headings candidates scored in step 1
+  double best_candidate_cost = 0.0;   // the lowest of their costs
+  std::vector<double> refined_costs;  // the best cost after each refinement round
+};
+
+// Steps 1-2 above; the refinement runs MhtTrackers with `mht`'s sample
+// counts and temperature (its modes and spreads set per round). `cost` must decode LLC latent
+// points (an LlcDecoder over `latent`). Throws llctrack::Error when the silhouette is empty or the
+// options fail Check().
 PoseState AutoInitialize(const Observation& observation, const BodyModel& body,
                          const LatentModel& latent, HypothesisCost* cost,
-                         const AutoInitOptions& options, std::mt19937_64& rng,
-                         nlohmann::json* report = nullptr);
+                         const AutoInitOptions& options, const MhtOptions& mht,
+                         std::mt19937_64& rng, AutoInitReport* report = nullptr);
 // The same search, its result as the tracker state (pelvis, heading, g) in
 // `cost`'s coordinates: for the MHT's search of a lost track
-// (MhtOptions::redetect_lost_ratio).
+// (MhtRedetectionOptions::lost_ratio).
 Eigen::VectorXd AutoInitializeState(const Observation& observation, const BodyModel& body,
                                     const LatentModel& latent, HypothesisCost* cost,
-                                    const AutoInitOptions& options, std::mt19937_64& rng,
-                                    nlohmann::json* report = nullptr);
+                                    const AutoInitOptions& options, const MhtOptions& mht,
+                                    std::mt19937_64& rng, AutoInitReport* report = nullptr);
 
 }  // namespace llctrack

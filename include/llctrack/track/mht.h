@@ -23,7 +23,7 @@
 //                 ones pruned, and the free slots re-spawned at unoccupied
 //                 cluster centres, so a jump between clusters is caught;
 //                 beyond the paper, the lightest modes are replaced by
-//                 re-detections from the silhouette (MhtOptions).
+//                 re-detections from the silhouette (track/mht_redetection.h).
 // The estimate is the heaviest mode's maximum, its pelvis moved to the modes'
 // weighted mean (MhtOptions::mean_pelvis).
 #pragma once
@@ -118,52 +118,6 @@ struct MhtOptions {
   // Prior weights are mixed with the uniform distribution by this fraction
   // before Eq. (11), so no surviving mode's prior is ever zero.
   double weight_floor = 0.02;
-  // Re-detection, beyond the paper: modes that the caller places each frame
-  // from the silhouette (SetRedetections; FrameTracker places the last
-  // estimate's pose by PelvisFromSilhouette, at the last heading and, from
-  // the second on, at +-redetect_heading_rad, +-2 x, ...), replacing the
-  // lightest modes after the prediction. Monocular depth drifts and turns
-  // the heading dynamics did not foresee leave every predicted mode behind;
-  // a mode placed where the silhouette is catches up. Over CMU 39 clips
-  // 01/05/09 x 4 cameras, seeds 1-3 (36 runs, 320 x 240, mean_pelvis): 1 mode
-  // 68.9 mm mean error, 3 modes 73.3, 5 modes 75.4 (before mean_pelvis: 3
-  // modes 79.3, none 86.4 mm). The placements are biased: the true pose
-  // placed on 39_05's 4 cameras (every 10th frame) lands 68 mm too far on
-  // average (-31 to +276), the box's height against the body model's, so
-  // more of them put more modes at a biased depth. 0 turns it off;
-  // FrameTracker skips it below 120 likelihood rows.
-  int redetect_modes = 1;
-  double redetect_heading_rad = 0.4;
-  // At a turn, one more re-detection at the heading of the walker's travel
-  // (the estimates' pelvis over the last 10 frames, GlobalDynamics::
-  // HeadingAlong; on a frame the heading guide covers, the guide's heading,
-  // which does not lag the corner) when that differs from the last heading
-  // by more than redetect_turn_rad: a walker faces where it walks, and a
-  // corner turns faster (90 degrees in 0.4 s on the chained long walk) than
-  // the heading dynamics follow. On straight walks the two differ by more
-  // than 0.44 rad in 0-6 % of the frames (the 36 runs above: mean error
-  // unchanged); without the threshold, the extra mode every frame cost 4.6
-  // mm there (73.5 against 68.9). On the chained long walk (600 frames, 4
-  // cameras, seed 1), mean error with 1 re-detection: 168 mm with it, 227
-  // without; with 3: 149 / 195. The guide's heading instead of the online
-  // travel on guided frames (docs/PERFORMANCE.md, "Turns along the ray"):
-  // frames over 200 mm per camera 6 / 9 / 3 / 9 % -> 2 / 1 / 5 / 7 %.
-  // 0 turns it off.
-  double redetect_turn_rad = 0.44;
-  // A lost track: when the last frame's cost exceeds redetect_lost_ratio x
-  // the median of the 30 measured frames before it, FrameTracker runs the
-  // frame-0 search (track/auto_init.h: every cluster centre's pose at 12
-  // headings, placed from the silhouette and refined) on the frame and adds
-  // its result as one more re-detection; at most every 5 frames. At the
-  // long walk's corners every mode can end up facing 60-110 degrees wrong,
-  // costs doubling, where neither the last heading nor the travel's (which
-  // lags a corner) is near the truth. On the 36 runs above the cost rose
-  // 1.5-fold over the median in 0.8 % of the frames (on the long walk 8.6
-  // %). Mean error, 36 runs / long walk (600 frames, 4 cameras, seed 1):
-  // off 68.9 / 168 mm, 1.6 69.4 / 147, 1.4 73.8 / 113 (a search's refined
-  // pose, placed at the silhouette's biased depth, sometimes wins on a
-  // straight walk: worst run 146 mm), 1.2 - / 122. 0 turns it off.
-  double redetect_lost_ratio = 1.6;
   // Floor of the variances of the local statistics.
   double variance_floor = 1e-8;
   // Floor of the eigenvalues of every cluster covariance used for seeding,
@@ -271,6 +225,7 @@ class MhtTracker : public Tracker {
   MhtMode NewModeAt(const Eigen::VectorXd& state, const Eigen::VectorXd& motion);
   MhtMode SpawnAt(int cluster, const MhtMode& template_mode);
   FrameEstimate Report(int evaluations, bool measured) const;
+  MhtSummary Summary() const;  // the modes; best_mode left 0
   double LatentDistance(const MhtMode& a, const MhtMode& b) const;
 
   MhtOptions options_;
@@ -288,8 +243,5 @@ class MhtTracker : public Tracker {
   std::optional<HeadingPrior> heading_prior_;
   int next_id_ = 0;
 };
-
-// nlohmann JSON of a mode for track.json (docs/formats/track.md).
-nlohmann::json ModeToJson(const MhtMode& mode);
 
 }  // namespace llctrack

@@ -58,8 +58,8 @@ void DiffuseParticles(const GlobalDynamics& dynamics, const ParticleDiffusion& d
 // its arithmetic mean is meaningful for a unimodal cloud).
 Eigen::VectorXd WeightedMeanState(const ParticleSet& particles);
 
-// Summary of a weighted particle set for track.json.
-nlohmann::json ParticleSummary(const ParticleSet& particles, const Eigen::VectorXd& costs);
+// Summary of a weighted particle set (`costs`: its particles' costs, or empty).
+ParticleStats ParticleSummary(const ParticleSet& particles, const Eigen::VectorXd& costs);
 
 struct ParticleFilterOptions {
   std::string method = "pf";  // name reported in track.json ("pf" or "gplvm-pf")

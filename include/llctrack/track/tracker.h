@@ -20,9 +20,10 @@
 
 #include <Eigen/Core>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
+
+#include "llctrack/track/tracker_summary.h"
 
 namespace llctrack {
 
@@ -43,11 +44,11 @@ Eigen::VectorXd EvaluateBatch(const BatchCost& cost, const Eigen::MatrixXd& stat
 
 // What a tracker reports for one frame.
 struct FrameEstimate {
-  Eigen::VectorXd state;  // the estimate, laid out as above
-  double cost = 0;        // cost of `state` (0 when no measurement was used)
-  int evaluations = 0;    // hypotheses scored this frame
-  bool measured = true;   // false when only predicted (person absent)
-  nlohmann::json summary = nlohmann::json::object();  // modes / particle statistics
+  Eigen::VectorXd state;   // the estimate, laid out as above
+  double cost = 0;         // cost of `state` (0 when no measurement was used)
+  int evaluations = 0;     // hypotheses scored this frame
+  bool measured = true;    // false when only predicted (person absent)
+  TrackerSummary summary;  // the posterior: modes / particle statistics
 };
 
 class Tracker {

@@ -1,0 +1,110 @@
+// The per-frame engine: one Observation in, one FrameResult out, for any
+// Tracker (track/tracker.h). It scores hypotheses through HypothesisCost
+// (decode -> body model -> likelihood), reports the initial pose as the
+// first frame's estimate, and only predicts on a frame without a person (or
+// with foreground everywhere). A method's extras (e.g. the MHT's
+// re-detection, track/mht_redetection.h) attach as a FrameExtension; the
+// engine knows no method. Building a method's parts: track/method_factory.h.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "llctrack/body/body_model.h"
+#include "llctrack/likelihood/likelihood.h"
+#include "llctrack/likelihood/observation.h"
+#include "llctrack/track/hypothesis_cost.h"
+#include "llctrack/track/pose_decoder.h"
+#include "llctrack/track/track_result.h"
+#include "llctrack/track/tracker.h"
+
+namespace llctrack {
+
+struct FrameTrackerOptions {
+  // The likelihood engine (MakeLikelihood): "raster" or "analytic".
+  // Default: docs/decisions/track_likelihood_engine.md.
+  std::string likelihood = "raster";
+  LikelihoodOptions likelihood_options;
+  // Every hypothesis stands on the ground of the initial pose, its lowest
+  // point (HypothesisCost::SetGround). Off for stairs, slopes or running.
+  // Default: docs/decisions/track_ground_contact.md.
+  bool ground_contact = true;
+  // "Person absent": silhouette area < this fraction of the likelihood
+  // image, in [0, 1).
+  double min_person_area_fraction = 0.001;
+  // "Foreground everywhere": silhouette area > this fraction, in
+  // (min_person_area_fraction, 1].
+  double max_foreground_fraction = 0.9;
+  std::uint64_t seed = 1;  // the engine's generator, the run's only randomness
+
+  bool Check(std::string* error) const;
+};
+
+// What a FrameExtension sees of the frame being tracked.
+struct FrameContext {
+  int frame = 0;  // the index given to FrameTracker::Track
+  const Observation& observation;
+  HypothesisCost& cost;  // the engine's; what it scores counts in the frame's evaluations
+  std::mt19937_64& rng;  // the engine's generator
+};
+
+// A method's per-frame extras, called by the engine around the tracker step.
+class FrameExtension {
+ public:
+  virtual ~FrameExtension() = default;
+  // After FrameTracker::Initialize, with the initial pose as tracker state.
+  virtual void OnInitialize(const Eigen::VectorXd& /*state*/, const PoseState& /*pose*/) {}
+  // Before the tracker's Update on a measured frame (not the initial one).
+  virtual void BeforeUpdate(const FrameContext& /*context*/) {}
+  // After every frame's estimate (initial, measured or predicted), with its
+  // pose; may add to the estimate's summary.
+  virtual void AfterEstimate(const PoseState& /*pose*/, FrameEstimate* /*estimate*/) {}
+};
+
+class FrameTracker {
+ public:
+  // `tracker` runs in `decoder`'s pose coordinates; `extension` may be null.
+  // Throws llctrack::Error when the options fail Check(), the likelihood
+  // name is unknown, or decoder and tracker disagree on the pose dims.
+  FrameTracker(const FrameTrackerOptions& options, const BodyModel& body,
+               std::unique_ptr<PoseDecoder> decoder, std::unique_ptr<Tracker> tracker,
+               std::unique_ptr<FrameExtension> extension = nullptr);
+  ~FrameTracker();
+
+  // Starts from a known pose of the first frame to be tracked (e.g.
+  // init.json's frame 0): the first Track() reports it, scored on its
+  // observation, and later calls predict from it. Throws llctrack::Error
+  // when the pose is malformed.
+  void Initialize(const PoseState& pose);
+  // Starts from the pose `search` finds on the first frame; the search
+  // scores through the engine's likelihood and draws from its generator, so
+  // a run stays one seeded sequence. Returns the pose.
+  using InitialSearch = std::function<PoseState(Likelihood* likelihood, std::mt19937_64& rng)>;
+  PoseState InitializeBySearch(const InitialSearch& search);
+
+  // One frame (Initialize* first); `frame` is passed to the extension.
+  FrameResult Track(int frame, const Observation& observation);
+
+  const Tracker& tracker() const { return *tracker_; }
+  HypothesisCost& cost() { return *cost_; }
+
+ private:
+  FrameTrackerOptions options_;
+  const BodyModel& body_;
+  std::mt19937_64 rng_;
+  std::unique_ptr<PoseDecoder> decoder_;
+  std::unique_ptr<Likelihood> likelihood_;
+  std::unique_ptr<HypothesisCost> cost_;
+  std::unique_ptr<Tracker> tracker_;
+  std::unique_ptr<FrameExtension> extension_;  // after tracker_: destroyed first
+  bool initialized_ = false;
+  // The initial pose's tracker state, reported by the first Track() call.
+  Eigen::VectorXd initial_state_;
+  bool initial_frame_pending_ = false;
+};
+
+}  // namespace llctrack

@@ -1,0 +1,98 @@
+// Everything `llctrack track` can be told, with the defaults of the paper
+// (Sec. 4) where it states one. TrackVideo (track/track_pipeline.h) reads it.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "llctrack/likelihood/background_subtraction.h"
+#include "llctrack/likelihood/observation.h"
+#include "llctrack/track/auto_init.h"
+#include "llctrack/track/frame_tracker.h"
+#include "llctrack/track/heading_guide.h"
+#include "llctrack/track/mht.h"
+#include "llctrack/track/mht_redetection.h"
+#include "llctrack/track/particle_filter.h"
+#include "llctrack/track/subject_calibration.h"
+#include "llctrack/track/track_method.h"
+#include "llctrack/track/track_result.h"
+#include "llctrack/track/trajectory_smoother.h"
+
+namespace llctrack {
+
+// Each method's own settings; only the chosen method's are used.
+struct TrackMethodOptions {
+  MhtOptions mht;
+  MhtRedetectionOptions redetection;  // the MHT's
+  ParticleFilterOptions pf = DefaultPfOptions();
+  AnnealedParticleFilterOptions apf;
+  ParticleFilterOptions gplvm_pf = DefaultGplvmPfOptions();
+  // Diffusion per frame, >= 0: pf/apf's joint-angle sd is joint_noise_scale
+  // x the mocap's frame-to-frame sd (MotionPriors::pose_step_sd); gplvm-pf's
+  // latent sd is latent_noise_scale x the sd of the GPLVM training
+  // trajectory's frame-to-frame step. The filters' own pose_step_sd is
+  // filled from these.
+  double joint_noise_scale = 1.0;
+  double latent_noise_scale = 1.0;
+
+  static ParticleFilterOptions DefaultPfOptions();       // "pf", 2000 particles (Sec. 4)
+  static ParticleFilterOptions DefaultGplvmPfOptions();  // "gplvm-pf", 200 particles (Sec. 4)
+  bool Check(std::string* error) const;
+};
+
+// How the first frame is used.
+struct TrackInitOptions {
+  AutoInitOptions auto_init;  // the search when no initial pose is given
+  // With a given initial pose: measure the subject's shape on frame 0 at it
+  // (track/subject_calibration.h), track with the measured body, and scale
+  // the MHT's silhouette placements (PlacementDepthScale). Not with a
+  // searched initial pose. Default: docs/decisions/track_subject_calibration.md.
+  bool calibrate_subject = false;
+  SubjectCalibrationOptions calibration;
+
+  bool Check(std::string* error) const;
+};
+
+// What follows the per-frame pass.
+struct TrackPassOptions {
+  // Smooth every method's pelvis trajectory over the whole video after the
+  // last frame (track/trajectory_smoother.h); false: the per-frame estimates,
+  // as online tracking gives them. Default: docs/decisions/track_smoothing.md.
+  bool smooth_trajectory = true;
+  TrajectorySmootherOptions smoother;
+  // MHT with smooth_trajectory: when the heading guide triggers
+  // (track/heading_guide.h), track the video again with the travel heading
+  // as the MHT's heading prior, heading_guide.guided_passes times, each pass
+  // guided by the one before. Default: docs/decisions/track_heading_guide.md.
+  bool guide_heading = true;
+  HeadingGuideOptions heading_guide;
+
+  bool Check(std::string* error) const;
+};
+
+struct TrackOptions {
+  TrackMethod method = TrackMethod::kMht;
+  // The per-frame engine: likelihood, ground contact, person-absent tests, seed.
+  FrameTrackerOptions frame = DefaultFrameOptions();
+  // The likelihood image: 320 x 240 (docs/decisions/track_resolution.md).
+  ObservationOptions observation = DefaultObservation();
+  SilhouetteOptions silhouette;
+  TrackMethodOptions methods;
+  TrackInitOptions init;
+  TrackPassOptions passes;
+  int max_frames = 0;  // > 0: track only the first max_frames frames
+
+  // Called after each frame with its result and the number of frames to track.
+  std::function<void(const FrameResult&, int)> progress;
+
+  // The likelihood resolution, pixels, and the outline sample spacing that
+  // keeps the analytic likelihood's samples per hypothesis those of 1 pixel
+  // spacing at 160 x 120 (width / 160 pixels, at least 1).
+  void SetResolution(int width_px, int height_px);
+
+  static FrameTrackerOptions DefaultFrameOptions();  // sample spacing for 320 x 240
+  static ObservationOptions DefaultObservation();    // 320 x 240
+  bool Check(std::string* error) const;
+};
+
+}  // namespace llctrack

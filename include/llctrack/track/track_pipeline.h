@@ -1,0 +1,51 @@
+// Tracking a video end to end (`llctrack track`), as a library: the video
+// loop, the subject's calibration and the initialisation on frame 0, the
+// trajectory smoothing and the MHT's heading-guided passes. Per frame: the
+// silhouette by background subtraction (likelihood/background_source.h),
+// the Observation at the likelihood resolution, then one step of the
+// per-frame engine (track/frame_tracker.h). Outputs: track/track_writer.h.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "llctrack/body/body_model.h"
+#include "llctrack/camera/camera.h"
+#include "llctrack/track/global_dynamics.h"
+#include "llctrack/track/track_options.h"
+#include "llctrack/track/track_result.h"
+#include "llctrack/track/tracking_model.h"
+#include "llctrack/track/trajectory_smoother.h"
+
+namespace llctrack {
+
+// The video to track and how to see the person in it.
+struct VideoInput {
+  std::string video_path;
+  Camera camera;                // calibration of the video's frames (scaled when sizes differ)
+  std::string background_path;  // empty: a MOG2 background learned from the video itself
+};
+
+// Tracks the video from `init` (frame 0's pose; when absent, the frame-0
+// search of track/auto_init.h), the subject first measured on frame 0 when
+// options.init.calibrate_subject and `init` is given; then smooths the
+// trajectory and, for the MHT at a turn it missed, tracks the video again
+// guided by the heading of travel (TrackPassOptions). Throws llctrack::Error
+// when the options fail Check(), a file cannot be read, the camera's aspect
+// ratio differs from the video's, the video has no frames, or the person is
+// absent from frame 0 with the search.
+TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
+                       const BodyModel& body, const VideoInput& input,
+                       const std::optional<PoseState>& init);
+
+// Smooths *result's pelvis trajectory (track/trajectory_smoother.h; frames
+// without a person are propagated, not measured) as seen by `camera`, from
+// the first frame's pelvis (known to 1 mm when `start_known`, e.g.
+// init.json's) at the dynamics' mean walking speed along the first heading,
+// and re-poses `body` for every frame's markers. Each frame's
+// tracked_pelvis_mm is kept; result->smoothing records the run.
+void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,
+                      const Camera& camera, bool start_known, const BodyModel& body,
+                      TrackResult* result);
+
+}  // namespace llctrack

@@ -1,0 +1,84 @@
+// What tracking a video produces, typed: one FrameResult per frame and the
+// run's records (initialisation, subject calibration, smoothing, heading
+// guide). track/track_writer.h turns it into track.json, markers.csv and
+// poses.bvh (docs/formats/track.md).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "llctrack/body/markers.h"
+#include "llctrack/body/pose_vector.h"
+#include "llctrack/track/auto_init.h"
+#include "llctrack/track/heading_guide.h"
+#include "llctrack/track/subject_calibration.h"
+#include "llctrack/track/tracker_summary.h"
+#include "llctrack/track/trajectory_smoother.h"
+
+namespace llctrack {
+
+struct FrameResult {
+  int frame = 0;               // 0-based index in the video
+  bool person_absent = false;  // (nearly) empty silhouette: predicted, not measured
+  // Silhouette over (almost) the whole image: a lighting change or a moved
+  // camera, not a person; predicted, not measured.
+  bool foreground_everywhere = false;
+  bool initial = false;  // the initial pose reported as this frame's estimate, no tracker step
+  PoseState pose;        // the estimate; its pelvis smoothed when the trajectory was
+  Eigen::Vector3d tracked_pelvis_mm = Eigen::Vector3d::Zero();  // the tracker's own, world mm
+  Markers markers;            // the 15 markers of `pose`, world mm
+  double cost = 0;            // likelihood cost of the estimate (0 when not measured)
+  int evaluations = 0;        // hypotheses scored on this frame
+  double ms = 0;              // tracker step (prediction, scoring, update), milliseconds
+  double observation_ms = 0;  // silhouette + observation, milliseconds
+  // Set by the pipeline: tracked in a heading-guided pass, with this frame's
+  // guide heading (radians) when the guide covers it.
+  bool guided = false;
+  std::optional<double> guide_heading_rad;
+  TrackerSummary summary;  // the tracker's posterior after this frame
+};
+
+struct TrackResult {
+  std::string method;                             // TrackMethodName
+  std::string likelihood;                         // "raster" | "analytic"
+  double fps = 30.0;                              // the video's frame rate
+  std::optional<AutoInitReport> init_search;      // when --init auto searched frame 0
+  std::optional<SubjectCalibration> calibration;  // when the subject was measured
+  // The silhouette placement's depth scale (PlacementDepthScale), or 1.
+  double placement_depth_scale = 1.0;
+  // When the pelvis trajectory was smoothed: the smoother's options and its
+  // SmoothedTrajectory's passes, manoeuvre frames and mean pace (none when
+  // the pace is off), mm/s.
+  struct Smoothing {
+    TrajectorySmootherOptions options;
+    int passes = 0;
+    int maneuver_frames = 0;
+    std::optional<double> mean_pace_mm_s;
+  };
+  std::optional<Smoothing> smoothing;
+  // When the heading guide was considered (MHT, smoothed): whether it
+  // triggered, the first and the last pass's largest disagreement (radians),
+  // the guided passes run (0 untriggered), the frames the last guide covered
+  // and the tracking time of every pass before the last (milliseconds).
+  struct HeadingGuideRecord {
+    HeadingGuideOptions options;
+    bool triggered = false;
+    double first_pass_max_disagreement_rad = 0.0;
+    double last_pass_max_disagreement_rad = 0.0;
+    int guided_passes = 0;
+    int guided_frames = 0;
+    double earlier_passes_ms = 0.0;
+  };
+  std::optional<HeadingGuideRecord> heading_guide;
+  std::vector<FrameResult> frames;
+
+  // Tracking and observation time per frame, milliseconds, every pass's
+  // time counted (the result cost them all); 0 without frames.
+  double MeanMsPerFrame() const;
+  int PersonAbsentFrames() const;
+  int ForegroundEverywhereFrames() const;
+};
+
+}  // namespace llctrack

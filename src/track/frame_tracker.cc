@@ -1,0 +1,130 @@
+#include "llctrack/track/frame_tracker.h"
+
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "llctrack/util/error.h"
+
+namespace llctrack {
+namespace {
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+bool FrameTrackerOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (!likelihood_options.Check(error)) return false;
+  if (!(min_person_area_fraction >= 0 && min_person_area_fraction < 1)) {
+    return fail("track: min_person_area_fraction must be in [0, 1)");
+  }
+  if (!(max_foreground_fraction > min_person_area_fraction && max_foreground_fraction <= 1)) {
+    return fail("track: max_foreground_fraction must be in (min_person_area_fraction, 1]");
+  }
+  return true;
+}
+
+FrameTracker::FrameTracker(const FrameTrackerOptions& options, const BodyModel& body,
+                           std::unique_ptr<PoseDecoder> decoder, std::unique_ptr<Tracker> tracker,
+                           std::unique_ptr<FrameExtension> extension)
+    : options_(options),
+      body_(body),
+      rng_(options.seed),
+      decoder_(std::move(decoder)),
+      tracker_(std::move(tracker)),
+      extension_(std::move(extension)) {
+  std::string error;
+  if (!options_.Check(&error)) throw Error(error);
+  LLCTRACK_CHECK(decoder_ && tracker_);
+  if (decoder_->coordinate_dims() != tracker_->pose_dims()) {
+    throw Error("track: the decoder has " + std::to_string(decoder_->coordinate_dims()) +
+                " pose coordinates, the tracker " + std::to_string(tracker_->pose_dims()));
+  }
+  likelihood_ = MakeLikelihood(options_.likelihood, options_.likelihood_options);
+  cost_ = std::make_unique<HypothesisCost>(body_, *decoder_, likelihood_.get());
+}
+
+FrameTracker::~FrameTracker() = default;
+
+void FrameTracker::Initialize(const PoseState& pose) {
+  if (pose.y.size() != body_.pose_parameterization().Dims() || !pose.y.allFinite() ||
+      !pose.pelvis_mm.allFinite() || !std::isfinite(pose.heading_rad)) {
+    throw Error("track: the initial pose is malformed");
+  }
+  initial_state_ = cost_->ToTrackerState(pose);
+  if (options_.ground_contact) {
+    // The ground of the initial pose as the method represents it (its
+    // coordinates decoded), not of `pose` itself: the pose model's
+    // reconstruction moves the feet, which would otherwise lift every frame.
+    std::vector<PoseState> poses;
+    std::vector<BodyGeometry> geometries;
+    cost_->Pose(initial_state_, &poses, &geometries);
+    cost_->SetGround(HypothesisCost::LowestPoint(geometries.front()));
+  }
+  tracker_->Initialize(initial_state_, rng_);
+  if (extension_) extension_->OnInitialize(initial_state_, pose);
+  initialized_ = true;
+  initial_frame_pending_ = true;
+}
+
+PoseState FrameTracker::InitializeBySearch(const InitialSearch& search) {
+  const PoseState pose = search(likelihood_.get(), rng_);
+  Initialize(pose);
+  return pose;
+}
+
+FrameResult FrameTracker::Track(int frame, const Observation& observation) {
+  LLCTRACK_CHECK(initialized_) << "Initialize() first";
+  FrameResult result;
+  result.frame = frame;
+  const double image_area = static_cast<double>(observation.width()) * observation.height();
+  result.person_absent =
+      observation.silhouette_area_px < options_.min_person_area_fraction * image_area ||
+      observation.silhouette_area_px == 0;
+  result.foreground_everywhere =
+      observation.silhouette_area_px > options_.max_foreground_fraction * image_area;
+  const auto start = std::chrono::steady_clock::now();
+  const bool measurable = !result.person_absent && !result.foreground_everywhere;
+  // Every hypothesis scored on the frame goes through cost_: the tracker's
+  // and the extension's.
+  const long long evaluations_before = cost_->evaluations();
+  FrameEstimate estimate;
+  if (initial_frame_pending_) {
+    // The initial pose is the first frame's estimate: the tracker's first
+    // prediction starts from it at the next frame (predicting and measuring
+    // on the initial frame itself would move the walker one frame ahead).
+    initial_frame_pending_ = false;
+    result.initial = true;
+    estimate.state = initial_state_;
+    estimate.measured = measurable;
+    if (measurable) {
+      estimate.cost = EvaluateBatch(cost_->For(observation), initial_state_)[0];
+      estimate.evaluations = 1;
+    }
+  } else if (measurable) {
+    if (extension_) extension_->BeforeUpdate(FrameContext{frame, observation, *cost_, rng_});
+    estimate = tracker_->Update(cost_->For(observation), rng_);
+  } else {
+    estimate = tracker_->Predict(rng_);
+  }
+  LLCTRACK_CHECK(estimate.state.allFinite()) << "tracker produced a non-finite state";
+  result.pose = cost_->ToPoseState(estimate.state);
+  if (extension_) extension_->AfterEstimate(result.pose, &estimate);
+  result.ms = MillisecondsSince(start);
+  LLCTRACK_CHECK(result.pose.y.allFinite()) << "decoder produced a non-finite pose";
+  result.tracked_pelvis_mm = result.pose.pelvis_mm;
+  body_.Pose(result.pose, nullptr, &result.markers);
+  result.cost = estimate.measured ? estimate.cost : 0.0;
+  result.evaluations = static_cast<int>(cost_->evaluations() - evaluations_before);
+  result.summary = std::move(estimate.summary);
+  return result;
+}
+
+}  // namespace llctrack

@@ -1,0 +1,272 @@
+#include "llctrack/track/track_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <opencv2/videoio.hpp>
+#include <vector>
+
+#include "llctrack/likelihood/background_source.h"
+#include "llctrack/track/auto_init.h"
+#include "llctrack/track/heading_guide.h"
+#include "llctrack/track/method_factory.h"
+#include "llctrack/track/mht_redetection.h"
+#include "llctrack/track/pose_decoder.h"
+#include "llctrack/util/angle.h"
+#include "llctrack/util/error.h"
+#include "llctrack/util/signals.h"
+#include "llctrack/util/video_io.h"
+
+namespace llctrack {
+namespace {
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// The camera for frames of `size`: as calibrated, or scaled when the video
+// was resized (the aspect ratio must agree).
+Camera CameraForFrames(const Camera& camera, cv::Size size, const std::string& video) {
+  if (camera.width == size.width && camera.height == size.height) return camera;
+  const double calibrated = static_cast<double>(camera.width) / camera.height;
+  const double frames = static_cast<double>(size.width) / size.height;
+  if (std::abs(calibrated - frames) > 0.01 * frames) {
+    ThrowFileError(video, "frames are " + std::to_string(size.width) + "x" +
+                              std::to_string(size.height) + " but the camera is calibrated for " +
+                              std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                              " (another aspect ratio)");
+  }
+  return ScaleCamera(camera, size.width, size.height);
+}
+
+// One pass over the video. The shape measured on frame 0 (when asked) is
+// kept in `measured_body` for the smoothing and the outputs.
+struct TrackPass {
+  TrackResult result;
+  Camera camera;  // the video's frames' calibration
+  std::optional<BodyModel> measured_body;
+  double total_ms = 0;  // every frame's tracking and observation time
+
+  const BodyModel& Body(const BodyModel& given) const {
+    return measured_body ? *measured_body : given;
+  }
+};
+
+// What a guided pass takes from the one before: the guide, and the shape
+// measured on frame 0 (the same frame and pose give the same shape).
+struct GuidedPass {
+  const HeadingGuide& guide;
+  const TrackPass& previous;
+};
+
+// The engine for `pass`, initialised on frame 0's `observation`: the subject
+// measured first when asked (or taken from the previous pass), then the
+// given pose or the frame-0 search.
+std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const TrackingModel& model,
+                                        const BodyModel& body, const std::optional<PoseState>& init,
+                                        const Observation& observation, const GuidedPass* guided,
+                                        TrackPass* pass) {
+  TrackResult& result = pass->result;
+  if (guided && guided->previous.measured_body) {
+    result.calibration = guided->previous.result.calibration;
+    pass->measured_body = guided->previous.measured_body;
+  } else if (init && options.init.calibrate_subject) {
+    const auto likelihood =
+        MakeLikelihood(options.frame.likelihood, options.frame.likelihood_options);
+    result.calibration =
+        CalibrateSubject(observation, body, *init, likelihood.get(), options.init.calibration);
+    pass->measured_body.emplace(body.skeleton(), body.pose_parameterization(),
+                                result.calibration->subject);
+  }
+  const BodyModel& tracked_body = pass->Body(body);
+  MethodEngine method = MakeMethodEngine(options, model, tracked_body, 1.0 / result.fps);
+  if (guided && method.mht_redetection) {
+    method.mht_redetection->SetHeadingGuide(guided->guide.heading_rad,
+                                            options.passes.heading_guide.sd_rad);
+  }
+  if (init) {
+    method.engine->Initialize(*init);
+    if (options.init.calibrate_subject) {
+      result.placement_depth_scale = PlacementDepthScale(observation, tracked_body, *init);
+      if (method.mht_redetection) {
+        method.mht_redetection->SetPlacementDepthScale(result.placement_depth_scale);
+      }
+    }
+  } else {
+    AutoInitReport report;
+    method.engine->InitializeBySearch([&](Likelihood* likelihood, std::mt19937_64& rng) {
+      // The search runs in the LLC latent space for every method; the
+      // engine then expresses its pose in the method's own coordinates.
+      LlcDecoder llc(model.latent);
+      HypothesisCost llc_cost(tracked_body, llc, likelihood);
+      return AutoInitialize(observation, tracked_body, model.latent, &llc_cost,
+                            options.init.auto_init, options.methods.mht, rng, &report);
+    });
+    result.init_search = report;
+  }
+  return std::move(method.engine);
+}
+
+// `extractor` serves every pass: a background image, or a model learned
+// from the video and then frozen, so the silhouettes are the same each time.
+TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
+                       const BodyModel& body, const VideoInput& input,
+                       const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
+                       const GuidedPass* guided) {
+  const HeadingGuide* guide = guided ? &guided->guide : nullptr;
+  cv::VideoCapture video = OpenVideo(input.video_path);
+  double fps = video.get(cv::CAP_PROP_FPS);
+  if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
+  int total = static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT));
+  if (options.max_frames > 0 && (total <= 0 || options.max_frames < total))
+    total = options.max_frames;
+
+  TrackPass pass;
+  TrackResult& result = pass.result;
+  result.method = TrackMethodName(options.method);
+  result.likelihood = options.frame.likelihood;
+  result.fps = fps;
+
+  cv::Mat frame_bgr;
+  std::unique_ptr<FrameTracker> tracker;
+  for (int f = 0; options.max_frames == 0 || f < options.max_frames; ++f) {
+    ThrowIfStopRequested();
+    if (!video.read(frame_bgr) || frame_bgr.empty()) break;
+    if (f == 0) pass.camera = CameraForFrames(input.camera, frame_bgr.size(), input.video_path);
+    const auto start = std::chrono::steady_clock::now();
+    const Observation observation =
+        MakeObservation(extractor->Extract(frame_bgr), pass.camera, options.observation);
+    const double observation_ms = MillisecondsSince(start);
+    if (f == 0) tracker = StartPass(options, model, body, init, observation, guided, &pass);
+    FrameResult frame = tracker->Track(f, observation);
+    frame.observation_ms = observation_ms;
+    if (guide) {
+      frame.guided = true;
+      if (f < static_cast<int>(guide->heading_rad.size()))
+        frame.guide_heading_rad = guide->heading_rad[f];
+    }
+    pass.total_ms += frame.ms + frame.observation_ms;
+    if (options.progress) options.progress(frame, total);
+    result.frames.push_back(std::move(frame));
+  }
+  if (result.frames.empty()) ThrowFileError(input.video_path, "the video has no frames");
+  return pass;
+}
+
+HeadingGuide GuideFromTrack(const TrackResult& result, const GlobalDynamics& dynamics,
+                            const HeadingGuideOptions& options) {
+  std::vector<Eigen::Vector3d> pelvis;
+  std::vector<double> heading;
+  for (const FrameResult& frame : result.frames) {
+    pelvis.push_back(frame.pose.pelvis_mm);
+    heading.push_back(frame.pose.heading_rad);
+  }
+  return MakeHeadingGuide(pelvis, heading, 1.0 / result.fps, dynamics, options);
+}
+
+// The guided passes after `first` (smoothed, its guide triggered), each
+// guided by the previous pass's smoothed trajectory: a guided pass follows
+// the corners better, so the next guide is better. Returns the last pass's
+// result with the guide's record.
+TrackResult RunGuidedPasses(const TrackOptions& options, const TrackingModel& model,
+                            const BodyModel& body, const VideoInput& input,
+                            const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
+                            const GlobalDynamics& dynamics, const HeadingGuide& guide,
+                            TrackResult::HeadingGuideRecord record, TrackPass first) {
+  const HeadingGuideOptions& guide_options = options.passes.heading_guide;
+  HeadingGuide last_guide = guide;
+  TrackPass previous = std::move(first);
+  for (int pass = 0; pass < guide_options.guided_passes; ++pass) {
+    if (pass > 0) last_guide = GuideFromTrack(previous.result, dynamics, guide_options);
+    const GuidedPass guided{last_guide, previous};
+    TrackPass next = RunTrackPass(options, model, body, input, init, extractor, &guided);
+    SmoothTrajectory(options.passes.smoother, dynamics, next.camera, init.has_value(),
+                     next.Body(body), &next.result);
+    record.earlier_passes_ms += previous.total_ms;
+    previous = std::move(next);
+  }
+  record.guided_passes = guide_options.guided_passes;
+  record.guided_frames =
+      static_cast<int>(std::count_if(last_guide.heading_rad.begin(), last_guide.heading_rad.end(),
+                                     [](const std::optional<double>& h) { return h.has_value(); }));
+  record.last_pass_max_disagreement_rad =
+      GuideFromTrack(previous.result, dynamics, guide_options).max_disagreement_rad;
+  previous.result.heading_guide = record;
+  return std::move(previous.result);
+}
+
+}  // namespace
+
+TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
+                       const BodyModel& body, const VideoInput& input,
+                       const std::optional<PoseState>& init) {
+  std::string error;
+  if (!options.Check(&error)) throw Error(error);
+  BackgroundSource background;
+  background.image_path = input.background_path;
+  SilhouetteExtractor extractor =
+      MakeSilhouetteExtractor(input.video_path, background, options.silhouette);
+  TrackPass first = RunTrackPass(options, model, body, input, init, &extractor, nullptr);
+  const TrackPassOptions& passes = options.passes;
+  if (!passes.smooth_trajectory) return std::move(first.result);
+  const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / first.result.fps).dynamics;
+  SmoothTrajectory(passes.smoother, dynamics, first.camera, init.has_value(), first.Body(body),
+                   &first.result);
+  if (options.method != TrackMethod::kMht || !passes.guide_heading) {
+    return std::move(first.result);
+  }
+  const HeadingGuide guide = GuideFromTrack(first.result, dynamics, passes.heading_guide);
+  TrackResult::HeadingGuideRecord record;
+  record.options = passes.heading_guide;
+  record.first_pass_max_disagreement_rad = guide.max_disagreement_rad;
+  record.triggered = guide.triggered;
+  if (!guide.triggered) {
+    first.result.heading_guide = record;
+    return std::move(first.result);
+  }
+  return RunGuidedPasses(options, model, body, input, init, &extractor, dynamics, guide, record,
+                         std::move(first));
+}
+
+void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,
+                      const Camera& camera, bool start_known, const BodyModel& body,
+                      TrackResult* result) {
+  if (result->frames.empty()) return;
+  std::vector<TrackedPelvis> tracked;
+  for (const FrameResult& frame : result->frames) {
+    tracked.push_back(
+        {frame.tracked_pelvis_mm, !frame.person_absent && !frame.foreground_everywhere});
+  }
+  // The walk starts at the first frame's pelvis (known to ~1 mm from
+  // init.json, otherwise left to its measurement) at the dynamics' mean
+  // speed along the first heading, give or take the speed's stationary sd.
+  const FrameResult& first = result->frames.front();
+  TrajectoryStart start;
+  start.position_mm = Eigen::Vector2d(first.tracked_pelvis_mm.x(), first.tracked_pelvis_mm.z());
+  start.position_sd_mm = start_known ? 1.0 : 1e4;
+  const Eigen::VectorXd mean = dynamics.MeanMotion();
+  const Eigen::Vector3d velocity =
+      HeadingRotation(first.pose.heading_rad) * Eigen::Vector3d(mean[0], 0, mean[2]);
+  start.velocity_mm_s = Eigen::Vector2d(velocity.x(), velocity.z());
+  start.velocity_sd_mm_s =
+      std::max(dynamics.components()[0].StationarySd(), dynamics.components()[2].StationarySd());
+  const SmoothedTrajectory smoothed =
+      SmoothPelvisTrajectory(tracked, camera.CenterInWorld(), 1.0 / result->fps, start, options);
+  for (size_t f = 0; f < smoothed.pelvis_mm.size(); ++f) {
+    FrameResult& frame = result->frames[f];
+    frame.pose.pelvis_mm = smoothed.pelvis_mm[f];
+    body.Pose(frame.pose, nullptr, &frame.markers);
+  }
+  std::optional<double> mean_pace;
+  if (!smoothed.pace_mm_s.empty()) {
+    mean_pace = std::accumulate(smoothed.pace_mm_s.begin(), smoothed.pace_mm_s.end(), 0.0) /
+                smoothed.pace_mm_s.size();
+  }
+  result->smoothing =
+      TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames, mean_pace};
+}
+
+}  // namespace llctrack

@@ -1,0 +1,172 @@
+#include "llctrack/track/track_writer.h"
+
+#include <cmath>
+#include <filesystem>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+#include "llctrack/mocap/bvh.h"
+#include "llctrack/util/atomic_file.h"
+#include "llctrack/util/json_io.h"
+
+namespace llctrack {
+namespace {
+
+constexpr const char* kTrackFormat = "llctrack.track";
+constexpr int kTrackVersion = 1;
+
+std::vector<double> ToStd(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+nlohmann::json OptionalJson(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+nlohmann::json ModeJson(const MhtModeSummary& mode) {
+  nlohmann::json json;
+  json["id"] = mode.id;
+  json["cluster"] = mode.cluster;
+  json["weight"] = mode.weight;
+  if (mode.cost) json["cost"] = *mode.cost;
+  json["latent"] = ToStd(mode.latent);
+  json["pelvis_mm"] = ToStd(mode.pelvis_mm);
+  json["heading_rad"] = mode.heading_rad;
+  return json;
+}
+
+// The tracker's summary as the frame entry's keys.
+void AddSummary(const TrackerSummary& summary, nlohmann::json* json) {
+  if (const auto* mht = std::get_if<MhtSummary>(&summary)) {
+    nlohmann::json modes = nlohmann::json::array();
+    for (const MhtModeSummary& mode : mht->modes) modes.push_back(ModeJson(mode));
+    (*json)["best_mode"] = mht->best_mode;
+    (*json)["modes"] = modes;
+    if (mht->lost_search) (*json)["lost_search"] = true;
+  } else if (const auto* particles = std::get_if<ParticleStats>(&summary)) {
+    (*json)["particles"] = particles->particles;
+    (*json)["effective_sample_size"] = particles->effective_sample_size;
+    if (particles->best_cost) (*json)["best_cost"] = *particles->best_cost;
+    if (particles->weighted_cost) (*json)["weighted_cost"] = *particles->weighted_cost;
+    (*json)["pelvis_sd_mm"] = particles->pelvis_sd_mm;
+    (*json)["heading_sd_rad"] = particles->heading_sd_rad;
+    if (!particles->annealing_exponents.empty()) {
+      (*json)["exponents"] = particles->annealing_exponents;
+    }
+  }
+}
+
+nlohmann::json FrameJson(const FrameResult& frame) {
+  nlohmann::json json = nlohmann::json::object();
+  AddSummary(frame.summary, &json);
+  if (frame.initial) json["initial"] = true;
+  json["frame"] = frame.frame;
+  json["cost"] = frame.cost;
+  json["ms"] = frame.ms;
+  json["observation_ms"] = frame.observation_ms;
+  json["evaluations"] = frame.evaluations;
+  if (frame.person_absent) json["person_absent"] = true;
+  if (frame.foreground_everywhere) json["foreground_everywhere"] = true;
+  json["pelvis_mm"] = ToStd(frame.pose.pelvis_mm);
+  json["tracked_pelvis_mm"] = ToStd(frame.tracked_pelvis_mm);
+  json["heading_rad"] = frame.pose.heading_rad;
+  if (frame.guide_heading_rad) json["guide_heading_rad"] = *frame.guide_heading_rad;
+  return json;
+}
+
+nlohmann::json SmoothingJson(const TrackResult::Smoothing& smoothing) {
+  const TrajectorySmootherOptions& o = smoothing.options;
+  return {{"along_ray_sd_mm", o.along_ray_sd_mm},
+          {"across_ray_sd_mm", o.across_ray_sd_mm},
+          {"acceleration_sd_mm_s2", o.acceleration_sd_mm_s2},
+          {"maneuver_acceleration_sd_mm_s2", o.maneuver_acceleration_sd_mm_s2},
+          {"speed_sd_mm_s",
+           std::isinf(o.speed_sd_mm_s) ? nlohmann::json(nullptr) : nlohmann::json(o.speed_sd_mm_s)},
+          {"mean_pace_mm_s", OptionalJson(smoothing.mean_pace_mm_s)},
+          {"passes", smoothing.passes},
+          {"maneuver_frames", smoothing.maneuver_frames}};
+}
+
+nlohmann::json HeadingGuideJson(const TrackResult::HeadingGuideRecord& g) {
+  // x * 180 / pi, in this order (track.json's figures stay bit-identical).
+  auto degrees = [](double rad) { return rad * 180.0 / M_PI; };
+  return {{"triggered", g.triggered},
+          {"trigger_deg", g.options.trigger_deg},
+          {"sd_rad", g.options.sd_rad},
+          {"first_pass_max_disagreement_deg", degrees(g.first_pass_max_disagreement_rad)},
+          {"last_pass_max_disagreement_deg",
+           g.triggered ? nlohmann::json(degrees(g.last_pass_max_disagreement_rad))
+                       : nlohmann::json(nullptr)},
+          {"guided_passes", g.guided_passes},
+          {"guided_frames", g.guided_frames},
+          {"earlier_passes_ms", g.earlier_passes_ms}};
+}
+
+}  // namespace
+
+nlohmann::json TrackJson(const TrackResult& result) {
+  nlohmann::json json;
+  json["format"] = kTrackFormat;
+  json["version"] = kTrackVersion;
+  json["method"] = result.method;
+  json["likelihood"] = result.likelihood;
+  json["fps"] = result.fps;
+  json["init"] = result.init_search ? "auto" : "file";
+  if (result.init_search) {
+    json["init_search"] = {{"candidates", result.init_search->candidates},
+                           {"best_candidate_cost", result.init_search->best_candidate_cost},
+                           {"refined_costs", result.init_search->refined_costs}};
+  }
+  if (result.calibration) {
+    json["subject_calibration"] = result.calibration->ToJson();
+    json["subject_calibration"]["placement_depth_scale"] = result.placement_depth_scale;
+  }
+  json["trajectory_smoothing"] =
+      result.smoothing ? SmoothingJson(*result.smoothing) : nlohmann::json(nullptr);
+  json["heading_guide"] =
+      result.heading_guide ? HeadingGuideJson(*result.heading_guide) : nlohmann::json(nullptr);
+  nlohmann::json list = nlohmann::json::array();
+  for (const FrameResult& frame : result.frames) list.push_back(FrameJson(frame));
+  json["frames"] = list;
+  const double mean_ms = result.MeanMsPerFrame();
+  json["timing"] = {{"mean_ms_per_frame", mean_ms},
+                    {"frames_per_second", mean_ms > 0 ? 1000.0 / mean_ms : 0.0}};
+  json["frames_person_absent"] = result.PersonAbsentFrames();
+  json["frames_foreground_everywhere"] = result.ForegroundEverywhereFrames();
+  return json;
+}
+
+MarkerTable TrackMarkers(const TrackResult& result) {
+  MarkerTable table;
+  table.marker_names = MarkerNames();
+  for (const FrameResult& frame : result.frames) {
+    table.AddFrame(frame.frame, frame.markers.ToVector());
+  }
+  return table;
+}
+
+void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
+                       const std::string& out_dir) {
+  StagedDirectory staged(out_dir);
+  const std::filesystem::path folder = staged.path();
+  WriteMarkerCsv((folder / "markers.csv").string(), TrackMarkers(result));
+  Motion motion;
+  motion.skeleton = body.skeleton();
+  motion.fps = result.fps;
+  const PoseParameterization& pose = body.pose_parameterization();
+  motion.frames.resize(static_cast<Eigen::Index>(result.frames.size()), pose.NumChannels());
+  Eigen::VectorXd channels;
+  for (size_t f = 0; f < result.frames.size(); ++f) {
+    pose.ToChannels(result.frames[f].pose, &channels);
+    motion.frames.row(static_cast<Eigen::Index>(f)) = channels.transpose();
+  }
+  WriteBvh((folder / "poses.bvh").string(), motion);
+  WriteJsonFile((folder / "track.json").string(), TrackJson(result));
+  if (result.calibration) {
+    WriteSubjectJson((folder / "subject.json").string(), result.calibration->subject);
+  }
+  staged.Commit();
+}
+
+}  // namespace llctrack
