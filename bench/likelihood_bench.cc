@@ -17,6 +17,9 @@
 // random limb and pelvis perturbations of the observed pose. Figures for this
 // project's machine are in docs/PERFORMANCE.md.
 #include <benchmark/benchmark.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <Eigen/Geometry>
 #include <ctime>
@@ -28,6 +31,7 @@
 
 #include "llctrack/likelihood/analytic_likelihood.h"
 #include "llctrack/likelihood/chamfer.h"
+#include "llctrack/likelihood/cylinder_outline.h"
 #include "llctrack/likelihood/distance_transform.h"
 #include "llctrack/likelihood/raster_likelihood.h"
 #include "llctrack/render/gl.h"
@@ -217,6 +221,126 @@ void BM_RasterDrawingThreads(benchmark::State& state) { WholePath(state, "raster
 BENCHMARK(BM_RasterDrawingThreads)
     ->ArgsProduct({{160}, {80, 160, 1024}, {2}, {0}, {1, 2}})
     ->ArgNames({"width", "batch", "threads", "slices", "render_threads"})
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
+
+// ---- Side by side: the likelihood paths and a bodytrack-style term ---------
+
+// A likelihood in the manner of PARSEC bodytrack's image measurements, the
+// reference the analytic path is measured against: per cylinder, the axis end
+// points projected and the radii scaled by focal length over depth (a
+// trapezoid, no caps, no occlusion); the trapezoid's two long sides sampled
+// every side_step_px against the observed edges' distance transform (one
+// way: observed edges the model misses cost nothing), and a grid inside it,
+// grid_step_px apart, against the silhouette. Cost: mean edge distance over
+// T plus the fraction of grid points off the silhouette. Nearest-pixel
+// look-ups, no allocation.
+struct BodytrackStyleTerm {
+  double side_step_px = 2.0;
+  double grid_step_px = 3.0;
+
+  double Cost(const Observation& observation, const BodyGeometry& body) const {
+    const Camera& camera = observation.camera;
+    const double fx = camera.K(0, 0), fy = camera.K(1, 1);
+    const double cx = camera.K(0, 2), cy = camera.K(1, 2);
+    const int width = observation.width(), height = observation.height();
+    const cv::Mat& distance = observation.edge_distance;
+    const cv::Mat& silhouette = observation.silhouette;
+    double edge_sum = 0.0;
+    int edge_count = 0, grid_count = 0, grid_off = 0;
+    auto pixel = [&](const Eigen::Vector2d& p, int* x, int* y) {
+      *x = static_cast<int>(std::floor(p.x() + 0.5));
+      *y = static_cast<int>(std::floor(p.y() + 0.5));
+      return *x >= 0 && *y >= 0 && *x < width && *y < height;
+    };
+    for (const TaperedCylinder& part : body.parts) {
+      const Eigen::Vector3d c0 = camera.R * part.start_mm + camera.t;
+      const Eigen::Vector3d c1 = camera.R * part.end_mm + camera.t;
+      if (c0.z() < kMinDepthMm || c1.z() < kMinDepthMm) continue;
+      const Eigen::Vector2d p0(fx * c0.x() / c0.z() + cx, fy * c0.y() / c0.z() + cy);
+      const Eigen::Vector2d p1(fx * c1.x() / c1.z() + cx, fy * c1.y() / c1.z() + cy);
+      const double r0 = fx * part.start_radius_mm / c0.z();
+      const double r1 = fx * part.end_radius_mm / c1.z();
+      const Eigen::Vector2d axis = p1 - p0;
+      const double length = axis.norm();
+      if (length < 1e-9) continue;
+      const Eigen::Vector2d normal(-axis.y() / length, axis.x() / length);
+      const int steps = std::max(1, static_cast<int>(length / side_step_px));
+      for (int s = 0; s <= steps; ++s) {
+        const double t = static_cast<double>(s) / steps;
+        const Eigen::Vector2d centre = p0 + t * axis;
+        const double r = r0 + t * (r1 - r0);
+        for (double side : {-1.0, 1.0}) {
+          int x, y;
+          if (!pixel(centre + side * r * normal, &x, &y)) continue;
+          edge_sum += distance.at<float>(y, x);
+          ++edge_count;
+        }
+      }
+      const int along = std::max(1, static_cast<int>(length / grid_step_px));
+      const int across = std::max(1, static_cast<int>(2.0 * std::max(r0, r1) / grid_step_px));
+      for (int s = 0; s <= along; ++s) {
+        const double t = static_cast<double>(s) / along;
+        const Eigen::Vector2d centre = p0 + t * axis;
+        const double r = r0 + t * (r1 - r0);
+        for (int k = 0; k <= across; ++k) {
+          const double v = -1.0 + 2.0 * k / across;
+          int x, y;
+          ++grid_count;
+          if (!pixel(centre + v * r * normal, &x, &y) || silhouette.at<uchar>(y, x) == 0)
+            ++grid_off;
+        }
+      }
+    }
+    const double edge = edge_count > 0 ? edge_sum / (edge_count * observation.truncation_px) : 1.0;
+    return edge + (grid_count > 0 ? static_cast<double>(grid_off) / grid_count : 1.0);
+  }
+};
+
+// Single-camera evaluations per second, one variant per run, so that one
+// bench run with --benchmark_repetitions and
+// --benchmark_enable_random_interleaving=true measures the variants
+// interleaved (on a shared machine the load then falls on all alike).
+// Args: (width, batch, threads, variant): 0 analytic, 1 bodytrack-style,
+// 2 raster.
+void BM_SideBySide(benchmark::State& state) {
+  const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
+  const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
+  const int threads = static_cast<int>(state.range(2));
+  const int variant = static_cast<int>(state.range(3));
+  std::vector<CostTerms> costs;
+  std::vector<double> reference(batch.size());
+  tbb::task_arena arena(threads);
+  const BodytrackStyleTerm bodytrack;
+  auto run = [&] {
+    if (variant == 1) {
+      arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, batch.size(), 4), [&](const auto& r) {
+          for (size_t i = r.begin(); i != r.end(); ++i) {
+            reference[i] = bodytrack.Cost(scene.observation, batch[i]);
+          }
+        });
+      });
+    } else {
+      CachedLikelihood(variant == 0 ? "analytic" : "raster", threads, 0)
+          .Score(scene.observation, batch, &costs);
+    }
+  };
+  run();  // untimed: GL context, shaders, buffers
+  const double cpu_start = ProcessCpuSeconds();
+  for (auto _ : state) {
+    run();
+    benchmark::DoNotOptimize(costs.data());
+    benchmark::DoNotOptimize(reference.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(batch.size()));
+  SetCpuRate(state, batch.size(), cpu_start);
+  state.SetLabel(variant == 0 ? "analytic" : variant == 1 ? "bodytrack-style" : "raster");
+}
+BENCHMARK(BM_SideBySide)
+    ->ArgsProduct({{160, 320}, {256}, {1, 2}, {0, 1, 2}})
+    ->ArgNames({"width", "batch", "threads", "variant"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);

@@ -11,7 +11,75 @@
 #include "llctrack/util/error.h"
 
 namespace llctrack {
+// The workspace types, outside the anonymous namespace because
+// AnalyticLikelihood::Workspaces derives from one.
+namespace analytic_internal {
+
+struct Segment {
+  Eigen::Vector2d a;
+  Eigen::Vector2d b;
+};
+
+// A segment between consecutive visible samples, prepared for
+// SegmentDistance2: `a`, `ab` = b - a, its squared length and the point
+// a + 1 * ab (the t = 1 end as the reference arithmetic forms it).
+struct PreparedSegment {
+  double ax, ay, abx, aby, length2, a1x, a1y;
+};
+
+// Every outline's edges (structure of arrays) for the visibility test: the
+// line distance of p to edge i is Cross(e_i, p - a_i) / |e_i|, formed as
+// SignedDistanceInside forms it.
+struct OutlineEdges {
+  std::vector<double> ax, ay, ex, ey, norm;
+  std::vector<int> begin;      // per outline: first edge (+ one past the end)
+  std::vector<double> margin;  // per outline: rounding margin (pixels), see CoveredBy
+  // Per outline: the edge that last decided a test, where the next test
+  // starts (neighbouring samples tend to be decided by the same edge). Only
+  // the order of the edges changes; the tests' outcomes cannot.
+  std::vector<int> hint;
+  void Clear() {
+    ax.clear(), ay.clear(), ex.clear(), ey.clear(), norm.clear(), begin.clear(), margin.clear();
+    hint.clear();
+  }
+};
+
+// Scratch for one hypothesis; reused per thread, so that the hot loop does
+// not allocate once the buffers have grown.
+struct AnalyticWorkspace {
+  CylinderOutlineScratch outline_scratch;
+  std::vector<CylinderOutline> outlines;  // the first num_outlines are this hypothesis's
+  size_t num_outlines = 0;
+  OutlineEdges edges;
+  std::vector<Eigen::Vector2d> pinhole;  // per sample, undistorted (for occlusion)
+  std::vector<Eigen::Vector2d> pixel;    // per sample, distorted, on the outline
+  std::vector<Eigen::Vector2d> scored;   // per sample, `pixel` moved onto the edge band
+  std::vector<int> owner;                // per sample, index into outlines
+  std::vector<int> first_probe;          // per sample, the probe nearest its outward normal
+  std::vector<int> chain_begin;          // per outline: first sample (+ one past the end)
+  std::vector<char> visible;
+  std::vector<int> candidates;
+  std::vector<Segment> segments;
+  std::vector<int> cell_start;
+  std::vector<int> cell_fill;
+  std::vector<PreparedSegment> sorted_segments;
+  std::vector<int> cell_of_segment;
+  cv::Mat silhouette_mask;
+  cv::Mat silhouette_both;
+  std::vector<cv::Point> polygon;
+};
+
+}  // namespace analytic_internal
+
+struct AnalyticLikelihood::Workspaces
+    : tbb::enumerable_thread_specific<analytic_internal::AnalyticWorkspace> {};
+
 namespace {
+
+using analytic_internal::AnalyticWorkspace;
+using analytic_internal::OutlineEdges;
+using analytic_internal::PreparedSegment;
+using analytic_internal::Segment;
 
 // A sample deeper than this inside another part's outline is hidden (header, step 3).
 constexpr double kHiddenDepthPx = 0.5;
@@ -24,36 +92,75 @@ double EdgeBandCentreDepth(const Eigen::Vector2d& inward_normal) {
   return 0.5 * inward_normal.cwiseAbs().maxCoeff();
 }
 
-struct Segment {
-  Eigen::Vector2d a;
-  Eigen::Vector2d b;
-};
-
-// Scratch for one hypothesis; reused per thread to avoid allocations.
-struct AnalyticWorkspace {
-  std::vector<CylinderOutline> outlines;
-  std::vector<Eigen::Vector2d> pinhole;  // per sample, undistorted (for occlusion)
-  std::vector<Eigen::Vector2d> pixel;    // per sample, distorted, on the outline
-  std::vector<Eigen::Vector2d> scored;   // per sample, `pixel` moved onto the edge band
-  std::vector<int> owner;                // per sample, index into outlines
-  std::vector<int> chain_begin;          // per outline: first sample (+ one past the end)
-  std::vector<char> visible;
-  std::vector<int> candidates;
-  std::vector<Segment> segments;
-  std::vector<int> cell_start;
-  std::vector<Segment> sorted_segments;
-  std::vector<int> cell_of_segment;
-};
-
 void ProjectOutlines(const Observation& observation, const BodyGeometry& geometry,
                      const LikelihoodOptions& options, AnalyticWorkspace* ws) {
-  ws->outlines.clear();
+  const Eigen::Vector3d center = observation.camera.CenterInWorld();
+  if (ws->outlines.size() < geometry.parts.size()) ws->outlines.resize(geometry.parts.size());
+  ws->num_outlines = 0;
   for (const TaperedCylinder& part : geometry.parts) {
-    CylinderOutline outline =
-        ProjectCylinderOutline(part, observation.camera, options.cap_circle_samples);
-    if (outline.in_front) ws->outlines.push_back(std::move(outline));
+    CylinderOutline& outline = ws->outlines[ws->num_outlines];
+    ProjectCylinderOutlineInto(part, observation.camera, center, options.cap_circle_samples,
+                               &ws->outline_scratch, &outline);
+    if (outline.in_front) ++ws->num_outlines;
   }
 }
+
+// The edge table of every outline with 3 or more vertices (smaller ones have
+// no inside: they keep an empty range and CoveredBy asks the exact rule).
+void BuildOutlineEdges(AnalyticWorkspace* ws) {
+  OutlineEdges& edges = ws->edges;
+  edges.Clear();
+  for (size_t o = 0; o < ws->num_outlines; ++o) {
+    edges.begin.push_back(static_cast<int>(edges.ax.size()));
+    const std::vector<Eigen::Vector2d>& polygon = ws->outlines[o].polygon_px;
+    const size_t n = polygon.size();
+    double extent = 0.0;
+    for (const Eigen::Vector2d& v : polygon) extent = std::max(extent, v.cwiseAbs().maxCoeff());
+    edges.margin.push_back(1e-9 * (1.0 + extent));
+    edges.hint.push_back(static_cast<int>(edges.ax.size()));
+    if (n < 3) continue;
+    for (size_t i = 0; i < n; ++i) {
+      const Eigen::Vector2d& a = polygon[i];
+      const Eigen::Vector2d edge = polygon[(i + 1) % n] - a;
+      edges.ax.push_back(a.x());
+      edges.ay.push_back(a.y());
+      edges.ex.push_back(edge.x());
+      edges.ey.push_back(edge.y());
+      edges.norm.push_back(edge.norm());
+    }
+  }
+  edges.begin.push_back(static_cast<int>(edges.ax.size()));
+}
+
+// The probe offsets of HiddenInUnion: kHiddenDepthPx (cos, sin) of k 2 pi / 8.
+constexpr int kProbes = 8;
+struct ProbeOffsets {
+  Eigen::Vector2d offset[kProbes];
+  ProbeOffsets() {
+    for (int k = 0; k < kProbes; ++k) {
+      const double angle = 2.0 * M_PI * k / kProbes;
+      offset[k] = kHiddenDepthPx * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    }
+  }
+};
+const ProbeOffsets& Probes() {
+  static const ProbeOffsets probes;
+  return probes;
+}
+
+// The probe whose direction k 2 pi / 8 is nearest the outward normal (-inward):
+// for a sample on the union's boundary that probe is the one left uncovered,
+// so HiddenInUnion tries it first. 0 when there is no normal.
+int FirstProbe(const Eigen::Vector2d& inward) {
+  if (inward.isZero()) return 0;
+  const double angle = std::atan2(-inward.y(), -inward.x());
+  return static_cast<int>(std::lround(angle / (2.0 * M_PI / kProbes)) + kProbes) % kProbes;
+}
+
+// The probes in the order HiddenInUnion tries them, from the first: the
+// nearest directions first. Every probe is tried until one is uncovered, so
+// the order changes the time taken, not the outcome.
+constexpr int kProbeOrder[kProbes] = {0, 1, 7, 2, 6, 3, 5, 4};
 
 // Step 2: samples along each outline's edges, in 3-D then projected.
 void SampleOutlines(const Camera& camera, double spacing_px, AnalyticWorkspace* ws) {
@@ -61,9 +168,10 @@ void SampleOutlines(const Camera& camera, double spacing_px, AnalyticWorkspace* 
   ws->pixel.clear();
   ws->scored.clear();
   ws->owner.clear();
+  ws->first_probe.clear();
   ws->chain_begin.clear();
   const bool distorted = camera.HasDistortion();
-  for (size_t o = 0; o < ws->outlines.size(); ++o) {
+  for (size_t o = 0; o < ws->num_outlines; ++o) {
     ws->chain_begin.push_back(static_cast<int>(ws->pinhole.size()));
     const CylinderOutline& outline = ws->outlines[o];
     const size_t n = outline.polygon_px.size();
@@ -78,6 +186,7 @@ void SampleOutlines(const Camera& camera, double spacing_px, AnalyticWorkspace* 
                                          ? Eigen::Vector2d(-edge.y() / length, edge.x() / length)
                                          : Eigen::Vector2d(0.0, 0.0);
       const Eigen::Vector2d band_offset = EdgeBandCentreDepth(inward) * inward;
+      const int first_probe = FirstProbe(inward);
       const int count = n == 1 ? 1 : steps;  // a closed chain: the end vertex starts the next edge
       for (int s = 0; s < count; ++s) {
         const double t = static_cast<double>(s) / steps;
@@ -88,6 +197,7 @@ void SampleOutlines(const Camera& camera, double spacing_px, AnalyticWorkspace* 
         ws->pixel.push_back(distorted ? camera.Project(world) : pinhole);
         ws->scored.push_back(ws->pixel.back() + band_offset);
         ws->owner.push_back(static_cast<int>(o));
+        ws->first_probe.push_back(first_probe);
       }
       if (n == 1) break;
     }
@@ -99,34 +209,81 @@ bool InsideImage(const Eigen::Vector2d& p, int width, int height) {
   return p.x() >= -0.5 && p.x() < width - 0.5 && p.y() >= -0.5 && p.y() < height - 0.5;
 }
 
+// SignedDistanceInside(outline o, p) > kHiddenDepthPx, decided exactly: for
+// a polygon that is its minimum line distance when no line distance is
+// negative, and <= 0 otherwise, so it holds iff every line distance exceeds
+// the depth; the first one that does not ends the test.
+bool DeeperThanHiddenDepth(OutlineEdges* edges, int o, const Eigen::Vector2d& p) {
+  const int begin = edges->begin[o], end = edges->begin[o + 1];
+  if (begin == end) return false;  // a point or segment: no inside
+  const int start = edges->hint[o];
+  for (int k = 0, i = start; k < end - begin; ++k, i = i + 1 == end ? begin : i + 1) {
+    const double dx = p.x() - edges->ax[i], dy = p.y() - edges->ay[i];
+    if (!((edges->ex[i] * dy - edges->ey[i] * dx) / edges->norm[i] > kHiddenDepthPx)) {
+      edges->hint[o] = i;
+      return false;
+    }
+  }
+  return true;
+}
+
+// SignedDistanceInside(outline o, p) >= 0, decided exactly. Inside (no
+// negative line distance): true. Outside it is minus the distance to the
+// boundary, >= 0 only when that distance rounds to 0, which cannot happen
+// farther than the rounding margin from the polygon (1e-9 of the
+// coordinates' magnitude, far above the ~1e-15 relative rounding of the line
+// distances): such points are rejected at once, and the rare point within
+// the margin outside gets the exact rule itself.
+bool CoveredBy(OutlineEdges* edges_out, const CylinderOutline& outline, int o,
+               const Eigen::Vector2d& p) {
+  const OutlineEdges& edges = *edges_out;
+  const int begin = edges.begin[o], end = edges.begin[o + 1];
+  if (begin == end) return SignedDistanceInside(outline.polygon_px, p) >= 0.0;
+  const double margin = edges.margin[o] + 1e-9 * p.cwiseAbs().maxCoeff();
+  if ((p.array() < outline.min_px.array() - margin).any() ||
+      (p.array() > outline.max_px.array() + margin).any()) {
+    return false;
+  }
+  bool outside = false;
+  const int start = edges.hint[o];
+  for (int k = 0, i = start; k < end - begin; ++k, i = i + 1 == end ? begin : i + 1) {
+    const double dx = p.x() - edges.ax[i], dy = p.y() - edges.ay[i];
+    const double line_distance = (edges.ex[i] * dy - edges.ey[i] * dx) / edges.norm[i];
+    if (line_distance < -margin) {
+      edges_out->hint[o] = i;
+      return false;
+    }
+    if (line_distance < 0.0) outside = true;
+  }
+  return !outside || SignedDistanceInside(outline.polygon_px, p) >= 0.0;
+}
+
 // Whether the point lies at least kHiddenDepthPx inside the union of the
 // parts (header, step 3): deep inside one other part, or every probe point
 // around it inside some part (its own included: a point on its own outline
 // has its inner side covered by itself). The probes catch points covered by
 // two other parts together, near neither part's own boundary.
-bool HiddenInUnion(const Eigen::Vector2d& p, int owner,
-                   const std::vector<CylinderOutline>& outlines, std::vector<int>* candidates) {
+bool HiddenInUnion(const Eigen::Vector2d& p, int owner, int first_probe, AnalyticWorkspace* ws) {
+  std::vector<int>* candidates = &ws->candidates;
   candidates->clear();
-  for (size_t o = 0; o < outlines.size(); ++o) {
+  for (size_t o = 0; o < ws->num_outlines; ++o) {
     if (static_cast<int>(o) == owner) continue;
-    const CylinderOutline& other = outlines[o];
+    const CylinderOutline& other = ws->outlines[o];
     if ((p.array() < other.min_px.array() - kHiddenDepthPx).any() ||
         (p.array() > other.max_px.array() + kHiddenDepthPx).any()) {
       continue;  // too far to cover any probe
     }
-    if (SignedDistanceInside(other.polygon_px, p) > kHiddenDepthPx) return true;
+    if (DeeperThanHiddenDepth(&ws->edges, static_cast<int>(o), p)) return true;
     candidates->push_back(static_cast<int>(o));
   }
   if (candidates->empty()) return false;
   candidates->push_back(owner);
-  constexpr int kProbes = 8;
-  for (int k = 0; k < kProbes; ++k) {
-    const double angle = 2.0 * M_PI * k / kProbes;
-    const Eigen::Vector2d probe =
-        p + kHiddenDepthPx * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  const ProbeOffsets& probes = Probes();
+  for (int k : kProbeOrder) {
+    const Eigen::Vector2d probe = p + probes.offset[(first_probe + k) % kProbes];
     bool covered = false;
     for (int o : *candidates) {
-      if (SignedDistanceInside(outlines[o].polygon_px, probe) >= 0.0) {
+      if (CoveredBy(&ws->edges, ws->outlines[o], o, probe)) {
         covered = true;
         break;
       }
@@ -138,12 +295,12 @@ bool HiddenInUnion(const Eigen::Vector2d& p, int owner,
 
 // Step 3: union boundary and image clipping.
 void MarkVisible(int width, int height, AnalyticWorkspace* ws) {
+  BuildOutlineEdges(ws);
   const size_t count = ws->pinhole.size();
   ws->visible.assign(count, 0);
   for (size_t s = 0; s < count; ++s) {
     if (!InsideImage(ws->pixel[s], width, height)) continue;
-    ws->visible[s] =
-        HiddenInUnion(ws->pinhole[s], ws->owner[s], ws->outlines, &ws->candidates) ? 0 : 1;
+    ws->visible[s] = HiddenInUnion(ws->pinhole[s], ws->owner[s], ws->first_probe[s], ws) ? 0 : 1;
   }
 }
 
@@ -196,60 +353,122 @@ void CollectSegments(AnalyticWorkspace* ws) {
   }
 }
 
-double SegmentDistance2(const Eigen::Vector2d& p, const Segment& segment) {
+PreparedSegment Prepare(const Segment& segment) {
   const Eigen::Vector2d ab = segment.b - segment.a;
-  const double length2 = ab.squaredNorm();
-  const double t = length2 > 0.0 ? std::clamp((p - segment.a).dot(ab) / length2, 0.0, 1.0) : 0.0;
-  return (segment.a + t * ab - p).squaredNorm();
+  const Eigen::Vector2d a1 = segment.a + ab;
+  return {segment.a.x(), segment.a.y(), ab.x(), ab.y(), ab.squaredNorm(), a1.x(), a1.y()};
 }
 
-// Mean truncated distance from the observed edge pixels to the segments,
-// through a grid whose cells are wider than T plus half the longest segment,
-// so the 3x3 cells around a pixel hold every segment within T of it.
-double MeanObservationToModel(const Observation& observation, AnalyticWorkspace* ws) {
-  const double truncation = observation.truncation_px;
-  if (observation.edge_points.empty() || ws->segments.empty()) return truncation;
-  double longest_half = 0.0;
+// Squared distance from (px, py) to the segment: the exact arithmetic of
+//   t = |ab|^2 > 0 ? clamp((p - a).ab / |ab|^2, 0, 1) : 0,  |a + t ab - p|^2,
+// where the clamped ends t = 0 and t = 1 skip the division (the quotient of
+// (p - a).ab <= 0 clamps to 0, of (p - a).ab >= |ab|^2 to 1).
+double SegmentDistance2(double px, double py, const PreparedSegment& s) {
+  const double dot = (px - s.ax) * s.abx + (py - s.ay) * s.aby;
+  double rx, ry;
+  if (!(s.length2 > 0.0) || dot <= 0.0) {
+    rx = s.ax - px;
+    ry = s.ay - py;
+  } else if (dot >= s.length2) {
+    rx = s.a1x - px;
+    ry = s.a1y - py;
+  } else {
+    const double t = dot / s.length2;
+    rx = (s.ax + t * s.abx) - px;
+    ry = (s.ay + t * s.aby) - py;
+  }
+  return rx * rx + ry * ry;
+}
+
+// The segments bucketed by the cell of their midpoint on a fine grid
+// (origin at the lowest midpoint, cells kCellPx wide).
+struct SegmentGrid {
+  static constexpr double kCellPx = 4.0;
+  double origin_x = 0.0, origin_y = 0.0;
+  int width = 0, height = 0;
+  // Half the longest segment plus a rounding margin: a segment is no nearer
+  // to a point than its midpoint's distance minus this.
+  double reach = 0.0;
+
+  int CellX(double x) const { return static_cast<int>(std::floor((x - origin_x) / kCellPx)); }
+  int CellY(double y) const { return static_cast<int>(std::floor((y - origin_y) / kCellPx)); }
+};
+
+SegmentGrid BucketSegments(AnalyticWorkspace* ws) {
+  SegmentGrid grid;
+  double max_x = -INFINITY, max_y = -INFINITY, longest_half = 0.0;
+  grid.origin_x = grid.origin_y = INFINITY;
   for (const Segment& segment : ws->segments) {
+    const Eigen::Vector2d mid = 0.5 * (segment.a + segment.b);
+    grid.origin_x = std::min(grid.origin_x, mid.x());
+    grid.origin_y = std::min(grid.origin_y, mid.y());
+    max_x = std::max(max_x, mid.x());
+    max_y = std::max(max_y, mid.y());
     longest_half = std::max(longest_half, 0.5 * (segment.b - segment.a).norm());
   }
-  const double cell = truncation + longest_half + 1e-6;
-  const int grid_w = static_cast<int>(std::ceil(observation.width() / cell)) + 1;
-  const int grid_h = static_cast<int>(std::ceil(observation.height() / cell)) + 1;
-  auto cell_index = [&](const Eigen::Vector2d& p) {
-    const int cx = std::clamp(static_cast<int>(std::floor((p.x() + 0.5) / cell)), 0, grid_w - 1);
-    const int cy = std::clamp(static_cast<int>(std::floor((p.y() + 0.5) / cell)), 0, grid_h - 1);
-    return cy * grid_w + cx;
-  };
-  // Counting sort of the segments by the cell of their midpoint.
-  ws->cell_start.assign(grid_w * grid_h + 1, 0);
+  grid.reach = longest_half + 1e-6;
+  grid.width = grid.CellX(max_x) + 1;
+  grid.height = grid.CellY(max_y) + 1;
+  // Counting sort by cell.
+  ws->cell_start.assign(grid.width * grid.height + 1, 0);
   ws->cell_of_segment.resize(ws->segments.size());
   for (size_t i = 0; i < ws->segments.size(); ++i) {
-    const int c = cell_index(0.5 * (ws->segments[i].a + ws->segments[i].b));
+    const Eigen::Vector2d mid = 0.5 * (ws->segments[i].a + ws->segments[i].b);
+    const int c = std::min(grid.CellY(mid.y()), grid.height - 1) * grid.width +
+                  std::min(grid.CellX(mid.x()), grid.width - 1);
     ws->cell_of_segment[i] = c;
     ++ws->cell_start[c + 1];
   }
   for (size_t c = 1; c < ws->cell_start.size(); ++c) ws->cell_start[c] += ws->cell_start[c - 1];
+  ws->cell_fill.assign(ws->cell_start.begin(), ws->cell_start.end() - 1);
   ws->sorted_segments.resize(ws->segments.size());
-  std::vector<int> fill(ws->cell_start.begin(), ws->cell_start.end() - 1);
   for (size_t i = 0; i < ws->segments.size(); ++i) {
-    ws->sorted_segments[fill[ws->cell_of_segment[i]]++] = ws->segments[i];
+    ws->sorted_segments[ws->cell_fill[ws->cell_of_segment[i]]++] = Prepare(ws->segments[i]);
   }
+  return grid;
+}
 
+// min(best2, squared distance to every segment in cell (x, y)); cells off
+// the grid hold none.
+double NearestInCell(const SegmentGrid& grid, const AnalyticWorkspace& ws, double px, double py,
+                     int x, int y, double best2) {
+  if (x < 0 || y < 0 || x >= grid.width || y >= grid.height) return best2;
+  const int cell = y * grid.width + x;
+  for (int i = ws.cell_start[cell]; i < ws.cell_start[cell + 1]; ++i) {
+    best2 = std::min(best2, SegmentDistance2(px, py, ws.sorted_segments[i]));
+  }
+  return best2;
+}
+
+// Mean truncated distance from the observed edge pixels to the segments.
+// Per pixel: the min of T^2 and the squared distance to every segment within
+// T of it, the value a search of all segments gives. The cells are searched
+// in rings around the pixel's own: a midpoint in ring r >= 1 is more than
+// (r - 1) cells from the pixel, so its segment more than that minus the
+// reach, and the search stops at the first ring that cannot beat the best.
+double MeanObservationToModel(const Observation& observation, AnalyticWorkspace* ws) {
+  const double truncation = observation.truncation_px;
+  if (observation.edge_points.empty() || ws->segments.empty()) return truncation;
+  const SegmentGrid grid = BucketSegments(ws);
   const double truncation2 = truncation * truncation;
   double sum = 0.0;
   for (const cv::Point& q : observation.edge_points) {
-    const Eigen::Vector2d p(q.x, q.y);
-    const int c = cell_index(p);
-    const int cx = c % grid_w;
-    const int cy = c / grid_w;
-    double best2 = truncation2;
-    for (int y = std::max(0, cy - 1); y <= std::min(grid_h - 1, cy + 1); ++y) {
-      for (int x = std::max(0, cx - 1); x <= std::min(grid_w - 1, cx + 1); ++x) {
-        const int cell_id = y * grid_w + x;
-        for (int i = ws->cell_start[cell_id]; i < ws->cell_start[cell_id + 1]; ++i) {
-          best2 = std::min(best2, SegmentDistance2(p, ws->sorted_segments[i]));
-        }
+    const double px = q.x, py = q.y;
+    const int cx = grid.CellX(px), cy = grid.CellY(py);
+    double best2 = NearestInCell(grid, *ws, px, py, cx, cy, truncation2);
+    for (int r = 1;; ++r) {
+      const double bound = (r - 1) * SegmentGrid::kCellPx - grid.reach;
+      if (bound > 0.0 && bound * bound >= best2) break;
+      if (cx - r < 0 && cx + r >= grid.width && cy - r < 0 && cy + r >= grid.height) {
+        break;  // the rings so far covered the whole grid
+      }
+      for (int x = cx - r; x <= cx + r; ++x) {  // top and bottom rows
+        best2 = NearestInCell(grid, *ws, px, py, x, cy - r, best2);
+        best2 = NearestInCell(grid, *ws, px, py, x, cy + r, best2);
+      }
+      for (int y = cy - r + 1; y <= cy + r - 1; ++y) {  // left and right columns
+        best2 = NearestInCell(grid, *ws, px, py, cx - r, y, best2);
+        best2 = NearestInCell(grid, *ws, px, py, cx + r, y, best2);
       }
     }
     sum += std::sqrt(best2);
@@ -258,7 +477,8 @@ double MeanObservationToModel(const Observation& observation, AnalyticWorkspace*
 }
 
 // Step 5: the outlines (distorted samples) filled over their bounding box.
-double AnalyticSilhouetteCost(const Observation& observation, const AnalyticWorkspace& ws) {
+double AnalyticSilhouetteCost(const Observation& observation, AnalyticWorkspace* workspace) {
+  const AnalyticWorkspace& ws = *workspace;
   constexpr int kShift = 4;  // sub-pixel vertices for cv::fillConvexPoly
   const cv::Rect image(0, 0, observation.width(), observation.height());
   cv::Rect2d bounds;
@@ -279,8 +499,10 @@ double AnalyticSilhouetteCost(const Observation& observation, const AnalyticWork
   int model_area = 0;
   int intersection = 0;
   if (!roi.empty()) {
-    cv::Mat mask(roi.size(), CV_8UC1, cv::Scalar(0));
-    std::vector<cv::Point> polygon;
+    cv::Mat& mask = workspace->silhouette_mask;
+    mask.create(roi.size(), CV_8UC1);
+    mask.setTo(cv::Scalar(0));
+    std::vector<cv::Point>& polygon = workspace->polygon;
     for (size_t o = 0; o + 1 < ws.chain_begin.size(); ++o) {
       polygon.clear();
       for (int s = ws.chain_begin[o]; s < ws.chain_begin[o + 1]; ++s) {
@@ -292,7 +514,7 @@ double AnalyticSilhouetteCost(const Observation& observation, const AnalyticWork
         cv::fillConvexPoly(mask, polygon, cv::Scalar(255), cv::LINE_8, kShift);
     }
     model_area = cv::countNonZero(mask);
-    cv::Mat both;
+    cv::Mat& both = workspace->silhouette_both;
     cv::bitwise_and(mask, observation.silhouette(roi), both);
     intersection = cv::countNonZero(both);
   }
@@ -309,7 +531,7 @@ CostTerms ScoreWithWorkspace(const Observation& observation, const BodyGeometry&
   terms.model_to_obs = MeanModelToObservation(observation, *ws, &terms.model_edge_points);
   CollectSegments(ws);
   terms.obs_to_model = MeanObservationToModel(observation, ws);
-  if (options.silhouette_weight > 0.0) terms.silhouette = AnalyticSilhouetteCost(observation, *ws);
+  if (options.silhouette_weight > 0.0) terms.silhouette = AnalyticSilhouetteCost(observation, ws);
   terms.total = TotalCost(terms, options);
   return terms;
 }
@@ -320,6 +542,7 @@ AnalyticLikelihood::AnalyticLikelihood(const LikelihoodOptions& options) : optio
   std::string error;
   if (!options.Check(&error)) throw Error("likelihood options: " + error);
   parallel_ = std::make_unique<internal::BatchParallelFor>(options.num_threads);
+  workspaces_ = std::make_unique<Workspaces>();
 }
 
 AnalyticLikelihood::~AnalyticLikelihood() = default;
@@ -328,9 +551,8 @@ void AnalyticLikelihood::Score(const Observation& observation,
                                const std::vector<BodyGeometry>& batch,
                                std::vector<CostTerms>* costs) {
   costs->assign(batch.size(), CostTerms());
-  tbb::enumerable_thread_specific<AnalyticWorkspace> workspaces;
   parallel_->Run(batch.size(), /*grain=*/4, [&](size_t begin, size_t end) {
-    AnalyticWorkspace& ws = workspaces.local();
+    AnalyticWorkspace& ws = workspaces_->local();
     for (size_t i = begin; i != end; ++i) {
       (*costs)[i] = ScoreWithWorkspace(observation, batch[i], options_, &ws);
     }

@@ -30,11 +30,23 @@ void PerpendicularBasis(const Eigen::Vector3d& u, Eigen::Vector3d* e1, Eigen::Ve
   *e2 = u.cross(*e1);
 }
 
+// The cap circle's cos/sin at theta_i = 2 pi i / n, computed once per n.
+void EnsureCapTable(int cap_circle_samples, CylinderOutlineScratch* scratch) {
+  if (scratch->table_samples == cap_circle_samples) return;
+  scratch->cos_table.resize(cap_circle_samples);
+  scratch->sin_table.resize(cap_circle_samples);
+  for (int i = 0; i < cap_circle_samples; ++i) {
+    const double theta = 2.0 * M_PI * i / cap_circle_samples;
+    scratch->cos_table[i] = std::cos(theta);
+    scratch->sin_table[i] = std::sin(theta);
+  }
+  scratch->table_samples = cap_circle_samples;
+}
+
 // The world points whose projections' hull is the outline: cap circle
 // samples plus the contour generators' end points (see the header).
-std::vector<Eigen::Vector3d> OutlineCandidates(const TaperedCylinder& cylinder,
-                                               const Eigen::Vector3d& camera_center,
-                                               int cap_circle_samples) {
+void OutlineCandidates(const TaperedCylinder& cylinder, const Eigen::Vector3d& camera_center,
+                       int cap_circle_samples, CylinderOutlineScratch* scratch) {
   const Eigen::Vector3d& start = cylinder.start_mm;
   const Eigen::Vector3d& end = cylinder.end_mm;
   const double r0 = std::max(0.0, cylinder.start_radius_mm);
@@ -45,11 +57,11 @@ std::vector<Eigen::Vector3d> OutlineCandidates(const TaperedCylinder& cylinder,
   Eigen::Vector3d e1, e2;
   PerpendicularBasis(u, &e1, &e2);
 
-  std::vector<Eigen::Vector3d> points;
-  points.reserve(2 * cap_circle_samples + 4);
+  EnsureCapTable(cap_circle_samples, scratch);
+  std::vector<Eigen::Vector3d>& points = scratch->candidates;
+  points.clear();
   for (int i = 0; i < cap_circle_samples; ++i) {
-    const double theta = 2.0 * M_PI * i / cap_circle_samples;
-    const Eigen::Vector3d radial = std::cos(theta) * e1 + std::sin(theta) * e2;
+    const Eigen::Vector3d radial = scratch->cos_table[i] * e1 + scratch->sin_table[i] * e2;
     points.push_back(start + r0 * radial);
     points.push_back(end + r1 * radial);
   }
@@ -71,13 +83,15 @@ std::vector<Eigen::Vector3d> OutlineCandidates(const TaperedCylinder& cylinder,
       points.push_back(end + r1 * normal);
     }
   }
-  return points;
 }
 
 }  // namespace
 
-std::vector<int> ConvexHullIndices(const std::vector<Eigen::Vector2d>& points) {
-  std::vector<int> order(points.size());
+void ConvexHullIndicesInto(const std::vector<Eigen::Vector2d>& points, std::vector<int>* order_out,
+                           std::vector<int>* hull_out) {
+  std::vector<int>& order = *order_out;
+  std::vector<int>& hull = *hull_out;
+  order.resize(points.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     if (points[a].x() != points[b].x()) return points[a].x() < points[b].x();
@@ -88,8 +102,11 @@ std::vector<int> ConvexHullIndices(const std::vector<Eigen::Vector2d>& points) {
   order.erase(
       std::unique(order.begin(), order.end(), [&](int a, int b) { return points[a] == points[b]; }),
       order.end());
-  if (order.size() <= 2) return order;
-  std::vector<int> hull(2 * order.size());
+  if (order.size() <= 2) {
+    hull.assign(order.begin(), order.end());
+    return;
+  }
+  hull.resize(2 * order.size());
   size_t k = 0;
   auto turn = [&](int o, int a, int b) {
     return Cross(points[a] - points[o], points[b] - points[o]);
@@ -104,6 +121,11 @@ std::vector<int> ConvexHullIndices(const std::vector<Eigen::Vector2d>& points) {
     hull[k++] = *it;
   }
   hull.resize(k - 1);  // the last point repeats the first
+}
+
+std::vector<int> ConvexHullIndices(const std::vector<Eigen::Vector2d>& points) {
+  std::vector<int> order, hull;
+  ConvexHullIndicesInto(points, &order, &hull);
   return hull;
 }
 
@@ -130,29 +152,41 @@ double SignedDistanceInside(const std::vector<Eigen::Vector2d>& polygon, const E
   return -nearest;
 }
 
-CylinderOutline ProjectCylinderOutline(const TaperedCylinder& cylinder, const Camera& camera,
-                                       int cap_circle_samples) {
+void ProjectCylinderOutlineInto(const TaperedCylinder& cylinder, const Camera& camera,
+                                const Eigen::Vector3d& camera_center_mm, int cap_circle_samples,
+                                CylinderOutlineScratch* scratch, CylinderOutline* outline) {
   LLCTRACK_CHECK(cap_circle_samples >= 8) << cap_circle_samples;
-  CylinderOutline outline;
-  const std::vector<Eigen::Vector3d> candidates =
-      OutlineCandidates(cylinder, camera.CenterInWorld(), cap_circle_samples);
-  std::vector<Eigen::Vector2d> projected;
-  projected.reserve(candidates.size());
-  for (const Eigen::Vector3d& point : candidates) {
+  outline->in_front = false;
+  outline->polygon_px.clear();
+  outline->vertices_world_mm.clear();
+  outline->min_px = outline->max_px = Eigen::Vector2d::Zero();
+  OutlineCandidates(cylinder, camera_center_mm, cap_circle_samples, scratch);
+  std::vector<Eigen::Vector2d>& projected = scratch->projected;
+  projected.clear();
+  for (const Eigen::Vector3d& point : scratch->candidates) {
     const double depth = camera.R.row(2).dot(point) + camera.t.z();
-    if (!(depth >= kMinDepthMm)) return outline;  // in_front stays false
+    if (!(depth >= kMinDepthMm)) return;  // in_front stays false
     projected.push_back(camera.ProjectPinhole(point));
   }
-  outline.in_front = true;
-  for (int index : ConvexHullIndices(projected)) {
-    outline.polygon_px.push_back(projected[index]);
-    outline.vertices_world_mm.push_back(candidates[index]);
+  outline->in_front = true;
+  ConvexHullIndicesInto(projected, &scratch->order, &scratch->hull);
+  for (int index : scratch->hull) {
+    outline->polygon_px.push_back(projected[index]);
+    outline->vertices_world_mm.push_back(scratch->candidates[index]);
   }
-  outline.min_px = outline.max_px = outline.polygon_px.front();
-  for (const Eigen::Vector2d& p : outline.polygon_px) {
-    outline.min_px = outline.min_px.cwiseMin(p);
-    outline.max_px = outline.max_px.cwiseMax(p);
+  outline->min_px = outline->max_px = outline->polygon_px.front();
+  for (const Eigen::Vector2d& p : outline->polygon_px) {
+    outline->min_px = outline->min_px.cwiseMin(p);
+    outline->max_px = outline->max_px.cwiseMax(p);
   }
+}
+
+CylinderOutline ProjectCylinderOutline(const TaperedCylinder& cylinder, const Camera& camera,
+                                       int cap_circle_samples) {
+  CylinderOutlineScratch scratch;
+  CylinderOutline outline;
+  ProjectCylinderOutlineInto(cylinder, camera, camera.CenterInWorld(), cap_circle_samples, &scratch,
+                             &outline);
   return outline;
 }
 

@@ -60,8 +60,11 @@ class AnalyticLikelihood : public Likelihood {
              std::vector<CostTerms>* costs) override;
 
  private:
+  struct Workspaces;  // per-thread scratch, kept across calls
+
   LikelihoodOptions options_;
   std::unique_ptr<internal::BatchParallelFor> parallel_;
+  std::unique_ptr<Workspaces> workspaces_;
 };
 
 // One hypothesis, single-threaded (what Score runs per batch entry).

@@ -53,6 +53,27 @@ inline constexpr double kMinDepthMm = 10.0;
 CylinderOutline ProjectCylinderOutline(const TaperedCylinder& cylinder, const Camera& camera,
                                        int cap_circle_samples);
 
+// Buffers ProjectCylinderOutlineInto reuses from call to call (one per
+// thread): the candidate points, their projections, the hull's work arrays
+// and the cap circle's cos/sin table.
+struct CylinderOutlineScratch {
+  std::vector<Eigen::Vector3d> candidates;
+  std::vector<Eigen::Vector2d> projected;
+  std::vector<int> order;
+  std::vector<int> hull;
+  int table_samples = 0;
+  std::vector<double> cos_table;
+  std::vector<double> sin_table;
+};
+
+// The same outline as ProjectCylinderOutline, bit for bit, written into
+// `outline` (its vectors keep their capacity): no allocation once the
+// scratch and the outline have grown to the largest part seen.
+// `camera_center_mm` is camera.CenterInWorld().
+void ProjectCylinderOutlineInto(const TaperedCylinder& cylinder, const Camera& camera,
+                                const Eigen::Vector3d& camera_center_mm, int cap_circle_samples,
+                                CylinderOutlineScratch* scratch, CylinderOutline* outline);
+
 // Signed distance (pixels) from p to the boundary of a convex polygon as
 // above, positive inside. Polygons of fewer than 3 vertices have no inside:
 // the result is then minus the distance to the point or segment.
@@ -62,5 +83,9 @@ double SignedDistanceInside(const std::vector<Eigen::Vector2d>& polygon, const E
 // y down) pixel coordinates, collinear points dropped; returns indices into
 // `points`.
 std::vector<int> ConvexHullIndices(const std::vector<Eigen::Vector2d>& points);
+
+// The same hull into `hull`, with `order` as work space (both reused).
+void ConvexHullIndicesInto(const std::vector<Eigen::Vector2d>& points, std::vector<int>* order,
+                           std::vector<int>* hull);
 
 }  // namespace llctrack
