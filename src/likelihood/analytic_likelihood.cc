@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "likelihood/parallel_for.h"
 #include "llctrack/likelihood/cylinder_outline.h"
@@ -20,11 +23,12 @@ struct Segment {
   Eigen::Vector2d b;
 };
 
-// A segment between consecutive visible samples, prepared for
-// SegmentDistance2: `a`, `ab` = b - a, its squared length and the point
-// a + 1 * ab (the t = 1 end as the reference arithmetic forms it).
-struct PreparedSegment {
-  double ax, ay, abx, aby, length2, a1x, a1y;
+// Segments between consecutive visible samples sorted by grid cell, as
+// structure of arrays for SegmentDistance2: `a`, `ab` = b - a and |ab|^2;
+// per cell the bounding box of its segments (min x, min y, max x, max y).
+struct SortedSegments {
+  std::vector<double> ax, ay, abx, aby, length2;
+  std::vector<double> cell_box;
 };
 
 // Every outline's edges (structure of arrays) for the visibility test: the
@@ -62,7 +66,7 @@ struct AnalyticWorkspace {
   std::vector<Segment> segments;
   std::vector<int> cell_start;
   std::vector<int> cell_fill;
-  std::vector<PreparedSegment> sorted_segments;
+  SortedSegments sorted;
   std::vector<int> cell_of_segment;
   cv::Mat silhouette_mask;
   cv::Mat silhouette_both;
@@ -78,8 +82,8 @@ namespace {
 
 using analytic_internal::AnalyticWorkspace;
 using analytic_internal::OutlineEdges;
-using analytic_internal::PreparedSegment;
 using analytic_internal::Segment;
+using analytic_internal::SortedSegments;
 
 // A sample deeper than this inside another part's outline is hidden (header, step 3).
 constexpr double kHiddenDepthPx = 0.5;
@@ -353,31 +357,50 @@ void CollectSegments(AnalyticWorkspace* ws) {
   }
 }
 
-PreparedSegment Prepare(const Segment& segment) {
-  const Eigen::Vector2d ab = segment.b - segment.a;
-  const Eigen::Vector2d a1 = segment.a + ab;
-  return {segment.a.x(), segment.a.y(), ab.x(), ab.y(), ab.squaredNorm(), a1.x(), a1.y()};
+// Squared distance from (px, py) to segment i: the exact arithmetic of
+//   t = |ab|^2 > 0 ? clamp((p - a).ab / |ab|^2, 0, 1) : 0,  |a + t ab - p|^2.
+double SegmentDistance2(double px, double py, const SortedSegments& s, int i) {
+  const double length2 = s.length2[i];
+  const double t =
+      length2 > 0.0
+          ? std::clamp(((px - s.ax[i]) * s.abx[i] + (py - s.ay[i]) * s.aby[i]) / length2, 0.0, 1.0)
+          : 0.0;
+  const double rx = (s.ax[i] + t * s.abx[i]) - px;
+  const double ry = (s.ay[i] + t * s.aby[i]) - py;
+  return rx * rx + ry * ry;
 }
 
-// Squared distance from (px, py) to the segment: the exact arithmetic of
-//   t = |ab|^2 > 0 ? clamp((p - a).ab / |ab|^2, 0, 1) : 0,  |a + t ab - p|^2,
-// where the clamped ends t = 0 and t = 1 skip the division (the quotient of
-// (p - a).ab <= 0 clamps to 0, of (p - a).ab >= |ab|^2 to 1).
-double SegmentDistance2(double px, double py, const PreparedSegment& s) {
-  const double dot = (px - s.ax) * s.abx + (py - s.ay) * s.aby;
-  double rx, ry;
-  if (!(s.length2 > 0.0) || dot <= 0.0) {
-    rx = s.ax - px;
-    ry = s.ay - py;
-  } else if (dot >= s.length2) {
-    rx = s.a1x - px;
-    ry = s.a1y - py;
-  } else {
-    const double t = dot / s.length2;
-    rx = (s.ax + t * s.abx) - px;
-    ry = (s.ay + t * s.aby) - py;
+// min(best2, SegmentDistance2 over segments [begin, end)), two at a time
+// with SSE2 where available. The same arithmetic lane by lane: a zero-length
+// segment's 0 / 0 is NaN, which max(NaN, 0) turns into t = 0 as above, and
+// clamp's signed zero cannot change a square. The min of a set does not
+// depend on the order it is taken in.
+double NearestInRange(const SortedSegments& s, int begin, int end, double px, double py,
+                      double best2) {
+  int i = begin;
+#ifdef __SSE2__
+  if (end - begin >= 2) {
+    const __m128d x = _mm_set1_pd(px), y = _mm_set1_pd(py);
+    const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+    __m128d best = _mm_set1_pd(best2);
+    for (; i + 2 <= end; i += 2) {
+      const __m128d ax = _mm_loadu_pd(&s.ax[i]), ay = _mm_loadu_pd(&s.ay[i]);
+      const __m128d abx = _mm_loadu_pd(&s.abx[i]), aby = _mm_loadu_pd(&s.aby[i]);
+      const __m128d dot =
+          _mm_add_pd(_mm_mul_pd(_mm_sub_pd(x, ax), abx), _mm_mul_pd(_mm_sub_pd(y, ay), aby));
+      const __m128d t =
+          _mm_min_pd(_mm_max_pd(_mm_div_pd(dot, _mm_loadu_pd(&s.length2[i])), zero), one);
+      const __m128d rx = _mm_sub_pd(_mm_add_pd(ax, _mm_mul_pd(t, abx)), x);
+      const __m128d ry = _mm_sub_pd(_mm_add_pd(ay, _mm_mul_pd(t, aby)), y);
+      best = _mm_min_pd(_mm_add_pd(_mm_mul_pd(rx, rx), _mm_mul_pd(ry, ry)), best);
+    }
+    double lanes[2];
+    _mm_storeu_pd(lanes, best);
+    best2 = std::min(best2, std::min(lanes[0], lanes[1]));
   }
-  return rx * rx + ry * ry;
+#endif
+  for (; i < end; ++i) best2 = std::min(best2, SegmentDistance2(px, py, s, i));
+  return best2;
 }
 
 // The segments bucketed by the cell of their midpoint on a fine grid
@@ -421,23 +444,47 @@ SegmentGrid BucketSegments(AnalyticWorkspace* ws) {
   }
   for (size_t c = 1; c < ws->cell_start.size(); ++c) ws->cell_start[c] += ws->cell_start[c - 1];
   ws->cell_fill.assign(ws->cell_start.begin(), ws->cell_start.end() - 1);
-  ws->sorted_segments.resize(ws->segments.size());
-  for (size_t i = 0; i < ws->segments.size(); ++i) {
-    ws->sorted_segments[ws->cell_fill[ws->cell_of_segment[i]]++] = Prepare(ws->segments[i]);
+  SortedSegments& sorted = ws->sorted;
+  const size_t count = ws->segments.size();
+  sorted.ax.resize(count), sorted.ay.resize(count), sorted.abx.resize(count);
+  sorted.aby.resize(count), sorted.length2.resize(count);
+  sorted.cell_box.resize(4 * static_cast<size_t>(grid.width * grid.height));
+  for (size_t c = 0; c < sorted.cell_box.size(); c += 4) {
+    sorted.cell_box[c] = sorted.cell_box[c + 1] = INFINITY;
+    sorted.cell_box[c + 2] = sorted.cell_box[c + 3] = -INFINITY;
+  }
+  for (size_t i = 0; i < count; ++i) {
+    const Segment& segment = ws->segments[i];
+    const int cell = ws->cell_of_segment[i];
+    const int k = ws->cell_fill[cell]++;
+    const Eigen::Vector2d ab = segment.b - segment.a;
+    sorted.ax[k] = segment.a.x(), sorted.ay[k] = segment.a.y();
+    sorted.abx[k] = ab.x(), sorted.aby[k] = ab.y();
+    sorted.length2[k] = ab.squaredNorm();
+    double* box = &sorted.cell_box[4 * cell];
+    box[0] = std::min({box[0], segment.a.x(), segment.b.x()});
+    box[1] = std::min({box[1], segment.a.y(), segment.b.y()});
+    box[2] = std::max({box[2], segment.a.x(), segment.b.x()});
+    box[3] = std::max({box[3], segment.a.y(), segment.b.y()});
   }
   return grid;
 }
 
 // min(best2, squared distance to every segment in cell (x, y)); cells off
 // the grid hold none.
+// A cell whose segments' bounding box is farther than the best so far (with
+// a margin far above the rounding of the squared distances) is skipped.
 double NearestInCell(const SegmentGrid& grid, const AnalyticWorkspace& ws, double px, double py,
                      int x, int y, double best2) {
   if (x < 0 || y < 0 || x >= grid.width || y >= grid.height) return best2;
   const int cell = y * grid.width + x;
-  for (int i = ws.cell_start[cell]; i < ws.cell_start[cell + 1]; ++i) {
-    best2 = std::min(best2, SegmentDistance2(px, py, ws.sorted_segments[i]));
-  }
-  return best2;
+  const int begin = ws.cell_start[cell], end = ws.cell_start[cell + 1];
+  if (begin == end) return best2;
+  const double* box = &ws.sorted.cell_box[4 * cell];
+  const double dx = std::max({box[0] - px, 0.0, px - box[2]});
+  const double dy = std::max({box[1] - py, 0.0, py - box[3]});
+  if (dx * dx + dy * dy > best2 * (1.0 + 1e-9) + 1e-9) return best2;
+  return NearestInRange(ws.sorted, begin, end, px, py, best2);
 }
 
 // Mean truncated distance from the observed edge pixels to the segments.
