@@ -303,7 +303,8 @@ struct BodytrackStyleTerm {
 // --benchmark_enable_random_interleaving=true measures the variants
 // interleaved (on a shared machine the load then falls on all alike).
 // Args: (width, batch, threads, variant): 0 analytic, 1 bodytrack-style,
-// 2 raster.
+// 2 raster, 3 analytic with sparse samples (sample_spacing_px 3, 8 per cap
+// circle: other costs than the default's, to show the trade-off).
 void BM_SideBySide(benchmark::State& state) {
   const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
   const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
@@ -322,6 +323,17 @@ void BM_SideBySide(benchmark::State& state) {
           }
         });
       });
+    } else if (variant == 3) {
+      static std::map<int, std::unique_ptr<Likelihood>> sparse;
+      auto& likelihood = sparse[threads];
+      if (!likelihood) {
+        LikelihoodOptions options;
+        options.num_threads = threads;
+        options.sample_spacing_px = 3.0;
+        options.cap_circle_samples = 8;
+        likelihood = MakeLikelihood("analytic", options);
+      }
+      likelihood->Score(scene.observation, batch, &costs);
     } else {
       CachedLikelihood(variant == 0 ? "analytic" : "raster", threads, 0)
           .Score(scene.observation, batch, &costs);
@@ -336,10 +348,11 @@ void BM_SideBySide(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(batch.size()));
   SetCpuRate(state, batch.size(), cpu_start);
-  state.SetLabel(variant == 0 ? "analytic" : variant == 1 ? "bodytrack-style" : "raster");
+  const char* labels[] = {"analytic", "bodytrack-style", "raster", "analytic-sparse"};
+  state.SetLabel(labels[variant]);
 }
 BENCHMARK(BM_SideBySide)
-    ->ArgsProduct({{160, 320}, {256}, {1, 2}, {0, 1, 2}})
+    ->ArgsProduct({{160, 320}, {256}, {1, 2}, {0, 1, 2, 3}})
     ->ArgNames({"width", "batch", "threads", "variant"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()

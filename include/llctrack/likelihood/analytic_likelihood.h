@@ -36,6 +36,10 @@
 //     bounding box, then 1 - IoU with the observed silhouette.
 // Hypotheses are scored in parallel (TBB), each independently: the result of
 // one never depends on the batch, its order or the number of threads.
+// The costs are bit for bit those of the plain loops that steps 1-5
+// describe (kept as tests/likelihood/analytic_reference.h): the fast path
+// only reorders exact decisions and skips work that cannot change a result.
+// Speed against a bodytrack-style term: docs/decisions/likelihood_speed.md.
 #pragma once
 
 #include <memory>
