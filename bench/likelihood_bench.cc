@@ -37,6 +37,8 @@
 #include "llctrack/render/gl.h"
 #include "llctrack/render/gl_context.h"
 #include "llctrack/render/renderer.h"
+// The analytic path's former implementation, kept for the tests.
+#include "../tests/likelihood/analytic_reference.h"
 
 namespace llctrack {
 namespace {
@@ -304,7 +306,9 @@ struct BodytrackStyleTerm {
 // interleaved (on a shared machine the load then falls on all alike).
 // Args: (width, batch, threads, variant): 0 analytic, 1 bodytrack-style,
 // 2 raster, 3 analytic with sparse samples (sample_spacing_px 3, 8 per cap
-// circle: other costs than the default's, to show the trade-off).
+// circle: other costs than the default's, to show the trade-off), 4 the
+// analytic path's reference implementation (tests/likelihood/
+// analytic_reference.h, the code the fast path replaced; same costs).
 void BM_SideBySide(benchmark::State& state) {
   const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
   const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
@@ -315,11 +319,14 @@ void BM_SideBySide(benchmark::State& state) {
   tbb::task_arena arena(threads);
   const BodytrackStyleTerm bodytrack;
   auto run = [&] {
-    if (variant == 1) {
+    if (variant == 1 || variant == 4) {
       arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<size_t>(0, batch.size(), 4), [&](const auto& r) {
           for (size_t i = r.begin(); i != r.end(); ++i) {
-            reference[i] = bodytrack.Cost(scene.observation, batch[i]);
+            reference[i] = variant == 1 ? bodytrack.Cost(scene.observation, batch[i])
+                                        : reference::ScoreAnalytic(scene.observation, batch[i],
+                                                                   LikelihoodOptions())
+                                              .total;
           }
         });
       });
@@ -348,11 +355,12 @@ void BM_SideBySide(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(batch.size()));
   SetCpuRate(state, batch.size(), cpu_start);
-  const char* labels[] = {"analytic", "bodytrack-style", "raster", "analytic-sparse"};
+  const char* labels[] = {"analytic", "bodytrack-style", "raster", "analytic-sparse",
+                          "analytic-reference"};
   state.SetLabel(labels[variant]);
 }
 BENCHMARK(BM_SideBySide)
-    ->ArgsProduct({{160, 320}, {256}, {1, 2}, {0, 1, 2, 3}})
+    ->ArgsProduct({{160, 320}, {256}, {1, 2}, {0, 1, 2, 3, 4}})
     ->ArgNames({"width", "batch", "threads", "variant"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()
