@@ -8,6 +8,8 @@
 
 namespace llctrack::tools {
 
+void AddBackgroundCommand(CLI::App& app);
+void AddCameraImportCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 void AddExperimentCommand(CLI::App& app);
 void AddLearnCommand(CLI::App& app);

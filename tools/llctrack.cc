@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   llctrack::tools::AddSynthCommand(app);
   llctrack::tools::AddLikelihoodCompareCommand(app);
   llctrack::tools::AddTrackCommand(app);
+  llctrack::tools::AddCameraImportCommand(app);
+  llctrack::tools::AddBackgroundCommand(app);
 
   llctrack::InstallTerminationHandlers();
   try {

@@ -104,6 +104,14 @@ void Camera::Validate(const std::string& source) const {
   }
   if (!AllFinite(R)) ThrowFileError(source, "rotation has a non-finite value");
   if (!AllFinite(t)) ThrowFileError(source, "translation has a non-finite value");
+  if (ground_plane) {
+    if (!AllFinite(*ground_plane)) ThrowFileError(source, "ground_plane has a non-finite value");
+    const double normal_length = ground_plane->head<3>().norm();
+    if (!(std::abs(normal_length - 1.0) <= 1e-6)) {
+      ThrowFileError(source, "ground_plane normal (nx, ny, nz) has length " +
+                                 std::to_string(normal_length) + ", not 1");
+    }
+  }
   if (!(K(0, 0) > 0.0) || !(K(1, 1) > 0.0)) {
     ThrowFileError(source, "camera_matrix focal lengths must be positive");
   }
@@ -127,6 +135,33 @@ void Camera::Validate(const std::string& source) const {
     ThrowFileError(source, "rotation has determinant " + std::to_string(R.determinant()) +
                                ", not +1 (a reflection)");
   }
+}
+
+std::optional<double> HorizontalGroundY(const Camera& camera, const std::string& source) {
+  if (!camera.ground_plane) return std::nullopt;
+  const Eigen::Vector4d& plane = *camera.ground_plane;
+  if (!((plane.head<3>() - Eigen::Vector3d::UnitY()).cwiseAbs().maxCoeff() <= 1e-6)) {
+    std::ostringstream problem;
+    problem << "ground_plane normal (" << plane[0] << ", " << plane[1] << ", " << plane[2]
+            << ") is not world +Y; tracking needs a horizontal ground in its Y-up world";
+    ThrowFileError(source, problem.str());
+  }
+  // n = +Y: y + d = 0.
+  return -plane[3];
+}
+
+std::optional<Eigen::Vector3d> GroundPointAtPixel(const Camera& camera,
+                                                  const Eigen::Vector2d& distorted_px) {
+  if (!camera.ground_plane) return std::nullopt;
+  const Eigen::Vector2d normalized = NormalizedFromPixel(camera.K, camera.Undistort(distorted_px));
+  const Eigen::Vector3d direction = camera.R.transpose() * normalized.homogeneous();
+  const Eigen::Vector3d center = camera.CenterInWorld();
+  const Eigen::Vector3d normal = camera.ground_plane->head<3>();
+  const double denominator = normal.dot(direction);
+  if (!(std::abs(denominator) > 1e-12)) return std::nullopt;
+  const double depth = -(normal.dot(center) + (*camera.ground_plane)[3]) / denominator;
+  if (!(depth > 0.0)) return std::nullopt;
+  return Eigen::Vector3d(center + depth * direction);
 }
 
 Camera ScaleCamera(const Camera& camera, int width, int height) {

@@ -218,6 +218,14 @@ Camera ReadCameraFromYaml(const YAML::Node& root, const std::string& path) {
   camera.distortion = ReadDistortion(root, path);
   camera.R = ReadFixedMatrix<3, 3>(root, path, "rotation");
   camera.t = ReadFixedMatrix<3, 1>(root, path, "translation");
+  const YAML::Node ground = root["ground_plane"];
+  if (ground && !ground.IsNull()) {
+    const Eigen::MatrixXd plane = ReadMatrix(root, path, "ground_plane");
+    if (plane.size() != 4 || (plane.rows() != 1 && plane.cols() != 1)) {
+      ThrowFileError(path, "'ground_plane' must be 1x4 (nx ny nz d)");
+    }
+    camera.ground_plane = Eigen::Vector4d(plane.reshaped());
+  }
   return camera;
 }
 
@@ -265,6 +273,11 @@ void WriteCameraYaml(const std::string& path, const Camera& camera) {
       storage << "rotation" << matrix;
       cv::eigen2cv(camera.t, matrix);
       storage << "translation" << matrix;
+      if (camera.ground_plane) {
+        const Eigen::Matrix<double, 1, 4> plane_row = camera.ground_plane->transpose();
+        cv::eigen2cv(plane_row, matrix);
+        storage << "ground_plane" << matrix;
+      }
       storage.release();
     } catch (const cv::Exception& e) {
       ThrowFileError(path, "cannot write camera file: " + FirstLine(e.err));

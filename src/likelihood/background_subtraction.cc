@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video.hpp>
@@ -57,6 +58,35 @@ void CheckFrame(const cv::Mat& frame, cv::Size expected_size, const char* what) 
 void CheckOptions(const SilhouetteOptions& options) {
   std::string error;
   if (!options.Check(&error)) throw Error("silhouette options: " + error);
+}
+
+// Calls visit(frame) on up to `wanted` frames spread over the whole video
+// (every ceil(count / wanted)-th from the first, count as the container
+// reports it: a person walking through uncovers every background pixel in most
+// of them); returns the frame size. Throws llctrack::Error "path: ..." when
+// the video cannot be read, has no frames or changes size.
+cv::Size ForEachSpreadFrame(const std::string& video_path, int wanted,
+                            const std::function<void(const cv::Mat&)>& visit) {
+  cv::VideoCapture capture = OpenVideo(video_path);
+  const double reported_count = capture.get(cv::CAP_PROP_FRAME_COUNT);
+  const int stride =
+      reported_count > wanted ? static_cast<int>(std::ceil(reported_count / wanted)) : 1;
+  cv::Size size;
+  int used = 0;
+  cv::Mat frame;
+  for (int index = 0; used < wanted && capture.read(frame); ++index) {
+    if (index % stride != 0) continue;
+    try {
+      CheckFrame(frame, size, "training frame");
+    } catch (const Error& e) {
+      ThrowFileError(video_path, e.what());
+    }
+    size = frame.size();
+    visit(frame);
+    ++used;
+  }
+  if (used == 0) ThrowFileError(video_path, "video has no readable frames");
+  return size;
 }
 
 }  // namespace
@@ -127,42 +157,32 @@ SilhouetteExtractor SilhouetteExtractor::LearnedFromVideo(const std::string& vid
                                                           int max_training_frames) {
   if (max_training_frames < 1) throw Error(video_path + ": max_training_frames must be >= 1");
   CheckOptions(options);
-  cv::VideoCapture capture = OpenVideo(video_path);
-  const int wanted = kind == BackgroundModelKind::kMedian
-                         ? std::min(max_training_frames, kMaxMedianFrames)
-                         : max_training_frames;
-  const double reported_count = capture.get(cv::CAP_PROP_FRAME_COUNT);
-  // Spread the training frames over the whole clip (the person walks through,
-  // so every background pixel is uncovered in most of them). MOG2 learns
-  // while reading; only the median keeps its frames.
-  const int stride =
-      reported_count > wanted ? static_cast<int>(std::ceil(reported_count / wanted)) : 1;
-  cv::Ptr<cv::BackgroundSubtractorMOG2> mog2;
-  if (kind == BackgroundModelKind::kMog2) mog2 = MakeMog2(options);
-  std::vector<cv::Mat> kept;
-  cv::Size size;
-  int used = 0;
-  cv::Mat frame, ignored;
-  for (int index = 0; used < wanted && capture.read(frame); ++index) {
-    if (index % stride != 0) continue;
-    try {
-      CheckFrame(frame, size, "training frame");
-    } catch (const Error& e) {
-      ThrowFileError(video_path, e.what());
-    }
-    size = frame.size();
-    if (mog2) {
-      mog2->apply(frame, ignored, /*learningRate=*/-1.0);
-    } else {
-      kept.push_back(frame.clone());
-    }
-    ++used;
+  if (kind == BackgroundModelKind::kMedian) {
+    return FromBackgroundImage(
+        MedianBackgroundFromVideo(video_path, std::min(max_training_frames, kMaxMedianFrames)),
+        options);
   }
-  if (used == 0) ThrowFileError(video_path, "video has no readable frames");
-  if (!mog2) return FromBackgroundImage(MedianImage(kept), options);
+  cv::Ptr<cv::BackgroundSubtractorMOG2> mog2 = MakeMog2(options);
+  cv::Mat ignored;
+  // MOG2 learns while reading.
+  const cv::Size size = ForEachSpreadFrame(
+      video_path, max_training_frames,
+      [&](const cv::Mat& frame) { mog2->apply(frame, ignored, /*learningRate=*/-1.0); });
   SilhouetteExtractor extractor(options, size);
   extractor.model_ = mog2;
   return extractor;
+}
+
+cv::Mat MedianBackgroundFromVideo(const std::string& video_path, int max_frames) {
+  if (max_frames < 1 || max_frames > kMaxMedianBackgroundFrames) {
+    ThrowFileError(video_path, "the median needs 1 to " +
+                                   std::to_string(kMaxMedianBackgroundFrames) + " frames, not " +
+                                   std::to_string(max_frames));
+  }
+  std::vector<cv::Mat> kept;
+  ForEachSpreadFrame(video_path, max_frames,
+                     [&](const cv::Mat& frame) { kept.push_back(frame.clone()); });
+  return MedianImage(kept);
 }
 
 cv::Mat SilhouetteExtractor::RawForegroundFromImage(const cv::Mat& frame_bgr) const {

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <random>
 
 #include "llctrack/util/error.h"
+#include "test_paths.h"
 
 namespace llctrack {
 namespace {
@@ -163,6 +165,63 @@ TEST(CleanSilhouette, DefaultKeepsAThreePixelLimbAndRemovesSpeckle) {
   SilhouetteOptions wider;
   wider.morphology_radius_px = 2;
   EXPECT_EQ(cv::countNonZero(CleanSilhouette(raw, wider)(cv::Rect(52, 40, 21, 3))), 0);
+}
+
+std::string TempPath(const std::string& name) {
+  static const testing::ProcessScratch scratch("llctrack_background_subtraction_test");
+  return scratch.File(name);
+}
+
+// A video of `background` with two "people" (saturated blobs) walking across
+// it in opposite directions, one frame per 4 px of travel. FFV1 (lossless)
+// when the writer has it, else MJPG.
+std::string WalkersVideo(const cv::Mat& background, int frames) {
+  std::string path = TempPath("walkers.avi");
+  cv::VideoWriter writer(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 10.0,
+                         background.size());
+  if (!writer.isOpened()) {
+    writer.open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
+                background.size());
+  }
+  EXPECT_TRUE(writer.isOpened());
+  for (int f = 0; f < frames; ++f) {
+    cv::Mat frame = background.clone();
+    cv::rectangle(frame, cv::Rect(4 * f - 20, 30, 22, 60), cv::Scalar(20, 30, 230), cv::FILLED);
+    cv::rectangle(frame, cv::Rect(150 - 4 * f, 50, 22, 60), cv::Scalar(230, 40, 20), cv::FILLED);
+    writer.write(frame);
+  }
+  return path;
+}
+
+// Pixels whose BGR values differ from `truth` by more than 25 in a channel.
+int WrongPixels(const cv::Mat& estimate, const cv::Mat& truth) {
+  cv::Mat difference;
+  cv::absdiff(estimate, truth, difference);
+  cv::Mat wrong;
+  cv::inRange(difference, cv::Scalar(0, 0, 0), cv::Scalar(25, 25, 25), wrong);
+  return static_cast<int>(wrong.total()) - cv::countNonZero(wrong);
+}
+
+TEST(MedianBackgroundFromVideo, RecoversTheSceneBehindPeoplePassing) {
+  std::mt19937_64 rng(3);
+  const cv::Mat background = TexturedBackground({160, 120}, &rng);
+  const std::string video = WalkersVideo(background, 45);
+  const cv::Mat estimate = MedianBackgroundFromVideo(video, 63);
+  ASSERT_EQ(estimate.size(), background.size());
+  ASSERT_EQ(estimate.type(), CV_8UC3);
+  EXPECT_EQ(WrongPixels(estimate, background), 0);
+  EXPECT_LT(cv::norm(estimate, background, cv::NORM_L1) / background.total() / 3.0, 3.0);
+  // Any one frame holds both people: the median is what removes them.
+  cv::VideoCapture capture(video);
+  cv::Mat frame;
+  ASSERT_TRUE(capture.read(frame) && capture.read(frame) && capture.read(frame) &&
+              capture.read(frame) && capture.read(frame) && capture.read(frame));
+  EXPECT_GT(WrongPixels(frame, background), 2 * 22 * 60 / 2);
+  // The median of one frame is that frame (the first), people (720 pixels in view) included.
+  EXPECT_EQ(WrongPixels(MedianBackgroundFromVideo(video, 1), background), 2 * 60 + 10 * 60);
+  EXPECT_THROW(MedianBackgroundFromVideo(video, 0), Error);
+  EXPECT_THROW(MedianBackgroundFromVideo(video, kMaxMedianBackgroundFrames + 1), Error);
+  EXPECT_THROW(MedianBackgroundFromVideo(TempPath("missing.avi"), 63), Error);
 }
 
 TEST(SilhouetteExtractor, RejectsBadInput) {

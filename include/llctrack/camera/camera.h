@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct Camera {
   Eigen::Matrix<double, 5, 1> distortion = Eigen::Matrix<double, 5, 1>::Zero();  // k1 k2 p1 p2 k3
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // cam_from_world rotation
   Eigen::Vector3d t = Eigen::Vector3d::Zero();      // cam_from_world translation, mm
+  // The ground where the calibration says, when it does: world points X with
+  // n . X + d = 0 for (nx, ny, nz, d), n a unit normal pointing up (away from
+  // the ground), d in mm. Absent for calibrations that do not say.
+  std::optional<Eigen::Vector4d> ground_plane;
 
   Eigen::Isometry3d CamFromWorld() const;
   Eigen::Vector3d CenterInWorld() const;  // optical centre, mm
@@ -38,9 +43,21 @@ struct Camera {
 
   // Throws llctrack::Error naming `source` when K is singular or has
   // non-positive focal lengths, R is not a rotation (orthonormal, det +1),
-  // the image size is not positive, or any value is not finite.
+  // the image size is not positive, any value is not finite, or the ground
+  // plane's normal is not a unit vector (tolerance 1e-6).
   void Validate(const std::string& source) const;
 };
+
+// The ground's height (world y, mm) for tracking, whose world has +Y up:
+// absent when the camera has no ground plane; throws llctrack::Error naming
+// `source` when the plane is not horizontal (normal not +Y within 1e-6).
+std::optional<double> HorizontalGroundY(const Camera& camera, const std::string& source);
+
+// The world point (mm) on the camera's ground plane seen at a distorted pixel:
+// absent when the camera has no ground plane or the pixel's ray does not meet
+// it in front of the camera.
+std::optional<Eigen::Vector3d> GroundPointAtPixel(const Camera& camera,
+                                                  const Eigen::Vector2d& distorted_px);
 
 // The same camera at another image size (K scaled; distortion unchanged),
 // e.g. 640x480 calibrations used for 160x120 likelihood images.
@@ -53,7 +70,7 @@ Camera LookAtCamera(const Eigen::Vector3d& center_mm, const Eigen::Vector3d& tar
 
 // OpenCV FileStorage YAML: keys image_width, image_height, camera_matrix (3x3),
 // distortion_coefficients (1x5), rotation (3x3, cam_from_world), translation
-// (3x1, mm), and optional name (docs/formats/camera.md). Written by OpenCV;
+// (3x1, mm), and optional name and ground_plane (1x4) (docs/formats/camera.md). Written by OpenCV;
 // read with yaml-cpp, so a malformed file cannot hang OpenCV's parser.
 // Reading validates (see Camera::Validate) and throws llctrack::Error
 // "path: problem" on any missing key or bad value, "path:line:column:

@@ -88,7 +88,8 @@ class SilhouetteExtractor {
                                                const SilhouetteOptions& options);
 
   // The same, learned from up to max_training_frames frames spread evenly
-  // over the video at `video_path` (the median uses at most 63 of them);
+  // over the video at `video_path` (the median uses at most 63 of them, as
+  // MedianBackgroundFromVideo);
   // throws llctrack::Error "path: ..." when it cannot be read.
   static SilhouetteExtractor LearnedFromVideo(const std::string& video_path,
                                               BackgroundModelKind kind,
@@ -113,6 +114,16 @@ class SilhouetteExtractor {
   cv::Mat background_;                       // CV_32FC3, when subtracting against an image
   cv::Ptr<cv::BackgroundSubtractor> model_;  // when learned
 };
+
+// The empty scene of a static camera's video: the per-pixel, per-channel
+// temporal median of up to `max_frames` frames spread evenly over the video
+// (every ceil(count / max_frames)-th frame from the first). Robust to people
+// passing: a pixel comes out right when the scene is uncovered there in more
+// than half of those frames. CV_8UC3 BGR at the frame size. Throws
+// llctrack::Error "path: problem" when the video cannot be read or has no
+// frames, and when max_frames is outside [1, kMaxMedianBackgroundFrames].
+inline constexpr int kMaxMedianBackgroundFrames = 255;
+cv::Mat MedianBackgroundFromVideo(const std::string& video_path, int max_frames);
 
 // Morphological opening then closing (disc of radius_px), then the largest
 // components as described in SilhouetteOptions. Input/output CV_8UC1 0/255.

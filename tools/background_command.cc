@@ -1,0 +1,45 @@
+// llctrack background: the empty scene of a static camera's video.
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+
+#include "commands.h"
+#include "llctrack/likelihood/background_subtraction.h"
+#include "llctrack/util/atomic_file.h"
+#include "llctrack/util/error.h"
+
+namespace llctrack::tools {
+
+void AddBackgroundCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "background",
+      "Estimate the empty scene of a static camera's video (per-pixel temporal median of frames "
+      "spread over the video), for track --background");
+  struct Args {
+    std::string video, out;
+    int frames = 63;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("--video", args->video, "the video")->required();
+  cmd->add_option("--out", args->out, "background image to write (.png, .jpg, ...)")->required();
+  cmd->add_option("--frames", args->frames,
+                  "how many frames, spread evenly over the video, the median takes (1-255)")
+      ->capture_default_str();
+  cmd->callback([args] {
+    if (args->frames < 1 || args->frames > kMaxMedianBackgroundFrames) {
+      throw Error("--frames must be in [1, " + std::to_string(kMaxMedianBackgroundFrames) + "]");
+    }
+    if (!cv::haveImageWriter(args->out)) {
+      ThrowFileError(args->out, "cannot write an image of this type (use .png or .jpg)");
+    }
+    const cv::Mat background = MedianBackgroundFromVideo(args->video, args->frames);
+    WriteAtomicallyWith(args->out, [&](const std::filesystem::path& temporary) {
+      if (!cv::imwrite(temporary.string(), background)) {
+        ThrowFileError(args->out, "cannot write the background image");
+      }
+    });
+    std::printf("%s: %dx%d, median of up to %d frames of %s\n", args->out.c_str(), background.cols,
+                background.rows, args->frames, args->video.c_str());
+  });
+}
+
+}  // namespace llctrack::tools
