@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/xml.h"
 
@@ -134,9 +135,9 @@ Eigen::Matrix3d WorldFromTsaiWorld() {
 }
 
 bool TsaiImportOptions::Check(std::string* error) const {
+  const CheckFailure fail(error);
   if (!(fit_grid_step_px >= 0.5 && fit_grid_step_px <= 1000.0)) {
-    if (error) *error = "fit_grid_step_px must be in [0.5, 1000] pixels";
-    return false;
+    return fail("fit_grid_step_px must be in [0.5, 1000] pixels (got ", fit_grid_step_px, ")");
   }
   return true;
 }
