@@ -13,6 +13,7 @@
 #include "llctrack/likelihood/perturbation_study.h"
 #include "llctrack/likelihood/raster_likelihood.h"
 #include "llctrack/mocap/bvh.h"
+#include "llctrack/synth/clip_manifest.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 #include "llctrack/util/signals.h"
@@ -32,26 +33,6 @@ struct CompareArgs {
   double silhouette_weight = 0.0;
   std::uint64_t seed = 1;
 };
-
-// The manifest's entry for one camera; the error lists the clip's cameras.
-nlohmann::json CameraEntry(const nlohmann::json& manifest, const std::string& name,
-                           const std::string& manifest_path) {
-  const nlohmann::json& cameras = RequireKey(manifest, "cameras", manifest_path);
-  std::string names;
-  for (const nlohmann::json& entry : cameras) {
-    const std::string entry_name = RequireKey(entry, "name", manifest_path).get<std::string>();
-    if (entry_name == name) return entry;
-    names += (names.empty() ? "" : ", ") + entry_name;
-  }
-  throw Error(manifest_path + ": no camera '" + name + "' (the clip has: " + names + ")");
-}
-
-std::string ClipFile(const std::string& clip, const nlohmann::json& entry, const char* key,
-                     const std::string& manifest_path) {
-  const fs::path path = fs::path(clip) / RequireKey(entry, key, manifest_path).get<std::string>();
-  if (!fs::exists(path)) ThrowFileError(path.string(), "missing (named by " + manifest_path + ")");
-  return path.string();
-}
 
 // --background auto: the clip's background.png when it exists, else MOG2.
 BackgroundSource Background(const CompareArgs& args, const std::string& background_path) {
@@ -112,23 +93,21 @@ void RunCompare(const CompareArgs& args) {
     throw Error("--background: expected auto, image, mog2 or median, got '" + args.background +
                 "'");
   }
-  const std::string manifest_path = (fs::path(args.clip) / "manifest.json").string();
-  const nlohmann::json manifest = ReadJsonFile(manifest_path);
-  const nlohmann::json entry = CameraEntry(manifest, args.camera, manifest_path);
-  const Camera camera = ReadCameraYaml(ClipFile(args.clip, entry, "camera", manifest_path));
-  const std::string video_path = ClipFile(args.clip, entry, "video", manifest_path);
-  const std::string background_path =
-      (fs::path(args.clip) / RequireKey(entry, "background", manifest_path).get<std::string>())
-          .string();
-  const nlohmann::json& files = RequireKey(manifest, "files", manifest_path);
+  const std::string manifest_path = (fs::path(args.clip) / kClipManifestFile).string();
+  const ClipManifest manifest = ReadClipManifest(manifest_path);
+  const ClipCamera& entry = manifest.FindCamera(args.camera, manifest_path);
+  const Camera camera = ReadCameraYaml(ClipFilePath(args.clip, entry.camera, manifest_path));
+  const std::string video_path = ClipFilePath(args.clip, entry.video, manifest_path);
+  const std::string background_path = (fs::path(args.clip) / entry.background).string();
   BvhReadOptions bvh_options;
   bvh_options.unit_mm = 1.0;  // WriteBvh writes millimetres
-  Motion truth = ReadBvh(ClipFile(args.clip, files, "poses_bvh", manifest_path), bvh_options);
+  Motion truth =
+      ReadBvh(ClipFilePath(args.clip, manifest.files.poses_bvh, manifest_path), bvh_options);
   // BVH has no skeleton name; the manifest records the source skeleton's,
   // which the subject file was made for.
-  const nlohmann::json& source = RequireKey(manifest, "source", manifest_path);
-  truth.skeleton.name = RequireKey(source, "skeleton", manifest_path).get<std::string>();
-  const Subject subject = ReadSubjectJson(ClipFile(args.clip, files, "subject", manifest_path));
+  truth.skeleton.name = manifest.source.skeleton;
+  const Subject subject =
+      ReadSubjectJson(ClipFilePath(args.clip, manifest.files.subject, manifest_path));
   const BodyModel model(truth.skeleton, PoseParameterization::ForSkeleton(truth.skeleton), subject);
 
   ObservationOptions observation_options;

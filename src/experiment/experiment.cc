@@ -12,6 +12,7 @@
 #include "llctrack/eval/error_decomposition.h"
 #include "llctrack/eval/marker_error.h"
 #include "llctrack/eval/marker_table.h"
+#include "llctrack/synth/clip_manifest.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
@@ -122,22 +123,21 @@ void CheckOrWriteIdentity(const ExperimentOptions& options, const fs::path& out)
   WriteJsonFile(file.string(), identity);
 }
 
+// The clip's camera folders (its manifest's cameras), sorted.
 std::vector<std::string> CameraFolders(const fs::path& clip_dir) {
   std::vector<std::string> cameras;
-  for (const auto& entry : fs::directory_iterator(clip_dir)) {
-    if (entry.is_directory() && fs::exists(entry.path() / "camera.yaml")) {
-      cameras.push_back(entry.path().filename().string());
-    }
-  }
+  for (const ClipCamera& camera : ReadClipManifest((clip_dir / kClipManifestFile).string()).cameras)
+    cameras.push_back(camera.folder);
   std::sort(cameras.begin(), cameras.end());
   return cameras;
 }
 
-fs::path VideoIn(const fs::path& camera_dir) {
-  for (const char* name : {"video.mp4", "video.avi"}) {
-    if (fs::exists(camera_dir / name)) return camera_dir / name;
-  }
-  return camera_dir / "video.mp4";
+// The video the clip's manifest names for the camera in `folder`.
+fs::path VideoIn(const fs::path& clip_dir, const std::string& folder) {
+  const std::string manifest_path = (clip_dir / kClipManifestFile).string();
+  for (const ClipCamera& camera : ReadClipManifest(manifest_path).cameras)
+    if (camera.folder == folder) return clip_dir / camera.video;
+  ThrowFileError(manifest_path, "names no camera folder '" + folder + "'");
 }
 
 class Experiment {
@@ -179,7 +179,7 @@ class Experiment {
     RunInParallel(clips->size(), jobs_, [&](size_t i) {
       ClipPlan& clip = (*clips)[i];
       const fs::path dir = ClipDir(clip.name);
-      if (fs::exists(dir / "manifest.json")) {
+      if (fs::exists(dir / kClipManifestFile)) {
         clip.ok = true;
         return;
       }
@@ -219,7 +219,7 @@ class Experiment {
     const fs::path clip = ClipDir(run.clip), camera = clip / run.camera;
     std::vector<std::string> argv = {executable_,    "track",
                                      "--model",      options_.model,
-                                     "--video",      VideoIn(camera).string(),
+                                     "--video",      VideoIn(clip, run.camera).string(),
                                      "--camera",     (camera / "camera.yaml").string(),
                                      "--background", (camera / "background.png").string(),
                                      "--subject",    (clip / "subject.json").string(),

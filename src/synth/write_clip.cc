@@ -10,10 +10,10 @@
 #include "llctrack/body/subject.h"
 #include "llctrack/mocap/bvh.h"
 #include "llctrack/mocap/motion_io.h"
+#include "llctrack/synth/clip_manifest.h"
 #include "llctrack/synth/synthesize.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
-#include "llctrack/util/json_io.h"
 #include "llctrack/util/signals.h"
 
 #ifndef LLCTRACK_VERSION
@@ -25,7 +25,6 @@ namespace llctrack {
 namespace {
 namespace fs = std::filesystem;
 
-constexpr int kManifestVersion = 1;
 constexpr char kTruthMarkersFile[] = "truth_markers.csv";
 constexpr char kTruthPoseFile[] = "truth_pose.csv";
 constexpr char kPosesBvhFile[] = "poses.bvh";
@@ -121,86 +120,55 @@ void WriteTruthFiles(const fs::path& folder, const SynthScene& scene) {
   WriteBvh((folder / kPosesBvhFile).string(), scene.motion);
 }
 
-nlohmann::json Vector3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-// How a chained walk was put together (ChainReport), frames at the video rate.
-nlohmann::json ChainJson(const ChainReport& chain) {
-  nlohmann::json pieces = nlohmann::json::array();
-  for (const ChainSegment& piece : chain.segments)
-    pieces.push_back({{"clip", piece.name},
-                      {"first_frame", piece.first_frame},
-                      {"frames", piece.frames},
-                      {"first_source_frame", piece.first_source_frame},
-                      {"blend_frames", piece.blend_frames},
-                      {"turn_deg", piece.turn_deg}});
-  return {{"transition_frames", chain.transition_frames},
-          {"area_center_mm", Vector3Json(chain.area_center_mm)},
-          {"area_forward", Vector3Json(chain.area_forward)},
-          {"area_half_size_mm", chain.area_half_size_mm},
-          {"pieces", pieces}};
-}
-
-nlohmann::json ManifestJson(const SynthScene& scene, const SynthOptions& options,
-                            const SynthSummary& summary, double source_fps, int source_frames) {
-  nlohmann::json cameras = nlohmann::json::array();
+ClipManifest MakeManifest(const SynthScene& scene, const SynthOptions& options,
+                          const SynthSummary& summary, double source_fps, int source_frames) {
+  ClipManifest manifest;
+  manifest.llctrack_version = LLCTRACK_VERSION;
   for (size_t c = 0; c < scene.cameras.size(); ++c) {
-    const std::string& folder = summary.camera_folders[c];
-    cameras.push_back({{"name", scene.cameras[c].name},
-                       {"folder", folder},
-                       {"video", summary.videos[c]},
-                       {"video_codec", summary.fourccs[c]},
-                       {"camera", folder + "/" + kCameraFile},
-                       {"background", folder + "/" + kBackgroundFile},
-                       {"width", scene.cameras[c].width},
-                       {"height", scene.cameras[c].height}});
+    ClipCamera camera;
+    camera.name = scene.cameras[c].name;
+    camera.folder = summary.camera_folders[c];
+    camera.video = summary.videos[c];
+    camera.video_codec = summary.fourccs[c];
+    camera.camera = camera.folder + "/" + kCameraFile;
+    camera.background = camera.folder + "/" + kBackgroundFile;
+    camera.width = scene.cameras[c].width;
+    camera.height = scene.cameras[c].height;
+    manifest.cameras.push_back(camera);
   }
   // Absolute, so the clip's users (track finds the subject's skeleton here)
   // need not run from the folder synth ran in.
   const auto absolute = [](const std::string& path) {
     return path.empty() ? path : std::filesystem::absolute(path).lexically_normal().string();
   };
-  nlohmann::json source = {{"mocap", absolute(options.source_path)},
-                           {"asf", absolute(options.asf_path)},
-                           {"fps", source_fps},
-                           {"frames", source_frames},
-                           {"skeleton", scene.motion.skeleton.name}};
+  manifest.source.mocap = absolute(options.source_path);
+  manifest.source.asf = absolute(options.asf_path);
+  manifest.source.fps = source_fps;
+  manifest.source.frames = source_frames;
+  manifest.source.skeleton = scene.motion.skeleton.name;
   if (!options.source_clips.empty()) {
-    std::vector<std::string> clips;
-    for (const std::string& clip : options.source_clips) clips.push_back(absolute(clip));
-    source["clips"] = clips;
-    source["chain"] = ChainJson(options.chain);
+    for (const std::string& clip : options.source_clips)
+      manifest.source.clips.push_back(absolute(clip));
+    manifest.source.chain = options.chain;
   }
-  return {
-      {"format", "llctrack-synth"},
-      {"version", kManifestVersion},
-      {"llctrack_version", LLCTRACK_VERSION},
-      {"source", source},
-      {"fps", options.fps},
-      {"num_frames", summary.num_frames},
-      {"seed", options.seed},
-      {"cameras", cameras},
-      {"markers", MarkerNames()},
-      {"files",
-       {{"truth_markers", kTruthMarkersFile},
-        {"truth_pose", kTruthPoseFile},
-        {"poses_bvh", kPosesBvhFile},
-        {"subject", kSubjectFile},
-        {"init", kInitFile}}},
-      {"render",
-       {{"motion_blur", options.motion_blur},
-        {"blur_samples", options.motion_blur ? options.blur_samples : 1},
-        {"shutter_fraction", options.shutter_fraction},
-        {"shadow", options.shadow},
-        {"supersample", options.supersample},
-        {"shape_jitter", options.shape_jitter},
-        {"noise_sigma", options.sensor.noise_sigma},
-        {"flicker_sigma", options.sensor.flicker_sigma},
-        {"max_flicker", options.sensor.max_flicker}}},
-      {"scene",
-       {{"ground_y_mm", scene.backdrop.ground_y_mm},
-        {"walk_direction", Vector3Json(scene.walk_direction)},
-        {"light_direction", Vector3Json(scene.light_direction)}}},
-  };
+  manifest.fps = options.fps;
+  manifest.num_frames = summary.num_frames;
+  manifest.seed = options.seed;
+  manifest.markers = MarkerNames();
+  manifest.files = {kTruthMarkersFile, kTruthPoseFile, kPosesBvhFile, kSubjectFile, kInitFile};
+  manifest.render.motion_blur = options.motion_blur;
+  manifest.render.blur_samples = options.motion_blur ? options.blur_samples : 1;
+  manifest.render.shutter_fraction = options.shutter_fraction;
+  manifest.render.shadow = options.shadow;
+  manifest.render.supersample = options.supersample;
+  manifest.render.shape_jitter = options.shape_jitter;
+  manifest.render.noise_sigma = options.sensor.noise_sigma;
+  manifest.render.flicker_sigma = options.sensor.flicker_sigma;
+  manifest.render.max_flicker = options.sensor.max_flicker;
+  manifest.scene.ground_y_mm = scene.backdrop.ground_y_mm;
+  manifest.scene.walk_direction = scene.walk_direction;
+  manifest.scene.light_direction = scene.light_direction;
+  return manifest;
 }
 
 }  // namespace
@@ -236,8 +204,8 @@ SynthSummary SynthesizeClip(const Motion& motion, const SynthOptions& options,
     WriteVideo(folder / codec.file, codec, static_cast<int>(c), scene, options, &renderer);
     summary.camera_folders.push_back(camera.name);
   }
-  WriteJsonFile((staged.path() / "manifest.json").string(),
-                ManifestJson(scene, options, summary, motion.fps, motion.NumFrames()));
+  WriteClipManifest((staged.path() / kClipManifestFile).string(),
+                    MakeManifest(scene, options, summary, motion.fps, motion.NumFrames()));
   staged.Commit();
   return summary;
 }

@@ -16,6 +16,7 @@
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/bvh.h"
 #include "llctrack/render/renderer.h"
+#include "llctrack/synth/clip_manifest.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
@@ -294,6 +295,8 @@ TEST(SynthFilesTest, WritesEveryFileAndIsDeterministic) {
             (std::filesystem::current_path() / "39_01.amc").lexically_normal().string());
   EXPECT_EQ(manifest["source"]["frames"], 378);
   EXPECT_FALSE(manifest["llctrack_version"].get<std::string>().empty());
+  // The typed reader covers every key the writer wrote.
+  EXPECT_EQ(ReadClipManifest(dir_a + "/manifest.json").ToJson(), manifest);
   ASSERT_EQ(manifest["cameras"].size(), 2u);
   for (int c = 0; c < 2; ++c) {
     const nlohmann::json& entry = manifest["cameras"][c];
