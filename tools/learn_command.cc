@@ -11,6 +11,7 @@
 #include "llctrack/learn/latent_plot.h"
 #include "llctrack/learn/model_file.h"
 #include "llctrack/track/tracking_model.h"
+#include "llctrack/util/eigen_vector.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 
@@ -52,14 +53,13 @@ nlohmann::json ReportJson(const LearnArgs& args, const LearnTrackingModelReport&
       {"loglik_per_frame", report.summary.loglik_per_row},
       {"em_iterations", report.summary.mfa.iterations},
       {"em_converged", report.summary.mfa.converged},
-      {"llc_eigenvalues", std::vector<double>(report.summary.llc.eigenvalues.data(),
-                                              report.summary.llc.eigenvalues.data() +
-                                                  report.summary.llc.eigenvalues.size())},
+      {"llc_eigenvalues", ToStdVector(report.summary.llc.eigenvalues)},
       {"train", RoundTripJson(report.train, report.train_eq6)},
       {"training_clips", args.mocap},
       {"validation_clips", args.validate},
       {"seconds", report.seconds},
-      {"model", args.out}};
+      {"model", args.out},
+  };
   json["validate"] =
       report.validate.frames > 0 ? RoundTripJson(report.validate, report.validate_eq6) : nullptr;
   if (!args.no_gplvm) {

@@ -6,6 +6,7 @@
 #include "llctrack/body/joint_names.h"
 #include "llctrack/util/angle.h"
 #include "llctrack/util/check_failure.h"
+#include "llctrack/util/eigen_vector.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -360,8 +361,7 @@ nlohmann::json PoseParameterization::ToJson() const {
           {"root_offset_mm", {root_offset.x(), root_offset.y(), root_offset.z()}},
           {"retained_joints", options_.joints},
           {"components", ComponentNames()},
-          {"fixed_channels", std::vector<double>(fixed_channels_.data(),
-                                                 fixed_channels_.data() + fixed_channels_.size())}};
+          {"fixed_channels", ToStdVector(fixed_channels_)}};
 }
 
 PoseParameterization PoseParameterization::FromJson(const nlohmann::json& json,

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "llctrack/util/eigen_vector.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -36,7 +37,7 @@ Eigen::MatrixXd MatrixFromJson(const nlohmann::json& json, const char* key, int 
 nlohmann::json MatrixToJson(const Eigen::MatrixXd& matrix) {
   nlohmann::json rows = nlohmann::json::array();
   for (Eigen::Index n = 0; n < matrix.cols(); ++n) {
-    rows.push_back(std::vector<double>(matrix.col(n).data(), matrix.col(n).data() + matrix.rows()));
+    rows.push_back(ToStdVector(matrix.col(n)));
   }
   return rows;
 }

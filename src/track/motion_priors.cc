@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "llctrack/util/eigen_vector.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 
@@ -72,8 +73,7 @@ nlohmann::json MotionPriors::ToJson() const {
   json["frame_interval_s"] = frame_interval_s;
   json["global_dynamics"] = dynamics.ToJson();
   json["pose_components"] = component_names;
-  json["pose_step_sd_rad"] =
-      std::vector<double>(pose_step_sd.data(), pose_step_sd.data() + pose_step_sd.size());
+  json["pose_step_sd_rad"] = ToStdVector(pose_step_sd);
   if (!latent_flow.empty()) json["latent_flow"] = latent_flow.ToJson();
   return json;
 }
