@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -17,16 +18,13 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 bool FrameTrackerOptions::Check(std::string* error) const {
-  auto fail = [&](const std::string& message) {
-    if (error) *error = message;
-    return false;
-  };
+  const CheckFailure fail(error, "track: ");
   if (!likelihood_options.Check(error)) return false;
   if (!(min_person_area_fraction >= 0 && min_person_area_fraction < 1)) {
-    return fail("track: min_person_area_fraction must be in [0, 1)");
+    return fail("min_person_area_fraction must be in [0, 1)");
   }
   if (!(max_foreground_fraction > min_person_area_fraction && max_foreground_fraction <= 1)) {
-    return fail("track: max_foreground_fraction must be in (min_person_area_fraction, 1]");
+    return fail("max_foreground_fraction must be in (min_person_area_fraction, 1]");
   }
   return true;
 }

@@ -8,6 +8,7 @@
 
 #include "llctrack/track/sampling.h"
 #include "llctrack/util/angle.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -50,10 +51,7 @@ void AppendValues(const Eigen::VectorXd& extra, Eigen::VectorXd* vector) {
 }  // namespace
 
 bool MhtOptions::Check(std::string* error) const {
-  auto fail = [&](const std::string& message) {
-    if (error) *error = message;
-    return false;
-  };
+  const CheckFailure fail(error);
   if (modes < 1) return fail("mht: modes must be >= 1");
   if (seeds_per_mode < 1) return fail("mht: seeds_per_mode must be >= 1");
   if (search_rounds < 0) return fail("mht: search_rounds must be >= 0");

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "llctrack/track/heading_guide.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -24,12 +25,9 @@ constexpr int kMinRedetectionHeightPx = 120;
 
 bool MhtRedetectionOptions::Check(std::string* error) const {
   if (modes < 0 || !(heading_rad >= 0) || !(turn_rad >= 0) || !(lost_ratio >= 0)) {
-    if (error) {
-      *error =
-          "mht: redetect_modes, redetect_heading_rad, redetect_turn_rad and "
-          "redetect_lost_ratio must be >= 0";
-    }
-    return false;
+    return CheckFailure(error)(
+        "mht: redetect_modes, redetect_heading_rad, redetect_turn_rad and "
+        "redetect_lost_ratio must be >= 0");
   }
   return true;
 }

@@ -2,13 +2,10 @@
 
 #include <algorithm>
 
+#include "llctrack/util/check_failure.h"
+
 namespace llctrack {
 namespace {
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error) *error = message;
-  return false;
-}
 
 // Outline samples about as many per hypothesis as 1 pixel apart at 160 x 120.
 double SampleSpacingForWidth(int width_px) { return std::max(1.0, width_px / 160.0); }
@@ -30,19 +27,20 @@ ParticleFilterOptions TrackMethodOptions::DefaultGplvmPfOptions() {
 }
 
 bool TrackMethodOptions::Check(std::string* error) const {
+  const CheckFailure fail(error, "track: ");
   if (!mht.Check(error) || !redetection.Check(error)) return false;
   // Pose dims are only known with the model; the diffusion is filled in then.
   if (pf.particles < 1 || gplvm_pf.particles < 1) {
-    return Fail(error, "track: particles must be >= 1");
+    return fail("particles must be >= 1");
   }
   if (!(pf.temperature > 0) || !(gplvm_pf.temperature > 0)) {
-    return Fail(error, "track: particle filter temperatures must be > 0");
+    return fail("particle filter temperatures must be > 0");
   }
   if (apf.layers < 1 || apf.particles < 2 || !(apf.survival_rate > 0 && apf.survival_rate < 1)) {
-    return Fail(error, "track: apf needs layers >= 1, particles >= 2 and survival_rate in (0, 1)");
+    return fail("apf needs layers >= 1, particles >= 2 and survival_rate in (0, 1)");
   }
   if (!(joint_noise_scale >= 0) || !(latent_noise_scale >= 0)) {
-    return Fail(error, "track: noise scales must be >= 0");
+    return fail("noise scales must be >= 0");
   }
   return true;
 }
@@ -77,7 +75,7 @@ void TrackOptions::SetResolution(int width_px, int height_px) {
 bool TrackOptions::Check(std::string* error) const {
   if (!frame.Check(error) || !observation.Check(error) || !silhouette.Check(error)) return false;
   if (!methods.Check(error) || !init.Check(error) || !passes.Check(error)) return false;
-  if (max_frames < 0) return Fail(error, "track: max_frames must be >= 0");
+  if (max_frames < 0) return CheckFailure(error, "track: ")("max_frames must be >= 0");
   return true;
 }
 

@@ -30,8 +30,8 @@ class HypothesisCost {
   // Ground contact: from now on every decoded pose is lifted or lowered so
   // that the lowest point of its cylinders lies at `ground_y_mm` (world +Y
   // up); the state's pelvis height is then ignored. A walker always has a
-  // foot on the ground, while a monocular likelihood barely sees height
-  // and depth: without contact, tracks float with both feet 100-190 mm up.
+  // foot on the ground; a monocular likelihood barely sees height
+  // (docs/decisions/track_ground_contact.md).
   void SetGround(double ground_y_mm) { ground_y_mm_ = ground_y_mm; }
   // The lowest point of a posed body (world Y, mm): each cylinder's cap
   // circles' lowest points.

@@ -42,103 +42,65 @@
 namespace llctrack {
 
 struct MhtOptions {
-  // Number of modes kept (paper Sec. 4: 10).
-  int modes = 10;
-  // Seeds sampled around each predicted mode (Algorithm 2, step 1).
+  int modes = 10;  // modes kept, >= 1 (paper Sec. 4: 10)
+  // Seeds sampled around each predicted mode (Algorithm 2, step 1), >= 1.
   int seeds_per_mode = 16;
-  // Rounds of local search per mode after the seeds (step 2), each with
-  // `samples_per_round` proposals per mode around its `elites` best samples.
+  // Rounds of local search per mode after the seeds (step 2), >= 0, each
+  // with samples_per_round proposals per mode around its `elites` best.
   int search_rounds = 3;
   int samples_per_round = 8;
   int elites = 2;
-  // Seed spread in g: sd = seed_scale x the cluster's sd (cluster covariance
-  // scaled by seed_scale^2). Each search round multiplies every spread by
-  // search_shrink. 1: the paper draws the seeds "based on the covariance
-  // matrix of each cluster"; smaller spreads cannot cover one frame's latent
-  // step (about 0.35 latent units at 30 frames/s, a cluster's sd along the
-  // walk is 0.3-0.8), so modes stalled at cluster centres.
+  // Seed spread in g: sd = seed_scale x the cluster's sd (> 0; 1: "based on
+  // the covariance matrix of each cluster", Sec. 3.3). Each search round
+  // multiplies every spread by search_shrink, in (0, 1].
+  // Default: docs/decisions/track_mht_search.md.
   double seed_scale = 1.0;
   double search_shrink = 0.5;
-  // Spread of the seeds' pelvis (mm) and heading (rad) around the dynamics'
-  // sample, and the first search round's pelvis/heading spread. Monocular
-  // depth is barely seen by the likelihood, so a wide spread lets each
-  // mode's depth random-walk (20 mm gave 100+ mm depth errors within a
-  // clip); too narrow, and a pelvis that is off cannot be pulled back. Over
-  // CMU 39 clips 01/05/09 x 4 cameras (raster, 320 x 240, motion_gain 0.1):
-  // 10 mm 92.8 mm mean error, 15 mm 114.5, 20 mm 112.7 (seed 1).
+  // Spread of the seeds' pelvis (mm) and heading (rad) around the
+  // dynamics' sample, and of the first search round; >= 0.
+  // Default: docs/decisions/track_mht_search.md.
   double pelvis_sd_mm = 10.0;
   double heading_sd_rad = 0.02;
-  // Multiplies the global dynamics' noise when seeds sample it.
-  double dynamics_noise_scale = 1.0;
+  double dynamics_noise_scale = 1.0;  // x the global dynamics' noise in the seeds, >= 0
   // Cost -> likelihood: p ∝ exp(-cost / temperature) (track/sampling.h);
-  // in cost units.
+  // cost units, > 0.
   double temperature = 0.25;
   // Weight of the prediction prior p(X_t | Z_{t-1}) in each sample's score
-  // (Eq. 11): 1 scores samples by the posterior, 0 by the likelihood alone.
+  // (Eq. 11), >= 0: 1 scores by the posterior, 0 by the likelihood alone.
   double prior_weight = 1.0;
-  // The constant-velocity predictor carries this fraction of the last
-  // frame's latent displacement (Algorithm 2: constant velocity, 1). Less
-  // makes a mode lag the walk's fast latent motion.
+  // Fraction of the last frame's latent displacement the constant-velocity
+  // predictor carries, in [0, 1] (Algorithm 2: 1).
   double velocity_damping = 1.0;
-  // With a latent flow (track/latent_flow.h, learned from the training
-  // walks): a mode's predicted latent step is
-  //   (1 - flow_blend) x its measured velocity + flow_blend x the flow's step at its g,
-  // and a mode without a measured velocity (the initial one, a re-spawned
-  // one) starts with the flow's step. 0 is Algorithm 2's constant velocity,
-  // under which a mode starts at rest and, from its first measurement on,
-  // carries straight on where the walk's latent loop bends (the first
-  // measurement sent the initial mode backwards along the loop on 39_05
-  // cam0). Over CMU 39 clips 01/05/09 x 4 cameras, seeds 1-3 (36 runs):
-  // mean error 95.4 mm at 1 (16 runs below 80 mm), 105.8 mm at 0 (6 runs).
-  // Without a flow (priors fitted before it existed) the predictor is the
-  // constant velocity whatever flow_blend says.
+  // With a latent flow (track/latent_flow.h): a mode's predicted latent
+  // step is (1 - flow_blend) x its measured velocity + flow_blend x the
+  // flow's step at its g, in [0, 1]; an unmeasured mode starts with the
+  // flow's step. 0 (or no flow) is Algorithm 2's constant velocity.
+  // Default: docs/decisions/track_mht_search.md.
   double flow_blend = 1.0;
-  // The global motion after an update: this fraction of the measured motion
-  // (from the previous maximum to the new one), the rest the prediction, i.e.
-  // an exponential average of the measured velocity over about 1 / gain
-  // frames. 0 follows the learned AR(1) dynamics only, whose forward speed is
-  // the training subject's (CMU 07: 1,475 mm/s): a walker 6 % slower (CMU
-  // 39_09: 1,390 mm/s) then leaves the pelvis 200 mm behind after 3 s,
-  // along the viewing ray where the likelihood cannot pull it back. Larger
-  // gains feed the maximum's frame-to-frame jitter (the search spread) into
-  // the velocity and the depth drifts. Over CMU 39 clips 01/05/09 x 4
-  // cameras (raster, 320 x 240), mean error: gain 0.1 with pelvis_sd_mm 10
-  // 106 mm (seeds 1-3: 92.8, 111.9, 112.7); gain 0 with pelvis_sd_mm 5 124 mm
-  // (seeds 1-2); gain 0.1 / 0.3 with pelvis_sd_mm 5 114.7 / 125.5 (seed 1).
+  // The global motion after an update: motion_gain x the measured motion
+  // (previous maximum to new) + (1 - motion_gain) x the prediction, in
+  // [0, 1]; 0 follows the learned dynamics only.
+  // Default: docs/decisions/track_mht_search.md.
   double motion_gain = 0.1;
   // Two modes merge when their latent points are closer than merge_distance
-  // (Mahalanobis, in the heavier mode's cluster covariance) and their pelvis
-  // positions closer than merge_pelvis_mm.
+  // (Mahalanobis, in the heavier mode's cluster covariance) and their
+  // pelvis positions closer than merge_pelvis_mm; both >= 0.
   double merge_distance = 0.25;
   double merge_pelvis_mm = 40.0;
-  // Modes lighter than prune_ratio x the heaviest are dropped.
-  double prune_ratio = 1e-4;
-  // Prior weight of a newly spawned mode, as a fraction of 1 / modes.
-  double spawn_weight = 0.5;
+  double prune_ratio = 1e-4;  // modes lighter than this x the heaviest are dropped, [0, 1)
+  double spawn_weight = 0.5;  // a new mode's prior weight, x 1 / modes, in (0, 1]
   // Prior weights are mixed with the uniform distribution by this fraction
-  // before Eq. (11), so no surviving mode's prior is ever zero.
+  // before Eq. (11), in [0, 1), so no surviving mode's prior is ever zero.
   double weight_floor = 0.02;
-  // Floor of the variances of the local statistics.
-  double variance_floor = 1e-8;
+  double variance_floor = 1e-8;  // floor of the local statistics' variances, > 0
   // Floor of the eigenvalues of every cluster covariance used for seeding,
-  // the prediction prior and cluster membership (latent units^2; G has unit
-  // covariance over the training frames). LLC clusters are segments of the
-  // walk's latent loop: thin across it (down to sd 0.001 on CMU 07), so a
-  // mode whose prediction leaves the loop by a little could never be
-  // sampled back. 0.01 (sd 0.1) is a third of one frame's latent step at
-  // 30 frames/s (about 0.35 on CMU 07 and 39).
+  // the prediction prior and cluster membership, latent units^2 (G has unit
+  // covariance over the training frames), > 0.
+  // Default: docs/decisions/track_mht_search.md.
   double cluster_variance_floor = 0.01;
-  // The estimate's pelvis: the posterior mean of the modes' pelvis positions
-  // (weights as reported) instead of the heaviest mode's own; the pose and
-  // heading stay the heaviest mode's. Monocular depth leaves modes 100-250
-  // mm apart along the viewing ray with similar weights (the likelihood's
-  // depth minimum is itself 90 mm off on average where the person's shape
-  // differs from the cylinders; PERFORMANCE.md, "What limits depth"), and
-  // the mean minimises the expected squared error where the heaviest mode
-  // is a coin toss between them. Over CMU 39 clips 01/05/09 x
-  // 4 cameras, seeds 1-3 (36 runs): 73.3 mm mean error against 79.3 with
-  // the heaviest mode's pelvis (computed from the same runs' reported modes).
-  // FrameEstimate::cost stays the heaviest mode's (the maximum's cost).
+  // The estimate's pelvis: the modes' weighted mean instead of the heaviest
+  // mode's (pose, heading and FrameEstimate::cost stay the heaviest mode's).
+  // Default: docs/decisions/track_mht_search.md.
   bool mean_pelvis = true;
 
   bool Check(std::string* error) const;

@@ -46,11 +46,9 @@ class JointAngleDecoder : public PoseDecoder {
 class LlcDecoder : public PoseDecoder {
  public:
   // With `body` (built on the model's pose parameterisation; outliving the
-  // decoder), Encode fits g to the pose's 15 body markers (ProjectToLatent):
-  // Eq. (6) maps a pose of another subject than the training one by its
-  // posture rather than its gait phase, 56-58 mm off on the markers for CMU
-  // 39 against 31 mm by the fit (learn/latent_projection.h). Without a body,
-  // Encode is Eq. (6).
+  // decoder), Encode fits g to the pose's 15 body markers (ProjectToLatent,
+  // learn/latent_projection.h; why: docs/decisions/track_llc_encoding.md).
+  // Without a body, Encode is Eq. (6).
   explicit LlcDecoder(const LatentModel& model, const BodyModel* body = nullptr)
       : model_(model), body_(body) {}
   int coordinate_dims() const override { return model_.latent_dim(); }

@@ -16,15 +16,8 @@
 // by coordinate descent: each sweep tries every scale of the grid
 // [min_scale, max_scale] for one parameter at a time, all of them in one
 // likelihood batch, and keeps the best; a parameter moves only when that
-// lowers the cost. Deterministic.
-//
-// Measured on CMU 39 clips 01/05/09 x 4 synthetic cameras (320 x 240 raster,
-// the true pose of every 10th frame): the true pose's cost over the clip
-// fell from 1.05 to 0.86 on average, and the minimum of the cost along the
-// viewing ray moved from 48 to 30 mm from the true depth. The MHT's error
-// did not clearly follow (`llctrack track --calibrate-subject`, off by
-// default; see radius_margin and docs/PERFORMANCE.md): with its tracked, not
-// true, poses the depth error stays 50-60 mm along the viewing ray.
+// lowers the cost. Deterministic. Whether tracking uses it:
+// docs/decisions/track_subject_calibration.md.
 #pragma once
 
 #include <array>
@@ -45,14 +38,8 @@ struct SubjectCalibrationOptions {
   double scale_step = 0.025;
   int sweeps = 3;  // passes over the 8 parameters
   // Every fitted radius is multiplied by this after the fit (the head
-  // length is not). The fit is made at the true pose, while a tracker
-  // follows approximate poses (the latent model's floor on CMU 39 is 31 mm),
-  // whose cylinders a silhouette matches better a little wider than the
-  // person. MHT over CMU 39 clips 01/05/09 x 4 cameras x seeds 1-3 (36 runs):
-  // 1.0 69.6 mm, 1.05 69.7, 1.1 63.4, 1.15 66.7, 1.2 68.0; the default body
-  // (uncalibrated) x 1.1: 87.7 (x 1.0: 69.4). On the 10 other clips x 4
-  // cameras (seed 1), 1.1 gave 72.4 mm against 72.7 uncalibrated: the
-  // choice on three clips did not carry over beyond the seed-to-seed spread.
+  // length is not), > 0: the fit is made at the true pose, a tracker
+  // follows approximate ones. Default: docs/decisions/track_subject_calibration.md.
   double radius_margin = 1.1;
 
   bool Check(std::string* error) const;

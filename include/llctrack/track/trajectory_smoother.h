@@ -2,13 +2,11 @@
 // tracker has run (beyond the paper, whose trackers are online).
 //
 // Why. From one camera the pelvis's distance along the viewing ray is the
-// coordinate the silhouette barely shows: at 8 m and 320 x 240 a person's
-// height changes by one pixel per ~110 mm of depth, while the bearing (the
-// position across the ray) is seen to ~15 mm. A walker moves on a nearly
-// straight line at a nearly constant speed, so the bearings of all frames,
-// with a known first position (init.json), fix the line and with it the
-// depth of every frame; the per-frame depths, noisy and biased by how the
-// body model's outline differs from the person's, only steer it weakly.
+// coordinate the silhouette barely shows, while its bearing (the position
+// across the ray) is seen well. A walker moves on a nearly straight line at a
+// nearly constant speed, so the bearings of all frames, with a known first
+// position (init.json), fix the line and with it every frame's depth; the
+// per-frame depths only steer it weakly (docs/decisions/track_smoothing.md).
 //
 // Model. The horizontal pelvis position and velocity (x, z, v_x, v_z; world
 // mm and mm/s, y up) under white acceleration noise (a constant-velocity
@@ -19,8 +17,7 @@
 // each frame's result is the mean given every frame. The height (y) is left
 // as tracked: ground contact already ties it to the feet.
 //
-// Turns. A stiff constant-velocity model cuts corners (the chained long
-// walk turns 90 degrees in 0.4 s). After each pass, frames whose residual
+// Turns. A stiff constant-velocity model cuts corners. After each pass, frames whose residual
 // stays large mark a manoeuvre: over +-maneuver_window frames, the RMS of
 // the across-ray residuals (the well-seen coordinate) above
 // maneuver_threshold x across_ray_sd_mm, or that of the along-ray residuals
@@ -32,9 +29,8 @@
 // back, still to the right, keeps its across-ray velocity and reverses only
 // the along-ray one.
 //
-// Pace. Through a turn a walker changes direction, not speed: at the long
-// walk's corners its speed dips by 15 % at most while the along-ray
-// velocity reverses. The state carries the walk's pace (the speed it
+// Pace. Through a turn a walker changes direction, not speed, while the
+// along-ray velocity may reverse. The state carries the walk's pace (the speed it
 // keeps, a slow random walk), and every frame where the last solution
 // moves at least pace_min_speed_mm_s adds the pseudo-measurement "speed
 // along the last solution's direction of travel = pace" with sd
@@ -53,37 +49,28 @@ namespace llctrack {
 
 struct TrajectorySmootherOptions {
   // Measurement noise of a tracked pelvis along and across the horizontal
-  // viewing ray (mm). Along: the per-frame depth's spread within a track
-  // and its bias (PERFORMANCE.md: sd 49 mm, mean |error| 57 mm over the 52
-  // CMU 39 clip runs) are both treated as noise, so the smoother can average
-  // across a whole walk. Across: the MHT's error there, 15 mm. These and
-  // the acceleration were chosen over synthetic clips of CMU 07 and 39 and
-  // the chained long walk (PERFORMANCE.md, "Smoothing the trajectory").
+  // viewing ray, mm, > 0. Defaults: docs/decisions/track_smoothing.md.
   double along_ray_sd_mm = 200.0;
   double across_ray_sd_mm = 15.0;
-  // White acceleration noise of the walker's mean horizontal velocity
-  // (mm/s^2): how fast speed and direction may change. Gait's within-step
-  // speed swing (+-5 %) is left to the measurement noise.
+  // White acceleration noise of the walker's mean horizontal velocity,
+  // mm/s^2, > 0: how fast speed and direction may change.
   double acceleration_sd_mm_s2 = 100.0;
-  // Manoeuvre detection (see above). A walker turning at 1.4 m/s by 90
-  // degrees in 0.4 s accelerates at about 5,500 mm/s^2.
+  // Manoeuvre detection (see above): the windowed RMS of the across-ray
+  // residuals over maneuver_threshold x across_ray_sd_mm, or of the
+  // along-ray ones over maneuver_along_threshold x along_ray_sd_mm
+  // (infinity: off), over +-maneuver_window frames; the marked frames and
+  // +-maneuver_spread around them get maneuver_acceleration_sd_mm_s2; at
+  // most max_passes passes.
   double maneuver_threshold = 2.5;
-  // Along the ray: the tracked depth is noisy and biased, so this test only
-  // fires far above a straight walk's residuals (their largest windowed RMS
-  // over 124 synthetic clip runs, CMU 07 and two seeds of CMU 39, was 286
-  // mm, 1.4 along_ray_sd_mm). Infinity turns it off.
   double maneuver_along_threshold = 2.0;
   int maneuver_window = 5;
   int maneuver_spread = 10;
   double maneuver_acceleration_sd_mm_s2 = 3000.0;
   int max_passes = 4;
-  // Pace (see above): the sd of each frame's speed about the pace (a
-  // walker's mean speed swings little within a walk; at the corners it
-  // dipped 15 %), the pace's random-walk sd (mm/s per sqrt(s): 95 mm/s over
-  // 10 s), and the speed below which a frame has no direction. Chosen on
-  // the chained long walk and 124 synthetic clip runs (docs/PERFORMANCE.md,
-  // "Turns along the ray and the walker's pace"). An infinite speed_sd_mm_s
-  // turns the pace off.
+  // Pace (see above): the sd of each frame's speed about the pace, mm/s
+  // (infinity: the pace is off); the pace's random-walk sd, mm/s per
+  // sqrt(s); the speed below which a frame has no direction, mm/s; and the
+  // Gauss-Newton runs per pass. Defaults: docs/decisions/track_smoothing.md.
   double speed_sd_mm_s = 200.0;
   double pace_drift_mm_s = 30.0;
   double pace_min_speed_mm_s = 300.0;

@@ -1,0 +1,176 @@
+// TrackVideo on a tiny clip the test writes (CMU 39, one camera, 160 x 120,
+// 8 frames, tracked at 80 x 60) with a tiny model learned from CMU 07: every
+// frame tracked from the given pose and re-posed after the smoothing, the
+// progress reported, the same seed giving the same track, --no-smooth's
+// per-frame pelvis, the frame-0 search without a pose, and bad inputs as
+// errors.
+#include "llctrack/track/track_pipeline.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "llctrack/body/init_pose.h"
+#include "llctrack/body/subject.h"
+#include "llctrack/learn/model_file.h"
+#include "llctrack/mocap/asf_amc.h"
+#include "llctrack/synth/synthesize.h"
+#include "llctrack/util/error.h"
+#include "test_paths.h"
+
+namespace llctrack {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::AssetPath;
+using ::testing::HasSubstr;
+
+constexpr int kFrames = 8;
+
+struct Scene {
+  std::string clip;
+  TrackingModel model;
+  std::unique_ptr<BodyModel> body;
+  PoseState init;
+  VideoInput input;
+};
+
+const Scene& GetScene() {
+  static const testing::ProcessScratch scratch("llctrack_track_pipeline_test");
+  static const std::unique_ptr<Scene> scene = [] {
+    auto s = std::make_unique<Scene>();
+    s->clip = scratch.File("clip");
+    SynthOptions synth;
+    synth.max_frames = kFrames;
+    synth.rig.num_cameras = 1;
+    synth.rig.width = 160;
+    synth.rig.height = 120;
+    synth.seed = 5;
+    const Motion walk = ReadAsfAmc(AssetPath("cmu/amc/39/39_01.amc"));
+    SynthesizeClip(walk, synth, s->clip);
+    LearnTrackingModelOptions learn;
+    learn.learn.mfa.components = 2;
+    learn.learn.mfa.max_iterations = 20;
+    learn.gplvm = false;
+    LearnTrackingModelReport report;
+    const std::string model_path = scratch.File("model.json");
+    WriteModelFile(model_path,
+                   LearnTrackingModel({AssetPath("cmu/amc/07/07_01.amc")}, {}, learn, &report));
+    s->model = LoadTrackingModel(model_path, {});
+    s->body = std::make_unique<BodyModel>(walk.skeleton, s->model.pose,
+                                          ReadSubjectJson(s->clip + "/subject.json"));
+    s->init = ReadInitJson(s->clip + "/init.json", s->model.pose);
+    s->input.video_path = s->clip + "/cam0/video.mp4";
+    s->input.camera = ReadCameraYaml(s->clip + "/cam0/camera.yaml");
+    s->input.background_path = s->clip + "/cam0/background.png";
+    return s;
+  }();
+  return *scene;
+}
+
+TrackOptions SmallOptions() {
+  TrackOptions options;
+  options.SetResolution(80, 60);
+  return options;
+}
+
+TEST(TrackPipelineTest, TracksEveryFrameFromTheGivenPoseAndReposesAfterSmoothing) {
+  const Scene& scene = GetScene();
+  TrackOptions options = SmallOptions();
+  std::vector<std::pair<int, int>> progress;
+  options.progress = [&](const FrameResult& frame, int total) {
+    progress.emplace_back(frame.frame, total);
+  };
+  const TrackResult result = TrackVideo(options, scene.model, *scene.body, scene.input, scene.init);
+  EXPECT_EQ(result.method, "mht");
+  EXPECT_NEAR(result.fps, 30.0, 1e-6);
+  EXPECT_FALSE(result.init_search.has_value());
+  ASSERT_EQ(result.frames.size(), static_cast<size_t>(kFrames));
+  ASSERT_EQ(progress.size(), static_cast<size_t>(kFrames));
+  EXPECT_TRUE(result.frames[0].initial);
+  EXPECT_LT((result.frames[0].tracked_pelvis_mm - scene.init.pelvis_mm).norm(), 1e-6);
+  for (int f = 0; f < kFrames; ++f) {
+    const FrameResult& frame = result.frames[f];
+    EXPECT_EQ(frame.frame, f);
+    EXPECT_EQ(progress[f], std::make_pair(f, kFrames));
+    EXPECT_FALSE(frame.person_absent) << f;
+    EXPECT_EQ(f > 0, std::holds_alternative<MhtSummary>(frame.summary)) << f;
+    // The markers are the (smoothed) pose's.
+    Markers markers;
+    scene.body->Pose(frame.pose, nullptr, &markers);
+    const std::vector<Eigen::Vector3d> expected = markers.ToVector();
+    for (size_t m = 0; m < expected.size(); ++m) {
+      EXPECT_LT((frame.markers.ToVector()[m] - expected[m]).norm(), 1e-9) << f;
+    }
+  }
+  ASSERT_TRUE(result.smoothing.has_value());
+  EXPECT_GE(result.smoothing->passes, 1);
+  ASSERT_TRUE(result.heading_guide.has_value());  // considered: MHT, smoothed
+  EXPECT_EQ(result.heading_guide->triggered, result.heading_guide->guided_passes > 0);
+}
+
+TEST(TrackPipelineTest, TheSameSeedGivesTheSameTrackWithoutSmoothingThePelvisStays) {
+  const Scene& scene = GetScene();
+  TrackOptions options = SmallOptions();
+  options.passes.smooth_trajectory = false;
+  options.max_frames = 4;
+  auto run = [&](std::uint64_t seed) {
+    options.frame.seed = seed;
+    return TrackVideo(options, scene.model, *scene.body, scene.input, scene.init);
+  };
+  const TrackResult a = run(3), b = run(3), c = run(4);
+  ASSERT_EQ(a.frames.size(), 4u);
+  EXPECT_FALSE(a.smoothing.has_value());
+  EXPECT_FALSE(a.heading_guide.has_value());
+  bool differs = false;
+  for (int f = 0; f < 4; ++f) {
+    EXPECT_EQ(a.frames[f].markers.ToVector(), b.frames[f].markers.ToVector()) << f;
+    EXPECT_EQ(a.frames[f].pose.pelvis_mm, a.frames[f].tracked_pelvis_mm) << f;
+    differs = differs || a.frames[f].pose.pelvis_mm != c.frames[f].pose.pelvis_mm;
+  }
+  EXPECT_TRUE(differs) << "another seed, the same track";
+}
+
+TEST(TrackPipelineTest, WithoutAPoseTheFrameZeroSearchStartsTheTrack) {
+  const Scene& scene = GetScene();
+  TrackOptions options = SmallOptions();
+  options.method = TrackMethod::kParticleFilter;
+  options.methods.pf.particles = 50;
+  options.max_frames = 2;
+  const TrackResult result =
+      TrackVideo(options, scene.model, *scene.body, scene.input, std::nullopt);
+  ASSERT_TRUE(result.init_search.has_value());
+  const int clusters = static_cast<int>(scene.model.latent.clusters().size());
+  EXPECT_EQ(result.init_search->candidates, clusters * options.init.auto_init.headings);
+  EXPECT_EQ(static_cast<int>(result.init_search->refined_costs.size()),
+            options.init.auto_init.refine_rounds);
+  ASSERT_EQ(result.frames.size(), 2u);
+  EXPECT_TRUE(result.frames[0].initial);
+  EXPECT_TRUE(std::holds_alternative<ParticleStats>(result.frames[1].summary));
+  EXPECT_FALSE(result.heading_guide.has_value());  // not the MHT
+}
+
+TEST(TrackPipelineTest, BadInputsAreErrors) {
+  const Scene& scene = GetScene();
+  const TrackOptions options = SmallOptions();
+  VideoInput squashed = scene.input;
+  squashed.camera.width = 100;  // calibrated for a square image
+  squashed.camera.height = 100;
+  try {
+    TrackVideo(options, scene.model, *scene.body, squashed, scene.init);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("another aspect ratio"));
+  }
+  VideoInput missing = scene.input;
+  missing.background_path = scene.clip + "/no_background.png";
+  EXPECT_THROW(TrackVideo(options, scene.model, *scene.body, missing, scene.init), Error);
+  TrackOptions bad = options;
+  bad.max_frames = -1;
+  EXPECT_THROW(TrackVideo(bad, scene.model, *scene.body, scene.input, scene.init), Error);
+}
+
+}  // namespace
+}  // namespace llctrack
