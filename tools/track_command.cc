@@ -114,6 +114,7 @@ void RunTrack(const TrackArgs& args) {
   VideoInput input;
   input.video_path = args.video;
   input.camera = ReadCameraYaml(args.camera);
+  options.frame.ground_y_mm = HorizontalGroundY(input.camera, args.camera);
   input.background_path = args.background;
 
   const auto start = std::chrono::steady_clock::now();
@@ -163,6 +164,10 @@ void AddTrackCommand(CLI::App& app) {
                   "image of the empty scene; default: a background learned from the video");
   cmd->add_option("--seed", options->frame.seed, "random seed (default 1): same seed, same track");
   cmd->add_option("--frames", options->max_frames, "track only the first N frames");
+  cmd->add_option("--fps", options->fps,
+                  "the video's frame rate, frames/s, when the container's is wrong (default: "
+                  "the container's)")
+      ->check(CLI::Range(0.001, 1000.0));
   cmd->add_option_function<std::string>(
          "--resolution",
          [options](const std::string& text) {
@@ -193,8 +198,9 @@ void AddTrackCommand(CLI::App& app) {
                 "e.g. shoes on a grey floor");
   cmd->add_flag_callback(
       "--no-ground-contact", [options] { options->frame.ground_contact = false; },
-      "let hypotheses float: by default every pose stands on the ground of the initial pose "
-      "(its lowest point); use for stairs, slopes or running");
+      "let hypotheses float: by default every pose stands on the camera file's ground_plane, "
+      "or without one on the ground of the initial pose (its lowest point); use for stairs, "
+      "slopes or running");
   cmd->add_flag_callback(
       "--no-smooth", [options] { options->passes.smooth_trajectory = false; },
       "write the tracker's own per-frame pelvis: by default the pelvis trajectory is "

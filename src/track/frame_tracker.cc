@@ -26,6 +26,7 @@ bool FrameTrackerOptions::Check(std::string* error) const {
   if (!(max_foreground_fraction > min_person_area_fraction && max_foreground_fraction <= 1)) {
     return fail("max_foreground_fraction must be in (min_person_area_fraction, 1]");
   }
+  if (ground_y_mm && !std::isfinite(*ground_y_mm)) return fail("ground_y_mm must be finite");
   return true;
 }
 
@@ -57,7 +58,9 @@ void FrameTracker::Initialize(const PoseState& pose) {
     throw Error("track: the initial pose is malformed");
   }
   initial_state_ = cost_->ToTrackerState(pose);
-  if (options_.ground_contact) {
+  if (options_.ground_contact && options_.ground_y_mm) {
+    cost_->SetGround(*options_.ground_y_mm);
+  } else if (options_.ground_contact) {
     // The ground of the initial pose as the method represents it (its
     // coordinates decoded), not of `pose` itself: the pose model's
     // reconstruction moves the feet, which would otherwise lift every frame.

@@ -76,6 +76,8 @@ bool TrackOptions::Check(std::string* error) const {
   if (!frame.Check(error) || !observation.Check(error) || !silhouette.Check(error)) return false;
   if (!methods.Check(error) || !init.Check(error) || !passes.Check(error)) return false;
   if (max_frames < 0) return CheckFailure(error, "track: ")("max_frames must be >= 0");
+  if (!(fps >= 0.0 && fps <= 1000.0))
+    return CheckFailure(error, "track: ")("fps must be in [0, 1000]");
   return true;
 }
 

@@ -118,7 +118,7 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
                        const GuidedPass* guided) {
   const HeadingGuide* guide = guided ? &guided->guide : nullptr;
   cv::VideoCapture video = OpenVideo(input.video_path);
-  double fps = video.get(cv::CAP_PROP_FPS);
+  double fps = options.fps > 0 ? options.fps : video.get(cv::CAP_PROP_FPS);
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
   int total = static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT));
   if (options.max_frames > 0 && (total <= 0 || options.max_frames < total))
@@ -129,6 +129,7 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
   result.method = TrackMethodName(options.method);
   result.likelihood = options.frame.likelihood;
   result.fps = fps;
+  if (options.frame.ground_contact) result.calibrated_ground_y_mm = options.frame.ground_y_mm;
 
   cv::Mat frame_bgr;
   std::unique_ptr<FrameTracker> tracker;

@@ -112,6 +112,9 @@ nlohmann::json TrackJson(const TrackResult& result) {
   json["method"] = result.method;
   json["likelihood"] = result.likelihood;
   json["fps"] = result.fps;
+  if (result.calibrated_ground_y_mm) {
+    json["ground"] = {{"source", "camera"}, {"y_mm", *result.calibrated_ground_y_mm}};
+  }
   json["init"] = result.init_search ? "auto" : "file";
   if (result.init_search) {
     json["init_search"] = {{"candidates", result.init_search->candidates},

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -33,6 +34,10 @@ struct FrameTrackerOptions {
   // point (HypothesisCost::SetGround). Off for stairs, slopes or running.
   // Default: docs/decisions/track_ground_contact.md.
   bool ground_contact = true;
+  // The calibrated ground's height, world y, mm (camera.yaml's ground_plane,
+  // HorizontalGroundY): when set, with ground_contact, every hypothesis
+  // stands on it instead of on the initial pose's lowest point.
+  std::optional<double> ground_y_mm;
   // "Person absent": silhouette area < this fraction of the likelihood
   // image, in [0, 1).
   double min_person_area_fraction = 0.001;

@@ -41,9 +41,12 @@ struct FrameResult {
 };
 
 struct TrackResult {
-  std::string method;                             // TrackMethodName
-  std::string likelihood;                         // "raster" | "analytic"
-  double fps = 30.0;                              // the video's frame rate
+  std::string method;      // TrackMethodName
+  std::string likelihood;  // "raster" | "analytic"
+  double fps = 30.0;       // the video's frame rate
+  // The calibrated ground every hypothesis stood on (world y, mm), when the
+  // camera gave one and ground contact was on.
+  std::optional<double> calibrated_ground_y_mm;
   std::optional<AutoInitReport> init_search;      // when --init auto searched frame 0
   std::optional<SubjectCalibration> calibration;  // when the subject was measured
   // The silhouette placement's depth scale (PlacementDepthScale), or 1.
