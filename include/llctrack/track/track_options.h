@@ -82,8 +82,7 @@ struct TrackOptions {
   TrackPassOptions passes;
   int max_frames = 0;  // > 0: track only the first max_frames frames
   // > 0: the video's frame rate, frames/s, in (0, 1000], instead of the
-  // container's (which may be wrong: PETS 2009's files say 10, the camera ran
-  // at about 7). 0: the container's, or 30 when it has none.
+  // container's. 0: the container's, or 30 when it has none.
   double fps = 0.0;
 
   // Called after each frame with its result and the number of frames to track.
