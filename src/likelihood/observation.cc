@@ -34,8 +34,7 @@ cv::Mat UndistortedSilhouette(const cv::Mat& binary, const Camera& camera) {
 // through its middle, common at 2 x 2) on alternate pixels of a
 // checkerboard. Counting every half-covered pixel in grew the outline by an
 // eighth of a pixel per edge, and the true pose's depth minimum came out
-// 10-25 mm nearer than the truth (docs/PERFORMANCE.md, "The silhouette's
-// biases").
+// 10-25 mm nearer than the truth (docs/decisions/likelihood_half_covered_pixels.md).
 cv::Mat DownsampledSilhouette(const cv::Mat& frame_silhouette, const Camera& camera,
                               cv::Size size) {
   const cv::Mat binary = UndistortedSilhouette(frame_silhouette != 0, camera);  // 0/255

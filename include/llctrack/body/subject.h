@@ -59,9 +59,9 @@ std::vector<std::pair<std::string, double>> BoneLengthsMm(const Skeleton& skelet
 double RestStatureMm(const Skeleton& skeleton);
 
 // A subject for `skeleton` with default radii: fixed fractions of
-// RestStatureMm from average adult proportions (for a 1.52 m CMU skeleton,
-// i.e. a 1.75 m adult: torso 140/150 mm, thigh 84/58 mm, upper arm
-// 52/44 mm). Derived from the skeleton only. Feet included.
+// RestStatureMm from average adult proportions (the fractions are listed in
+// docs/formats/subject.md, "Defaults"; docs/decisions/body_default_radii.md).
+// Derived from the skeleton only. Feet included.
 Subject DefaultSubject(const Skeleton& skeleton);
 
 // JSON (docs/formats/subject.md). SubjectFromJson throws llctrack::Error

@@ -7,9 +7,9 @@
 // horizontal viewing ray towards the true pelvis ("along": depth, what one
 // camera sees worst; + means farther from the camera than the truth), the
 // horizontal direction across it, and the vertical (world +Y up, as
-// everywhere in llctrack). On CMU 39's synthetic clips the MHT's pose alone
-// is about 39 mm off while the depth along the ray errs by about 50 mm, with
-// a sign that depends on the camera: this report is how that was measured.
+// everywhere in llctrack). All distances in mm. What it shows on the
+// synthetic clips: docs/RESULTS.md (the "pose alone" and "along the viewing
+// ray" rows).
 #pragma once
 
 #include <Eigen/Core>

@@ -19,8 +19,7 @@
 // evaluation costs O(N M^2). The active points move with X. Tying them to
 // data matters: free inducing inputs let DTC drift them off the data, where
 // the fit stays good but Q underestimates K and the predictive variance at
-// the data becomes meaningless (we measured 0.04-0.19 at the training
-// points of a test curve, with a = 0.65 and w = 0.0003).
+// the data becomes meaningless (docs/decisions/learn_gplvm_active_set.md).
 //
 // Training minimises the negative log posterior of X and the log kernel
 // parameters (ln a, ln g, ln b, ln(w - w_floor)):
@@ -33,22 +32,19 @@
 // Scaling. By default scale = 1: every component of y is an angle in radians,
 // so squared errors are commensurate across components and the tracker's
 // error is measured in those units. Scaling each component to unit variance
-// would give a near-constant channel (on CMU subject 07's walks: root pitch
-// 1.9 deg s.d., upperback twist 0.8 deg) the same weight as the hip swing
-// (lfemur.rx, 24 deg), spending the latent space on their noise, and would
-// make the isotropic noise w mean very different angles per channel.
+// would give a near-constant channel the weight of the hip swing and make the
+// isotropic noise w mean different angles per channel
+// (docs/decisions/learn_gplvm_scaling.md).
 // GplvmOptions::scale_to_unit_variance turns it on for data whose components have
 // different units.
 //
 // Time. Rows are frames; sequence_lengths (TrainGplvm) says where one clip ends and the next
 // starts, so the latent dynamics statistics (LatentDynamics) never pair frames of different
-// clips. Displacements are per frame at the data's frame rate (30 fps for the trackers). The
+// clips. Displacements are per frame at the data's frame rate (for the trackers at 30 fps). The
 // GPLVM keeps dissimilar poses apart but not similar poses together (Lawrence &
-// Quinonero-Candela 2006): on CMU subject 07's walks the PCA start's smooth loop tears into
-// pieces as training goes on, the variance of the constant-velocity residual rising from 0.33 to
-// 1.3-1.7 x that of the displacement (2 would be a random walk).
-// GplvmOptions::back_constraint_width = 0.5 keeps it at 0.43 (tests/learn/gplvm_test.cc,
-// FitsCmuWalkingAndGeneralisesToAnotherClip).
+// Quinonero-Candela 2006): a walk's smooth latent loop can tear into pieces as training goes
+// on. GplvmOptions::back_constraint_width > 0 keeps it whole (tests/learn/gplvm_test.cc,
+// FitsCmuWalkingAndGeneralisesToAnotherClip; docs/decisions/learn_gplvm_back_constraints.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -72,9 +68,8 @@ struct GplvmOptions {
   // q, the latent dimension (Tian et al. 2005: 3).
   int latent_dim = 3;
   // M, the number of active (inducing) training frames of the DTC
-  // approximation (Eq. 2); at most the number of training frames. With 100,
-  // 2000 frames x 30 components train in 31 s of one core at 1000
-  // iterations (bench/gplvm_bench.cc; 200: 96 s).
+  // approximation (Eq. 2); in [1, training frames]. Training costs O(N M^2)
+  // per evaluation (docs/decisions/learn_gplvm_active_set.md).
   int active_set = 100;
   // L-BFGS iterations at most (Lawrence's GPLVM code runs 1000 by default).
   int iterations = 1000;
@@ -88,7 +83,7 @@ struct GplvmOptions {
   // scaled poses whose length scale is this fraction of the data's RMS
   // distance between two poses, sqrt(2 tr Cov(Y~)); similar poses then get
   // nearby latent points. The plain GPLVM tears a walk's latent trajectory
-  // into pieces (see "Time" above); costs N x N memory (32 MB at N = 2000).
+  // into pieces (see "Time" above); costs N x N memory (8 N^2 bytes).
   double back_constraint_width = 0;
 
   bool Check(std::string* error) const;

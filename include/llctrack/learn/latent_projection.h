@@ -8,11 +8,9 @@
 // model, which for a walk is the person's posture, not the gait phase: CMU
 // subject 39 carries its pelvis 9 degrees more pitched and its lower back 12
 // degrees less than subject 07, two offsets that cancel in the world but are
-// hundreds of noise standard deviations to the MFA. Its Eq. 6 round trip
-// misses the markers by 56-58 mm while some training pose's reconstruction
-// comes within 32 mm. Measuring the fit where it matters, on the body,
-// closes that gap (31 mm): this is what a tracker does when it scores a
-// latent point by the image of the posed body.
+// hundreds of noise standard deviations to the MFA. Measuring the fit where
+// it matters, on the body, is what a tracker does when it scores a latent
+// point by the image of the posed body (docs/decisions/learn_latent_projection.md).
 //
 // Method: Levenberg-Marquardt on g (d' unknowns, 3 x 15 marker residuals,
 // forward-difference Jacobian), started from the best of Eq. 6 and the

@@ -25,8 +25,8 @@ struct LearnOptions {
   // initialisation. Off by default: joint angles share one unit (radians),
   // and their raw distances weight a joint by how much it moves, which is
   // what the marker error sees, whereas unit variance inflates the jitter of
-  // nearly fixed joints to the size of the leg swing. Cross-validation on
-  // CMU 07 -> 39 agrees (docs/formats/model.md).
+  // nearly fixed joints to the size of the leg swing
+  // (docs/decisions/learn_no_standardization.md).
   bool standardize = false;
 
   bool Check(std::string* error) const;

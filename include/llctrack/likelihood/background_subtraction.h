@@ -41,10 +41,9 @@ struct SilhouetteOptions {
   // [shadow_min_brightness, shadow_max_brightness] and chromaticity
   // distortion |I - ratio*B| / |B| below shadow_max_chroma_distortion.
   // (MOG2: its own shadow detection.) Off by default: the rule cannot tell a
-  // shadow from the person's own dark, neutral parts, and took grey shoes on
-  // a grey floor and shaded hands before a dark wall for shadow, 7-9 % of the
-  // person on synthetic clips that have no shadow at all (docs/PERFORMANCE.md,
-  // "The silhouette's biases"). Turn it on for footage with cast shadows.
+  // shadow from the person's own dark, neutral parts
+  // (docs/decisions/likelihood_shadow_suppression.md). On for footage with
+  // cast shadows.
   bool suppress_shadows = false;
   double shadow_min_brightness = 0.5;
   double shadow_max_brightness = 0.95;
@@ -57,10 +56,9 @@ struct SilhouetteOptions {
   double mog2_variance_threshold = 16.0;
   double mog2_background_ratio = 0.75;
   // Morphological clean-up: opening then closing with a disc of this radius
-  // (frame pixels; 0 disables). The opening removes what is narrower than
-  // the disc: radius 1 clears one- and two-pixel speckle and keeps a forearm
-  // 3-6 pixels wide (a person at 7-8 m in a 640 x 480 frame), which radius 2
-  // eroded.
+  // (frame pixels, >= 0; 0 disables). The opening removes what is narrower
+  // than the disc: radius 1 clears one- and two-pixel speckle and keeps a
+  // far person's forearms (docs/decisions/likelihood_morphology_radius.md).
   int morphology_radius_px = 1;
   // Connected components (8-connected): keep at most max_components, largest
   // first, each at least min_component_fraction of the largest one and at

@@ -48,8 +48,8 @@ struct CylinderOutline {
 inline constexpr double kMinDepthMm = 10.0;
 
 // cap_circle_samples >= 8 points per cap circle (the polygon is inscribed in
-// the true ellipse: its chords deviate by r (1 - cos(pi / n)), 0.9 % of the
-// radius at n = 24).
+// the true ellipse: its chords deviate by r (1 - cos(pi / n)), 0.009 r at
+// n = 24).
 CylinderOutline ProjectCylinderOutline(const TaperedCylinder& cylinder, const Camera& camera,
                                        int cap_circle_samples);
 

@@ -14,8 +14,8 @@
 //  * ColumnDistanceField: only the vertical pass, over a small tile, plus exact
 //    point queries that finish the second pass at the queried points alone.
 //    Used per hypothesis for the observed-to-model chamfer term, where only the
-//    few hundred observed edge pixels need a distance (see docs/PERFORMANCE.md
-//    for why this beats a full transform per tile).
+//    few hundred observed edge pixels need a distance
+//    (docs/decisions/likelihood_column_distance_field.md).
 // BruteForceDistanceTransform is the O(pixels x features) reference for tests.
 #pragma once
 

@@ -66,11 +66,10 @@ struct LikelihoodOptions {
   // read-back). A batch is split into about 4 passes (at least 16 tiles
   // each) so that the CPU stages of one pass overlap the drawing of the next.
   int max_tiles_per_pass = 256;
-  // Raster path: facets around each cylinder (render/renderer.h). llvmpipe's
-  // time is about proportional to it. With the renderer's perimeter matching
-  // the drawn half-width lies between (pi/n)/tan(pi/n) and (pi/n)/sin(pi/n)
-  // times the radius: -5.2 .. +2.6 % at n = 8 (-0.3 .. +0.1 px for a torso
-  // of radius 5 px at 160x120), -2.3 .. +1.2 % at 12, -9.3 .. +4.7 % at 6.
+  // Raster path: facets around each cylinder (render/renderer.h), [3, 256].
+  // llvmpipe's time is about proportional to it. With the renderer's
+  // perimeter matching the drawn half-width lies between (pi/n)/tan(pi/n) and
+  // (pi/n)/sin(pi/n) times the radius: 0.948 .. 1.026 at n = 8.
   int render_slices = 8;
   // Raster path: OpenGL contexts that draw a batch's tiles at once, each on
   // its own thread (llvmpipe does a draw's vertex work on the drawing

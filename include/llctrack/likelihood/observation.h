@@ -4,7 +4,8 @@
 // Everything lives at the likelihood resolution chosen by the caller (e.g. a
 // 640x480 frame scored at 160x120): the silhouette is area-averaged down and
 // re-thresholded at one half (pixels covered exactly half alternate on a
-// checkerboard, so the outline neither grows nor shrinks), and `camera` is
+// checkerboard, so the outline neither grows nor shrinks;
+// docs/decisions/likelihood_half_covered_pixels.md), and `camera` is
 // the frame's calibration scaled to that size, so a model projected through
 // it lands on the same pixels.
 // Lens distortion is removed here, once: a distorted frame's silhouette is

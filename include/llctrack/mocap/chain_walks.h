@@ -1,6 +1,6 @@
 // Long walks from short clips: chaining mocap clips of one subject into one
-// continuous walk that stays inside a bounded square area (a CMU walk is only
-// 3-4 s, while the paper tracks 400+ frames; `llctrack synth --concat`,
+// continuous walk that stays inside a bounded square area (a CMU walk lasts a
+// few seconds, while the paper tracks 400+ frames; `llctrack synth --concat`,
 // `llctrack experiment --long`).
 //
 // How clips are joined. Every clip is first resampled to ChainOptions::fps

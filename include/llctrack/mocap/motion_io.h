@@ -17,7 +17,7 @@ struct MotionReadOptions {
   double target_fps = 0;
 };
 
-// Reads a .bvh (ReadBvh) or .amc (ReadAsfAmc, 120 fps) file, chosen by the
+// Reads a .bvh (ReadBvh) or .amc (ReadAsfAmc, at 120 fps) file, chosen by the
 // extension (case-insensitive), then resamples when options.target_fps > 0.
 // Throws llctrack::Error for other extensions or malformed files.
 Motion ReadMotionFile(const std::string& path, const MotionReadOptions& options = {});

@@ -68,7 +68,7 @@ class GlContext {
 // that draw many small tiles from several threads at once (the raster
 // likelihood with render_threads > 1): there llvmpipe's pool only adds hand-
 // offs between threads, while a large frame (the synthetic videos) gains from
-// it. Measured in docs/PERFORMANCE.md ("Drawing on two threads").
+// it (docs/decisions/render_llvmpipe_threads.md).
 void PreferRasterizingOnDrawingThreads();
 
 // GLSL source of shaders/<file_name> (e.g. "cylinder_labels.vert.glsl"):

@@ -130,8 +130,8 @@ class ClipRenderer {
   std::unique_ptr<Impl> impl_;
 };
 
-// A whole clip in memory (for experiments and tests; a 100-frame, 4-camera
-// 640x480 clip takes about 370 MB).
+// A whole clip in memory (for experiments and tests): about 3 bytes per pixel
+// of every frame of every camera.
 struct SynthClip {
   SynthScene scene;
   std::vector<cv::Mat> backgrounds;          // per camera, CV_8UC3

@@ -54,7 +54,8 @@ class Axes {
   void SetTitle(std::string title) { title_ = std::move(title); }
   void SetXLabel(std::string label) { x_label_ = std::move(label); }
   void SetYLabel(std::string label) { y_label_ = std::move(label); }
-  // Fixed limits (low < high); otherwise they cover all data with a 4% margin.
+  // Fixed limits (low < high); otherwise they cover all data plus a margin of
+  // 0.04 times their range on each side.
   void SetXLimits(double low, double high);
   void SetYLimits(double low, double high);
   // One data unit is as long on screen in x as in y (for geometric data such
