@@ -30,22 +30,27 @@ MAX_FIELDS = 30
 
 # --- rule 3: measurements in comments -------------------------------------------------
 
-NUMBER = r"(?:\+-|±|[-+])?\d+(?:\.\d+)?"
+NUMBER = r"(?:\+-|±|[-+])?(?:\d{1,3}(?:,\d{3})+|\d+)(?:\.\d+)?"
 UNIT = (r"(?:mm/s\^2|mm/s|mm|%|ms|us|µs|frames/s|frames per second|fps|px|pixels?|hyp/s|"
         r"hypotheses/s|KB|MB|GB|s)")
 # A number directly followed by one of the units above (a unit that ends in a letter must
 # end the word: "10 mm" and "10 mm/s" match, "3 mmode" does not).
-NUMBER_UNIT = re.compile(r"(?<![\w.])(" + NUMBER + r")\s*" + UNIT + r"(?![\w^])")
+NUMBER_UNIT = re.compile(r"(?<![\w.])(?<!\d,)(" + NUMBER + r")\+?\s*" + UNIT + r"(?![\w^])")
+# One significant digit ("1", "30", "0.5", "100"): how a chosen bound or value reads. A figure
+# read off a run rarely is ("68.9", "31", "370"); round values pass without a lead.
+ROUND = re.compile(r"^[-+]?0*(?:\.0*)?[1-9]0*(?:\.0*)?$")
 # What may stand right before a number in a contract: an option's value or bound.
 CONTRACT_LEAD = re.compile(
     r"(?:=|<|>|<=|>=|≤|≥|\bdefaults?(?: to| is)?|\be\.g\.|\bi\.e\.|\bat most|\bat least|"
     r"\bup to|\bless than|\bmore than|\bbelow|\babove|\bwithin|\bevery|\bafter|\bplus|"
-    r"\bminus|\btimes|\bper|\ban|\bat|\bby|x)\s*$",
+    r"\bminus|\btimes|\bper|\ban|\bat|\bby|/|x)\s*$",
     re.IGNORECASE)
 NARRATIVE = [
     (re.compile(r"\b(?:fell|falls?|falling|rose|rises?|rising|dropped|drops?|grew|grows?|went|"
                 r"improved|worsened)\s+from\s+[-+]?\d", re.I), "fell/rose from"),
     (re.compile(r"\bwe (?:measured|found|tried)\b", re.I), "we measured"),
+    (re.compile(r"\b(?:gave|scored|measured)\s+(?:about\s+)?[-+]?\d", re.I),
+     "gave N"),
     (re.compile(NUMBER + r"\s*" + UNIT + r"?\s*(?:->|→)\s*" + NUMBER + r"\s*" + UNIT +
                 r"(?![\w^])"), "X -> Y"),
     (re.compile(NUMBER + r"\s*" + UNIT + r"\s*(?:->|→)\s*" + NUMBER), "X -> Y"),
@@ -103,7 +108,9 @@ def measurement_in(comment, before=""):
     unbracketed = BRACKETED.sub(lambda m: " " * len(m.group(0)), comment)
     for match in NUMBER_UNIT.finditer(unbracketed):
         lead = (before + " " if before else "") + unbracketed[:match.start()]
-        if match.group(1).startswith(("+-", "±")) or CONTRACT_LEAD.search(lead):
+        number = match.group(1)
+        if number.startswith(("+-", "±")) or ROUND.match(number.replace(",", "")) or \
+                CONTRACT_LEAD.search(lead):
             continue
         return "number with unit '%s'" % match.group(0).strip()
     return None
@@ -271,6 +278,8 @@ CONTRACTS = [
     "to at least this many frames at 30 fps; Eq. (8): Tr(L^T A L).",
     "When the pelvis travels less than 100 mm the direction is undefined.",
     "the same seed gives the same output; runs in parallel; 0: one per core.",
+    "floored (1 mm/s, 0.001 rad/s) so the model always predicts and diffuses.",
+    "its pelvis known to 1 mm; the spacing is width / 160 pixels, at least 1.",
 ]
 NARRATIVES = [
     "1 mode 68.9 mm mean error, 3 modes 73.3, 5 modes 75.4",
@@ -282,6 +291,8 @@ NARRATIVES = [
     "Over CMU 39 clips 01/05/09 x 4 cameras (36 runs): better",
     "2000 frames x 30 components train in 31 s of one core",
     "the variance rising from 0.33 to 1.3-1.7 x that of the displacement",
+    "depth random-walk (20 mm gave 100+ mm depth errors within a clip)",
+    "a walker 6-8 m away is only 35-60 pixels tall, and the cost 1,475 mm/s",
 ]
 
 
