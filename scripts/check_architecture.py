@@ -35,7 +35,8 @@ UNIT = (r"(?:mm/s\^2|mm/s|mm|%|ms|us|µs|frames/s|frames per second|fps|px|pixel
         r"hypotheses/s|KB|MB|GB|s)")
 # A number directly followed by one of the units above (a unit that ends in a letter must
 # end the word: "10 mm" and "10 mm/s" match, "3 mmode" does not).
-NUMBER_UNIT = re.compile(r"(?<![\w.])(?<!\d,)(" + NUMBER + r")\+?\s*" + UNIT + r"(?![\w^])")
+NUMBER_UNIT = re.compile(r"(?<![\w.])(?<!\d,)(?:" + NUMBER + r"\s*-\s*)?(" + NUMBER + r")\+?\s*" + UNIT +
+                         r"(?![\w^])")
 # One significant digit ("1", "30", "0.5", "100"): how a chosen bound or value reads. A figure
 # read off a run rarely is ("68.9", "31", "370"); round values pass without a lead.
 ROUND = re.compile(r"^[-+]?0*(?:\.0*)?[1-9]0*(?:\.0*)?$")
