@@ -1,5 +1,6 @@
 #include "llctrack/mocap/asf_amc.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -36,7 +37,10 @@ struct AsfBone {
   double length = 0;
   bool has_direction = false, has_length = false;
   Eigen::Matrix3d axis = Eigen::Matrix3d::Identity();
-  std::vector<ChannelType> channels;  // already in skeleton.h order
+  std::vector<ChannelType> channels;   // already in skeleton.h order
+  std::vector<ChannelType> file_dofs;  // the `dof` line's order
+  // `limits`: one (min max) pair per dof, file order, degrees.
+  std::vector<std::pair<double, double>> limits;
 };
 
 struct AsfRoot {
@@ -241,8 +245,17 @@ class AsfParser {
     }
     AsfBone& bone = file_.bones.back();
     const std::string_view key = tokens[0];
-    if (EqualsIgnoreCase(key, "end")) {
+    const bool continues_limits = in_limits_ && !key.empty() && key[0] == '(';
+    in_limits_ = false;
+    if (continues_limits || EqualsIgnoreCase(key, "limits")) {
+      ParseLimits(tokens, continues_limits ? 0 : 1, &bone);
+      in_limits_ = true;
+    } else if (EqualsIgnoreCase(key, "end")) {
       in_bone_ = false;
+      if (!bone.limits.empty() && bone.limits.size() != bone.file_dofs.size())
+        Fail("one (min max) limits pair per dof of bone '" + bone.name + "' (" +
+                 std::to_string(bone.file_dofs.size()) + ")",
+             std::to_string(bone.limits.size()));
       if (bone.name.empty())
         Fail("a 'name' in the bone that begins on line " + std::to_string(bone.line), "'end'");
       if (!bone.has_direction) Fail("a 'direction' in bone '" + bone.name + "'", "'end'");
@@ -265,7 +278,27 @@ class AsfParser {
                                      AxisOrder(tokens[4]));
     } else if (EqualsIgnoreCase(key, "dof")) {
       bone.channels = DofsToChannels(tokens, /*allow_translation=*/false);
-    }  // id, limits (and their continuation lines), bodymass, cofmass: unused.
+      bone.file_dofs = ReverseRotationOrder(bone.channels);
+    }  // id, bodymass, cofmass: unused.
+  }
+
+  // "(min max)" pairs from tokens[first...], e.g. "(-160.0" "20.0)": the
+  // parentheses may touch the numbers or stand alone.
+  void ParseLimits(const Tokens& tokens, size_t first, AsfBone* bone) const {
+    std::string text;
+    for (size_t i = first; i < tokens.size(); ++i) {
+      for (char c : tokens[i]) text += (c == '(' || c == ')') ? ' ' : c;
+      text += ' ';
+    }
+    const Tokens numbers = SplitTokens(text);
+    if (numbers.empty() || numbers.size() % 2 != 0)
+      Fail("'limits' as (min max) pairs", std::to_string(numbers.size()) + " number(s)");
+    for (size_t i = 0; i < numbers.size(); i += 2) {
+      const double low = Number(numbers[i], "a limit") * file_.angle_to_deg;
+      const double high = Number(numbers[i + 1], "a limit") * file_.angle_to_deg;
+      if (!(low <= high)) Fail("a limit with min <= max", Quote(tokens[0]));
+      bone->limits.emplace_back(low, high);
+    }
   }
 
   void ParseHierarchyLine(const Tokens& tokens) {
@@ -292,6 +325,7 @@ class AsfParser {
   std::string section_;
   int line_ = 1;
   bool in_bone_ = false, in_block_ = false;
+  bool in_limits_ = false;  // the last bone line was `limits` or its continuation
 };
 
 // Builds the skeleton: joints depth first from the root along :hierarchy.
@@ -357,6 +391,13 @@ Skeleton BuildSkeleton(const AsfFile& asf, const std::string& path) {
     joint.offset_mm = pending.offset_mm;
     joint.axis_from_rest = bone.axis;
     joint.channels = bone.channels;
+    if (!bone.limits.empty()) {
+      for (ChannelType type : joint.channels) {
+        const size_t k =
+            std::find(bone.file_dofs.begin(), bone.file_dofs.end(), type) - bone.file_dofs.begin();
+        joint.limits.push_back({bone.limits[k].first, bone.limits[k].second});
+      }
+    }
     const Eigen::Vector3d bone_vector = bone.direction * bone.length * asf.length_unit_mm;
     if (children[pending.node].empty()) joint.end_site_mm = bone_vector;
     const int index = static_cast<int>(skeleton.joints.size());

@@ -89,6 +89,10 @@ void Skeleton::Validate(const std::string& source) const {
       ThrowFileError(source, "joint name '" + joints[i].name + "' appears twice");
     if (!joints[i].offset_mm.allFinite())
       ThrowFileError(source, "joint '" + joints[i].name + "' has a non-finite offset");
+    if (!joints[i].limits.empty() && joints[i].limits.size() != joints[i].channels.size())
+      ThrowFileError(source, "joint '" + joints[i].name + "' has " +
+                                 std::to_string(joints[i].limits.size()) + " limits for " +
+                                 std::to_string(joints[i].channels.size()) + " channels");
   }
 }
 

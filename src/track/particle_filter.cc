@@ -37,6 +37,24 @@ FrameEstimate EstimateFromParticles(const ParticleSet& particles, const Eigen::V
   return estimate;
 }
 
+// Pose rows of every column clamped into `limits` (none when unset).
+void ClampPoses(const PoseLimits& limits, Eigen::MatrixXd* states) {
+  if (limits.lower.size() == 0) return;
+  const Eigen::Index dims = limits.lower.size();
+  for (Eigen::Index i = 0; i < states->cols(); ++i) {
+    auto pose = states->col(i).segment(kStatePoseRow, dims);
+    pose = pose.cwiseMax(limits.lower).cwiseMin(limits.upper);
+  }
+}
+
+// `options` after Check(pose_dims), for a constructor's initialiser list.
+template <typename Options>
+const Options& Checked(const Options& options, int pose_dims) {
+  std::string error;
+  if (!options.Check(pose_dims, &error)) throw Error(error);
+  return options;
+}
+
 }  // namespace
 
 bool ParticleDiffusion::Check(int pose_dims, std::string* error) const {
@@ -54,6 +72,17 @@ bool ParticleDiffusion::Check(int pose_dims, std::string* error) const {
                 "particle diffusion: pelvis_sd_mm, heading_sd_rad and "
                 "dynamics_noise_scale must be finite and >= 0");
   }
+  const PoseLimits& limits = pose_limits;
+  if (limits.lower.size() == 0 && limits.upper.size() == 0) return true;
+  if (limits.lower.size() != pose_dims || limits.upper.size() != pose_dims) {
+    return Fail(error, "particle diffusion: the joint limits have " +
+                           std::to_string(limits.lower.size()) + " and " +
+                           std::to_string(limits.upper.size()) + " values, the pose has " +
+                           std::to_string(pose_dims));
+  }
+  if (!(limits.lower.array() <= limits.upper.array()).all()) {
+    return Fail(error, "particle diffusion: a joint limit has lower > upper (or is NaN)");
+  }
   return true;
 }
 
@@ -68,6 +97,7 @@ void DiffuseParticles(const GlobalDynamics& dynamics, const ParticleDiffusion& d
   sd[kStateHeadingRow] = diffusion.heading_sd_rad;
   sd.tail(diffusion.pose_step_sd.size()) = diffusion.pose_step_sd;
   AddGaussianNoise(scale * sd, rng, &particles->states);
+  ClampPoses(diffusion.pose_limits, &particles->states);
 }
 
 Eigen::VectorXd WeightedMeanState(const ParticleSet& particles) {
@@ -105,38 +135,49 @@ bool ParticleFilterOptions::Check(int pose_dims, std::string* error) const {
   return diffusion.Check(pose_dims, error);
 }
 
-ParticleFilter::ParticleFilter(const ParticleFilterOptions& options, int pose_dims,
-                               GlobalDynamics dynamics)
-    : options_(options), pose_dims_(pose_dims), dynamics_(std::move(dynamics)) {
-  std::string error;
-  if (!options_.Check(pose_dims_, &error)) throw Error(error);
+ParticleFilterBase::ParticleFilterBase(int particles, const ParticleDiffusion& diffusion,
+                                       int pose_dims, GlobalDynamics dynamics)
+    : particle_count_(particles),
+      diffusion_(diffusion),
+      pose_dims_(pose_dims),
+      dynamics_(std::move(dynamics)) {
+  LLCTRACK_CHECK(particle_count_ >= 1);
 }
 
-void ParticleFilter::Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) {
+void ParticleFilterBase::Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) {
   LLCTRACK_CHECK(state.size() == StateDims(pose_dims_));
-  particles_ = StartingSet(state, options_.particles, dynamics_);
+  particles_ = StartingSet(state, particle_count_, dynamics_);
+  ClampPoses(diffusion_.pose_limits, &particles_.states);
 }
 
-FrameEstimate ParticleFilter::Update(const BatchCost& cost, std::mt19937_64& rng) {
+void ParticleFilterBase::ResampleAndDiffuse(std::mt19937_64& rng) {
   LLCTRACK_CHECK(particles_.size() > 0) << "Initialize() first";
-  particles_ = ResampleParticles(particles_, options_.particles, rng);
-  DiffuseParticles(dynamics_, options_.diffusion, 1.0, true, rng, &particles_);
-  const Eigen::VectorXd costs = EvaluateBatch(cost, particles_.states);
-  particles_.weights = NormalizeLogWeights(CostsToLogWeights(costs, options_.temperature));
-  return EstimateFromParticles(particles_, costs, cost, particles_.size());
+  particles_ = ResampleParticles(particles_, particle_count_, rng);
+  DiffuseParticles(dynamics_, diffusion_, 1.0, true, rng, &particles_);
 }
 
-FrameEstimate ParticleFilter::Predict(std::mt19937_64& rng) {
-  LLCTRACK_CHECK(particles_.size() > 0) << "Initialize() first";
-  // No measurement: the prediction step alone (resample, diffuse), leaving
-  // equal weights, so the cloud spreads as the uncertainty grows.
-  particles_ = ResampleParticles(particles_, options_.particles, rng);
-  DiffuseParticles(dynamics_, options_.diffusion, 1.0, true, rng, &particles_);
+FrameEstimate ParticleFilterBase::Predict(std::mt19937_64& rng) {
+  // No measurement: the prediction step alone, leaving equal weights, so the
+  // cloud spreads as the uncertainty grows.
+  ResampleAndDiffuse(rng);
   FrameEstimate estimate;
   estimate.state = WeightedMeanState(particles_);
   estimate.measured = false;
   estimate.summary = ParticleSummary(particles_, Eigen::VectorXd());
   return estimate;
+}
+
+ParticleFilter::ParticleFilter(const ParticleFilterOptions& options, int pose_dims,
+                               GlobalDynamics dynamics)
+    : ParticleFilterBase(Checked(options, pose_dims).particles, options.diffusion, pose_dims,
+                         std::move(dynamics)),
+      options_(options) {}
+
+FrameEstimate ParticleFilter::Update(const BatchCost& cost, std::mt19937_64& rng) {
+  ResampleAndDiffuse(rng);
+  const Eigen::VectorXd costs = EvaluateBatch(cost, particles_.states);
+  particles_.weights = NormalizeLogWeights(CostsToLogWeights(costs, options_.temperature));
+  return EstimateFromParticles(particles_, costs, cost, particles_.size());
 }
 
 bool AnnealedParticleFilterOptions::Check(int pose_dims, std::string* error) const {
@@ -183,21 +224,13 @@ double AnnealingExponent(const Eigen::VectorXd& costs, double survival_rate) {
 
 AnnealedParticleFilter::AnnealedParticleFilter(const AnnealedParticleFilterOptions& options,
                                                int pose_dims, GlobalDynamics dynamics)
-    : options_(options), pose_dims_(pose_dims), dynamics_(std::move(dynamics)) {
-  std::string error;
-  if (!options_.Check(pose_dims_, &error)) throw Error(error);
-}
-
-void AnnealedParticleFilter::Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) {
-  LLCTRACK_CHECK(state.size() == StateDims(pose_dims_));
-  particles_ = StartingSet(state, options_.particles, dynamics_);
-}
+    : ParticleFilterBase(Checked(options, pose_dims).particles, options.diffusion, pose_dims,
+                         std::move(dynamics)),
+      options_(options) {}
 
 FrameEstimate AnnealedParticleFilter::Update(const BatchCost& cost, std::mt19937_64& rng) {
-  LLCTRACK_CHECK(particles_.size() > 0) << "Initialize() first";
-  const int n = options_.particles;
-  particles_ = ResampleParticles(particles_, n, rng);
-  DiffuseParticles(dynamics_, options_.diffusion, 1.0, true, rng, &particles_);
+  const int n = particle_count();
+  ResampleAndDiffuse(rng);
   // Deutscher et al.: layer m's diffusion covariance is the product of the
   // survival rates so far times the base covariance, so its sd shrinks by
   // sqrt(survival_rate) per layer.
@@ -210,7 +243,7 @@ FrameEstimate AnnealedParticleFilter::Update(const BatchCost& cost, std::mt19937
     if (layer > 0) {
       particles_ = ResampleParticles(particles_, n, rng);
       scale *= shrink;
-      DiffuseParticles(dynamics_, options_.diffusion, scale, false, rng, &particles_);
+      DiffuseParticles(dynamics(), diffusion(), scale, false, rng, &particles_);
     }
     costs = EvaluateBatch(cost, particles_.states);
     evaluations += n;
@@ -220,17 +253,6 @@ FrameEstimate AnnealedParticleFilter::Update(const BatchCost& cost, std::mt19937
   }
   FrameEstimate estimate = EstimateFromParticles(particles_, costs, cost, evaluations);
   std::get<ParticleStats>(estimate.summary).annealing_exponents = std::move(exponents);
-  return estimate;
-}
-
-FrameEstimate AnnealedParticleFilter::Predict(std::mt19937_64& rng) {
-  LLCTRACK_CHECK(particles_.size() > 0) << "Initialize() first";
-  particles_ = ResampleParticles(particles_, options_.particles, rng);
-  DiffuseParticles(dynamics_, options_.diffusion, 1.0, true, rng, &particles_);
-  FrameEstimate estimate;
-  estimate.state = WeightedMeanState(particles_);
-  estimate.measured = false;
-  estimate.summary = ParticleSummary(particles_, Eigen::VectorXd());
   return estimate;
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "llctrack/util/error.h"
 #include "test_paths.h"
@@ -137,6 +138,69 @@ TEST(FindAsfForAmc, FindsTheSubjectSkeleton) {
 }
 
 // ---------------------------------------------------------------- errors
+
+// The limits of every bone of 39.asf, read from its text here by a parser of
+// its own (dof line, then the numbers of the limits line and its
+// continuations), must be the reader's limits of the channel of each dof.
+TEST(ReadAsf, KeepsTheLimitsOf39AsfPerChannel) {
+  const std::string path = AssetPath("cmu/amc/39/39.asf");
+  const Skeleton skeleton = ReadAsf(path);
+  std::ifstream in(path);
+  std::string line, bone;
+  std::vector<std::string> dofs;
+  std::vector<double> numbers;
+  bool in_limits = false;
+  int bones_checked = 0;
+  auto check_bone = [&] {
+    if (bone.empty() || numbers.empty()) return;
+    const int j = skeleton.JointIndex(bone);
+    ASSERT_GE(j, 0) << bone;
+    const Joint& joint = skeleton.joints[j];
+    ASSERT_EQ(numbers.size(), 2 * dofs.size()) << bone;
+    ASSERT_EQ(joint.limits.size(), joint.channels.size()) << bone;
+    for (size_t k = 0; k < dofs.size(); ++k) {
+      const ChannelType type = dofs[k] == "rx"   ? ChannelType::kXRotation
+                               : dofs[k] == "ry" ? ChannelType::kYRotation
+                                                 : ChannelType::kZRotation;
+      const size_t c =
+          std::find(joint.channels.begin(), joint.channels.end(), type) - joint.channels.begin();
+      ASSERT_LT(c, joint.channels.size()) << bone << " " << dofs[k];
+      EXPECT_EQ(joint.limits[c].min, numbers[2 * k]) << bone << " " << dofs[k];
+      EXPECT_EQ(joint.limits[c].max, numbers[2 * k + 1]) << bone << " " << dofs[k];
+    }
+    ++bones_checked;
+  };
+  while (std::getline(in, line)) {
+    std::string cleaned;
+    for (char c : line) cleaned += (c == '(' || c == ')') ? ' ' : c;
+    std::istringstream words(cleaned);
+    std::string key;
+    words >> key;
+    if (key == "begin") {
+      bone.clear(), dofs.clear(), numbers.clear();
+    } else if (key == "end") {
+      check_bone();
+      bone.clear();
+    }
+    const bool limits_line = key == "limits" || (in_limits && line.find('(') != std::string::npos);
+    in_limits = limits_line;
+    if (key == "name") words >> bone;
+    if (key == "dof")
+      for (std::string d; words >> d;) dofs.push_back(d);
+    if (limits_line) {
+      if (key != "limits") numbers.push_back(std::stod(key));
+      for (double v; words >> v;) numbers.push_back(v);
+    }
+  }
+  EXPECT_EQ(bones_checked, 28);  // every bone with dofs
+  // Spot values from the file: lfemur rx (-160 20), ry (-70 70), rz (-60 70).
+  const Joint& lfemur = skeleton.joints[skeleton.JointIndex("lfemur")];
+  ASSERT_EQ(lfemur.channels.front(), ChannelType::kZRotation);  // [Z, Y, X]
+  EXPECT_EQ(lfemur.limits[0].min, -60.0);
+  EXPECT_EQ(lfemur.limits[2].min, -160.0);
+  EXPECT_EQ(lfemur.limits[2].max, 20.0);
+  EXPECT_TRUE(skeleton.joints[0].limits.empty());  // the root states none
+}
 
 class AsfAmcErrors : public ::testing::Test {
  protected:
@@ -333,6 +397,65 @@ TEST_F(AsfAmcErrors, AmbiguousAsf) {
   }
   Write("05.asf", GoodAsf());
   EXPECT_EQ(ReadAsfAmc(amc).NumFrames(), 2);
+}
+
+TEST_F(AsfAmcErrors, LimitsOnePairPerDofInRadiansToo) {
+  const Skeleton tiny = ReadAsf(Write("tiny.asf", GoodAsf()));
+  const Joint& foot = tiny.joints[tiny.JointIndex("foot")];  // channels [Z, X]
+  ASSERT_EQ(foot.limits.size(), 2u);
+  EXPECT_EQ(foot.limits[0].min, -70.0);
+  EXPECT_EQ(foot.limits[1].max, 90.0);
+  std::string radians = GoodAsf();
+  radians.replace(radians.find("angle deg"), 9, "angle rad");
+  radians.replace(radians.find("(-10.0 170.0)"), 13, "( -1 2 )");
+  const Skeleton in_radians = ReadAsf(Write("rad.asf", radians));
+  const Joint& knee = in_radians.joints[in_radians.JointIndex("knee")];
+  EXPECT_NEAR(knee.limits[0].min, -180.0 / M_PI, 1e-12);
+  EXPECT_NEAR(knee.limits[0].max, 360.0 / M_PI, 1e-12);
+}
+
+TEST_F(AsfAmcErrors, LimitsThatDoNotFitTheDofs) {
+  std::string missing = GoodAsf();
+  missing.replace(missing.find("          (-70.0 20.0)\n"), 23, "");
+  ExpectAsfError(missing, "37", "one (min max) limits pair per dof of bone 'foot' (2), got 1");
+  std::string reversed = GoodAsf();
+  reversed.replace(reversed.find("(-10.0 170.0)"), 13, "(170.0 -10.0)");
+  ExpectAsfError(reversed, "27", "expected a limit with min <= max");
+  std::string odd = GoodAsf();
+  odd.replace(odd.find("(-10.0 170.0)"), 13, "(-10.0)");
+  ExpectAsfError(odd, "27", "expected 'limits' as (min max) pairs, got 1 number(s)");
+}
+
+TEST_F(AsfAmcErrors, WriteAsfReadsBackTheSameSkeleton) {
+  for (const char* subject : {"cmu/amc/07/07.asf", "cmu/amc/39/39.asf"}) {
+    const Skeleton original = ReadAsf(AssetPath(subject));
+    const std::string path = (dir_ / "written.asf").string();
+    WriteAsf(path, original);
+    const Skeleton back = ReadAsf(path);
+    EXPECT_EQ(back.name, original.name);
+    EXPECT_EQ(back.file_unit_mm, 1.0);
+    ASSERT_EQ(back.joints.size(), original.joints.size());
+    for (size_t j = 0; j < original.joints.size(); ++j) {
+      const Joint &a = original.joints[j], &b = back.joints[j];
+      EXPECT_EQ(b.name, a.name);
+      EXPECT_EQ(b.parent, a.parent) << a.name;
+      EXPECT_EQ(b.channels, a.channels) << a.name;
+      EXPECT_LT((b.offset_mm - a.offset_mm).norm(), 1e-9) << a.name;
+      EXPECT_LT((b.axis_from_rest - a.axis_from_rest).cwiseAbs().maxCoeff(), 1e-12) << a.name;
+      ASSERT_EQ(b.end_site_mm.has_value(), a.end_site_mm.has_value()) << a.name;
+      if (a.end_site_mm) {
+        EXPECT_LT((*b.end_site_mm - *a.end_site_mm).norm(), 1e-9) << a.name;
+      }
+      ASSERT_EQ(b.limits.size(), a.limits.size()) << a.name;
+      for (size_t c = 0; c < a.limits.size(); ++c) {
+        EXPECT_EQ(b.limits[c].min, a.limits[c].min) << a.name;
+        EXPECT_EQ(b.limits[c].max, a.limits[c].max) << a.name;
+      }
+    }
+  }
+  Skeleton shifted = ReadAsf(AssetPath("cmu/amc/39/39.asf"));
+  shifted.joints[1].offset_mm.x() += 5;  // a root child away from the root
+  EXPECT_THROW(WriteAsf((dir_ / "bad.asf").string(), shifted), Error);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "llctrack/util/error.h"
 #include "toy_problem.h"
@@ -144,6 +145,59 @@ TEST(ParticleFilterTest, PredictSpreadsWithoutScoring) {
   EXPECT_GT(std::get<ParticleStats>(held.summary).pelvis_sd_mm, sd_before);
 }
 
+// Every pose either filter scores (particles of every layer and the
+// estimate) lies within the joint limits, though the target swings beyond
+// them and the start state is outside; without limits the same run does
+// break them, so the check has teeth.
+TEST(ParticleFilterTest, NoSampledPoseBreaksAJointLimit) {
+  PoseLimits limits;
+  limits.lower = Eigen::VectorXd::Constant(kPoseDims, -0.2);
+  limits.upper = Eigen::VectorXd::Constant(kPoseDims, 0.25);
+  limits.lower[2] = -INFINITY;  // one coordinate unbounded below
+  for (bool limited : {true, false}) {
+    for (bool annealed : {false, true}) {
+      ToyProblem problem = SwingProblem(25);
+      ParticleDiffusion diffusion = ToyDiffusion();
+      if (limited) diffusion.pose_limits = limits;
+      std::unique_ptr<Tracker> filter;
+      if (annealed) {
+        AnnealedParticleFilterOptions options;
+        options.diffusion = diffusion;
+        filter = std::make_unique<AnnealedParticleFilter>(options, kPoseDims,
+                                                          testing::ToyWalkerDynamics(1.0 / 30));
+      } else {
+        ParticleFilterOptions options;
+        options.particles = 500;
+        options.diffusion = diffusion;
+        filter = std::make_unique<ParticleFilter>(options, kPoseDims,
+                                                  testing::ToyWalkerDynamics(1.0 / 30));
+      }
+      int outside = 0, scored = 0;
+      std::mt19937_64 rng(3);
+      Eigen::VectorXd start = problem.targets[0];
+      start.tail(kPoseDims).setConstant(0.6);
+      filter->Initialize(start, rng);
+      for (int f = 0; f < 25; ++f) {
+        const BatchCost inner = problem.CostAt(f);
+        const BatchCost checked = [&](const Eigen::MatrixXd& states) {
+          for (Eigen::Index i = 0; i < states.cols(); ++i, ++scored)
+            outside += limits.Contains(states.col(i).tail(kPoseDims)) ? 0 : 1;
+          return inner(states);
+        };
+        const FrameEstimate estimate =
+            f % 5 == 4 ? filter->Predict(rng) : filter->Update(checked, rng);
+        outside += limits.Contains(estimate.state.tail(kPoseDims)) ? 0 : 1;
+      }
+      EXPECT_GT(scored, 0);
+      if (limited) {
+        EXPECT_EQ(outside, 0) << "annealed " << annealed;
+      } else {
+        EXPECT_GT(outside, scored / 10) << "annealed " << annealed;
+      }
+    }
+  }
+}
+
 TEST(ParticleFilterTest, OptionErrors) {
   ParticleFilterOptions options;
   options.diffusion = ToyDiffusion();
@@ -154,6 +208,12 @@ TEST(ParticleFilterTest, OptionErrors) {
   apf.diffusion = ToyDiffusion();
   apf.survival_rate = 1.0;
   EXPECT_THROW(AnnealedParticleFilter(apf, kPoseDims, testing::ToyWalkerDynamics(0.04)), Error);
+  options.particles = 10;
+  options.diffusion.pose_limits.lower = Eigen::VectorXd::Zero(kPoseDims);
+  options.diffusion.pose_limits.upper = Eigen::VectorXd::Zero(kPoseDims - 1);
+  EXPECT_THROW(ParticleFilter(options, kPoseDims, testing::ToyWalkerDynamics(0.04)), Error);
+  options.diffusion.pose_limits.upper = Eigen::VectorXd::Constant(kPoseDims, -1.0);
+  EXPECT_THROW(ParticleFilter(options, kPoseDims, testing::ToyWalkerDynamics(0.04)), Error);
 }
 
 }  // namespace

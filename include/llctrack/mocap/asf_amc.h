@@ -47,6 +47,15 @@ Motion ReadAmc(const std::string& amc_path, const Skeleton& skeleton, double fps
 // ASF or no unambiguous one is found.
 Motion ReadAsfAmc(const std::string& amc_path, const std::string& asf_path = "");
 
+// Writes `skeleton` as an ASF that ReadAsf reads back as the same skeleton
+// (names, parents, offsets and end sites to rounding, channels, axes,
+// limits), in millimetres (`length 25.4`), atomically. Needs ASF's shape: the
+// root at the origin with no end site, only the root with translation
+// channels, the root's children starting at the root, and all children of a
+// joint starting at one point. Throws llctrack::Error otherwise or when the
+// file cannot be written.
+void WriteAsf(const std::string& path, const Skeleton& skeleton);
+
 // The ASF ReadAsfAmc would use for `amc_path` (the rule above).
 std::string FindAsfForAmc(const std::string& amc_path);
 

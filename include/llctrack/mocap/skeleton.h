@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,6 +35,13 @@ const char* BvhChannelName(ChannelType type);
 // 0, 1, 2 for X, Y, Z.
 int ChannelAxis(ChannelType type);
 
+// The allowed range of one channel's value: degrees for rotations, mm for
+// translations; min <= max, either may be infinite.
+struct ChannelRange {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+};
+
 struct Joint {
   std::string name;
   int parent = -1;  // index into Skeleton::joints; -1 for the root
@@ -42,6 +50,10 @@ struct Joint {
   std::vector<ChannelType> channels;
   // Bone end of a leaf joint (BVH "End Site"), relative to the joint.
   std::optional<Eigen::Vector3d> end_site_mm;
+  // Joint limits, parallel to `channels` (limits[i] bounds channels[i]), or
+  // empty when the file states none. ASF: the bone's `limits` (the reader
+  // reorders them with the dofs); BVH states none.
+  std::vector<ChannelRange> limits;
 };
 
 // Joints are stored parents first (joints[i].parent < i), root at index 0.

@@ -13,8 +13,9 @@
 //    `survival_rate`; between layers the particles are resampled and
 //    diffused with a spread that shrinks by sqrt(survival_rate) per layer.
 //
-// Both share track/sampling.h's resampling and noise and DiffuseParticles()
-// below for the prediction. Particles carry the global motion of
+// Both derive from ParticleFilterBase, which owns the particle set, the
+// starting set and the prediction step (track/sampling.h's resampling, then
+// DiffuseParticles() below); they differ only in Update. Particles carry the global motion of
 // track/global_dynamics.h as hidden per-particle state, so pelvis and heading
 // follow the learned linear dynamics. The estimate is the weighted mean.
 #pragma once
@@ -23,6 +24,7 @@
 #include <random>
 #include <string>
 
+#include "llctrack/body/pose_limits.h"
 #include "llctrack/track/global_dynamics.h"
 #include "llctrack/track/sampling.h"
 #include "llctrack/track/tracker.h"
@@ -42,6 +44,11 @@ struct ParticleDiffusion {
   double heading_sd_rad = 0.03;
   // Multiplies the global dynamics' own noise.
   double dynamics_noise_scale = 1.0;
+  // Joint limits of the pose coordinates (body/pose_limits.h), radians; both
+  // vectors empty for none. Every particle's pose is clamped into
+  // [lower, upper] at Initialize and after every diffusion, so no sampled
+  // pose breaks a limit, and nor does the weighted mean (the box is convex).
+  PoseLimits pose_limits;
 
   bool Check(int pose_dims, std::string* error) const;
 };
@@ -49,7 +56,8 @@ struct ParticleDiffusion {
 // One prediction step for every particle of *particles (motion rows = the 4
 // global-motion components): when `with_dynamics`, the global dynamics
 // (sampled, noise x dynamics_noise_scale); then the pose and the extra
-// pelvis/heading random walks, all sds multiplied by `scale`.
+// pelvis/heading random walks, all sds multiplied by `scale`; then the pose
+// rows are clamped into diffusion.pose_limits (when set).
 void DiffuseParticles(const GlobalDynamics& dynamics, const ParticleDiffusion& diffusion,
                       double scale, bool with_dynamics, std::mt19937_64& rng,
                       ParticleSet* particles);
@@ -71,24 +79,52 @@ struct ParticleFilterOptions {
   bool Check(int pose_dims, std::string* error) const;
 };
 
-class ParticleFilter : public Tracker {
+// What PF and APF share: the particle set, Initialize (every particle at the
+// given state, its pose clamped into the limits, the global motion at its
+// mean, equal weights) and the
+// prediction step (resample by weight to `particles`, then DiffuseParticles
+// with the dynamics at scale 1). Predict() is that step alone.
+class ParticleFilterBase : public Tracker {
+ public:
+  int pose_dims() const override { return pose_dims_; }
+  void Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) override;
+  FrameEstimate Predict(std::mt19937_64& rng) override;
+
+  const ParticleSet& particles() const { return particles_; }
+
+ protected:
+  // `diffusion` must pass Check(pose_dims) and `particles` be >= 1 (the
+  // derived constructors check their options first).
+  ParticleFilterBase(int particles, const ParticleDiffusion& diffusion, int pose_dims,
+                     GlobalDynamics dynamics);
+
+  // Resample to particle_count() by the current weights, then diffuse with
+  // the dynamics at scale 1. Requires Initialize().
+  void ResampleAndDiffuse(std::mt19937_64& rng);
+
+  int particle_count() const { return particle_count_; }
+  const ParticleDiffusion& diffusion() const { return diffusion_; }
+  const GlobalDynamics& dynamics() const { return dynamics_; }
+
+  ParticleSet particles_;
+
+ private:
+  int particle_count_;
+  ParticleDiffusion diffusion_;
+  int pose_dims_;
+  GlobalDynamics dynamics_;
+};
+
+class ParticleFilter : public ParticleFilterBase {
  public:
   // Throws llctrack::Error when the options fail Check().
   ParticleFilter(const ParticleFilterOptions& options, int pose_dims, GlobalDynamics dynamics);
 
   std::string method() const override { return options_.method; }
-  int pose_dims() const override { return pose_dims_; }
-  void Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) override;
   FrameEstimate Update(const BatchCost& cost, std::mt19937_64& rng) override;
-  FrameEstimate Predict(std::mt19937_64& rng) override;
-
-  const ParticleSet& particles() const { return particles_; }
 
  private:
   ParticleFilterOptions options_;
-  int pose_dims_;
-  GlobalDynamics dynamics_;
-  ParticleSet particles_;
 };
 
 struct AnnealedParticleFilterOptions {
@@ -108,24 +144,17 @@ struct AnnealedParticleFilterOptions {
 // give beta = 1 (any beta keeps every particle). survival_rate in (0, 1).
 double AnnealingExponent(const Eigen::VectorXd& costs, double survival_rate);
 
-class AnnealedParticleFilter : public Tracker {
+class AnnealedParticleFilter : public ParticleFilterBase {
  public:
+  // Throws llctrack::Error when the options fail Check().
   AnnealedParticleFilter(const AnnealedParticleFilterOptions& options, int pose_dims,
                          GlobalDynamics dynamics);
 
   std::string method() const override { return "apf"; }
-  int pose_dims() const override { return pose_dims_; }
-  void Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) override;
   FrameEstimate Update(const BatchCost& cost, std::mt19937_64& rng) override;
-  FrameEstimate Predict(std::mt19937_64& rng) override;
-
-  const ParticleSet& particles() const { return particles_; }
 
  private:
   AnnealedParticleFilterOptions options_;
-  int pose_dims_;
-  GlobalDynamics dynamics_;
-  ParticleSet particles_;
 };
 
 }  // namespace llctrack
