@@ -1,0 +1,105 @@
+#include "llctrack/track/body_estimation.h"
+
+#include <gtest/gtest.h>
+
+#include "likelihood/likelihood_test_scene.h"
+#include "llctrack/util/error.h"
+
+namespace llctrack {
+namespace {
+
+using testing::LikelihoodScene;
+
+constexpr int kFrame = 30;
+constexpr double kHeightMm = 1700.0;
+
+// A person `true_scale` times the nominal body of a 1.7 m person (bone
+// lengths and radii), rendered at 640 x 480 and seen at 320 x 240 at the
+// frame's true pose and pelvis.
+Observation PersonScaledBy(double true_scale, const PoseParameterization& pose_vector,
+                           const PoseState& pose) {
+  const LikelihoodScene& scene = LikelihoodScene::Get();
+  const BodyEstimate nominal = NominalBody(scene.motion.skeleton, kHeightMm);
+  const BodyModel truth(ScaledSkeleton(nominal.skeleton, true_scale), pose_vector,
+                        ScaledSubject(nominal.subject, nominal.skeleton, true_scale));
+  BodyGeometry geometry;
+  truth.Pose(pose, &geometry, nullptr);
+  const Camera camera = scene.CameraFor(kFrame);
+  GlContext context;
+  Renderer renderer(context);
+  const RenderedView view = renderer.Render(geometry, camera, camera.width, camera.height);
+  ObservationOptions options;
+  options.width = 320;
+  options.height = 240;
+  return MakeObservation(view.silhouette, camera, options);
+}
+
+TEST(BodyEstimation, NominalBodyHasTheRequestedStature) {
+  const Skeleton& skeleton = LikelihoodScene::Get().motion.skeleton;
+  for (double height : {1500.0, 1700.0, 1900.0}) {
+    const BodyEstimate nominal = NominalBody(skeleton, height);
+    EXPECT_NEAR(RestStatureMm(nominal.skeleton), kRestStaturePerHeight * height, 1e-6);
+    std::string why;
+    EXPECT_TRUE(nominal.subject.Matches(nominal.skeleton, &why)) << why;
+  }
+  EXPECT_THROW(NominalBody(skeleton, 100.0), Error);
+}
+
+TEST(BodyEstimation, AverageSkeletonHasTheMeanProportions) {
+  const Skeleton& a = LikelihoodScene::Get().motion.skeleton;
+  Skeleton b = ScaledSkeleton(a, 1.3);  // same proportions, another size
+  b.joints[5].offset_mm *= 1.1;         // one bone 10 % longer
+  const Skeleton mean = AverageSkeleton({a, b});
+  const double sa = RestStatureMm(a), sb = RestStatureMm(b);
+  const Eigen::Vector3d expected = 0.5 * (a.joints[5].offset_mm / sa + b.joints[5].offset_mm / sb);
+  EXPECT_LT((mean.joints[5].offset_mm - expected).norm(), 1e-12);
+  const Eigen::Vector3d other = 0.5 * (a.joints[9].offset_mm / sa + b.joints[9].offset_mm / sb);
+  EXPECT_LT((mean.joints[9].offset_mm - other).norm(), 1e-12);
+  Skeleton other_layout = a;
+  other_layout.joints.pop_back();
+  EXPECT_THROW(AverageSkeleton({a, other_layout}), Error);
+}
+
+// The synthetic check: a person 6 % larger or smaller than the nominal
+// 1.7 m body is measured as such, to within 2 %.
+TEST(BodyEstimation, RecoversAKnownScaleFromTheSilhouette) {
+  const LikelihoodScene& scene = LikelihoodScene::Get();
+  const PoseParameterization& pose_vector = scene.model->pose_parameterization();
+  const PoseState pose = pose_vector.FromChannels(scene.Channels(kFrame));
+  std::unique_ptr<Likelihood> likelihood = MakeLikelihood("raster", {});
+  BodyEstimationOptions options;
+  options.refine_radii = false;
+  for (double true_scale : {0.94, 1.06}) {
+    const Observation observation = PersonScaledBy(true_scale, pose_vector, pose);
+    const BodyEstimate estimate = EstimateBody(observation, scene.motion.skeleton, pose_vector,
+                                               pose, likelihood.get(), options);
+    EXPECT_NEAR(estimate.scale, true_scale, 0.02) << true_scale;
+    EXPECT_NEAR(estimate.height_mm / (kHeightMm * true_scale), 1.0, 0.02) << true_scale;
+    EXPECT_NEAR(RestStatureMm(estimate.skeleton), kRestStaturePerHeight * kHeightMm * true_scale,
+                0.02 * kRestStaturePerHeight * kHeightMm)
+        << true_scale;
+    EXPECT_LT(estimate.cost_scaled, estimate.cost_nominal);
+  }
+}
+
+TEST(BodyEstimation, RefiningTheRadiiNeverRaisesTheFitCost) {
+  const LikelihoodScene& scene = LikelihoodScene::Get();
+  const PoseParameterization& pose_vector = scene.model->pose_parameterization();
+  const PoseState pose = pose_vector.FromChannels(scene.Channels(kFrame));
+  std::unique_ptr<Likelihood> likelihood = MakeLikelihood("raster", {});
+  const Observation observation = PersonScaledBy(1.04, pose_vector, pose);
+  BodyEstimationOptions options;
+  options.radii.radius_margin = 1.0;  // the fit itself, without the margin
+  const BodyEstimate estimate = EstimateBody(observation, scene.motion.skeleton, pose_vector, pose,
+                                             likelihood.get(), options);
+  EXPECT_LE(estimate.cost_final, estimate.cost_scaled);
+  std::string why;
+  EXPECT_TRUE(estimate.subject.Matches(estimate.skeleton, &why)) << why;
+  options.person_height_mm = 3000;
+  EXPECT_THROW(EstimateBody(observation, scene.motion.skeleton, pose_vector, pose, likelihood.get(),
+                            options),
+               Error);
+}
+
+}  // namespace
+}  // namespace llctrack
