@@ -1,14 +1,18 @@
 // llctrack experiment: the paper's Fig. 4 comparison in one restartable
 // command (layout: include/llctrack/experiment/experiment.h, docs/EXPERIMENT.md).
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "commands.h"
+#include "llctrack/experiment/cross_subject.h"
 #include "llctrack/experiment/experiment.h"
 #include "llctrack/util/error.h"
+#include "llctrack/util/subprocess.h"
 
 namespace llctrack::tools {
 namespace {
@@ -27,9 +31,72 @@ struct ExperimentArgs {
   std::string methods = "mht,pf,apf,gplvm-pf";
   std::string out;
   bool no_smooth = false;
+  // --cross-subject and its options (experiment/cross_subject.h).
+  bool cross_subject = false, quick = false, known_body = false;
+  double person_height_mm = 1700;
+  std::string seeds;       // comma-separated; empty: 1,2,3 (quick: 1)
+  std::string learn_args;  // space-separated, passed to every learn
+  std::string command;
 };
 
+// This process's command line (/proc/self/cmdline), words joined by spaces,
+// the program as "llctrack".
+std::string CommandLine() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string line = "llctrack";
+  const size_t first = all.find('\0');
+  if (first == std::string::npos) return line;
+  for (char c : all.substr(first + 1)) line += c == '\0' ? ' ' : c;
+  while (!line.empty() && line.back() == ' ') line.pop_back();
+  return line;
+}
+
+std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
+  std::vector<std::uint64_t> seeds;
+  for (const std::string& part : SplitCommas(text)) {
+    try {
+      size_t used = 0;
+      const unsigned long long seed = std::stoull(part, &used);
+      if (used != part.size()) throw std::invalid_argument(part);
+      seeds.push_back(seed);
+    } catch (const std::exception&) {
+      throw Error("--seeds: expected comma-separated non-negative integers, got '" + text + "'");
+    }
+  }
+  return seeds;
+}
+
+void RunCrossSubjectCommand(ExperimentArgs& args) {
+  CrossSubjectOptions options;
+  options.clips = args.options.clips;
+  options.methods = SplitCommas(args.methods);
+  options.cameras = args.options.cameras;
+  options.frames = args.options.frames;
+  options.jobs = args.options.jobs;
+  options.likelihood = args.options.likelihood;
+  options.resolution = args.options.resolution;
+  options.known_body = args.known_body;
+  options.person_height_mm = args.person_height_mm;
+  if (args.quick) UseQuickSubset(&options);
+  if (!args.seeds.empty()) options.seeds = ParseSeeds(args.seeds);
+  std::istringstream words(args.learn_args);
+  for (std::string word; words >> word;) options.learn_args.push_back(word);
+  options.command = args.command;
+  options.provenance = ProvenanceJson(CurrentExecutable().string());
+  options.log = [](const std::string& line) {
+    std::fprintf(stderr, "experiment: %s\n", line.c_str());
+  };
+  const CrossSubjectResults results = RunCrossSubject(options, args.out);
+  WriteCrossSubjectReports(options, results, args.out);
+  std::printf("%s: %zu folds x seeds; results.json, summary.md\n", args.out.c_str(),
+              results.folds.size());
+}
+
 void RunExperimentCommand(ExperimentArgs& args) {
+  if (args.cross_subject) return RunCrossSubjectCommand(args);
+  if (args.quick || args.known_body || !args.seeds.empty() || !args.learn_args.empty())
+    throw Error("experiment: --quick, --known-body, --seeds and --learn-args need --cross-subject");
   args.options.methods = SplitCommas(args.methods);
   args.options.smooth = !args.no_smooth;
   args.options.log = [](const std::string& line) {
@@ -51,7 +118,9 @@ void AddExperimentCommand(CLI::App& app) {
       "Synthesise test clips, track every camera with every method, and compare (Fig. 4)");
   auto args = std::make_shared<ExperimentArgs>();
   ExperimentOptions& options = args->options;
-  cmd->add_option("--model", options.model, "model file from llctrack learn")->required();
+  cmd->add_option("--model", options.model,
+                  "model file from llctrack learn (not with --cross-subject, which learns one "
+                  "per person)");
   cmd->add_option("--mocap", options.clips, "test clips (.amc with .asf beside, or .bvh)")
       ->required();
   cmd->add_option("--methods", args->methods, "comma-separated (default mht,pf,apf,gplvm-pf)");
@@ -68,8 +137,27 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_flag("--no-smooth", args->no_smooth,
                 "track with --no-smooth: the trackers' own per-frame pelvis, without smoothing the "
                 "trajectory after tracking");
+  cmd->add_flag("--cross-subject", args->cross_subject,
+                "group the clips by person; track each person with a model learned from the "
+                "others (seeds 1,2,3)");
+  cmd->add_flag("--quick", args->quick,
+                "with --cross-subject: the development subset (3 clips per person, 2 cameras, "
+                "seed 1)");
+  cmd->add_flag("--known-body", args->known_body,
+                "with --cross-subject: track with the true skeleton and radii (default: the body "
+                "estimated from --person-height)");
+  cmd->add_option("--person-height", args->person_height_mm,
+                  "with --cross-subject: the height (mm) track's body estimate starts from "
+                  "(default 1700)");
+  cmd->add_option("--seeds", args->seeds, "with --cross-subject: comma-separated seeds");
+  cmd->add_option(
+      "--learn-args", args->learn_args,
+      "with --cross-subject: options for every learn, e.g. --learn-args=\"--factors 5\"");
   cmd->add_option("--out", args->out, "output folder; rerun to resume")->required();
-  cmd->callback([args] { RunExperimentCommand(*args); });
+  cmd->callback([args] {
+    args->command = CommandLine();
+    RunExperimentCommand(*args);
+  });
 }
 
 }  // namespace llctrack::tools

@@ -107,7 +107,10 @@ nlohmann::json ExperimentIdentity(const ExperimentOptions& options) {
 
 void CheckOrWriteIdentity(const ExperimentOptions& options, const fs::path& out) {
   const fs::path file = out / "experiment.json";
-  const nlohmann::json identity = ExperimentIdentity(options);
+  nlohmann::json identity = ExperimentIdentity(options);
+  // The body options only when not the defaults, so older folders resume.
+  if (!options.known_body) identity["known_body"] = false;
+  if (!options.extra_track_args.empty()) identity["extra_track_args"] = options.extra_track_args;
   if (fs::exists(file)) {
     const nlohmann::json previous = ReadJsonFile(file.string());
     for (const auto& [key, value] : identity.items()) {
@@ -233,6 +236,11 @@ class Experiment {
     if (!options_.resolution.empty())
       argv.insert(argv.end(), {"--resolution", options_.resolution});
     if (!options_.smooth) argv.push_back("--no-smooth");
+    if (!options_.known_body) {
+      const auto subject = std::find(argv.begin(), argv.end(), "--subject");
+      argv.erase(subject, subject + 2);
+    }
+    argv.insert(argv.end(), options_.extra_track_args.begin(), options_.extra_track_args.end());
     return argv;
   }
 

@@ -45,6 +45,12 @@ struct ExperimentOptions {
   // false: every run's track with --no-smooth (the trackers' own per-frame
   // pelvis, no trajectory smoothing after tracking).
   bool smooth = true;
+  // true: every track gets the clip's true body (--subject subject.json, the
+  // skeleton its manifest names); false: no --subject, so track estimates
+  // the body (extra_track_args then give --skeleton and --person-height).
+  bool known_body = true;
+  // Appended to every track command line.
+  std::vector<std::string> extra_track_args;
   std::string executable;  // the llctrack binary; empty: this process's
   // One line per started or finished run; may be empty.
   std::function<void(const std::string&)> log;

@@ -1,0 +1,228 @@
+#include "llctrack/experiment/cross_subject.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "llctrack/body/body_proportions.h"
+#include "llctrack/mocap/asf_amc.h"
+#include "llctrack/mocap/motion_io.h"
+#include "llctrack/util/error.h"
+#include "llctrack/util/json_io.h"
+#include "llctrack/util/signals.h"
+#include "llctrack/util/subprocess.h"
+
+namespace llctrack {
+namespace fs = std::filesystem;
+namespace {
+
+bool HasExtension(const std::string& path, const std::string& extension) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == extension;
+}
+
+// The options that decide a fold's results: a resumed fold must have the same.
+nlohmann::json FoldIdentity(const CrossSubjectOptions& options, const std::string& person,
+                            const std::vector<std::string>& training,
+                            const std::vector<std::string>& test) {
+  return {
+      {"person", person},
+      {"training_clips", training},
+      {"test_clips", test},
+      {"known_body", options.known_body},
+      {"person_height_mm", options.known_body ? 0.0 : options.person_height_mm},
+      {"learn_gplvm", std::count(options.methods.begin(), options.methods.end(), "gplvm-pf") > 0}};
+}
+
+void CheckOrWriteFold(const nlohmann::json& identity, const fs::path& dir) {
+  const fs::path file = dir / "fold.json";
+  if (fs::exists(file)) {
+    const nlohmann::json previous = ReadJsonFile(file.string());
+    for (const auto& [key, value] : identity.items()) {
+      if (previous.value(key, nlohmann::json()) != value) {
+        ThrowFileError(file.string(), "this fold was run with another '" + key +
+                                          "'; resume it with the same options or use another "
+                                          "--out");
+      }
+    }
+    return;
+  }
+  WriteJsonFile(file.string(), identity);
+}
+
+}  // namespace
+
+bool CrossSubjectOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error != nullptr) *error = "experiment --cross-subject: " + why;
+    return false;
+  };
+  if (clips.size() < 2) return fail("needs the clips of at least two persons");
+  if (methods.empty()) return fail("no methods given");
+  static const std::set<std::string> known = {"mht", "pf", "apf", "gplvm-pf"};
+  for (const std::string& method : methods)
+    if (!known.count(method)) return fail("unknown method '" + method + "'");
+  if (cameras < 1) return fail("cameras must be >= 1");
+  if (seeds.empty()) return fail("no seeds given");
+  if (clips_per_person < 0 || frames < 0 || jobs < 0)
+    return fail("clips per person, frames and jobs must be >= 0");
+  if (!known_body && !(person_height_mm >= 500 && person_height_mm <= 2500))
+    return fail("the person height must be in [500, 2500] mm");
+  return true;
+}
+
+void UseQuickSubset(CrossSubjectOptions* options) {
+  options->clips_per_person = 3;
+  options->cameras = 2;
+  options->seeds = {1};
+}
+
+std::string PersonOfClip(const std::string& clip) {
+  if (HasExtension(clip, ".amc")) return fs::path(FindAsfForAmc(clip)).stem().string();
+  const std::string stem = fs::path(clip).stem().string();
+  return stem.substr(0, stem.find('_'));
+}
+
+std::map<std::string, std::vector<std::string>> GroupClipsByPerson(
+    const std::vector<std::string>& clips, int clips_per_person) {
+  std::map<std::string, std::vector<std::string>> persons;
+  for (const std::string& clip : clips) persons[PersonOfClip(clip)].push_back(clip);
+  for (auto& [person, list] : persons) {
+    std::sort(list.begin(), list.end(), [](const std::string& a, const std::string& b) {
+      return fs::path(a).filename() < fs::path(b).filename();
+    });
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    if (clips_per_person > 0 && static_cast<int>(list.size()) > clips_per_person)
+      list.resize(clips_per_person);
+  }
+  return persons;
+}
+
+CrossSubjectResults RunCrossSubject(const CrossSubjectOptions& options,
+                                    const std::string& out_dir) {
+  std::string why;
+  if (!options.Check(&why)) throw Error(why);
+  for (const std::string& clip : options.clips)
+    if (!fs::exists(clip)) ThrowFileError(clip, "cannot open: no such file");
+  const auto persons = GroupClipsByPerson(options.clips, options.clips_per_person);
+  if (persons.size() < 2) {
+    throw Error("experiment --cross-subject: the clips are of one person ('" +
+                persons.begin()->first + "'); the protocol needs at least two");
+  }
+  const std::string executable =
+      options.executable.empty() ? CurrentExecutable().string() : options.executable;
+  const bool gplvm = std::count(options.methods.begin(), options.methods.end(), "gplvm-pf") > 0;
+
+  CrossSubjectResults results;
+  results.methods = options.methods;
+  for (const auto& [person, test_clips] : persons) {
+    std::vector<std::string> training_clips, training_persons;
+    for (const auto& [other, clips] : persons) {
+      if (other == person) continue;
+      training_persons.push_back(other);
+      training_clips.insert(training_clips.end(), clips.begin(), clips.end());
+    }
+    const fs::path dir = fs::path(out_dir) / "folds" / person;
+    fs::create_directories(dir);
+    CheckOrWriteFold(FoldIdentity(options, person, training_clips, test_clips), dir);
+
+    const fs::path model = dir / "model.json";
+    if (!fs::exists(model)) {
+      if (options.log) options.log("learn " + person + " (from the other persons' clips)");
+      std::vector<std::string> argv = {executable, "learn", "--out", model.string(), "--mocap"};
+      argv.insert(argv.end(), training_clips.begin(), training_clips.end());
+      if (!gplvm) argv.push_back("--no-gplvm");
+      argv.insert(argv.end(), options.learn_args.begin(), options.learn_args.end());
+      const ProcessResult learned = RunProcess(argv, dir / "learn.log");
+      ThrowIfStopRequested();
+      if (!learned.Succeeded()) {
+        ThrowFileError((dir / "learn.log").string(),
+                       "learn for fold '" + person + "' " + learned.Describe());
+      }
+    }
+    std::vector<std::string> track_args;
+    if (!options.known_body) {
+      const fs::path proportions = dir / "proportions.asf";
+      if (!fs::exists(proportions)) {
+        std::vector<Skeleton> references;
+        for (const std::string& other : training_persons)
+          references.push_back(ReadMotionFile(persons.at(other).front()).skeleton);
+        WriteAsf(proportions.string(), AverageSkeleton(references));
+      }
+      track_args = {"--skeleton", proportions.string(), "--person-height",
+                    std::to_string(options.person_height_mm)};
+    }
+    for (const std::uint64_t seed : options.seeds) {
+      ExperimentOptions experiment;
+      experiment.model = model.string();
+      experiment.clips = test_clips;
+      experiment.methods = options.methods;
+      experiment.cameras = options.cameras;
+      experiment.frames = options.frames;
+      experiment.seed = seed;
+      experiment.jobs = options.jobs;
+      experiment.likelihood = options.likelihood;
+      experiment.resolution = options.resolution;
+      experiment.executable = executable;
+      experiment.known_body = options.known_body;
+      experiment.extra_track_args = track_args;
+      experiment.log = options.log;
+      const std::string seed_dir = (dir / ("seed" + std::to_string(seed))).string();
+      CrossSubjectFold fold;
+      fold.person = person;
+      fold.training_persons = training_persons;
+      fold.seed = seed;
+      fold.results = RunExperiment(experiment, seed_dir);
+      WriteExperimentReports(fold.results, seed_dir);
+      results.folds.push_back(std::move(fold));
+    }
+  }
+  return results;
+}
+
+nlohmann::json ProvenanceJson(const std::string& executable) {
+  nlohmann::json json;
+  const fs::path scratch =
+      fs::temp_directory_path() / ("llctrack_provenance_" + std::to_string(::getpid()));
+  auto git = [&](const std::vector<std::string>& args) -> std::string {
+    std::vector<std::string> argv = {"/usr/bin/git", "-C",
+                                     fs::path(executable).parent_path().string()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    fs::remove(scratch);
+    try {
+      if (!fs::exists(argv[0]) || !RunProcess(argv, scratch).Succeeded()) return "";
+    } catch (const Error&) {
+      return "";
+    }
+    std::ifstream in(scratch);
+    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return all;
+  };
+  std::string commit = git({"rev-parse", "HEAD"});
+  commit = commit.substr(0, commit.find('\n'));
+  json["commit"] = commit.empty() ? "unknown" : commit;
+  json["dirty"] =
+      !commit.empty() && !git({"status", "--porcelain", "--untracked-files=no"}).empty();
+  fs::remove(scratch);
+  char host[256] = {};
+  gethostname(host, sizeof(host) - 1);
+  std::string cpu;
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  for (std::string line; std::getline(cpuinfo, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  json["machine"] = std::string(host) + (cpu.empty() ? "" : ", " + cpu);
+  json["cores"] = std::max(1u, std::thread::hardware_concurrency());
+  return json;
+}
+
+}  // namespace llctrack
