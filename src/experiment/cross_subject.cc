@@ -11,6 +11,7 @@
 #include "llctrack/body/body_proportions.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/motion_io.h"
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 #include "llctrack/util/signals.h"
@@ -59,10 +60,7 @@ void CheckOrWriteFold(const nlohmann::json& identity, const fs::path& dir) {
 }  // namespace
 
 bool CrossSubjectOptions::Check(std::string* error) const {
-  auto fail = [&](const std::string& why) {
-    if (error != nullptr) *error = "experiment --cross-subject: " + why;
-    return false;
-  };
+  const CheckFailure fail(error, "experiment --cross-subject: ");
   if (clips.size() < 2) return fail("needs the clips of at least two persons");
   if (methods.empty()) return fail("no methods given");
   static const std::set<std::string> known = {"mht", "pf", "apf", "gplvm-pf"};

@@ -3,15 +3,13 @@
 #include <cmath>
 #include <vector>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
 
 bool BodyEstimationOptions::Check(std::string* error) const {
-  auto fail = [error](const std::string& why) {
-    if (error != nullptr) *error = "body estimation: " + why;
-    return false;
-  };
+  const CheckFailure fail(error, "body estimation: ");
   if (!(person_height_mm >= 500 && person_height_mm <= 2500))
     return fail("person_height_mm must be in [500, 2500]");
   if (!(min_scale > 0.0 && min_scale <= 1.0)) return fail("min_scale must be in (0, 1]");
