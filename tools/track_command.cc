@@ -79,6 +79,9 @@ void PrintProgress(const FrameResult& frame, int total, double elapsed_s) {
                frame.cost, frame.person_absent ? "  (person absent)" : "");
 }
 
+void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingModel& model,
+                   const BodyModel& body, const std::optional<PoseState>& init);
+
 void RunTrack(const TrackArgs& args) {
   PreferRasterizingOnDrawingThreads();  // before the first GL context
   std::unique_ptr<tbb::global_control> threads;
@@ -98,19 +101,39 @@ void RunTrack(const TrackArgs& args) {
   if (!note.empty()) std::fprintf(stderr, "track: %s\n", note.c_str());
 
   // The subject first: a missing subject.json is reported as such, not as
-  // a skeleton that its (absent) folder's manifest does not name.
-  const Subject subject = ReadSubjectJson(args.subject);
+  // a skeleton that its (absent) folder's manifest does not name. Without
+  // --subject, the body is the nominal one of --person-height on the
+  // proportions of --skeleton, measured on frame 0 when init.json is given.
+  const bool estimated = args.subject.empty();
+  if (estimated && args.skeleton.empty()) {
+    throw Error(
+        "track: without --subject, --skeleton is needed (a skeleton of the model's layout whose "
+        "proportions the body estimate starts from, e.g. a training subject's .asf)");
+  }
+  if (estimated && options.init.calibrate_subject) {
+    throw Error("--calibrate-subject: needs --subject (without it the body is estimated)");
+  }
+  const Subject subject = estimated ? Subject() : ReadSubjectJson(args.subject);
   const Skeleton skeleton = ReadSubjectSkeleton(args);
   std::string why;
   if (!model.pose.Matches(skeleton, &why)) {
     throw Error(args.model +
                 ": the model's pose vector does not fit the subject's skeleton: " + why);
   }
-  const BodyModel body(skeleton, model.pose, subject);
+  const BodyEstimate nominal =
+      estimated ? NominalBody(skeleton, options.init.body_estimation.person_height_mm)
+                : BodyEstimate();
+  const BodyModel body(estimated ? nominal.skeleton : skeleton, model.pose,
+                       estimated ? nominal.subject : subject);
 
   std::optional<PoseState> init;
   if (args.init != "auto") init = ReadInitJson(args.init, model.pose);
+  options.init.estimate_body = estimated && init.has_value();
+  TrackWithBody(args, options, model, body, init);
+}
 
+void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingModel& model,
+                   const BodyModel& body, const std::optional<PoseState>& init) {
   VideoInput input;
   input.video_path = args.video;
   input.camera = ReadCameraYaml(args.camera);
@@ -149,8 +172,11 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--model", args->model, "model file from llctrack learn")->required();
   cmd->add_option("--video", args->video, "the video to track")->required();
   cmd->add_option("--camera", args->camera, "its calibration (camera.yaml)")->required();
-  cmd->add_option("--subject", args->subject, "the subject's body shape (subject.json)")
-      ->required();
+  cmd->add_option("--subject", args->subject,
+                  "the subject's body shape (subject.json); without it the body is estimated "
+                  "from --person-height and --skeleton's proportions, measured on frame 0");
+  cmd->add_option("--person-height", options->init.body_estimation.person_height_mm,
+                  "without --subject: the person's height, mm (default 1700)");
   cmd->add_option("--init", args->init, "the frame-0 pose (init.json), or 'auto' to search for it")
       ->required();
   cmd->add_option_function<std::string>(

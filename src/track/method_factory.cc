@@ -65,6 +65,7 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
       decoder = std::make_unique<JointAngleDecoder>(dims);
       ParticleFilterOptions pf = methods.pf;
       pf.diffusion.pose_step_sd = methods.joint_noise_scale * priors.pose_step_sd;
+      pf.diffusion.pose_limits = PoseLimitsFor(body.pose_parameterization(), body.skeleton());
       tracker = std::make_unique<ParticleFilter>(pf, dims, priors.dynamics);
       break;
     }
@@ -72,6 +73,7 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
       decoder = std::make_unique<JointAngleDecoder>(dims);
       AnnealedParticleFilterOptions apf = methods.apf;
       apf.diffusion.pose_step_sd = methods.joint_noise_scale * priors.pose_step_sd;
+      apf.diffusion.pose_limits = PoseLimitsFor(body.pose_parameterization(), body.skeleton());
       tracker = std::make_unique<AnnealedParticleFilter>(apf, dims, priors.dynamics);
       break;
     }

@@ -46,7 +46,11 @@ bool TrackMethodOptions::Check(std::string* error) const {
 }
 
 bool TrackInitOptions::Check(std::string* error) const {
-  return auto_init.Check(error) && calibration.Check(error);
+  if (calibrate_subject && estimate_body) {
+    if (error != nullptr) *error = "track: calibrate_subject and estimate_body exclude each other";
+    return false;
+  }
+  return auto_init.Check(error) && calibration.Check(error) && body_estimation.Check(error);
 }
 
 bool TrackPassOptions::Check(std::string* error) const {

@@ -72,6 +72,7 @@ std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const Track
   TrackResult& result = pass->result;
   if (guided && guided->previous.measured_body) {
     result.calibration = guided->previous.result.calibration;
+    result.body_estimate = guided->previous.result.body_estimate;
     pass->measured_body = guided->previous.measured_body;
   } else if (init && options.init.calibrate_subject) {
     const auto likelihood =
@@ -80,6 +81,13 @@ std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const Track
         CalibrateSubject(observation, body, *init, likelihood.get(), options.init.calibration);
     pass->measured_body.emplace(body.skeleton(), body.pose_parameterization(),
                                 result.calibration->subject);
+  } else if (init && options.init.estimate_body) {
+    const auto likelihood =
+        MakeLikelihood(options.frame.likelihood, options.frame.likelihood_options);
+    result.body_estimate = EstimateBody(observation, body.skeleton(), body.pose_parameterization(),
+                                        *init, likelihood.get(), options.init.body_estimation);
+    pass->measured_body.emplace(result.body_estimate->skeleton, body.pose_parameterization(),
+                                result.body_estimate->subject);
   }
   const BodyModel& tracked_body = pass->Body(body);
   MethodEngine method = MakeMethodEngine(options, model, tracked_body, 1.0 / result.fps);

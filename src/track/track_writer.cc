@@ -6,6 +6,7 @@
 #include <variant>
 #include <vector>
 
+#include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/bvh.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/json_io.h"
@@ -121,6 +122,7 @@ nlohmann::json TrackJson(const TrackResult& result) {
                            {"best_candidate_cost", result.init_search->best_candidate_cost},
                            {"refined_costs", result.init_search->refined_costs}};
   }
+  if (result.body_estimate) json["body_estimate"] = result.body_estimate->ToJson();
   if (result.calibration) {
     json["subject_calibration"] = result.calibration->ToJson();
     json["subject_calibration"]["placement_depth_scale"] = result.placement_depth_scale;
@@ -155,7 +157,7 @@ void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
   const std::filesystem::path folder = staged.path();
   WriteMarkerCsv((folder / "markers.csv").string(), TrackMarkers(result));
   Motion motion;
-  motion.skeleton = body.skeleton();
+  motion.skeleton = result.body_estimate ? result.body_estimate->skeleton : body.skeleton();
   motion.fps = result.fps;
   const PoseParameterization& pose = body.pose_parameterization();
   motion.frames.resize(static_cast<Eigen::Index>(result.frames.size()), pose.NumChannels());
@@ -168,6 +170,10 @@ void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
   WriteJsonFile((folder / "track.json").string(), TrackJson(result));
   if (result.calibration) {
     WriteSubjectJson((folder / "subject.json").string(), result.calibration->subject);
+  }
+  if (result.body_estimate) {
+    WriteSubjectJson((folder / "subject.json").string(), result.body_estimate->subject);
+    WriteAsf((folder / "skeleton.asf").string(), result.body_estimate->skeleton);
   }
   staged.Commit();
 }

@@ -122,11 +122,11 @@ struct TrackInputs {
   }
 
   std::string Args(const fs::path& out) const {
-    std::string args = "track --model " + model.string() + " --video " + video.string() +
-                       " --camera " + camera.string() + " --subject " + subject.string() +
-                       " --init " + init.string() + " --frames " + std::to_string(frames) +
-                       " --threads " + std::to_string(threads) + " --resolution " + resolution +
-                       " --out " + out.string();
+    std::string args =
+        "track --model " + model.string() + " --video " + video.string() + " --camera " +
+        camera.string() + (subject.empty() ? "" : " --subject " + subject.string()) + " --init " +
+        init.string() + " --frames " + std::to_string(frames) + " --threads " +
+        std::to_string(threads) + " --resolution " + resolution + " --out " + out.string();
     if (!background.empty()) args += " --background " + background.string();
     if (!skeleton.empty()) args += " --skeleton " + skeleton.string();
     return args + " " + extra;

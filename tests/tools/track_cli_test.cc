@@ -326,6 +326,40 @@ TEST_F(TrackCli, CalibrateSubjectMeasuresTheBodyOnFrameZero) {
       nlohmann::json::parse(ReadText(given / "track.json")).contains("subject_calibration"));
 }
 
+// Without --subject, the body is the nominal one of --person-height on
+// 07's proportions, measured on frame 0: track.json records the estimate,
+// OUT/skeleton.asf and OUT/subject.json hold it and agree, and poses.bvh is
+// on that skeleton.
+TEST_F(TrackCli, WithoutASubjectTheBodyIsEstimated) {
+  const fs::path model = LearnTinyModel();
+  TrackInputs inputs = TrackInputs::ForClip(model, clip_);
+  inputs.frames = kFrames;
+  inputs.subject.clear();
+  inputs.skeleton = AssetPath("cmu/amc/07/07.asf");
+  inputs.extra = "--method pf --person-height 1600";
+  const fs::path out = scratch_ / "estimated";
+  const CliResult run = RunCli(inputs.Args(out), scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
+  ASSERT_TRUE(track.contains("body_estimate"));
+  const double height = track["body_estimate"]["height_mm"].get<double>();
+  EXPECT_NEAR(height, 1600.0 * track["body_estimate"]["scale"].get<double>(), 1e-6);
+  EXPECT_GE(height, 0.8 * 1600.0);
+  EXPECT_LE(height, 1.2 * 1600.0);
+  EXPECT_LE(track["body_estimate"]["cost_scaled"].get<double>(),
+            track["body_estimate"]["cost_nominal"].get<double>());
+  const Skeleton estimated = ReadAsf((out / "skeleton.asf").string());
+  EXPECT_NEAR(RestStatureMm(estimated), 0.87 * height, 0.01 * height);
+  std::string why;
+  EXPECT_TRUE(ReadSubjectJson((out / "subject.json").string()).Matches(estimated, &why)) << why;
+  EXPECT_GT(MeanError(out), 0.0);
+
+  inputs.skeleton.clear();
+  const CliResult no_skeleton = RunCli(inputs.Args(scratch_ / "none"), scratch_);
+  EXPECT_EQ(no_skeleton.exit_code, 2);
+  EXPECT_NE(no_skeleton.err.find("--skeleton is needed"), std::string::npos) << no_skeleton.err;
+}
+
 // Measured: frame 0 of --init auto 500-570 mm from the truth on this clip
 // (seeds 1-3, at 80 x 60 and 160 x 120): the placement by the silhouette's
 // box puts the walker about 0.45 m too near the camera, and the pose is a

@@ -8,6 +8,7 @@
 #include "llctrack/likelihood/background_subtraction.h"
 #include "llctrack/likelihood/observation.h"
 #include "llctrack/track/auto_init.h"
+#include "llctrack/track/body_estimation.h"
 #include "llctrack/track/frame_tracker.h"
 #include "llctrack/track/heading_guide.h"
 #include "llctrack/track/mht.h"
@@ -49,6 +50,12 @@ struct TrackInitOptions {
   // searched initial pose. Default: docs/decisions/track_subject_calibration.md.
   bool calibrate_subject = false;
   SubjectCalibrationOptions calibration;
+  // With a given initial pose, for a body that is only the nominal body of
+  // a height (track without --subject, body/body_proportions.h): measure
+  // its scale and radii on frame 0 (track/body_estimation.h) and track with
+  // the estimate. Excludes calibrate_subject (the estimate measures the radii).
+  bool estimate_body = false;
+  BodyEstimationOptions body_estimation;
 
   bool Check(std::string* error) const;
 };

@@ -12,6 +12,7 @@
 #include "llctrack/body/markers.h"
 #include "llctrack/body/pose_vector.h"
 #include "llctrack/track/auto_init.h"
+#include "llctrack/track/body_estimation.h"
 #include "llctrack/track/heading_guide.h"
 #include "llctrack/track/subject_calibration.h"
 #include "llctrack/track/tracker_summary.h"
@@ -49,6 +50,7 @@ struct TrackResult {
   std::optional<double> calibrated_ground_y_mm;
   std::optional<AutoInitReport> init_search;      // when --init auto searched frame 0
   std::optional<SubjectCalibration> calibration;  // when the subject was measured
+  std::optional<BodyEstimate> body_estimate;      // when the body was estimated
   // The silhouette placement's depth scale (PlacementDepthScale), or 1.
   double placement_depth_scale = 1.0;
   // When the pelvis trajectory was smoothed: the smoother's options and its
