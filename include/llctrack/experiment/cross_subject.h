@@ -62,7 +62,8 @@ struct CrossSubjectOptions {
   bool Check(std::string* error) const;
 };
 
-// The quick development subset: 3 clips per person, 2 cameras, seed 1.
+// Sets the quick development subset of the protocol: clips_per_person = 3,
+// cameras = 2, seeds = {1}.
 void UseQuickSubset(CrossSubjectOptions* options);
 
 // The person a clip belongs to (see above). Throws llctrack::Error when an
