@@ -26,7 +26,7 @@ struct HeadingGuideOptions {
   // Travel measured between frames t -+ half_window, >= 1 (8: +-0.27 s at
   // 30 frames/s, half a gait cycle each way, cancelling the pelvis's sway).
   int half_window = 8;
-  double min_speed_mm_s = 300.0;  // slower travel gives no heading (a walk: 1,000-1,800 mm/s)
+  double min_speed_mm_s = 300.0;  // mm/s, >= 0: slower travel gives no heading
   int trigger_window = 10;        // frames, >= 1
   double trigger_deg = 20.0;      // degrees, >= 0
   // The prior's sd on a guided frame's heading (MhtTracker::HeadingPrior),
