@@ -5,6 +5,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <stdexcept>
 
 namespace llctrack::tools {
 
@@ -17,5 +18,16 @@ void AddOverlayCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
 void AddLikelihoodCompareCommand(CLI::App& app);
 void AddTrackCommand(CLI::App& app);
+
+// Thrown by a command whose work failed although its input was good (an
+// experiment with failed runs): main() prints the one line and exits 1.
+class CommandFailed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A command that draws a progress line ("\r..." without a newline) marks it
+// open, so that an error ends that line before its own.
+void SetProgressLineOpen(bool open);
 
 }  // namespace llctrack::tools

@@ -8,6 +8,7 @@
 #include "llctrack/eval/marker_error.h"
 #include "llctrack/eval/marker_table.h"
 #include "llctrack/util/json_io.h"
+#include "llctrack/util/output_guard.h"
 
 namespace llctrack::tools {
 
@@ -26,6 +27,10 @@ void AddEvalCommand(CLI::App& app) {
                   "along the viewing ray (depth), across it and vertically, and give the pose's "
                   "own error with the pelvis aligned (report: \"decomposition\")");
   cmd->callback([args] {
+    OutputGuard guard(
+        "eval",
+        {{"--truth", args->truth}, {"--estimate", args->estimate}, {"--camera", args->camera}});
+    guard.AddFile("--report", args->report);
     const MarkerTable truth = ReadMarkerCsv(args->truth);
     const MarkerTable estimate = ReadMarkerCsv(args->estimate);
     std::optional<Camera> camera;

@@ -9,9 +9,12 @@
 #include <vector>
 
 #include "commands.h"
+#include "flags.h"
+#include "guarded_inputs.h"
 #include "llctrack/experiment/cross_subject.h"
 #include "llctrack/experiment/experiment.h"
 #include "llctrack/util/error.h"
+#include "llctrack/util/output_guard.h"
 #include "llctrack/util/subprocess.h"
 
 namespace llctrack::tools {
@@ -99,6 +102,11 @@ void RunExperimentCommand(ExperimentArgs& args) {
     throw Error("experiment: --quick, --known-body, --seeds and --learn-args need --cross-subject");
   args.options.methods = SplitCommas(args.methods);
   args.options.smooth = !args.no_smooth;
+  std::vector<GuardedInput> inputs = {{"--model", args.options.model}};
+  for (const std::string& clip : args.options.clips) AddMocapInput("--mocap", clip, &inputs);
+  OutputGuard guard("experiment", inputs);
+  // experiment.json: folders of an llctrack from before the marker.
+  guard.AddFolder("--out", args.out, {"experiment.json"});
   args.options.log = [](const std::string& line) {
     std::fprintf(stderr, "experiment: %s\n", line.c_str());
   };
@@ -108,6 +116,11 @@ void RunExperimentCommand(ExperimentArgs& args) {
   for (const ExperimentRun& run : results.runs) failed += run.ok ? 0 : 1;
   std::printf("%s: %zu runs (%d failed); results.json, summary.md, error_vs_frame.png\n",
               args.out.c_str(), results.runs.size(), failed);
+  if (failed > 0) {
+    throw CommandFailed("experiment: " + std::to_string(failed) + " of " +
+                        std::to_string(results.runs.size()) + " runs failed (listed in " +
+                        args.out + "/summary.md; each run's log.txt says why)");
+  }
 }
 
 }  // namespace
@@ -124,14 +137,19 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option("--mocap", options.clips, "test clips (.amc with .asf beside, or .bvh)")
       ->required();
   cmd->add_option("--methods", args->methods, "comma-separated (default mht,pf,apf,gplvm-pf)");
-  cmd->add_option("--cameras", options.cameras, "synthetic cameras per clip (default 4)");
-  cmd->add_option("--frames", options.frames, "only the first N frames of each clip");
+  cmd->add_option("--cameras", options.cameras, "synthetic cameras per clip (default 4)")
+      ->check(InRange(1, kMaxExperimentCameras));
+  cmd->add_option("--frames", options.frames, "only the first N frames of each clip")
+      ->check(InRange(0, 1000000));
   cmd->add_option("--long", options.long_frames,
                   "add a chained walk of each subject's clips of at least N frames (e.g. 600)")
       ->expected(0, 1)
-      ->default_str("600");
-  cmd->add_option("--seed", options.seed, "seed of synth and track (default 1)");
-  cmd->add_option("--jobs", options.jobs, "runs in parallel (default: one per core)");
+      ->default_str("600")
+      ->check(InRange(0, 1000000));
+  cmd->add_option("--seed", options.seed, "seed of synth and track (default 1)")
+      ->check(SeedValue());
+  cmd->add_option("--jobs", options.jobs, "runs in parallel (default: one per core)")
+      ->check(InRange(0, kMaxExperimentJobs));
   cmd->add_option("--likelihood", options.likelihood, "raster or analytic (track's default)");
   cmd->add_option("--resolution", options.resolution, "likelihood resolution (track's default)");
   cmd->add_flag("--no-smooth", args->no_smooth,

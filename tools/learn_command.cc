@@ -8,12 +8,15 @@
 #include <vector>
 
 #include "commands.h"
+#include "flags.h"
+#include "guarded_inputs.h"
 #include "llctrack/learn/latent_plot.h"
 #include "llctrack/learn/model_file.h"
 #include "llctrack/track/tracking_model.h"
 #include "llctrack/util/eigen_vector.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
+#include "llctrack/util/output_guard.h"
 
 namespace llctrack::tools {
 
@@ -85,7 +88,28 @@ void PrintRoundTrip(const char* label, const RoundTripError& projected, const Ro
                eq6.marker_mm);
 }
 
+// The clips, and the .asf each .amc is read with.
+std::vector<GuardedInput> LearnInputs(const LearnArgs& args) {
+  std::vector<GuardedInput> inputs;
+  for (const auto* clips : {&args.mocap, &args.validate}) {
+    const std::string flag = clips == &args.mocap ? "--mocap" : "--validate";
+    for (const std::string& clip : *clips) AddMocapInput(flag, clip, &inputs);
+  }
+  return inputs;
+}
+
 void RunLearn(LearnArgs& args) {
+  const std::string plot =
+      args.latent_plot.empty() ? BesideOutputs(args, "latent.png") : args.latent_plot;
+  const std::string csv = args.latent_csv.empty()
+                              ? (fs::path(plot).parent_path() / "latent.csv").string()
+                              : args.latent_csv;
+  OutputGuard guard("learn", LearnInputs(args));
+  guard.AddFile("--out", args.out);
+  guard.AddFile("--report", args.report);
+  guard.AddFile("--latent-plot", plot);
+  guard.AddFile("--latent-csv", csv);
+
   args.options.gplvm = !args.no_gplvm;
   const double min_noise_rad = args.min_noise_deg * M_PI / 180.0;
   args.options.learn.mfa.min_noise_variance = min_noise_rad * min_noise_rad;
@@ -93,9 +117,11 @@ void RunLearn(LearnArgs& args) {
   args.options.learn.mfa.progress = [](int iteration, double loglik) {
     std::fprintf(stderr, "\rlearn: EM iteration %d, log-likelihood %.4f per frame", iteration,
                  loglik);
+    SetProgressLineOpen(true);
   };
   args.options.log = [](const std::string& line) {
     std::fprintf(stderr, "\nlearn: %s\n", line.c_str());
+    SetProgressLineOpen(false);
   };
   std::string why;
   if (!args.options.learn.Check(&why)) throw Error("learn: " + why);
@@ -103,15 +129,11 @@ void RunLearn(LearnArgs& args) {
   LearnTrackingModelReport report;
   const ModelFile file = LearnTrackingModel(args.mocap, args.validate, args.options, &report);
   std::fputc('\n', stderr);
+  SetProgressLineOpen(false);
   PrintRoundTrip("train", report.train, report.train_eq6);
   PrintRoundTrip("validate", report.validate, report.validate_eq6);
 
   WriteModelFile(args.out, file);
-  const std::string plot =
-      args.latent_plot.empty() ? BesideOutputs(args, "latent.png") : args.latent_plot;
-  const std::string csv = args.latent_csv.empty()
-                              ? (fs::path(plot).parent_path() / "latent.csv").string()
-                              : args.latent_csv;
   SaveLatentPlot(plot, report.latent, report.training_latent, report.training_cluster);
   WriteLatentCsv(csv, report.training_latent, report.training_cluster, report.training_clip);
   if (!args.report.empty()) WriteJsonFile(args.report, ReportJson(args, report));
@@ -134,21 +156,31 @@ void AddLearnCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--validate", args->validate, "held-out clips to report the round trip on");
   cmd->add_option("--report", args->report, "REPORT.json: sizes, log-likelihood, round trips");
-  cmd->add_option("--factors", learn.mfa.components, "S, factor analyzers (default 10)");
-  cmd->add_option("--local-dim", learn.mfa.local_dim, "d, local dimension (default 3)");
-  cmd->add_option("--latent-dim", learn.llc.latent_dim, "d', global latent dimension (default 3)");
-  cmd->add_option("--neighbors", learn.lle.neighbors, "K, LLE neighbours (default 12)");
-  cmd->add_option("--fps", args->options.fps, "frame rate to resample the clips to (default 30)");
-  cmd->add_option("--seed", learn.mfa.seed, "seed of the k-means initialisation (default 1)");
+  cmd->add_option("--factors", learn.mfa.components, "S, factor analyzers (default 10)")
+      ->check(InRange(1, 1000));
+  cmd->add_option("--local-dim", learn.mfa.local_dim, "d, local dimension (default 3)")
+      ->check(InRange(1, 100));
+  cmd->add_option("--latent-dim", learn.llc.latent_dim, "d', global latent dimension (default 3)")
+      ->check(InRange(1, 100));
+  cmd->add_option("--neighbors", learn.lle.neighbors, "K, LLE neighbours (default 12)")
+      ->check(InRange(1, 1000));
+  cmd->add_option("--fps", args->options.fps, "frame rate to resample the clips to (default 30)")
+      ->check(InRange(1.0, 1000.0));
+  cmd->add_option("--seed", learn.mfa.seed, "seed of the k-means initialisation (default 1)")
+      ->check(SeedValue());
   cmd->add_option("--variance-floor", learn.mfa.variance_floor,
                   "noise variance floor relative to each component's variance "
-                  "(default 1e-3)");
+                  "(default 1e-3)")
+      ->check(InRange(0.0, 1.0));
   cmd->add_option("--min-noise-deg", args->min_noise_deg,
-                  "noise standard deviation floor of every component, degrees (default 0)");
-  cmd->add_option("--em-iterations", learn.mfa.max_iterations, "EM iterations at most (500)");
+                  "noise standard deviation floor of every component, degrees (default 0)")
+      ->check(InRange(0.0, 90.0));
+  cmd->add_option("--em-iterations", learn.mfa.max_iterations, "EM iterations at most (500)")
+      ->check(InRange(1, 1000000));
   cmd->add_flag("--no-gplvm", args->no_gplvm, "skip the GPLVM (needed only by gplvm-pf)");
   cmd->add_option("--gplvm-iterations", args->options.gplvm_options.iterations,
-                  "L-BFGS iterations of the GPLVM at most (default 1000)");
+                  "L-BFGS iterations of the GPLVM at most (default 1000)")
+      ->check(InRange(1, 1000000));
   cmd->add_option("--latent-plot", args->latent_plot,
                   "latent.png (default: beside the report, else the model)");
   cmd->add_option("--latent-csv", args->latent_csv,

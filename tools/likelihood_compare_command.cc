@@ -5,6 +5,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "commands.h"
+#include "flags.h"
 #include "llctrack/body/body_model.h"
 #include "llctrack/body/subject.h"
 #include "llctrack/camera/camera.h"
@@ -16,6 +17,7 @@
 #include "llctrack/synth/clip_manifest.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
+#include "llctrack/util/output_guard.h"
 #include "llctrack/util/signals.h"
 #include "llctrack/util/video_io.h"
 
@@ -61,13 +63,13 @@ std::vector<StudyFrame> LoadStudyFrames(const CompareArgs& args, const Motion& t
                                         SilhouetteExtractor* extractor,
                                         const ObservationOptions& observation_options) {
   const std::vector<int> wanted = SpreadFrames(truth.NumFrames(), args.frames);
-  cv::VideoCapture video = OpenVideo(video_path);
+  VideoReader video(video_path);
   std::vector<StudyFrame> frames;
   cv::Mat image;
   size_t next = 0;
   for (int index = 0; next < wanted.size(); ++index) {
     ThrowIfStopRequested();
-    if (!video.read(image)) {
+    if (!video.Read(&image)) {
       ThrowFileError(video_path, "has " + std::to_string(index) + " frames, the truth " +
                                      std::to_string(truth.NumFrames()));
     }
@@ -85,7 +87,20 @@ std::vector<StudyFrame> LoadStudyFrames(const CompareArgs& args, const Motion& t
   return frames;
 }
 
+// The clip folder and every file in it (the report must not replace one).
+std::vector<GuardedInput> ClipInputs(const std::string& clip) {
+  std::vector<GuardedInput> inputs = {{"--clip", clip}};
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(clip, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->is_regular_file(ec)) inputs.push_back({"--clip", it->path()});
+  }
+  return inputs;
+}
+
 void RunCompare(const CompareArgs& args) {
+  OutputGuard guard("likelihood-compare", ClipInputs(args.clip));
+  guard.AddFile("--report", args.report);
+  guard.AddFile("--report", fs::path(args.report).parent_path() / "cost_vs_perturbation.png");
   const cv::Size resolution = ParseResolution(args.resolution, "--resolution");
   if (args.frames < 1) throw Error("--frames must be at least 1");
   if (args.background != "auto" && args.background != "image" && args.background != "mog2" &&
@@ -163,20 +178,28 @@ void AddLikelihoodCompareCommand(CLI::App& app) {
                   "JSON report; cost_vs_perturbation.png is written beside it")
       ->capture_default_str();
   cmd->add_option("--frames", args->frames, "frames studied, spread over the clip")
+      ->check(InRange(1, 10000))
       ->capture_default_str();
   cmd->add_option("--samples-per-level", args->samples_per_level,
                   "perturbations per size level and frame")
+      ->check(InRange(1, 10000))
       ->capture_default_str();
   cmd->add_option("--truncation", args->truncation_px, "chamfer truncation (likelihood pixels)")
+      ->check(InRange(1, 1000))
       ->capture_default_str();
   cmd->add_option("--silhouette-weight", args->silhouette_weight,
                   "weight of the 1 - IoU silhouette term (0 = off)")
+      ->check(InRange(0.0, 1e6))
       ->capture_default_str();
   cmd->add_option("--background", args->background,
                   "auto (the clip's background.png, else MOG2), image, mog2 or median")
       ->capture_default_str();
-  cmd->add_option("--threads", args->threads, "CPU threads (0 = all cores)")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "seed of the perturbations")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "CPU threads (0 = all cores)")
+      ->check(InRange(0, 1024))
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "seed of the perturbations")
+      ->check(SeedValue())
+      ->capture_default_str();
   cmd->callback([args] { RunCompare(*args); });
 }
 

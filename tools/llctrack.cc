@@ -2,10 +2,33 @@
 // mixture of factor analyzers (Li, Yang, Sclaroff, Tian).
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "commands.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/signals.h"
+
+namespace llctrack::tools {
+namespace {
+bool g_progress_line_open = false;
+}  // namespace
+void SetProgressLineOpen(bool open) { g_progress_line_open = open; }
+}  // namespace llctrack::tools
+
+namespace {
+
+// "llctrack: error: MESSAGE" on a line of its own, the message on one line.
+int ReportError(const char* message) {
+  std::string line = message;
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  if (llctrack::tools::g_progress_line_open) std::fputc('\n', stderr);
+  std::fprintf(stderr, "llctrack: error: %s\n", line.c_str());
+  return llctrack::kUserErrorExitCode;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -34,14 +57,15 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return llctrack::kUserErrorExitCode;
+    // One line like every other user error (CLI11's own exit() adds a second).
+    return ReportError(e.what());
+  } catch (const llctrack::tools::CommandFailed& e) {
+    ReportError(e.what());
+    return 1;
   } catch (const llctrack::Error& e) {
-    std::fprintf(stderr, "llctrack: error: %s\n", e.what());
-    return llctrack::kUserErrorExitCode;
+    return ReportError(e.what());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "llctrack: error: %s\n", e.what());
-    return llctrack::kUserErrorExitCode;
+    return ReportError(e.what());
   }
   return 0;
 }

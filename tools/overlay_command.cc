@@ -1,5 +1,6 @@
 // llctrack overlay: the tracked cylinder model drawn over the input video,
 // beside a side view of the 3-D pose; optionally a contact sheet PNG.
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -8,6 +9,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "commands.h"
+#include "flags.h"
 #include "llctrack/body/markers.h"
 #include "llctrack/body/subject.h"
 #include "llctrack/camera/camera.h"
@@ -16,6 +18,7 @@
 #include "llctrack/render/overlay.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
+#include "llctrack/util/output_guard.h"
 #include "llctrack/util/signals.h"
 #include "llctrack/util/video_io.h"
 
@@ -47,10 +50,10 @@ std::map<int, MarkerPositions> MarkersByFrame(const MarkerTable& table, const st
 
 std::vector<cv::Mat> ReadVideo(const std::string& path, const Camera& camera) {
   if (!std::filesystem::exists(path)) ThrowFileError(path, "no such file");
-  cv::VideoCapture capture = OpenVideo(path);
+  VideoReader reader(path);
   std::vector<cv::Mat> frames;
   cv::Mat frame;
-  while (capture.read(frame)) {
+  while (reader.Read(&frame)) {
     if (frame.cols != camera.width || frame.rows != camera.height)
       ThrowFileError(path, "frame size " + std::to_string(frame.cols) + "x" +
                                std::to_string(frame.rows) + " differs from the calibration's " +
@@ -59,6 +62,10 @@ std::vector<cv::Mat> ReadVideo(const std::string& path, const Camera& camera) {
   }
   if (frames.empty()) ThrowFileError(path, "video has no readable frames");
   return frames;
+}
+
+std::string SheetPath(const std::string& out) {
+  return std::filesystem::path(out).replace_extension("").string() + "_sheet.png";
 }
 
 void WriteVideo(const std::string& path, const std::vector<cv::Mat>& frames, double fps) {
@@ -71,6 +78,17 @@ void WriteVideo(const std::string& path, const std::vector<cv::Mat>& frames, dou
 }
 
 void RunOverlay(const OverlayArgs& args) {
+  std::string extension = std::filesystem::path(args.out).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension != ".mp4") throw Error("--out " + args.out + ": must name an .mp4 file");
+  OutputGuard guard("overlay", {{"--video", args.video},
+                                {"--camera", args.camera},
+                                {"--track", args.track},
+                                {"--track", std::filesystem::path(args.track) / "markers.csv"},
+                                {"--subject", args.subject},
+                                {"--truth", args.truth}});
+  guard.AddFile("--out", args.out);
+  guard.AddFile("--contact-sheet", args.contact_sheet > 0 ? SheetPath(args.out) : "");
   const Camera camera = ReadCameraYaml(args.camera);
   const Subject subject = ReadSubjectJson(args.subject);
   const std::string markers_path = (std::filesystem::path(args.track) / "markers.csv").string();
@@ -78,7 +96,7 @@ void RunOverlay(const OverlayArgs& args) {
   std::map<int, MarkerPositions> truth;
   if (!args.truth.empty()) truth = MarkersByFrame(ReadMarkerCsv(args.truth), args.truth);
   const std::vector<cv::Mat> frames = ReadVideo(args.video, camera);
-  double fps = OpenVideo(args.video).get(cv::CAP_PROP_FPS);
+  double fps = VideoReader(args.video).fps();
   if (!(fps > 0)) fps = 30.0;
 
   GlContext context;
@@ -100,8 +118,10 @@ void RunOverlay(const OverlayArgs& args) {
                 {255, 255, 255}, 1, cv::LINE_AA);
     composed.push_back(image);
     std::fprintf(stderr, "\roverlay: frame %d/%zu", f + 1, frames.size());
+    SetProgressLineOpen(true);
   }
   std::fprintf(stderr, "\n");
+  SetProgressLineOpen(false);
   WriteVideo(args.out, composed, fps);
   std::printf("overlay: wrote %s (%zu frames)\n", args.out.c_str(), composed.size());
   if (args.contact_sheet > 0) {
@@ -113,8 +133,7 @@ void RunOverlay(const OverlayArgs& args) {
                  cv::INTER_AREA);
       picks.push_back(small);
     }
-    const std::string sheet_path =
-        (std::filesystem::path(args.out).replace_extension("").string()) + "_sheet.png";
+    const std::string sheet_path = SheetPath(args.out);
     const cv::Mat sheet = ContactSheet(picks, std::min(n, 4));
     WriteAtomicallyWith(sheet_path, [&](const std::filesystem::path& tmp) {
       if (!cv::imwrite(tmp.string(), sheet)) ThrowFileError(sheet_path, "cannot write PNG");
@@ -136,7 +155,8 @@ void AddOverlayCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "output MP4")->required();
   cmd->add_option("--truth", args->truth, "truth_markers.csv: drawn in grey in the side view");
   cmd->add_option("--contact-sheet", args->contact_sheet,
-                  "also write OUT_sheet.png with N evenly spaced frames");
+                  "also write OUT_sheet.png with N evenly spaced frames")
+      ->check(InRange(0, 100));
   cmd->callback([args] { RunOverlay(*args); });
 }
 

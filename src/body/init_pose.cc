@@ -32,7 +32,17 @@ PoseState InitPoseFromJson(const nlohmann::json& json, const PoseParameterizatio
   if (!pelvis.is_array() || pelvis.size() != 3)
     ThrowFileError(source, "pelvis_mm must be an array of 3 numbers");
   for (int i = 0; i < 3; ++i) state.pelvis_mm[i] = FiniteNumber(pelvis[i], source, "pelvis_mm");
+  if (!(state.pelvis_mm.cwiseAbs().maxCoeff() <= kMaxInitPelvisMm)) {
+    ThrowFileError(source, "pelvis_mm is more than " +
+                               std::to_string(static_cast<int>(kMaxInitPelvisMm)) +
+                               " mm from the world origin");
+  }
   state.heading_rad = RequireNumber(json, "heading_rad", source);
+  if (!(std::abs(state.heading_rad) <= kMaxInitAngleRad)) {
+    ThrowFileError(source, "heading_rad must be in [-" +
+                               std::to_string(static_cast<int>(kMaxInitAngleRad)) + ", " +
+                               std::to_string(static_cast<int>(kMaxInitAngleRad)) + "] radians");
+  }
 
   const nlohmann::json& y = RequireKey(json, "y_rad", source);
   if (!y.is_object()) ThrowFileError(source, "y_rad must be an object {component: radians}");
@@ -44,6 +54,10 @@ PoseState InitPoseFromJson(const nlohmann::json& json, const PoseParameterizatio
       ThrowFileError(source,
                      "y_rad has component '" + it.key() + "', which the pose vector does not have");
     state.y[k] = FiniteNumber(*it, source, "y_rad." + it.key());
+    if (!(std::abs(state.y[k]) <= kMaxInitAngleRad))
+      ThrowFileError(source, "y_rad." + it.key() + " must be in [-" +
+                                 std::to_string(static_cast<int>(kMaxInitAngleRad)) + ", " +
+                                 std::to_string(static_cast<int>(kMaxInitAngleRad)) + "] radians");
     seen[k] = true;
   }
   for (int k = 0; k < pose.Dims(); ++k)

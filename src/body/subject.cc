@@ -51,13 +51,23 @@ double PositiveNumber(const nlohmann::json& value, const std::string& source,
   return number;
 }
 
+// A radius of a human body part, mm.
+double RadiusMm(const nlohmann::json& value, const std::string& source, const std::string& what) {
+  const double radius = PositiveNumber(value, source, what);
+  if (radius < kMinRadiusMm || radius > kMaxRadiusMm) {
+    ThrowFileError(source, what + " = " + std::to_string(radius) + " mm is not a human radius (" +
+                               std::to_string(static_cast<int>(kMinRadiusMm)) + " to " +
+                               std::to_string(static_cast<int>(kMaxRadiusMm)) + " mm)");
+  }
+  return radius;
+}
+
 PartRadii RadiiFromJson(const nlohmann::json& value, const std::string& source,
                         const std::string& part) {
   const std::string what = "radii_mm." + part;
   if (!value.is_array() || value.size() != 2)
     ThrowFileError(source, what + " must be an array [start_mm, end_mm]");
-  return {PositiveNumber(value[0], source, what + "[0]"),
-          PositiveNumber(value[1], source, what + "[1]")};
+  return {RadiusMm(value[0], source, what + "[0]"), RadiusMm(value[1], source, what + "[1]")};
 }
 
 std::vector<std::pair<std::string, double>> BoneLengthsFromJson(const nlohmann::json& value,
@@ -71,6 +81,10 @@ std::vector<std::pair<std::string, double>> BoneLengthsFromJson(const nlohmann::
     const double length = it->get<double>();
     if (!std::isfinite(length) || length < 0.0)
       ThrowFileError(source, what + " must be finite and >= 0");
+    if (length > kMaxBoneLengthMm)
+      ThrowFileError(source, what + " = " + std::to_string(length) +
+                                 " mm is longer than a human bone (at most " +
+                                 std::to_string(static_cast<int>(kMaxBoneLengthMm)) + " mm)");
     lengths.emplace_back(it.key(), length);
   }
   return lengths;

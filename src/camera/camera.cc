@@ -98,6 +98,11 @@ void Camera::Validate(const std::string& source) const {
     problem << "image size " << width << "x" << height << " is not positive";
     ThrowFileError(source, problem.str());
   }
+  if (width > kMaxImageSide || height > kMaxImageSide) {
+    ThrowFileError(source, "image size " + std::to_string(width) + "x" + std::to_string(height) +
+                               " is larger than " + std::to_string(kMaxImageSide) +
+                               " pixels a side");
+  }
   if (!AllFinite(K)) ThrowFileError(source, "camera_matrix has a non-finite value");
   if (!AllFinite(distortion)) {
     ThrowFileError(source, "distortion_coefficients has a non-finite value");
@@ -124,6 +129,32 @@ void Camera::Validate(const std::string& source) const {
     ThrowFileError(source, "camera_matrix has non-zero skew (OpenCV's model has none)");
   }
   if (!(std::abs(K.determinant()) > 1e-12)) ThrowFileError(source, "camera_matrix is singular");
+  // Plausible for a real lens on this image: the principal point inside the
+  // image, a field of view between about 0.1 and 175 degrees, square-ish pixels.
+  if (!(K(0, 2) >= 0 && K(0, 2) <= width && K(1, 2) >= 0 && K(1, 2) <= height)) {
+    ThrowFileError(source, "principal point (" + std::to_string(K(0, 2)) + ", " +
+                               std::to_string(K(1, 2)) + ") lies outside the " +
+                               std::to_string(width) + "x" + std::to_string(height) + " image");
+  }
+  const double side = std::max(width, height);
+  for (const double focal : {K(0, 0), K(1, 1)}) {
+    if (!(focal >= kMinFocalPerSide * side && focal <= kMaxFocalPerSide * side)) {
+      ThrowFileError(source, "focal length " + std::to_string(focal) + " px is implausible for a " +
+                                 std::to_string(width) + "x" + std::to_string(height) +
+                                 " image (expected " + std::to_string(kMinFocalPerSide * side) +
+                                 " to " + std::to_string(kMaxFocalPerSide * side) + ")");
+    }
+  }
+  if (!(K(0, 0) / K(1, 1) <= kMaxPixelAspect && K(1, 1) / K(0, 0) <= kMaxPixelAspect)) {
+    ThrowFileError(source, "focal lengths fx " + std::to_string(K(0, 0)) + " and fy " +
+                               std::to_string(K(1, 1)) + " differ by more than a factor " +
+                               std::to_string(static_cast<int>(kMaxPixelAspect)));
+  }
+  if (!(t.norm() <= kMaxTranslationMm)) {
+    ThrowFileError(source, "translation of " + std::to_string(t.norm()) +
+                               " mm is implausible (at most " +
+                               std::to_string(static_cast<int>(kMaxTranslationMm)) + " mm)");
+  }
   constexpr double kRotationTolerance = 1e-6;
   const double orthonormality_error =
       (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();

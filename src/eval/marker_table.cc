@@ -28,6 +28,12 @@ double ParseNumber(const std::string& text, const std::string& path, int line, i
   if (text.empty() || end != text.c_str() + text.size())
     ThrowParseError(path, line, column, "expected a number, got '" + text + "'");
   if (!std::isfinite(value)) ThrowParseError(path, line, column, "non-finite value '" + text + "'");
+  if (std::abs(value) > kMaxMarkerCoordinateMm) {
+    ThrowParseError(path, line, column,
+                    "coordinate " + text + " mm is farther than " +
+                        std::to_string(static_cast<long>(kMaxMarkerCoordinateMm)) +
+                        " mm from the world origin");
+  }
   return value;
 }
 
@@ -126,6 +132,17 @@ std::string MarkerCsvText(const MarkerTable& table) {
 }
 
 void WriteMarkerCsv(const std::string& path, const MarkerTable& table) {
+  // What ReadMarkerCsv would refuse is not written: every file it writes reads.
+  for (int f = 0; f < table.NumFrames(); ++f) {
+    for (const Eigen::Vector3d& p : table.positions[f]) {
+      if (!(p.cwiseAbs().maxCoeff() <= kMaxMarkerCoordinateMm)) {
+        ThrowFileError(path, "frame " + std::to_string(table.frames[f]) +
+                                 " has a marker farther than " +
+                                 std::to_string(static_cast<long>(kMaxMarkerCoordinateMm)) +
+                                 " mm from the world origin (or not finite); nothing written");
+      }
+    }
+  }
   WriteFileAtomically(path, MarkerCsvText(table));
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -12,11 +13,15 @@
 #include "llctrack/eval/error_decomposition.h"
 #include "llctrack/eval/marker_error.h"
 #include "llctrack/eval/marker_table.h"
+#include "llctrack/likelihood/likelihood.h"
+#include "llctrack/likelihood/observation.h"
+#include "llctrack/mocap/motion_io.h"
 #include "llctrack/synth/clip_manifest.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
+#include "llctrack/util/output_guard.h"
 #include "llctrack/util/signals.h"
 #include "llctrack/util/subprocess.h"
 
@@ -51,9 +56,11 @@ std::vector<ClipPlan> PlanClips(const ExperimentOptions& options) {
   std::vector<std::string> subjects;
   const std::string seed = std::to_string(options.seed);
   const std::string cameras = std::to_string(options.cameras);
-  for (const std::string& clip : options.clips) {
+  const std::vector<std::string> names = UniqueClipNames(options.clips);
+  for (size_t i = 0; i < options.clips.size(); ++i) {
+    const std::string& clip = options.clips[i];
     ClipPlan plan;
-    plan.name = Stem(clip);
+    plan.name = names[i];
     plan.synth_args = {"--mocap", clip, "--cameras", cameras, "--seed", seed};
     if (options.frames > 0) {
       plan.synth_args.insert(plan.synth_args.end(), {"--frames", std::to_string(options.frames)});
@@ -81,6 +88,7 @@ std::vector<ClipPlan> PlanClips(const ExperimentOptions& options) {
 // Runs tasks 0..count-1 on `jobs` threads; stops handing out new tasks once
 // a stop is requested.
 void RunInParallel(size_t count, int jobs, const std::function<void(size_t)>& task) {
+  jobs = static_cast<int>(std::min<size_t>(static_cast<size_t>(std::max(1, jobs)), count));
   std::atomic<size_t> next{0};
   auto worker = [&] {
     for (size_t i = next++; i < count && !StopRequested(); i = next++) task(i);
@@ -347,9 +355,63 @@ bool ExperimentOptions::Check(std::string* error) const {
       return fail("unknown method '" + method + "' (mht, pf, apf or gplvm-pf)");
     }
   }
-  if (cameras < 1) return fail("cameras must be >= 1");
+  if (cameras < 1 || cameras > kMaxExperimentCameras) {
+    return fail("cameras must be in [1, " + std::to_string(kMaxExperimentCameras) + "]");
+  }
   if (frames < 0 || long_frames < 0 || jobs < 0) return fail("frames, long and jobs must be >= 0");
+  if (jobs > kMaxExperimentJobs) {
+    return fail("jobs must be at most " + std::to_string(kMaxExperimentJobs));
+  }
+  if (!likelihood.empty()) {
+    const std::vector<std::string> names = LikelihoodNames();
+    if (std::find(names.begin(), names.end(), likelihood) == names.end()) {
+      return fail("unknown likelihood '" + likelihood + "' (raster or analytic)");
+    }
+  }
+  if (!resolution.empty()) {
+    try {
+      const cv::Size size = ParseResolution(resolution, "resolution");
+      ObservationOptions observation;
+      observation.width = size.width;
+      observation.height = size.height;
+      std::string why;
+      if (!observation.Check(&why)) return fail("resolution: " + why);
+      // The synthetic cameras are synth's default 640 x 480: track refuses
+      // another aspect ratio.
+      if (std::abs(3.0 * size.width / (4.0 * size.height) - 1.0) > 0.01) {
+        return fail("resolution '" + resolution + "' must have the clips' 4:3 aspect ratio");
+      }
+    } catch (const Error& parse_error) {
+      return fail(parse_error.what());
+    }
+  }
+  std::set<std::string> seen;
+  for (const std::string& clip : clips) {
+    if (!seen.insert(fs::absolute(clip).lexically_normal().string()).second) {
+      return fail("clip " + clip + " is given twice");
+    }
+  }
   return true;
+}
+
+std::vector<std::string> UniqueClipNames(const std::vector<std::string>& clips) {
+  std::map<std::string, int> stem_count;
+  for (const std::string& clip : clips) ++stem_count[Stem(clip)];
+  std::vector<std::string> names;
+  std::set<std::string> taken;
+  for (const std::string& clip : clips) {
+    std::string name = Stem(clip);
+    if (stem_count[name] > 1) {
+      const std::string folder =
+          fs::absolute(clip).lexically_normal().parent_path().filename().string();
+      if (!folder.empty()) name = folder + "-" + name;
+    }
+    const std::string base = name;
+    for (int suffix = 2; taken.count(name); ++suffix) name = base + "-" + std::to_string(suffix);
+    taken.insert(name);
+    names.push_back(name);
+  }
+  return names;
 }
 
 bool IsLongWalkClip(const std::string& clip) { return clip.rfind(kLongWalkPrefix, 0) == 0; }
@@ -382,9 +444,14 @@ ExperimentResults RunExperiment(const ExperimentOptions& options, const std::str
   if (!fs::exists(options.model)) ThrowFileError(options.model, "cannot open: no such file");
   for (const std::string& clip : options.clips) {
     if (!fs::exists(clip)) ThrowFileError(clip, "cannot open: no such file");
+    // Read once now: a clip synth cannot read, or with no frames, would
+    // only fail every one of its runs.
+    const Motion motion = ReadMotionFile(clip);
+    if (motion.NumFrames() == 0) ThrowFileError(clip, "has no frames");
   }
   const fs::path out(out_dir);
   fs::create_directories(out);
+  WriteOutputMarker(out, "experiment");
   CheckOrWriteIdentity(options, out);
   return Experiment(options, out).Run();
 }

@@ -15,6 +15,17 @@
 namespace llctrack {
 namespace {
 
+// B = G = R at every pixel (CV_8UC3); stops at the first colour pixel.
+bool IsGreyscale(const cv::Mat& frame_bgr) {
+  for (int y = 0; y < frame_bgr.rows; ++y) {
+    const cv::Vec3b* row = frame_bgr.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < frame_bgr.cols; ++x) {
+      if (row[x][0] != row[x][1] || row[x][1] != row[x][2]) return false;
+    }
+  }
+  return true;
+}
+
 // MOG2 marks shadow pixels with this value (and the person with 255).
 constexpr uchar kOpenCvShadowValue = 127;
 
@@ -128,6 +139,10 @@ SilhouetteExtractor SilhouetteExtractor::FromBackgroundImage(const cv::Mat& back
   CheckFrame(background_bgr, cv::Size(), "background image");
   SilhouetteExtractor extractor(options, background_bgr.size());
   background_bgr.convertTo(extractor.background_, CV_32FC3);
+  cv::Mat grey, grey_bgr;
+  cv::cvtColor(background_bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, grey_bgr, cv::COLOR_GRAY2BGR);
+  grey_bgr.convertTo(extractor.background_grey_, CV_32FC3);
   return extractor;
 }
 
@@ -185,12 +200,13 @@ cv::Mat MedianBackgroundFromVideo(const std::string& video_path, int max_frames)
   return MedianImage(kept);
 }
 
-cv::Mat SilhouetteExtractor::RawForegroundFromImage(const cv::Mat& frame_bgr) const {
+cv::Mat SilhouetteExtractor::RawForegroundFromImage(const cv::Mat& frame_bgr,
+                                                    const cv::Mat& background_image) const {
   cv::Mat raw(frame_bgr.size(), CV_8UC1);
   const double threshold2 = options_.color_threshold * options_.color_threshold;
   for (int y = 0; y < frame_bgr.rows; ++y) {
     const cv::Vec3b* image = frame_bgr.ptr<cv::Vec3b>(y);
-    const cv::Vec3f* background = background_.ptr<cv::Vec3f>(y);
+    const cv::Vec3f* background = background_image.ptr<cv::Vec3f>(y);
     uchar* out = raw.ptr<uchar>(y);
     for (int x = 0; x < frame_bgr.cols; ++x) {
       const cv::Vec3f pixel(image[x][0], image[x][1], image[x][2]);
@@ -227,8 +243,10 @@ cv::Mat SilhouetteExtractor::RawForegroundFromModel(const cv::Mat& frame_bgr) {
 
 cv::Mat SilhouetteExtractor::Extract(const cv::Mat& frame_bgr) {
   CheckFrame(frame_bgr, frame_size_, "frame");
-  const cv::Mat raw =
-      model_ ? RawForegroundFromModel(frame_bgr) : RawForegroundFromImage(frame_bgr);
+  const cv::Mat raw = model_
+                          ? RawForegroundFromModel(frame_bgr)
+                          : RawForegroundFromImage(
+                                frame_bgr, IsGreyscale(frame_bgr) ? background_grey_ : background_);
   return CleanSilhouette(raw, options_);
 }
 

@@ -247,6 +247,10 @@ MotionHeader ParseMotionHeader(const std::vector<TextLine>& lines, size_t index,
   const double frame_time = ParseFiniteNumber(tokens[2], path, line, "a frame time in seconds");
   if (frame_time <= 0 || !std::isfinite(1.0 / frame_time))
     ThrowParseError(path, line, "expected a positive frame time, got " + Quote(tokens[2]));
+  // 10000 to 0.1 frames per second: beyond, resampling a clip would need
+  // absurd numbers of frames, or none.
+  if (frame_time < 1e-4 || frame_time > 10)
+    ThrowParseError(path, line, "frame time " + Quote(tokens[2]) + " s is outside 0.0001 to 10 s");
   header.fps = SnapFps(1.0 / frame_time);
   header.first_data_line = index;
   return header;

@@ -14,6 +14,7 @@
 #include "llctrack/synth/synthesize.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
+#include "llctrack/util/output_guard.h"
 #include "llctrack/util/signals.h"
 
 #ifndef LLCTRACK_VERSION
@@ -182,6 +183,7 @@ SynthSummary SynthesizeClip(const Motion& motion, const SynthOptions& options,
       options.warning(name + ": the person leaves the view in some frames");
   ClipRenderer renderer(scene, options);
   StagedDirectory staged(out_dir);
+  WriteOutputMarker(staged.path(), "synth");  // the folder may be replaced by a later synth
   WriteTruthFiles(staged.path(), scene);
 
   SynthSummary summary;

@@ -34,8 +34,9 @@ void RenameOrThrow(const fs::path& from, const fs::path& to) {
   std::error_code ec;
   fs::rename(from, to, ec);
   if (ec) {
+    const std::string why = ec.message();  // before remove_all resets ec
     fs::remove_all(from, ec);
-    ThrowFileError(to.string(), "cannot move output into place: " + ec.message());
+    ThrowFileError(to.string(), "cannot move output into place: " + why);
   }
 }
 
@@ -91,7 +92,12 @@ void StagedDirectory::Commit() {
     fs::rename(destination_, old, ec);
     if (ec)
       ThrowFileError(destination_.string(), "cannot replace existing output: " + ec.message());
-    RenameOrThrow(staging_, destination_);
+    fs::rename(staging_, destination_, ec);
+    if (ec) {
+      const std::string why = ec.message();
+      fs::rename(old, destination_, ec);  // the previous output back in place
+      ThrowFileError(destination_.string(), "cannot move output into place: " + why);
+    }
     fs::remove_all(old, ec);
   } else {
     RenameOrThrow(staging_, destination_);

@@ -2,7 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -56,20 +56,46 @@ ProcessResult RunProcess(const std::vector<std::string>& argv,
   const int log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (log_fd < 0)
     ThrowFileError(log_path.string(), std::string("cannot open: ") + ::strerror(errno));
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, log_fd, STDOUT_FILENO);
-  posix_spawn_file_actions_adddup2(&actions, log_fd, STDERR_FILENO);
   std::vector<char*> args;
   for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
   args.push_back(nullptr);
-  pid_t pid = 0;
-  const int spawn_error =
-      ::posix_spawn(&pid, argv[0].c_str(), &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
+  const pid_t parent = ::getpid();
+  int error_pipe[2];
+  if (::pipe2(error_pipe, O_CLOEXEC) != 0) {
+    ::close(log_fd);
+    ThrowFileError(argv[0], std::string("cannot start: ") + ::strerror(errno));
+  }
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // Only async-signal-safe calls until exec. The child gets SIGTERM when
+    // the thread that started it dies, even by SIGKILL, so no child outlives
+    // the run that waits for it; SIGTERM lets it remove its staging folder.
+    ::close(error_pipe[0]);
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
+    ::dup2(log_fd, STDOUT_FILENO);
+    ::dup2(log_fd, STDERR_FILENO);
+    ::execve(argv[0].c_str(), args.data(), environ);
+    const int exec_error = errno;
+    (void)!::write(error_pipe[1], &exec_error, sizeof(exec_error));
+    ::_exit(127);
+  }
+  const int fork_error = errno;
+  ::close(error_pipe[1]);
   ::close(log_fd);
-  if (spawn_error != 0) {
-    ThrowFileError(argv[0], std::string("cannot start: ") + ::strerror(spawn_error));
+  if (pid < 0) {
+    ::close(error_pipe[0]);
+    ThrowFileError(argv[0], std::string("cannot start: ") + ::strerror(fork_error));
+  }
+  int exec_error = 0;
+  ssize_t n;
+  do {
+    n = ::read(error_pipe[0], &exec_error, sizeof(exec_error));
+  } while (n < 0 && errno == EINTR);
+  ::close(error_pipe[0]);
+  if (n == static_cast<ssize_t>(sizeof(exec_error))) {
+    ::waitpid(pid, nullptr, 0);
+    ThrowFileError(argv[0], std::string("cannot start: ") + ::strerror(exec_error));
   }
   ProcessResult result;
   const int status = WaitPolling(pid, &result.stopped);

@@ -1,7 +1,9 @@
 #include "llctrack/util/video_io.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <opencv2/imgproc.hpp>
 
 #include "llctrack/util/error.h"
 
@@ -18,6 +20,34 @@ cv::VideoCapture OpenVideo(const std::string& path) {
     ThrowFileError(path, "cannot decode the video (not a video FFmpeg reads, or truncated)");
   }
   return video;
+}
+
+VideoReader::VideoReader(const std::string& path, bool hold_to_declared_count)
+    : path_(path), capture_(OpenVideo(path)), hold_to_declared_count_(hold_to_declared_count) {
+  const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
+  declared_frames_ = std::isfinite(count) && count > 0 && count < 1e9 ? static_cast<int>(count) : 0;
+  const double fps = capture_.get(cv::CAP_PROP_FPS);
+  fps_ = std::isfinite(fps) && fps > 0 ? fps : 0.0;
+}
+
+bool VideoReader::Read(cv::Mat* frame) {
+  if (capture_.read(*frame) && !frame->empty()) {
+    if (frame->type() == CV_8UC1) cv::cvtColor(*frame, *frame, cv::COLOR_GRAY2BGR);
+    if (frame->type() != CV_8UC3) {
+      ThrowFileError(path_, "frame " + std::to_string(frames_read_) +
+                                " is not 8-bit colour or greyscale (OpenCV type " +
+                                std::to_string(frame->type()) + ")");
+    }
+    ++frames_read_;
+    return true;
+  }
+  // One frame short is tolerated: a count estimated from the duration rounds.
+  if (hold_to_declared_count_ && frames_read_ + 1 < declared_frames_) {
+    ThrowFileError(path_, "decoding stopped at frame " + std::to_string(frames_read_) +
+                              " but the container declares " + std::to_string(declared_frames_) +
+                              " frames: the video is truncated or corrupt");
+  }
+  return false;
 }
 
 }  // namespace llctrack

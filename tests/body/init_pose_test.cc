@@ -101,6 +101,26 @@ TEST_F(MalformedInit, WrongDimsAndValues) {
   ExpectError(nlohmann::json::array(), "object");
 }
 
+// An init pose 1 km away, a heading of 1e300: refused, not tracked.
+TEST_F(MalformedInit, AbsurdMagnitudesAreRefused) {
+  nlohmann::json j = good_;
+  j["pelvis_mm"][2] = 1e6;
+  ExpectError(j, "pelvis_mm is more than 100000 mm from the world origin");
+  j = good_;
+  j["pelvis_mm"][0] = -1e300;
+  ExpectError(j, "pelvis_mm is more than");
+  j = good_;
+  j["heading_rad"] = 1e300;
+  ExpectError(j, "heading_rad must be in [-100, 100] radians");
+  j = good_;
+  j["y_rad"]["ltibia.rx"] = -1e3;
+  ExpectError(j, "y_rad.ltibia.rx must be in");
+  j = good_;
+  j["pelvis_mm"][2] = kMaxInitPelvisMm;  // the bound itself is accepted
+  j["heading_rad"] = -kMaxInitAngleRad;
+  EXPECT_NO_THROW(InitPoseFromJson(j, pose_, "init.json"));
+}
+
 TEST_F(MalformedInit, FileErrorsNameTheFile) {
   const std::string path = TempPath("broken_init.json");
   std::ofstream(path) << "{\"format\": \"llctrack.init\",\n  \"pelvis_mm\": [1, 2, NaN]}";

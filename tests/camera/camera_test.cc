@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -204,6 +205,44 @@ TEST(CameraTest, ValidateRejectsBadCalibrations) {
   Camera nearly = TestCamera();
   nearly.R(0, 1) += 1e-8;  // within the documented tolerance
   EXPECT_NO_THROW(nearly.Validate("good"));
+}
+
+// Calibrations no real camera has, each refused with its own reason.
+TEST(CameraTest, ImplausibleCalibrationIsRefused) {
+  struct Case {
+    std::function<void(Camera&)> mutate;
+    std::string problem;
+  };
+  const std::vector<Case> cases = {
+      {[](Camera& c) { c.K(0, 2) = 3.2e7; }, "principal point (32000000.000000, 241.200000)"},
+      {[](Camera& c) { c.K(1, 2) = -1.0; }, "lies outside the 640x480 image"},
+      {[](Camera& c) {
+         c.width = 100000;
+         c.height = 75000;
+       },
+       "image size 100000x75000 is larger than 16384 pixels a side"},
+      {[](Camera& c) { c.K(0, 0) = c.K(1, 1) = 5.0; }, "focal length 5.000000 px is implausible"},
+      {[](Camera& c) { c.K(0, 0) = c.K(1, 1) = 1e6; }, "is implausible for a 640x480 image"},
+      {[](Camera& c) { c.K(0, 0) = 4 * c.K(1, 1) + 1; }, "differ by more than a factor 4"},
+      {[](Camera& c) { c.t.x() = 2e6; }, "mm is implausible (at most 1000000 mm)"},
+  };
+  for (const Case& c : cases) {
+    Camera camera = TestCamera();
+    c.mutate(camera);
+    try {
+      camera.Validate("cam.yaml");
+      ADD_FAILURE() << "accepted; expected " << c.problem;
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("cam.yaml: ", 0), 0u) << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.problem), std::string::npos) << e.what();
+    }
+  }
+  // The bounds themselves: the principal point on the image's edge, a
+  // 170-degree lens.
+  Camera edge = TestCamera();
+  edge.K(0, 2) = edge.width;
+  edge.K(0, 0) = edge.K(1, 1) = edge.width / (2 * std::tan(85.0 * M_PI / 180));
+  EXPECT_NO_THROW(edge.Validate("cam.yaml"));
 }
 
 class CameraYamlTest : public ::testing::Test {

@@ -86,6 +86,23 @@ TEST(SilhouetteExtractor, BackgroundImageFindsThePersonAndOptionallySuppressesTh
   EXPECT_GT(cv::countNonZero(with_shadow), cv::countNonZero(silhouette) + 400);
 }
 
+// A greyscale video (decoded to BGR with B = G = R) against the colour
+// background image: the person is found, not the whole frame.
+TEST(SilhouetteExtractor, GreyscaleFramesAreComparedWithTheBackgroundsGrey) {
+  std::mt19937_64 rng(7);
+  const cv::Size size(160, 120);
+  const cv::Mat background = TexturedBackground(size, &rng);
+  const cv::Rect person(60, 20, 24, 80);
+  const cv::Mat colour = SceneFrame(background, person, &rng);
+  cv::Mat grey, frame;
+  cv::cvtColor(colour, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, frame, cv::COLOR_GRAY2BGR);
+  SilhouetteExtractor extractor = SilhouetteExtractor::FromBackgroundImage(background, {});
+  const cv::Mat silhouette = extractor.Extract(frame);
+  EXPECT_LT(cv::countNonZero(silhouette), size.area() / 10);
+  EXPECT_GT(Iou(silhouette, extractor.Extract(colour)), 0.8);
+}
+
 // What suppression costs: a dark grey part of the person (a shoe) on a grey
 // floor has the floor's chromaticity at 60 % of its brightness, exactly what
 // the shadow rule looks for.

@@ -7,9 +7,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -58,6 +60,29 @@ inline std::set<std::string> Listing(const fs::path& folder) {
   std::set<std::string> names;
   for (const auto& entry : fs::directory_iterator(folder)) names.insert(entry.path().filename());
   return names;
+}
+
+// What a user error must look like: one line "llctrack: error: ..." that
+// names `file` (its file name, at least), and exit code 2.
+inline void ExpectOneLineError(const CliResult& run, const fs::path& file,
+                               const std::string& problem) {
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_EQ(run.err.rfind("llctrack: error: ", 0), 0u) << run.err;
+  EXPECT_NE(run.err.find(file.filename().string()), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find(problem), std::string::npos)
+      << "expected '" << problem << "' in " << run.err;
+}
+
+// Every file under `folder` (recursive) with its contents, to check that a
+// failed run changed no input and left nothing behind.
+inline std::map<std::string, std::string> Snapshot(const fs::path& folder) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(folder)) {
+    const std::string name = fs::relative(entry.path(), folder).string();
+    files[name] = entry.is_regular_file() ? ReadText(entry.path()) : std::string("<folder>");
+  }
+  return files;
 }
 
 // A per-process scratch folder, removed afterwards (ctest -j2 runs tests of

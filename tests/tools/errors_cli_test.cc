@@ -24,17 +24,6 @@
 namespace llctrack::testing {
 namespace {
 
-// What a user error must look like: one line "llctrack: error: ..." that
-// names `file` (its file name, at least), and exit code 2.
-void ExpectOneLineError(const CliResult& run, const fs::path& file, const std::string& problem) {
-  EXPECT_EQ(run.exit_code, 2) << run.err;
-  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
-  EXPECT_EQ(run.err.rfind("llctrack: error: ", 0), 0u) << run.err;
-  EXPECT_NE(run.err.find(file.filename().string()), std::string::npos) << run.err;
-  EXPECT_NE(run.err.find(problem), std::string::npos)
-      << "expected '" << problem << "' in " << run.err;
-}
-
 class ErrorsCli : public CliTest {
  protected:
   // Runs `args` (which write to out_), expects the one-line error naming

@@ -90,7 +90,10 @@ TEST_F(ExperimentCliTest, AFailedRunIsRecordedAndTheRestGoOn) {
   const fs::path model = LearnTinyModel();
   const fs::path out = scratch_ / "exp";
   const testing::CliResult run = RunCli(Args(model, out, "gplvm-pf,mht"), scratch_);
-  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // The command fails (exit 1), its reports written all the same.
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_NE(run.err.find("llctrack: error: experiment: 2 of 4 runs failed"), std::string::npos)
+      << run.err;
   const nlohmann::json results = Results(out);
   ASSERT_EQ(results["runs"].size(), 4u);
   for (const nlohmann::json& r : results["runs"]) {

@@ -10,10 +10,17 @@
 
 namespace llctrack {
 
+// Magnitudes an init file must keep: each pelvis coordinate within
+// kMaxInitPelvisMm of the world origin, the heading and every y_rad value
+// within kMaxInitAngleRad.
+inline constexpr double kMaxInitPelvisMm = 1e5;
+inline constexpr double kMaxInitAngleRad = 100.0;
+
 // y_rad must name exactly the components of `pose` (any order); pelvis_mm has
-// 3 numbers; every number finite. Anything else throws llctrack::Error
-// "source: problem" (missing key, wrong type, wrong size, unknown or missing
-// component, NaN / infinity, wrong format or version).
+// 3 numbers; every number finite and within the bounds above. Anything else
+// throws llctrack::Error "source: problem" (missing key, wrong type, wrong
+// size, unknown or missing component, NaN / infinity, out of range, wrong
+// format or version).
 PoseState InitPoseFromJson(const nlohmann::json& json, const PoseParameterization& pose,
                            const std::string& source);
 PoseState ReadInitJson(const std::string& path, const PoseParameterization& pose);

@@ -24,6 +24,12 @@ struct PartRadii {
   double end_mm = 0.0;
 };
 
+// Human ranges that a subject file must keep (ReadSubjectJson): every
+// radius in [kMinRadiusMm, kMaxRadiusMm], every bone at most kMaxBoneLengthMm.
+inline constexpr double kMinRadiusMm = 5.0;
+inline constexpr double kMaxRadiusMm = 500.0;
+inline constexpr double kMaxBoneLengthMm = 2000.0;
+
 struct Subject {
   std::string skeleton_name;
   // Per skeleton joint, in skeleton order: the distance (mm) from its parent

@@ -17,6 +17,13 @@
 
 namespace llctrack {
 
+// Bounds of a plausible calibration (Camera::Validate).
+inline constexpr int kMaxImageSide = 16384;
+inline constexpr double kMinFocalPerSide = 0.02;
+inline constexpr double kMaxFocalPerSide = 600.0;
+inline constexpr double kMaxPixelAspect = 4.0;
+inline constexpr double kMaxTranslationMm = 1e6;
+
 struct Camera {
   std::string name;
   int width = 640;
@@ -44,7 +51,12 @@ struct Camera {
   // Throws llctrack::Error naming `source` when K is singular or has
   // non-positive focal lengths, R is not a rotation (orthonormal, det +1),
   // the image size is not positive, any value is not finite, or the ground
-  // plane's normal is not a unit vector (tolerance 1e-6).
+  // plane's normal is not a unit vector (tolerance 1e-6); and when the
+  // calibration is implausible: a side over kMaxImageSide, the principal
+  // point outside the image, a focal length outside [kMinFocalPerSide,
+  // kMaxFocalPerSide] x the longer image side (a field of view of about 175
+  // to 0.1 degrees), fx and fy apart by more than kMaxPixelAspect, or the
+  // camera farther than kMaxTranslationMm from the world origin (|t|).
   void Validate(const std::string& source) const;
 };
 

@@ -23,10 +23,17 @@ struct MarkerTable {
   void AddFrame(int frame, const std::vector<Eigen::Vector3d>& markers);
 };
 
+// Every coordinate of a marker file lies within this distance of the world
+// origin (10 km): anything farther is a broken input or a diverged track.
+inline constexpr double kMaxMarkerCoordinateMm = 1e7;
+
 // Throws llctrack::Error "path:line: problem" on a bad header, a bad number,
-// a non-finite value, frames out of order or an inconsistent marker set.
+// a non-finite value or one beyond kMaxMarkerCoordinateMm, frames out of
+// order or an inconsistent marker set.
 MarkerTable ReadMarkerCsv(const std::string& path);
 // Atomic; fixed-point with 3 decimals (micrometres), so output is byte-stable.
+// Throws llctrack::Error naming `path`, and writes nothing, when a value is
+// not finite or beyond kMaxMarkerCoordinateMm (ReadMarkerCsv would refuse it).
 void WriteMarkerCsv(const std::string& path, const MarkerTable& table);
 std::string MarkerCsvText(const MarkerTable& table);
 

@@ -28,6 +28,10 @@
 
 namespace llctrack {
 
+// Bounds of ExperimentOptions::cameras and ::jobs.
+inline constexpr int kMaxExperimentCameras = 64;
+inline constexpr int kMaxExperimentJobs = 256;
+
 struct ExperimentOptions {
   std::string model;               // model file of `llctrack learn`
   std::vector<std::string> clips;  // mocap files of the test subject(s)
@@ -55,14 +59,22 @@ struct ExperimentOptions {
   // One line per started or finished run; may be empty.
   std::function<void(const std::string&)> log;
 
-  // False (with a reason) for no model, no clips, no or unknown methods,
-  // cameras < 1, frames < 0, long_frames < 0, jobs < 0.
+  // False (with a reason) for no model, no clips, a clip given twice, no or
+  // unknown methods, cameras outside [1, kMaxExperimentCameras], frames < 0,
+  // long_frames < 0, jobs outside [0, kMaxExperimentJobs], an unknown
+  // likelihood, or a resolution track would refuse for the clips (not WxH,
+  // outside 8x8 .. 4096x4096, not 4:3).
   bool Check(std::string* error) const;
 };
 
 // The long walks' clip names: kLongWalkPrefix + the subject ("long-39").
 inline constexpr const char* kLongWalkPrefix = "long-";
 bool IsLongWalkClip(const std::string& clip);
+
+// One folder name per clip path, in order: the file name's stem ("39_01"),
+// or, for clips that share a stem, "<folder>-<stem>" ("a-39_01"), with a
+// "-2", "-3", ... suffix where that is shared too. Names are distinct.
+std::vector<std::string> UniqueClipNames(const std::vector<std::string>& clips);
 
 // One (clip, camera, method) run.
 struct ExperimentRun {
@@ -92,10 +104,12 @@ struct ExperimentResults {
   std::vector<ExperimentRun> runs;   // clip-major, then camera, then method
 };
 
-// Runs (or resumes) the experiment in `out_dir` (created if needed). Throws
-// llctrack::Error for invalid options, an unreadable model or clip, or an
-// output folder that cannot be written; failures of single runs are
-// recorded in the results instead.
+// Runs (or resumes) the experiment in `out_dir` (created if needed, and
+// marked with OutputMarkerName("experiment"), util/output_guard.h). Clips
+// with the same file name get distinct names (UniqueClipNames). Throws
+// llctrack::Error for invalid options, an unreadable model, a clip that
+// cannot be read or has no frames, or an output folder that cannot be
+// written; failures of single runs are recorded in the results instead.
 ExperimentResults RunExperiment(const ExperimentOptions& options, const std::string& out_dir);
 
 // results.json, summary.md and error_vs_frame.png in `out_dir`, atomically.

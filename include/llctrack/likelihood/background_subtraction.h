@@ -96,6 +96,9 @@ class SilhouetteExtractor {
 
   // The silhouette of `frame_bgr` (CV_8UC1, 0/255, frame size). Throws
   // llctrack::Error when the frame's size or type differs from the background's.
+  // A greyscale frame (B = G = R everywhere, e.g. a greyscale video decoded
+  // to BGR) is compared with the background image's grey (ITU-R BT.601
+  // luma), so a colour background does not make every pixel foreground.
   // Not thread-safe (OpenCV's subtractors keep scratch state); use one
   // extractor per thread.
   cv::Mat Extract(const cv::Mat& frame_bgr);
@@ -104,12 +107,13 @@ class SilhouetteExtractor {
 
  private:
   SilhouetteExtractor(SilhouetteOptions options, cv::Size frame_size);
-  cv::Mat RawForegroundFromImage(const cv::Mat& frame_bgr) const;
+  cv::Mat RawForegroundFromImage(const cv::Mat& frame_bgr, const cv::Mat& background) const;
   cv::Mat RawForegroundFromModel(const cv::Mat& frame_bgr);
 
   SilhouetteOptions options_;
   cv::Size frame_size_;
   cv::Mat background_;                       // CV_32FC3, when subtracting against an image
+  cv::Mat background_grey_;                  // its luma in all 3 channels, for grey frames
   cv::Ptr<cv::BackgroundSubtractor> model_;  // when learned
 };
 

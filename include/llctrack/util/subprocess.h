@@ -26,8 +26,10 @@ struct ProcessResult {
 // Runs argv[0] (a path, not searched in PATH) with the arguments argv[1..],
 // stdout and stderr appended to `log_path`, and waits for it. While it runs,
 // StopRequested() is polled every 50 ms; on a stop the child gets SIGTERM,
-// then SIGKILL after 5 s. Throws llctrack::Error when the program cannot be
-// started or the log cannot be opened.
+// then SIGKILL after 5 s. The child gets SIGTERM when the calling thread
+// dies (prctl PR_SET_PDEATHSIG), also when this process is killed with
+// SIGKILL, so it never outlives its parent. Throws llctrack::Error when the
+// program cannot be started or the log cannot be opened.
 ProcessResult RunProcess(const std::vector<std::string>& argv,
                          const std::filesystem::path& log_path);
 

@@ -17,4 +17,37 @@ namespace llctrack {
 // kept).
 cv::VideoCapture OpenVideo(const std::string& path);
 
+// A video read frame by frame (OpenVideo), held to the frame count its
+// container declares: a video that stops decoding before that count
+// (truncated, or corrupt mid-way) is an error, not a shorter clip.
+class VideoReader {
+ public:
+  // `hold_to_declared_count` false: the end of what decodes is the end (for
+  // readers that only sample the video, such as a learned background).
+  explicit VideoReader(const std::string& path, bool hold_to_declared_count = true);
+
+  // The frame count the container declares; 0 when it declares none.
+  int declared_frames() const { return declared_frames_; }
+  // The container's frame rate in frames/s; 0 when it gives none.
+  double fps() const { return fps_; }
+  // Frames read so far.
+  int frames_read() const { return frames_read_; }
+
+  // Reads the next frame (CV_8UC3, BGR) into `frame`; false at the end.
+  // Throws llctrack::Error "path: decoding stopped at frame N (0-based) but
+  // the container declares M frames: the video is truncated or corrupt" when
+  // the end comes before the declared count (beyond a one-frame tolerance for
+  // containers that only estimate their count from the duration). A caller
+  // that wants no more than N frames stops after N and never sees the error.
+  bool Read(cv::Mat* frame);
+
+ private:
+  std::string path_;
+  cv::VideoCapture capture_;
+  bool hold_to_declared_count_;
+  int declared_frames_ = 0;
+  double fps_ = 0;
+  int frames_read_ = 0;
+};
+
 }  // namespace llctrack
