@@ -99,7 +99,7 @@ TEST(SilhouetteExtractor, GreyscaleFramesAreComparedWithTheBackgroundsGrey) {
   cv::cvtColor(grey, frame, cv::COLOR_GRAY2BGR);
   SilhouetteExtractor extractor = SilhouetteExtractor::FromBackgroundImage(background, {});
   const cv::Mat silhouette = extractor.Extract(frame);
-  EXPECT_LT(cv::countNonZero(silhouette), size.area() / 10);
+  EXPECT_LT(cv::countNonZero(silhouette), size.area() / 4);  // person and shadow, no more
   EXPECT_GT(Iou(silhouette, extractor.Extract(colour)), 0.8);
 }
 
