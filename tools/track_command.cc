@@ -9,11 +9,15 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.h"
+#include "flags.h"
+#include "guarded_inputs.h"
 #include "llctrack/body/body_model.h"
 #include "llctrack/body/init_pose.h"
 #include "llctrack/body/subject.h"
+#include "llctrack/camera/body_in_view.h"
 #include "llctrack/camera/camera.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/motion_io.h"
@@ -24,6 +28,7 @@
 #include "llctrack/track/tracking_model.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
+#include "llctrack/util/output_guard.h"
 
 namespace llctrack::tools {
 namespace {
@@ -79,10 +84,32 @@ void PrintProgress(const FrameResult& frame, int total, double elapsed_s) {
                frame.cost, frame.person_absent ? "  (person absent)" : "");
 }
 
+// Every file track reads, and the manifest and skeleton it finds beside
+// the subject.
+std::vector<GuardedInput> TrackInputs(const TrackArgs& args) {
+  std::vector<GuardedInput> inputs = {
+      {"--model", args.model},     {"--video", args.video},           {"--camera", args.camera},
+      {"--subject", args.subject}, {"--background", args.background}, {"--skeleton", args.skeleton},
+      {"--gplvm", args.gplvm},     {"--priors", args.priors}};
+  if (args.init != "auto") inputs.push_back({"--init", args.init});
+  const fs::path manifest = fs::path(args.subject).parent_path() / "manifest.json";
+  std::error_code ec;
+  if (fs::exists(manifest, ec)) inputs.push_back({"the manifest.json beside --subject", manifest});
+  if (args.skeleton.empty()) {
+    try {
+      inputs.push_back({"the skeleton its manifest names", SkeletonFromManifest(args.subject)});
+    } catch (const Error&) {  // reported when it is read
+    }
+  }
+  return inputs;
+}
+
 void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingModel& model,
                    const BodyModel& body, const std::optional<PoseState>& init);
 
 void RunTrack(const TrackArgs& args) {
+  OutputGuard guard("track", TrackInputs(args));
+  guard.AddFolder("--out", args.out);
   PreferRasterizingOnDrawingThreads();  // before the first GL context
   std::unique_ptr<tbb::global_control> threads;
   if (args.threads > 0) {
@@ -91,6 +118,11 @@ void RunTrack(const TrackArgs& args) {
   }
   TrackOptions options = args.options;
   if (options.max_frames < 0) throw Error("--frames: must be >= 0");
+  if (args.init == "auto" && options.init.calibrate_subject) {
+    throw Error(
+        "--calibrate-subject needs --init FILE (it measures the body at that pose), "
+        "not --init auto");
+  }
 
   TrackingModelSources sources;
   sources.priors_path = args.priors;
@@ -139,6 +171,11 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
   input.camera = ReadCameraYaml(args.camera);
   options.frame.ground_y_mm = HorizontalGroundY(input.camera, args.camera);
   input.background_path = args.background;
+  if (init) {
+    Markers markers;
+    body.Pose(*init, nullptr, &markers);
+    CheckBodyInView(input.camera, markers.ToVector(), "--init " + args.init, args.camera);
+  }
 
   const auto start = std::chrono::steady_clock::now();
   auto pass_start = start;
@@ -150,9 +187,11 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
     PrintProgress(
         frame, total,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - pass_start).count());
+    SetProgressLineOpen(true);
   };
   const TrackResult result = TrackVideo(options, model, body, input, init);
   std::fputc('\n', stderr);
+  SetProgressLineOpen(false);
   WriteTrackOutputs(result, body, args.out);
   const double mean_ms = result.MeanMsPerFrame();
   std::printf("%s: %zu frames (%d person absent), method %s, %.1f frames/s\n", args.out.c_str(),
@@ -188,12 +227,14 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--background", args->background,
                   "image of the empty scene; default: a background learned from the video");
-  cmd->add_option("--seed", options->frame.seed, "random seed (default 1): same seed, same track");
-  cmd->add_option("--frames", options->max_frames, "track only the first N frames");
+  cmd->add_option("--seed", options->frame.seed, "random seed (default 1): same seed, same track")
+      ->check(SeedValue());
+  cmd->add_option("--frames", options->max_frames, "track only the first N frames")
+      ->check(InRange(0, 10000000));
   cmd->add_option("--fps", options->fps,
                   "the video's frame rate, frames/s, when the container's is wrong (default: "
                   "the container's)")
-      ->check(CLI::Range(0.001, 1000.0));
+      ->check(InRange(0.001, 1000.0));
   cmd->add_option_function<std::string>(
          "--resolution",
          [options](const std::string& text) {
@@ -212,7 +253,8 @@ void AddTrackCommand(CLI::App& app) {
                   "motion priors JSON (default: the model's 'priors' section)");
   cmd->add_option("--threads", args->threads,
                   "worker threads (default: all cores); with 2 or more the raster likelihood "
-                  "draws on 2 threads");
+                  "draws on 2 threads")
+      ->check(InRange(0, 1024));
   cmd->add_flag(
       "--calibrate-subject", options->init.calibrate_subject,
       "with --init FILE: first measure the body's radii and head length on frame 0 at the "
@@ -240,7 +282,8 @@ void AddTrackCommand(CLI::App& app) {
       "guided by the one before");
   cmd->add_option("--guided-passes", options->passes.heading_guide.guided_passes,
                   "mht: how many heading-guided passes follow a missed turn (>= 1)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(1, 10));
   cmd->callback([args] { RunTrack(*args); });
 }
 

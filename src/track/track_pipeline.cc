@@ -125,10 +125,10 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
                        const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
                        const GuidedPass* guided) {
   const HeadingGuide* guide = guided ? &guided->guide : nullptr;
-  cv::VideoCapture video = OpenVideo(input.video_path);
-  double fps = options.fps > 0 ? options.fps : video.get(cv::CAP_PROP_FPS);
+  VideoReader video(input.video_path);  // a video cut short is an error naming the frame
+  double fps = options.fps > 0 ? options.fps : video.fps();
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
-  int total = static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT));
+  int total = video.declared_frames();
   if (options.max_frames > 0 && (total <= 0 || options.max_frames < total))
     total = options.max_frames;
 
@@ -143,7 +143,7 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
   std::unique_ptr<FrameTracker> tracker;
   for (int f = 0; options.max_frames == 0 || f < options.max_frames; ++f) {
     ThrowIfStopRequested();
-    if (!video.read(frame_bgr) || frame_bgr.empty()) break;
+    if (!video.Read(&frame_bgr)) break;
     if (f == 0) pass.camera = CameraForFrames(input.camera, frame_bgr.size(), input.video_path);
     const auto start = std::chrono::steady_clock::now();
     const Observation observation =

@@ -10,6 +10,7 @@
 #include "llctrack/mocap/bvh.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/json_io.h"
+#include "llctrack/util/output_guard.h"
 
 namespace llctrack {
 namespace {
@@ -155,6 +156,7 @@ void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
                        const std::string& out_dir) {
   StagedDirectory staged(out_dir);
   const std::filesystem::path folder = staged.path();
+  WriteOutputMarker(folder, "track");  // a later track may replace the folder
   WriteMarkerCsv((folder / "markers.csv").string(), TrackMarkers(result));
   Motion motion;
   motion.skeleton = result.body_estimate ? result.body_estimate->skeleton : body.skeleton();

@@ -11,9 +11,7 @@ namespace llctrack {
 namespace {
 
 // 640x480, 55 degrees wide, 4 m in front of the origin at pelvis height.
-Camera TestCamera() {
-  return LookAtCamera({0, 1000, 4000}, {0, 1000, 0}, 640, 480, 55.0);
-}
+Camera TestCamera() { return LookAtCamera({0, 1000, 4000}, {0, 1000, 0}, 640, 480, 55.0); }
 
 // A 1.7 m upright "body" standing at `feet_mm`.
 std::vector<Eigen::Vector3d> Body(const Eigen::Vector3d& feet_mm) {
@@ -37,8 +35,9 @@ TEST(CheckBodyInViewTest, APersonInFrontOfTheCameraPasses) {
 }
 
 TEST(CheckBodyInViewTest, BehindOutsideOrTooFarIsRefused) {
-  EXPECT_NE(ErrorOf(Body({0, 0, 6000})).find("--init init.json: the body is behind the camera of "
-                                             "camera.yaml"),
+  EXPECT_NE(ErrorOf(Body({0, 0, 6000}))
+                .find("--init init.json: the body is behind the camera of "
+                      "camera.yaml"),
             std::string::npos);
   EXPECT_NE(ErrorOf(Body({0, 5000, 0})).find("outside the 640x480 image of camera.yaml"),
             std::string::npos);

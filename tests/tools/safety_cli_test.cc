@@ -6,6 +6,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -244,6 +245,67 @@ TEST_F(SafetyCli, ExperimentRefusesABadPlanBeforeStarting) {
   const fs::path mocap = CopyMocap();
   WriteText(mocap / "39_01.amc", ":FULLY-SPECIFIED\n:DEGREES\n");
   ExpectRefused(base + (mocap / "39_01.amc").string(), "39_01.amc", "has no frames");
+}
+
+// track into a folder holding its own inputs, or into a foreign folder;
+// --calibrate-subject without a given pose; an init pose no camera sees.
+TEST_F(SafetyCli, TrackRefusesUnsafeOutputsAndImpossibleStarts) {
+  const TrackInputs good = TrackInputs::ForClip(LearnTinyModel(), SynthTinyClip(3));
+  ExpectRefused(good.Args(good.video.parent_path()), "--out", "holds the input --video");
+  ExpectRefused(good.Args(good.subject.parent_path()), "--out", "holds the input");
+  ExpectRefused(good.Args(good.video), "--out", "is an existing file, not a folder");
+  ExpectRefused(good.Args(good.model.parent_path()), "--out", "holds the input --model");
+  TrackInputs auto_init = good;
+  auto_init.init = "auto";
+  auto_init.extra = "--calibrate-subject";
+  ExpectRefused(auto_init.Args(scratch_ / "out"), "--calibrate-subject", "not --init auto");
+  TrackInputs seed = good;
+  seed.extra = "--seed -1";
+  ExpectRefused(seed.Args(scratch_ / "out"), "--seed", "got '-1'");
+
+  const nlohmann::json init = nlohmann::json::parse(ReadText(good.init));
+  auto moved = [&](const std::string& name, int axis, double offset_mm) {
+    nlohmann::json json = init;
+    json["pelvis_mm"][axis] = json["pelvis_mm"][axis].get<double>() + offset_mm;
+    TrackInputs inputs = good;
+    inputs.init = scratch_ / name;
+    WriteText(inputs.init, json.dump());
+    return inputs;
+  };
+  ExpectRefused(moved("up.json", 1, 5000).Args(scratch_ / "out"), "up.json",
+                "outside the 160x120 image");
+  ExpectRefused(moved("far.json", 2, 99000).Args(scratch_ / "out"), "far.json", "");
+
+  // Its own previous output is replaced; the marker says it is one.
+  const fs::path out = scratch_ / "out";
+  const CliResult first = RunCli(good.Args(out), scratch_);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_TRUE(fs::exists(out / ".llctrack-track"));
+  const CliResult again = RunCli(good.Args(out), scratch_);
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+}
+
+// A truncated AVI given to track: an error naming the frame, unless
+// --frames asks for no more than decode.
+TEST_F(SafetyCli, TrackRefusesAVideoCutShortUnlessFramesStopsBefore) {
+  TrackInputs inputs = TrackInputs::ForClip(LearnTinyModel(), SynthTinyClip(12));
+  cv::VideoCapture source(inputs.video.string(), cv::CAP_FFMPEG);
+  const fs::path avi = scratch_ / "cut.avi";
+  {
+    cv::VideoWriter writer(avi.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30,
+                           cv::Size(160, 120));
+    ASSERT_TRUE(writer.isOpened());
+    cv::Mat frame;
+    while (source.read(frame)) writer.write(frame);
+  }
+  const std::string bytes = ReadText(avi);
+  WriteText(avi, bytes.substr(0, bytes.size() / 2));
+  inputs.video = avi;
+  inputs.frames = 0;
+  ExpectRefused(inputs.Args(scratch_ / "out"), "cut.avi", "decoding stopped at frame ");
+  inputs.frames = 2;
+  const CliResult run = RunCli(inputs.Args(scratch_ / "out"), scratch_);
+  EXPECT_EQ(run.exit_code, 0) << run.err;
 }
 
 }  // namespace
