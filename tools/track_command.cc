@@ -29,6 +29,7 @@
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 #include "llctrack/util/output_guard.h"
+#include "llctrack/util/video_io.h"
 
 namespace llctrack::tools {
 namespace {
@@ -171,6 +172,7 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
   input.camera = ReadCameraYaml(args.camera);
   options.frame.ground_y_mm = HorizontalGroundY(input.camera, args.camera);
   input.background_path = args.background;
+  CheckVideoDecodes(args.video, options.max_frames);  // before the work, not in its middle
   if (init) {
     Markers markers;
     body.Pose(*init, nullptr, &markers);

@@ -93,6 +93,14 @@ void Skeleton::Validate(const std::string& source) const {
       ThrowFileError(source, "joint '" + joints[i].name + "' has " +
                                  std::to_string(joints[i].limits.size()) + " limits for " +
                                  std::to_string(joints[i].channels.size()) + " channels");
+    // The subject's bound on a bone (body/subject.h kMaxBoneLengthMm): a
+    // skeleton synth films must give a subject.json that track reads.
+    constexpr double kMaxOffsetMm = 2000.0;
+    const double end_mm = joints[i].end_site_mm ? joints[i].end_site_mm->norm() : 0.0;
+    if (!(joints[i].offset_mm.norm() <= kMaxOffsetMm && end_mm <= kMaxOffsetMm))
+      ThrowFileError(source, "joint '" + joints[i].name + "' is more than " +
+                                 std::to_string(static_cast<int>(kMaxOffsetMm)) +
+                                 " mm from its parent: not a human skeleton (or not in mm)");
   }
 }
 

@@ -50,4 +50,12 @@ bool VideoReader::Read(cv::Mat* frame) {
   return false;
 }
 
+int CheckVideoDecodes(const std::string& path, int max_frames) {
+  VideoReader reader(path);
+  cv::Mat frame;
+  while ((max_frames <= 0 || reader.frames_read() < max_frames) && reader.Read(&frame)) {
+  }
+  return reader.frames_read();
+}
+
 }  // namespace llctrack

@@ -285,6 +285,29 @@ TEST_F(BvhTest, GoodSmallFileReads) {
   EXPECT_EQ(motion.fps, 100.0);
 }
 
+// A frame rate no clip has (1e300 fps, or a frame every minute), and a
+// joint 5 m from its parent: refused with the file named.
+TEST_F(BvhTest, AbsurdFrameTimesAndOffsetsAreRefused) {
+  for (const char* time : {"1e-300", "0.00001", "60"}) {
+    const std::string path =
+        Write("time.bvh", std::string(kGoodHeader) + "Frames: 1\nFrame Time: " + time +
+                              "\n1 2 3 4 5 6 7 8 9\n");
+    ExpectBvhError(path, 18, std::string("frame time '") + time + "' s is outside 0.0001 to 10 s");
+  }
+  std::string header = kGoodHeader;
+  header.replace(header.find("OFFSET 0 -400 0"), 15, "OFFSET 0 -5000 0");
+  BvhReadOptions millimetres;
+  millimetres.unit_mm = 1.0;
+  const std::string path =
+      Write("giant.bvh", header + "Frames: 1\nFrame Time: 0.01\n1 2 3 4 5 6 7 8 9\n");
+  try {
+    ReadBvh(path, millimetres);
+    FAIL() << "a 5 m bone was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("joint 'knee' is more than 2000 mm from its parent"));
+  }
+}
+
 TEST_F(BvhTest, ErrorBadToken) {
   const std::string path = Write("bad.bvh",
                                  "HIERARCHY\nROOT hips\n{\n  OFFSET 0 0 0\n"

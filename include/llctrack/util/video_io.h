@@ -50,4 +50,10 @@ class VideoReader {
   int frames_read_ = 0;
 };
 
+// Decodes the first `max_frames` frames of `path` (0: all of them) and
+// returns how many decoded; throws as VideoReader::Read does when the video
+// stops before its declared count. For commands that check a video before
+// their work rather than in the middle of it.
+int CheckVideoDecodes(const std::string& path, int max_frames = 0);
+
 }  // namespace llctrack
