@@ -215,7 +215,8 @@ TEST_F(TrackCli, GuidedPassesZeroIsAnError) {
   const CliResult run = RunCli(inputs.Args(scratch_ / "zero"), scratch_);
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
-  EXPECT_NE(run.err.find("guided_passes must be >= 1"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("--guided-passes: must be in [1, 10], got '0'"), std::string::npos)
+      << run.err;
   EXPECT_FALSE(fs::exists(scratch_ / "zero"));
 }
 
@@ -370,7 +371,6 @@ TEST_F(TrackCli, AutoInitLandsNearTheTruthOnFrameZero) {
   TrackInputs inputs = TrackInputs::ForClip(model, clip_);
   inputs.init = "auto";
   inputs.frames = 1;
-  inputs.extra = "--calibrate-subject";  // asks for nothing without a known pose
   const fs::path out = scratch_ / "auto";
   const CliResult run = RunCli(inputs.Args(out), scratch_);
   ASSERT_EQ(run.exit_code, 0) << run.err;
