@@ -6,6 +6,7 @@
 #include "llctrack/likelihood/background_subtraction.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
+#include "llctrack/util/output_guard.h"
 
 namespace llctrack::tools {
 
@@ -31,6 +32,8 @@ void AddBackgroundCommand(CLI::App& app) {
     if (!cv::haveImageWriter(args->out)) {
       ThrowFileError(args->out, "cannot write an image of this type (use .png or .jpg)");
     }
+    OutputGuard guard("background", {{"--video", args->video}});
+    guard.AddFile("--out", args->out);
     const cv::Mat background = MedianBackgroundFromVideo(args->video, args->frames);
     WriteAtomicallyWith(args->out, [&](const std::filesystem::path& temporary) {
       if (!cv::imwrite(temporary.string(), background)) {

@@ -6,6 +6,7 @@
 #include "llctrack/camera/tsai_import.h"
 #include "llctrack/eval/person_boxes.h"
 #include "llctrack/util/error.h"
+#include "llctrack/util/output_guard.h"
 
 namespace llctrack::tools {
 
@@ -37,6 +38,9 @@ void AddCameraImportCommand(CLI::App& app) {
     if (!(args->person_height_mm > 0.0 && args->person_height_mm < 3000.0)) {
       throw Error("--person-height must be in (0, 3000) mm");
     }
+    OutputGuard guard("camera-import",
+                      {{"--tsai", args->tsai}, {"--check-boxes", args->check_boxes}});
+    guard.AddFile("--out", args->out);
     const TsaiCamera tsai = ReadTsaiXml(args->tsai);
     TsaiImportSummary summary;
     const Camera camera = CameraFromTsai(tsai, args->tsai, args->options, &summary);

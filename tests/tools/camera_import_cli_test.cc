@@ -46,5 +46,17 @@ TEST_F(CameraImportCli, BadXmlIsOneLineAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(CameraImportCli, OutputThatIsTheInputIsRefusedAndTheInputKept) {
+  const fs::path tsai = scratch_ / "View_001.xml";
+  fs::copy_file(AssetPath("pets2009/View_001.xml"), tsai);
+  const std::string before = ReadText(tsai);
+  const CliResult run =
+      RunCli("camera-import --tsai " + tsai.string() + " --out " + tsai.string(), scratch_);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_NE(run.err.find("--out " + tsai.string()), std::string::npos) << run.err;
+  EXPECT_EQ(ReadText(tsai), before);
+}
+
 }  // namespace
 }  // namespace llctrack::testing
