@@ -21,9 +21,9 @@
 
 namespace llctrack {
 
-// RestStatureMm (body/subject.h) over the person's standing height: a CMU
-// skeleton's head bone ends below the crown and its toes above the sole; CMU
-// adults' skeletons measure about 0.87 of their stature (body/subject.h).
+// RestStatureMm (body/subject.h) over the person's standing height, in
+// (0, 1]: a CMU skeleton's head bone ends below the crown and its toes above
+// the sole. Default: docs/decisions/body_rest_stature.md.
 inline constexpr double kRestStaturePerHeight = 0.87;
 
 // Default person height (mm) when none is given: an average adult.

@@ -54,8 +54,7 @@ struct Camera {
   // plane's normal is not a unit vector (tolerance 1e-6); and when the
   // calibration is implausible: a side over kMaxImageSide, the principal
   // point outside the image, a focal length outside [kMinFocalPerSide,
-  // kMaxFocalPerSide] x the longer image side (a field of view of about 175
-  // to 0.1 degrees), fx and fy apart by more than kMaxPixelAspect, or the
+  // kMaxFocalPerSide] x the longer image side, fx and fy apart by more than kMaxPixelAspect, or the
   // camera farther than kMaxTranslationMm from the world origin (|t|).
   void Validate(const std::string& source) const;
 };
