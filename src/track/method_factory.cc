@@ -32,6 +32,14 @@ void CheckModel(const TrackingModel& model, const BodyModel& body) {
   CheckPriorsMatch(model.priors, model.pose, "motion priors");
 }
 
+// The plain filters' diffusion in joint angles: noise_scale x the mocap's
+// frame-to-frame sd, every sample clamped into the body's joint limits.
+void SetJointAngleDiffusion(double noise_scale, const MotionPriors& priors, const BodyModel& body,
+                            ParticleDiffusion* diffusion) {
+  diffusion->pose_step_sd = noise_scale * priors.pose_step_sd;
+  diffusion->pose_limits = PoseLimitsFor(body.pose_parameterization(), body.skeleton());
+}
+
 }  // namespace
 
 MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& model,
@@ -64,16 +72,14 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
     case TrackMethod::kParticleFilter: {
       decoder = std::make_unique<JointAngleDecoder>(dims);
       ParticleFilterOptions pf = methods.pf;
-      pf.diffusion.pose_step_sd = methods.joint_noise_scale * priors.pose_step_sd;
-      pf.diffusion.pose_limits = PoseLimitsFor(body.pose_parameterization(), body.skeleton());
+      SetJointAngleDiffusion(methods.joint_noise_scale, priors, body, &pf.diffusion);
       tracker = std::make_unique<ParticleFilter>(pf, dims, priors.dynamics);
       break;
     }
     case TrackMethod::kAnnealedParticleFilter: {
       decoder = std::make_unique<JointAngleDecoder>(dims);
       AnnealedParticleFilterOptions apf = methods.apf;
-      apf.diffusion.pose_step_sd = methods.joint_noise_scale * priors.pose_step_sd;
-      apf.diffusion.pose_limits = PoseLimitsFor(body.pose_parameterization(), body.skeleton());
+      SetJointAngleDiffusion(methods.joint_noise_scale, priors, body, &apf.diffusion);
       tracker = std::make_unique<AnnealedParticleFilter>(apf, dims, priors.dynamics);
       break;
     }
