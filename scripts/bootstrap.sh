@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make pkg-config libeigen3-dev libopencv-dev libosmesa6-dev libglm-dev
           libcli11-dev nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
-          libnanoflann-dev libyaml-cpp-dev libexpat1-dev ffmpeg)
+          libnanoflann-dev libyaml-cpp-dev libexpat1-dev ffmpeg parallel)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -13,6 +13,7 @@ void AddBackgroundCommand(CLI::App& app);
 void AddCameraImportCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 void AddExperimentCommand(CLI::App& app);
+void AddExperimentRunCommand(CLI::App& app);
 void AddLearnCommand(CLI::App& app);
 void AddOverlayCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);

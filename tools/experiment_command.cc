@@ -13,6 +13,7 @@
 #include "guarded_inputs.h"
 #include "llctrack/experiment/cross_subject.h"
 #include "llctrack/experiment/experiment.h"
+#include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/output_guard.h"
 #include "llctrack/util/subprocess.h"
@@ -40,7 +41,26 @@ struct ExperimentArgs {
   std::string seeds;       // comma-separated; empty: 1,2,3 (quick: 1)
   std::string learn_args;  // space-separated, passed to every learn
   std::string command;
+  std::string plan;  // --plan: write the runs to this file instead of running them
 };
+
+// Writes the plan's lines to args.plan (atomically) and says what to do next;
+// fails (exit 1) after writing when a clip's synth failed.
+void WritePlan(const ExperimentArgs& args, const ExperimentPlan& plan) {
+  std::string text;
+  for (const std::string& line : plan.lines) text += line + "\n";
+  WriteFileAtomically(args.plan, text);
+  std::printf(
+      "%s: %zu of %d runs to do (%d finished); run its lines (e.g. parallel < %s), then this "
+      "command without --plan collects the results\n",
+      args.plan.c_str(), plan.lines.size(), plan.runs, plan.finished, args.plan.c_str());
+  if (!plan.failed_clips.empty()) {
+    std::string clips;
+    for (const std::string& clip : plan.failed_clips) clips += (clips.empty() ? "" : "; ") + clip;
+    throw CommandFailed("experiment --plan: synth failed, so the plan leaves out the runs of " +
+                        clips);
+  }
+}
 
 // This process's command line (/proc/self/cmdline), words joined by spaces,
 // the program as "llctrack".
@@ -97,6 +117,8 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
 }
 
 void RunExperimentCommand(ExperimentArgs& args) {
+  if (args.cross_subject && !args.plan.empty())
+    throw Error("--plan: not available with --cross-subject yet");
   if (args.cross_subject) return RunCrossSubjectCommand(args);
   if (args.quick || args.known_body || !args.seeds.empty() || !args.learn_args.empty())
     throw Error("experiment: --quick, --known-body, --seeds and --learn-args need --cross-subject");
@@ -107,9 +129,11 @@ void RunExperimentCommand(ExperimentArgs& args) {
   OutputGuard guard("experiment", inputs);
   // experiment.json: folders of an llctrack from before the marker.
   guard.AddFolder("--out", args.out, {"experiment.json"});
+  guard.AddFile("--plan", args.plan);
   args.options.log = [](const std::string& line) {
     std::fprintf(stderr, "experiment: %s\n", line.c_str());
   };
+  if (!args.plan.empty()) return WritePlan(args, PlanExperiment(args.options, args.out));
   const ExperimentResults results = RunExperiment(args.options, args.out);
   WriteExperimentReports(results, args.out);
   int failed = 0;
@@ -171,6 +195,10 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option(
       "--learn-args", args->learn_args,
       "with --cross-subject: options for every learn, e.g. --learn-args=\"--factors 5\"");
+  cmd->add_option("--plan", args->plan,
+                  "do everything up to the runs, then write FILE: one shell command per run still "
+                  "to do (for GNU parallel, a Slurm array); rerun without --plan to collect")
+      ->type_name("FILE");
   cmd->add_option("--out", args->out, "output folder; rerun to resume")->required();
   cmd->callback([args] {
     args->command = CommandLine();

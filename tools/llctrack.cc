@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   llctrack::tools::AddLearnCommand(app);
   llctrack::tools::AddEvalCommand(app);
   llctrack::tools::AddExperimentCommand(app);
+  llctrack::tools::AddExperimentRunCommand(app);
   llctrack::tools::AddOverlayCommand(app);
   llctrack::tools::AddSynthCommand(app);
   llctrack::tools::AddLikelihoodCompareCommand(app);

@@ -9,10 +9,7 @@
 #include <set>
 #include <thread>
 
-#include "llctrack/camera/camera.h"
-#include "llctrack/eval/error_decomposition.h"
-#include "llctrack/eval/marker_error.h"
-#include "llctrack/eval/marker_table.h"
+#include "llctrack/experiment/experiment_run.h"
 #include "llctrack/likelihood/likelihood.h"
 #include "llctrack/likelihood/observation.h"
 #include "llctrack/mocap/motion_io.h"
@@ -174,6 +171,27 @@ class Experiment {
     return results;
   }
 
+  // Run() up to the tracks; the runs still to do as plan lines.
+  ExperimentPlan Plan() {
+    std::vector<ClipPlan> clips = PlanClips(options_);
+    SynthesizeAll(&clips);
+    ExperimentPlan plan;
+    for (const ExperimentRun& run : PlanRuns(clips)) {
+      ++plan.runs;
+      if (!run.error.empty()) continue;  // its clip failed: in failed_clips
+      const ExperimentRunSpec spec = SpecOf(run);
+      ExperimentRun finished;
+      if (ReadFinishedRun(spec, &finished)) {
+        ++plan.finished;
+        continue;
+      }
+      plan.lines.push_back(PlanLine(spec));
+    }
+    for (const ClipPlan& clip : clips)
+      if (!clip.ok) plan.failed_clips.push_back(clip.name + ": " + clip.error);
+    return plan;
+  }
+
  private:
   void Log(const std::string& line) {
     std::lock_guard<std::mutex> lock(log_mutex_);
@@ -181,9 +199,6 @@ class Experiment {
   }
 
   fs::path ClipDir(const std::string& clip) const { return out_ / "clips" / clip; }
-  fs::path RunDir(const ExperimentRun& run) const {
-    return out_ / "runs" / run.clip / run.camera / run.method;
-  }
 
   void SynthesizeAll(std::vector<ClipPlan>* clips) {
     fs::create_directories(out_ / "clips");
@@ -226,19 +241,17 @@ class Experiment {
     return runs;
   }
 
+  // track's flags for the run, without --threads and --out (experiment_run.h).
   std::vector<std::string> TrackArguments(const ExperimentRun& run) const {
     const fs::path clip = ClipDir(run.clip), camera = clip / run.camera;
-    std::vector<std::string> argv = {executable_,    "track",
-                                     "--model",      options_.model,
+    std::vector<std::string> argv = {"--model",      options_.model,
                                      "--video",      VideoIn(clip, run.camera).string(),
                                      "--camera",     (camera / "camera.yaml").string(),
                                      "--background", (camera / "background.png").string(),
                                      "--subject",    (clip / "subject.json").string(),
                                      "--init",       (clip / "init.json").string(),
                                      "--method",     run.method,
-                                     "--seed",       std::to_string(options_.seed),
-                                     "--threads",    std::to_string(threads_per_run_),
-                                     "--out",        (RunDir(run) / "track").string()};
+                                     "--seed",       std::to_string(options_.seed)};
     if (!options_.likelihood.empty())
       argv.insert(argv.end(), {"--likelihood", options_.likelihood});
     if (!options_.resolution.empty())
@@ -252,86 +265,29 @@ class Experiment {
     return argv;
   }
 
+  ExperimentRunSpec SpecOf(const ExperimentRun& run) const {
+    ExperimentRunSpec spec;
+    spec.experiment = out_;
+    spec.clip = run.clip;
+    spec.camera = run.camera;
+    spec.method = run.method;
+    spec.track_args = TrackArguments(run);
+    spec.threads = threads_per_run_;
+    spec.executable = executable_;
+    return spec;
+  }
+
   void TrackAndScore(ExperimentRun* run) {
-    const fs::path dir = RunDir(*run);
-    const std::string name = run->clip + "/" + run->camera + "/" + run->method;
     if (!run->error.empty()) return;  // its clip failed
-    if (fs::exists(dir / "eval.json")) {
-      *run = RunFromJson(ReadJsonFile((dir / "eval.json").string()), dir / "eval.json");
-      run->resumed = true;
-      return;
-    }
-    fs::create_directories(dir);
-    fs::remove(dir / "failed.json");
-    Log("track " + name);
-    const ProcessResult result = RunProcess(TrackArguments(*run), dir / "log.txt");
-    if (result.stopped) return;
-    try {
-      if (!result.Succeeded()) throw Error("track " + result.Describe() + " (see log.txt)");
-      Score(run);
-      WriteJsonFile((dir / "eval.json").string(), run->ToJson());
-      Log("done  " + name + ": mean " + std::to_string(run->mean_mm) + " mm, " +
+    const ExperimentRunSpec spec = SpecOf(*run);
+    if (ReadFinishedRun(spec, run)) return;
+    Log("track " + spec.Name());
+    if (!TrackAndScoreRun(spec, run)) return;  // stopped
+    if (run->ok) {
+      Log("done  " + spec.Name() + ": mean " + std::to_string(run->mean_mm) + " mm, " +
           std::to_string(run->fps) + " frames/s");
-    } catch (const Error& error) {
-      run->ok = false;
-      run->error = error.what();
-      WriteJsonFile((dir / "failed.json").string(), run->ToJson());
-      Log("failed " + name + ": " + run->error);
-    }
-  }
-
-  void Score(ExperimentRun* run) const {
-    const fs::path track = RunDir(*run) / "track";
-    const std::string truth_path = (ClipDir(run->clip) / "truth_markers.csv").string();
-    const std::string estimate_path = (track / "markers.csv").string();
-    const MarkerTable truth = ReadMarkerCsv(truth_path);
-    const MarkerTable estimate = ReadMarkerCsv(estimate_path);
-    const MarkerErrorSummary summary = CompareMarkers(truth, estimate, truth_path, estimate_path);
-    const Camera camera =
-        ReadCameraYaml((ClipDir(run->clip) / run->camera / "camera.yaml").string());
-    const ErrorDecomposition decomposition =
-        DecomposeMarkerError(truth, estimate, camera.CenterInWorld(), truth_path, estimate_path);
-    const nlohmann::json track_json = ReadJsonFile((track / "track.json").string());
-    run->ok = true;
-    run->frames = summary.frames;
-    run->mean_mm = summary.mean_mm;
-    run->median_mm = summary.median_mm;
-    run->p90_mm = summary.p90_mm;
-    run->max_mm = summary.max_mm;
-    run->frames_over_200mm = summary.frames_over_200mm;
-    run->per_frame_mm = summary.per_frame_mm;
-    run->decomposed = true;
-    run->pelvis_aligned_mm = decomposition.pelvis_aligned_mm;
-    run->along_ray_bias_mm = decomposition.along_ray_bias_mm;
-    run->along_ray_mm = decomposition.along_ray_mm;
-    run->fps = track_json.value("timing", nlohmann::json::object()).value("frames_per_second", 0.0);
-  }
-
-  static ExperimentRun RunFromJson(const nlohmann::json& json, const fs::path& source) {
-    try {
-      ExperimentRun run;
-      run.clip = json.at("clip");
-      run.camera = json.at("camera");
-      run.method = json.at("method");
-      run.ok = json.at("ok");
-      run.frames = json.at("frames");
-      run.mean_mm = json.at("mean_mm");
-      run.median_mm = json.at("median_mm");
-      run.p90_mm = json.at("p90_mm");
-      run.max_mm = json.at("max_mm");
-      run.frames_over_200mm = json.at("frames_over_200mm");
-      run.fps = json.at("fps");
-      run.per_frame_mm = json.at("per_frame_mm").get<std::vector<double>>();
-      if (json.contains("decomposition")) {
-        const nlohmann::json& d = json.at("decomposition");
-        run.decomposed = true;
-        run.pelvis_aligned_mm = d.at("pelvis_aligned_mm");
-        run.along_ray_bias_mm = d.at("along_ray_bias_mm");
-        run.along_ray_mm = d.at("along_ray_mm");
-      }
-      return run;
-    } catch (const nlohmann::json::exception& error) {
-      ThrowFileError(source.string(), std::string("malformed run record: ") + error.what());
+    } else {
+      Log("failed " + spec.Name() + ": " + run->error);
     }
   }
 
@@ -438,7 +394,11 @@ nlohmann::json ExperimentRun::ToJson() const {
   return json;
 }
 
-ExperimentResults RunExperiment(const ExperimentOptions& options, const std::string& out_dir) {
+namespace {
+
+// The checks and the folder of RunExperiment and PlanExperiment; the folder
+// as an absolute path, so that plan lines run from anywhere.
+fs::path PrepareExperiment(const ExperimentOptions& options, const std::string& out_dir) {
   std::string why;
   if (!options.Check(&why)) throw Error(why);
   if (!fs::exists(options.model)) ThrowFileError(options.model, "cannot open: no such file");
@@ -449,11 +409,31 @@ ExperimentResults RunExperiment(const ExperimentOptions& options, const std::str
     const Motion motion = ReadMotionFile(clip);
     if (motion.NumFrames() == 0) ThrowFileError(clip, "has no frames");
   }
-  const fs::path out(out_dir);
+  const fs::path out = fs::absolute(out_dir).lexically_normal();
   fs::create_directories(out);
   WriteOutputMarker(out, "experiment");
   CheckOrWriteIdentity(options, out);
-  return Experiment(options, out).Run();
+  return out;
+}
+
+// The options with the model as an absolute path (track runs elsewhere).
+ExperimentOptions WithAbsoluteModel(ExperimentOptions options) {
+  options.model = fs::absolute(options.model).lexically_normal().string();
+  return options;
+}
+
+}  // namespace
+
+ExperimentResults RunExperiment(const ExperimentOptions& options, const std::string& out_dir) {
+  const fs::path out = PrepareExperiment(options, out_dir);
+  const ExperimentOptions absolute = WithAbsoluteModel(options);
+  return Experiment(absolute, out).Run();
+}
+
+ExperimentPlan PlanExperiment(const ExperimentOptions& options, const std::string& out_dir) {
+  const fs::path out = PrepareExperiment(options, out_dir);
+  const ExperimentOptions absolute = WithAbsoluteModel(options);
+  return Experiment(absolute, out).Plan();
 }
 
 }  // namespace llctrack

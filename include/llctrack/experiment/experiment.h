@@ -5,10 +5,10 @@
 //
 // Layout of the output folder (docs/EXPERIMENT.md):
 //   clips/<clip>/               llctrack synth output (cam0..camN, truth, init)
-//   runs/<clip>/<camera>/<method>/
+//   runs/<clip>/<camera>/<method>/   one run (experiment/experiment_run.h),
+//                               renamed into place complete:
 //       track/                  llctrack track output (markers.csv, track.json, poses.bvh)
-//       eval.json               the run's score; written last, so its presence
-//                               means the run is finished
+//       eval.json               the run's score: the run is finished
 //       failed.json             instead of eval.json when the run failed
 //       log.txt                 stdout and stderr of the child processes
 //   results.json, summary.md, error_vs_frame.png   (WriteExperimentReports)
@@ -16,8 +16,9 @@
 // Every synth and track runs as a child process of `executable` (the
 // llctrack binary), so a crash is one failed run, recorded with its cause,
 // while the others go on. Restarting with the same options skips finished
-// runs and clips and retries failed ones; a stop request (SIGINT/SIGTERM,
-// util/signals.h) stops the children and leaves only finished runs behind.
+// runs (also those a plan's lines finished, PlanExperiment) and clips, and
+// retries failed ones; a stop request (SIGINT/SIGTERM, util/signals.h) stops
+// the children and leaves only finished runs behind.
 #pragma once
 
 #include <cstdint>
@@ -111,6 +112,25 @@ struct ExperimentResults {
 // cannot be read or has no frames, or an output folder that cannot be
 // written; failures of single runs are recorded in the results instead.
 ExperimentResults RunExperiment(const ExperimentOptions& options, const std::string& out_dir);
+
+// An experiment's runs as commands for another engine (GNU parallel, a
+// Slurm job array; docs/EXPERIMENT.md, "Plans").
+struct ExperimentPlan {
+  // One PlanLine (experiment/experiment_run.h) per run still to do, in the
+  // order RunExperiment runs them.
+  std::vector<std::string> lines;
+  int runs = 0;      // every run of the experiment
+  int finished = 0;  // runs an earlier invocation or plan line finished
+  // "<clip>: <why>" for each clip whose synth failed; its runs have no line.
+  std::vector<std::string> failed_clips;
+};
+
+// RunExperiment up to the tracks: the same checks, folder, identity and
+// synthesised clips, then the runs without an eval.json as plan lines (with
+// absolute paths) instead of running them. RunExperiment with the same
+// options on the same folder afterwards keeps the runs the lines finished,
+// runs the others, and gives the results it would have given alone.
+ExperimentPlan PlanExperiment(const ExperimentOptions& options, const std::string& out_dir);
 
 // results.json, summary.md and error_vs_frame.png in `out_dir`, atomically.
 //   results.json: {"runs": [ExperimentRun::ToJson()...],

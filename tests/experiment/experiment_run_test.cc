@@ -1,0 +1,97 @@
+#include "llctrack/experiment/experiment_run.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "llctrack/util/error.h"
+#include "test_paths.h"
+
+namespace llctrack {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempPath(const std::string& name) {
+  static const testing::ProcessScratch scratch("llctrack_experiment_run_test");
+  return scratch.File(name);
+}
+
+// Runs `script` with /bin/sh (dash on Debian: POSIX, no bash extensions) and
+// returns its stdout split into lines.
+std::vector<std::string> ShellLines(const std::string& script) {
+  const std::string file = TempPath("script.sh"), out = TempPath("script.out");
+  std::ofstream(file) << script << "\n";
+  const int status = std::system(("/bin/sh " + file + " > " + out).c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << script;
+  std::ifstream in(out);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// Words a path or argument may hold: spaces, quotes, $, backquotes,
+// backslashes, globs, a leading dash, nothing at all.
+const std::vector<std::string> kAwkwardWords = {
+    "plain/path.amc", "with space", "it's", "\"double\"", "$HOME", "`id`", "back\\slash",
+    "*.amc",          "--flag",     "",     "a'b'c",      "~",     "x;y",  "tab\there"};
+
+TEST(ShellQuoteTest, TheShellReadsBackEveryWord) {
+  std::string script = "for w in";
+  for (const std::string& word : kAwkwardWords) script += " " + ShellQuote(word);
+  script += "; do printf '%s\\n' \"$w\"; done";
+  EXPECT_EQ(ShellLines(script), kAwkwardWords);
+  // Plain words stay readable.
+  EXPECT_EQ(ShellQuote("/a/b-c_d.e:f=g,h+i@j%"), "/a/b-c_d.e:f=g,h+i@j%");
+  EXPECT_EQ(ShellQuote("it's"), "'it'\\''s'");
+}
+
+// A plan line is the experiment-run command with exactly the spec's words,
+// its threads from LLCTRACK_THREADS (1 without it).
+TEST(PlanLineTest, TheShellRunsTheRunsExactArguments) {
+  const std::string echo = TempPath("print args");  // a space in the program's path too
+  std::ofstream(echo) << "#!/bin/sh\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done\n";
+  fs::permissions(echo, fs::perms::owner_all);
+  ExperimentRunSpec spec;
+  spec.experiment = "/data/my exp";
+  spec.clip = "39_01";
+  spec.camera = "cam0";
+  spec.method = "mht";
+  spec.track_args = kAwkwardWords;
+  spec.executable = echo;
+  std::vector<std::string> expected = {
+      "experiment-run", "--out", "/data/my exp", "--run", "39_01/cam0/mht", "--threads", "1", "--"};
+  expected.insert(expected.end(), kAwkwardWords.begin(), kAwkwardWords.end());
+  EXPECT_EQ(ShellLines("unset LLCTRACK_THREADS; " + PlanLine(spec)), expected);
+  expected[6] = "3";
+  EXPECT_EQ(ShellLines("LLCTRACK_THREADS=3; export LLCTRACK_THREADS; " + PlanLine(spec)), expected);
+  EXPECT_EQ(PlanLine(spec).find('\n'), std::string::npos);
+}
+
+TEST(PlanLineTest, RefusesAWordWithALineBreak) {
+  ExperimentRunSpec spec;
+  spec.experiment = "/data/exp";
+  spec.clip = "39_01";
+  spec.camera = "cam0";
+  spec.method = "mht";
+  spec.executable = "/bin/llctrack";
+  spec.track_args = {"--model", "/data/two\nlines.json"};
+  try {
+    PlanLine(spec);
+    FAIL() << "no error";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find("line break"), std::string::npos) << error.what();
+  }
+  spec.track_args = {};
+  spec.experiment = "/data/e\rxp";
+  EXPECT_THROW(PlanLine(spec), Error);
+}
+
+}  // namespace
+}  // namespace llctrack
