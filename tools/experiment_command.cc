@@ -110,6 +110,13 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
   options.log = [](const std::string& line) {
     std::fprintf(stderr, "experiment: %s\n", line.c_str());
   };
+  if (!args.plan.empty()) {
+    std::vector<GuardedInput> inputs;
+    for (const std::string& clip : options.clips) AddMocapInput("--mocap", clip, &inputs);
+    OutputGuard guard("experiment", inputs);
+    guard.AddFile("--plan", args.plan);
+    return WritePlan(args, PlanCrossSubject(options, args.out));
+  }
   const CrossSubjectResults results = RunCrossSubject(options, args.out);
   WriteCrossSubjectReports(options, results, args.out);
   std::printf("%s: %zu folds x seeds; results.json, summary.md\n", args.out.c_str(),
@@ -117,8 +124,6 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
 }
 
 void RunExperimentCommand(ExperimentArgs& args) {
-  if (args.cross_subject && !args.plan.empty())
-    throw Error("--plan: not available with --cross-subject yet");
   if (args.cross_subject) return RunCrossSubjectCommand(args);
   if (args.quick || args.known_body || !args.seeds.empty() || !args.learn_args.empty())
     throw Error("experiment: --quick, --known-body, --seeds and --learn-args need --cross-subject");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <thread>
 
@@ -102,8 +103,18 @@ std::map<std::string, std::vector<std::string>> GroupClipsByPerson(
   return persons;
 }
 
-CrossSubjectResults RunCrossSubject(const CrossSubjectOptions& options,
-                                    const std::string& out_dir) {
+namespace {
+
+// One (fold, seed) experiment: its options, its folder, and its fold record
+// without results.
+using FoldExperimentVisitor = std::function<void(
+    const ExperimentOptions& experiment, const std::string& seed_dir, CrossSubjectFold fold)>;
+
+// Checks the options, learns each fold's model (and writes its proportions)
+// unless done before, and visits every fold's experiment of every seed,
+// person-major, then seed.
+void VisitFoldExperiments(const CrossSubjectOptions& options, const std::string& out_dir,
+                          const FoldExperimentVisitor& visit) {
   std::string why;
   if (!options.Check(&why)) throw Error(why);
   for (const std::string& clip : options.clips)
@@ -117,8 +128,6 @@ CrossSubjectResults RunCrossSubject(const CrossSubjectOptions& options,
       options.executable.empty() ? CurrentExecutable().string() : options.executable;
   const bool gplvm = std::count(options.methods.begin(), options.methods.end(), "gplvm-pf") > 0;
 
-  CrossSubjectResults results;
-  results.methods = options.methods;
   for (const auto& [person, test_clips] : persons) {
     std::vector<std::string> training_clips, training_persons;
     for (const auto& [other, clips] : persons) {
@@ -176,12 +185,41 @@ CrossSubjectResults RunCrossSubject(const CrossSubjectOptions& options,
       fold.person = person;
       fold.training_persons = training_persons;
       fold.seed = seed;
-      fold.results = RunExperiment(experiment, seed_dir);
-      WriteExperimentReports(fold.results, seed_dir);
-      results.folds.push_back(std::move(fold));
+      visit(experiment, seed_dir, std::move(fold));
     }
   }
+}
+
+}  // namespace
+
+CrossSubjectResults RunCrossSubject(const CrossSubjectOptions& options,
+                                    const std::string& out_dir) {
+  CrossSubjectResults results;
+  results.methods = options.methods;
+  VisitFoldExperiments(
+      options, out_dir,
+      [&](const ExperimentOptions& experiment, const std::string& seed_dir, CrossSubjectFold fold) {
+        fold.results = RunExperiment(experiment, seed_dir);
+        WriteExperimentReports(fold.results, seed_dir);
+        results.folds.push_back(std::move(fold));
+      });
   return results;
+}
+
+ExperimentPlan PlanCrossSubject(const CrossSubjectOptions& options, const std::string& out_dir) {
+  ExperimentPlan plan;
+  VisitFoldExperiments(
+      options, out_dir,
+      [&](const ExperimentOptions& experiment, const std::string& seed_dir, CrossSubjectFold fold) {
+        const ExperimentPlan part = PlanExperiment(experiment, seed_dir);
+        plan.lines.insert(plan.lines.end(), part.lines.begin(), part.lines.end());
+        plan.runs += part.runs;
+        plan.finished += part.finished;
+        const std::string where = "folds/" + fold.person + "/seed" + std::to_string(fold.seed);
+        for (const std::string& clip : part.failed_clips)
+          plan.failed_clips.push_back(where + " " + clip);
+      });
+  return plan;
 }
 
 nlohmann::json ProvenanceJson(const std::string& executable) {

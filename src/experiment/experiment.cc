@@ -148,6 +148,20 @@ fs::path VideoIn(const fs::path& clip_dir, const std::string& folder) {
   ThrowFileError(manifest_path, "names no camera folder '" + folder + "'");
 }
 
+// The spec with the files its track arguments name as absolute paths
+// (extra_track_args may name one relative to this folder), for a plan line.
+ExperimentRunSpec WithAbsolutePaths(ExperimentRunSpec spec) {
+  static const std::set<std::string> file_flags = {
+      "--model", "--video", "--camera", "--background", "--subject", "--init", "--skeleton"};
+  for (size_t i = 0; i + 1 < spec.track_args.size(); ++i) {
+    if (file_flags.count(spec.track_args[i])) {
+      std::string& path = spec.track_args[i + 1];
+      path = fs::absolute(path).lexically_normal().string();
+    }
+  }
+  return spec;
+}
+
 class Experiment {
  public:
   Experiment(const ExperimentOptions& options, const fs::path& out) : options_(options), out_(out) {
@@ -185,7 +199,7 @@ class Experiment {
         ++plan.finished;
         continue;
       }
-      plan.lines.push_back(PlanLine(spec));
+      plan.lines.push_back(PlanLine(WithAbsolutePaths(spec)));
     }
     for (const ClipPlan& clip : clips)
       if (!clip.ok) plan.failed_clips.push_back(clip.name + ": " + clip.error);
@@ -416,24 +430,16 @@ fs::path PrepareExperiment(const ExperimentOptions& options, const std::string& 
   return out;
 }
 
-// The options with the model as an absolute path (track runs elsewhere).
-ExperimentOptions WithAbsoluteModel(ExperimentOptions options) {
-  options.model = fs::absolute(options.model).lexically_normal().string();
-  return options;
-}
-
 }  // namespace
 
 ExperimentResults RunExperiment(const ExperimentOptions& options, const std::string& out_dir) {
   const fs::path out = PrepareExperiment(options, out_dir);
-  const ExperimentOptions absolute = WithAbsoluteModel(options);
-  return Experiment(absolute, out).Run();
+  return Experiment(options, out).Run();
 }
 
 ExperimentPlan PlanExperiment(const ExperimentOptions& options, const std::string& out_dir) {
   const fs::path out = PrepareExperiment(options, out_dir);
-  const ExperimentOptions absolute = WithAbsoluteModel(options);
-  return Experiment(absolute, out).Plan();
+  return Experiment(options, out).Plan();
 }
 
 }  // namespace llctrack

@@ -166,6 +166,41 @@ TEST_F(ExperimentPlanCliTest, APartlyRunPlanResumes) {
   EXPECT_EQ(fs::last_write_time(RunDir(out, "mht") / "eval.json"), finished_at);
 }
 
+// --cross-subject: the plan learns each fold's model, then lists the runs of
+// every fold; the collected results.json is the plain protocol's (its command
+// line, which names the folder, and the timings aside).
+TEST_F(ExperimentPlanCliTest, CrossSubjectPlanGivesThePlainProtocolsResults) {
+  const std::string args =
+      "experiment --cross-subject --known-body --mocap " + AssetPath("cmu/amc/39/39_01.amc") + " " +
+      AssetPath("cmu/amc/07/07_01.amc") +
+      " --methods mht,pf --cameras 1 --frames 3 --seeds 1 --resolution 80x60 --jobs 2"
+      " --learn-args=\"--factors 2 --em-iterations 20\" --out ";
+  const fs::path out = scratch_ / "planned", plan = scratch_ / "plan.txt";
+  const testing::CliResult planned =
+      RunCli(args + out.string() + " --plan " + plan.string(), scratch_);
+  ASSERT_EQ(planned.exit_code, 0) << planned.err;
+  EXPECT_TRUE(fs::exists(out / "folds" / "07" / "model.json"));
+  EXPECT_TRUE(fs::exists(out / "folds" / "39" / "model.json"));
+  ASSERT_EQ(Lines(plan).size(), 4u);  // 2 folds x 1 clip x 1 camera x 2 methods
+  EXPECT_NE(Lines(plan)[0].find(" --out " + (out / "folds" / "07" / "seed1").string() + " "),
+            std::string::npos);
+  ASSERT_EQ(Bash("cd / && parallel --will-cite -j 2 --halt now,fail=1 < " + plan.string()), 0);
+
+  const testing::CliResult collected = RunCli(args + out.string(), scratch_);
+  ASSERT_EQ(collected.exit_code, 0) << collected.err;
+  EXPECT_EQ(collected.err.find("experiment: track "), std::string::npos) << collected.err;
+  EXPECT_EQ(collected.err.find("experiment: learn "), std::string::npos) << collected.err;
+  const fs::path plain = scratch_ / "plain";
+  ASSERT_EQ(RunCli(args + plain.string(), scratch_).exit_code, 0);
+  auto results = [](const fs::path& folder) {
+    nlohmann::json json = nlohmann::json::parse(ReadText(folder / "results.json"));
+    json.erase("command");
+    EraseTimings(&json);
+    return json.dump(1);
+  };
+  EXPECT_EQ(results(out), results(plain));
+}
+
 // experiment-run refuses a folder that is no experiment's, a malformed
 // --run and track arguments that override the run's own; the plan refuses
 // to overwrite an input.

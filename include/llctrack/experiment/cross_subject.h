@@ -93,6 +93,13 @@ struct CrossSubjectResults {
 // recorded in the results instead.
 CrossSubjectResults RunCrossSubject(const CrossSubjectOptions& options, const std::string& out_dir);
 
+// RunCrossSubject up to the tracks (docs/EXPERIMENT.md, "Plans"): the same
+// checks, every fold's model learned and proportions written, then every
+// fold and seed's experiment planned (PlanExperiment), the plans joined in
+// the order RunCrossSubject runs them ("folds/<P>/seed<k> " before each
+// failed clip). RunCrossSubject with the same options afterwards collects.
+ExperimentPlan PlanCrossSubject(const CrossSubjectOptions& options, const std::string& out_dir);
+
 // results.json and summary.md in out_dir, atomically:
 //   results.json: {"protocol": {...options}, "command", "provenance",
 //     "folds": [{"person", "training_persons", "seed",
