@@ -16,6 +16,7 @@
 #include "llctrack/eval/marker_table.h"
 #include "llctrack/render/gl_context.h"
 #include "llctrack/render/overlay.h"
+#include "llctrack/render/overlay_framing.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/output_guard.h"
@@ -29,6 +30,7 @@ namespace {
 struct OverlayArgs {
   std::string video, camera, track, subject, out, truth;
   int contact_sheet = 0;
+  OverlayCropOptions crop;
 };
 
 // Marker positions per frame number, in MarkerId order.
@@ -99,6 +101,24 @@ void RunOverlay(const OverlayArgs& args) {
   double fps = VideoReader(args.video).fps();
   if (!(fps > 0)) fps = 30.0;
 
+  // The crop follows the tracked frames; frames without a track are shown whole.
+  std::vector<cv::Rect2d> boxes;
+  std::vector<int> tracked;
+  for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
+    if (const auto est = estimate.find(f); est != estimate.end()) {
+      boxes.push_back(PersonBoxInImage(camera, est->second));
+      tracked.push_back(f);
+    }
+  }
+  const std::vector<cv::Rect> windows =
+      OverlayCropWindows(boxes, {camera.width, camera.height}, args.crop);
+  std::map<int, cv::Rect> crop;
+  for (size_t i = 0; i < windows.size(); ++i) crop[tracked[i]] = windows[i];
+  if (!windows.empty()) {
+    std::printf("overlay: the person is small in the frame: showing a %dx%d window around them\n",
+                windows.front().width, windows.front().height);
+  }
+
   GlContext context;
   Renderer renderer(context);
   std::vector<cv::Mat> composed;
@@ -112,8 +132,10 @@ void RunOverlay(const OverlayArgs& args) {
       composed.push_back(both);
       continue;
     }
+    OverlayOptions options;
+    if (const auto window = crop.find(f); window != crop.end()) options.crop = window->second;
     cv::Mat image = DrawOverlayFrame(frames[f], camera, renderer, est->second,
-                                     tru == truth.end() ? nullptr : &tru->second, subject);
+                                     tru == truth.end() ? nullptr : &tru->second, subject, options);
     cv::putText(image, "frame " + std::to_string(f), {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
                 {255, 255, 255}, 1, cv::LINE_AA);
     composed.push_back(image);
@@ -125,12 +147,14 @@ void RunOverlay(const OverlayArgs& args) {
   WriteVideo(args.out, composed, fps);
   std::printf("overlay: wrote %s (%zu frames)\n", args.out.c_str(), composed.size());
   if (args.contact_sheet > 0) {
+    if (tracked.empty())
+      throw Error("--contact-sheet: " + markers_path + " tracks no frame of the video");
     std::vector<cv::Mat> picks;
-    const int n = std::min<int>(args.contact_sheet, composed.size());
-    for (int i = 0; i < n; ++i) {
+    const std::vector<int> sheet_frames = ContactSheetFrames(tracked, args.contact_sheet);
+    const int n = static_cast<int>(sheet_frames.size());
+    for (int f : sheet_frames) {
       cv::Mat small;
-      cv::resize(composed[(composed.size() - 1) * i / std::max(1, n - 1)], small, {}, 0.5, 0.5,
-                 cv::INTER_AREA);
+      cv::resize(composed[f], small, {}, 0.5, 0.5, cv::INTER_AREA);
       picks.push_back(small);
     }
     const std::string sheet_path = SheetPath(args.out);
@@ -138,7 +162,8 @@ void RunOverlay(const OverlayArgs& args) {
     WriteAtomicallyWith(sheet_path, [&](const std::filesystem::path& tmp) {
       if (!cv::imwrite(tmp.string(), sheet)) ThrowFileError(sheet_path, "cannot write PNG");
     });
-    std::printf("overlay: wrote %s (%d frames)\n", sheet_path.c_str(), n);
+    std::printf("overlay: wrote %s (%d tracked frames, %d to %d)\n", sheet_path.c_str(), n,
+                sheet_frames.front(), sheet_frames.back());
   }
 }
 
@@ -155,8 +180,13 @@ void AddOverlayCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "output MP4")->required();
   cmd->add_option("--truth", args->truth, "truth_markers.csv: drawn in grey in the side view");
   cmd->add_option("--contact-sheet", args->contact_sheet,
-                  "also write OUT_sheet.png with N evenly spaced frames")
+                  "also write OUT_sheet.png with N frames spread evenly over the tracked ones")
       ->check(InRange(0, 100));
+  cmd->add_option("--crop-below", args->crop.small_fraction,
+                  "show a window around the person, scaled up, when their tallest box is under "
+                  "this fraction of the frame height (0: never)")
+      ->capture_default_str()
+      ->check(InRange(0.0, 1.0));
   cmd->callback([args] { RunOverlay(*args); });
 }
 

@@ -148,6 +148,13 @@ cv::Mat DrawOverlayFrame(const cv::Mat& frame, const Camera& camera, Renderer& r
       renderer.Render(CylindersFromMarkers(estimate, subject), camera, camera.width, camera.height);
   BlendLabels(view.labels, options.opacity, &image);
   DrawMarkersInImage(camera, estimate, &image);
+  if (!options.crop.empty()) {
+    LLCTRACK_CHECK((options.crop & cv::Rect(0, 0, frame.cols, frame.rows)) == options.crop)
+        << "overlay crop must lie inside the frame";
+    cv::Mat scaled;
+    cv::resize(image(options.crop), scaled, frame.size(), 0, 0, cv::INTER_LINEAR);
+    image = scaled;
+  }
   const int panel_width = options.panel_width > 0 ? options.panel_width : frame.rows;
   cv::Mat panel(frame.rows, panel_width, CV_8UC3);
   DrawSidePanel(estimate, truth, options, &panel);

@@ -31,6 +31,9 @@ struct OverlayOptions {
   double opacity = 0.45;          // of the coloured parts over the frame
   int panel_width = 0;            // side panel width in pixels; 0 = the frame's height
   double panel_span_mm = 2200.0;  // world extent shown vertically in the panel
+  // Non-empty: only this part of the frame (inside it) is shown, scaled up to
+  // the frame's size (render/overlay_framing.h).
+  cv::Rect crop;
 };
 
 // BGR frame with the cylinder model and markers drawn, beside the side-view
