@@ -41,6 +41,7 @@ struct TrackArgs {
   std::string model, video, camera, subject, init, background, out, skeleton, gplvm, priors;
   int threads = 0;
   TrackOptions options;
+  AutoCameraOptions auto_camera;  // with --camera auto
 };
 
 // A synthetic clip's manifest.json (beside subject.json) names the mocap
@@ -89,9 +90,14 @@ void PrintProgress(const FrameResult& frame, int total, double elapsed_s) {
 // the subject.
 std::vector<GuardedInput> TrackInputs(const TrackArgs& args) {
   std::vector<GuardedInput> inputs = {
-      {"--model", args.model},     {"--video", args.video},           {"--camera", args.camera},
-      {"--subject", args.subject}, {"--background", args.background}, {"--skeleton", args.skeleton},
-      {"--gplvm", args.gplvm},     {"--priors", args.priors}};
+      {"--model", args.model},
+      {"--video", args.video},
+      {"--camera", args.camera == "auto" ? std::string() : args.camera},
+      {"--subject", args.subject},
+      {"--background", args.background},
+      {"--skeleton", args.skeleton},
+      {"--gplvm", args.gplvm},
+      {"--priors", args.priors}};
   if (args.init != "auto") inputs.push_back({"--init", args.init});
   const fs::path manifest = fs::path(args.subject).parent_path() / "manifest.json";
   std::error_code ec;
@@ -119,6 +125,10 @@ void RunTrack(const TrackArgs& args) {
   }
   TrackOptions options = args.options;
   if (options.max_frames < 0) throw Error("--frames: must be >= 0");
+  if (args.camera == "auto" && args.init != "auto") {
+    throw Error(
+        "--camera auto: needs --init auto (a given initial pose is in its own camera's world)");
+  }
   if (args.init == "auto" && options.init.calibrate_subject) {
     throw Error(
         "--calibrate-subject needs --init FILE (it measures the body at that pose), "
@@ -169,8 +179,13 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
                    const BodyModel& body, const std::optional<PoseState>& init) {
   VideoInput input;
   input.video_path = args.video;
-  input.camera = ReadCameraYaml(args.camera);
-  options.frame.ground_y_mm = HorizontalGroundY(input.camera, args.camera);
+  if (args.camera == "auto") {
+    input.auto_camera = args.auto_camera;
+    input.auto_camera->person_height_mm = options.init.body_estimation.person_height_mm;
+  } else {
+    input.camera = ReadCameraYaml(args.camera);
+    options.frame.ground_y_mm = HorizontalGroundY(input.camera, args.camera);
+  }
   input.background_path = args.background;
   CheckVideoDecodes(args.video, options.max_frames);  // before the work, not in its middle
   if (init) {
@@ -195,6 +210,18 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
   std::fputc('\n', stderr);
   SetProgressLineOpen(false);
   WriteTrackOutputs(result, body, args.out);
+  if (result.auto_camera) {
+    const AutoCameraEstimate& camera = *result.auto_camera;
+    std::printf(
+        "%s/camera.yaml: estimated, %.0f mm above the ground, tilted %.1f deg down, "
+        "%.0f deg field of view, from %d whole silhouettes (crown rows %.1f px rms)\n",
+        args.out.c_str(), camera.height_mm, camera.tilt_deg, camera.horizontal_fov_deg,
+        camera.frames_used, camera.rms_px);
+  }
+  if (result.frames_before_person > 0) {
+    std::printf("%s: the first %d frames show no whole person; tracked from frame %d\n",
+                args.out.c_str(), result.frames_before_person, result.frames.front().frame);
+  }
   const double mean_ms = result.MeanMsPerFrame();
   std::printf("%s: %zu frames (%d person absent), method %s, %.1f frames/s\n", args.out.c_str(),
               result.frames.size(), result.PersonAbsentFrames(), result.method.c_str(),
@@ -212,13 +239,25 @@ void AddTrackCommand(CLI::App& app) {
   TrackOptions* options = &args->options;
   cmd->add_option("--model", args->model, "model file from llctrack learn")->required();
   cmd->add_option("--video", args->video, "the video to track")->required();
-  cmd->add_option("--camera", args->camera, "its calibration (camera.yaml)")->required();
+  cmd->add_option("--camera", args->camera,
+                  "its calibration (camera.yaml), or 'auto': a camera of the image size and "
+                  "--fov, its height and tilt estimated from the walker's silhouettes on a flat "
+                  "ground and --person-height (needs --init auto; written to OUT/camera.yaml)")
+      ->required();
+  cmd->add_option("--fov", args->auto_camera.horizontal_fov_deg,
+                  "with --camera auto: the horizontal field of view, degrees (a phone's main "
+                  "lens)")
+      ->capture_default_str()
+      ->check(InRange(10.0, 150.0));
   cmd->add_option("--subject", args->subject,
                   "the subject's body shape (subject.json); without it the body is estimated "
                   "from --person-height and --skeleton's proportions, measured on frame 0");
   cmd->add_option("--person-height", options->init.body_estimation.person_height_mm,
-                  "without --subject: the person's height, mm (default 1700)");
-  cmd->add_option("--init", args->init, "the frame-0 pose (init.json), or 'auto' to search for it")
+                  "without --subject (and with --camera auto): the person's height, mm "
+                  "(default 1700)");
+  cmd->add_option("--init", args->init,
+                  "the frame-0 pose (init.json), or 'auto' to search for it on the first frame "
+                  "showing the whole person (earlier frames are left out)")
       ->required();
   cmd->add_option_function<std::string>(
       "--method",
@@ -228,7 +267,8 @@ void AddTrackCommand(CLI::App& app) {
                   "raster (batched OSMesa rendering) or analytic (projected outlines)")
       ->capture_default_str();
   cmd->add_option("--background", args->background,
-                  "image of the empty scene; default: a background learned from the video");
+                  "image of the empty scene; default: the temporal median of 63 frames spread "
+                  "over the video (as llctrack background)");
   cmd->add_option("--seed", options->frame.seed, "random seed (default 1): same seed, same track")
       ->check(SeedValue());
   cmd->add_option("--frames", options->max_frames, "track only the first N frames")

@@ -188,7 +188,7 @@ SilhouetteExtractor SilhouetteExtractor::LearnedFromVideo(const std::string& vid
   return extractor;
 }
 
-cv::Mat MedianBackgroundFromVideo(const std::string& video_path, int max_frames) {
+cv::Mat MedianBackgroundFromVideo(const std::string& video_path, int max_frames, int* frames_used) {
   if (max_frames < 1 || max_frames > kMaxMedianBackgroundFrames) {
     ThrowFileError(video_path, "the median needs 1 to " +
                                    std::to_string(kMaxMedianBackgroundFrames) + " frames, not " +
@@ -197,6 +197,7 @@ cv::Mat MedianBackgroundFromVideo(const std::string& video_path, int max_frames)
   std::vector<cv::Mat> kept;
   ForEachSpreadFrame(video_path, max_frames,
                      [&](const cv::Mat& frame) { kept.push_back(frame.clone()); });
+  if (frames_used) *frames_used = static_cast<int>(kept.size());
   return MedianImage(kept);
 }
 

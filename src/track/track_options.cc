@@ -50,6 +50,9 @@ bool TrackInitOptions::Check(std::string* error) const {
     if (error != nullptr) *error = "track: calibrate_subject and estimate_body exclude each other";
     return false;
   }
+  if (search_border_margin_px < 0) {
+    return CheckFailure(error, "track: ")("search_border_margin_px must be >= 0");
+  }
   return auto_init.Check(error) && calibration.Check(error) && body_estimation.Check(error);
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <vector>
 
@@ -40,6 +41,20 @@ Camera CameraForFrames(const Camera& camera, cv::Size size, const std::string& v
                               " (another aspect ratio)");
   }
   return ScaleCamera(camera, size.width, size.height);
+}
+
+// Whether the search may start on `observation`: a person there by the
+// engine's tests, clear of the image's left and right borders.
+bool ShowsWholePerson(const Observation& observation, const TrackOptions& options) {
+  const double image_area = static_cast<double>(observation.width()) * observation.height();
+  const int area = observation.silhouette_area_px;
+  if (area == 0 || area < options.frame.min_person_area_fraction * image_area ||
+      area > options.frame.max_foreground_fraction * image_area) {
+    return false;
+  }
+  const cv::Rect box = cv::boundingRect(observation.silhouette);
+  const int margin = options.init.search_border_margin_px;
+  return box.x >= margin && box.x + box.width <= observation.width() - margin;
 }
 
 // One pass over the video. The shape measured on frame 0 (when asked) is
@@ -149,7 +164,13 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
     const Observation observation =
         MakeObservation(extractor->Extract(frame_bgr), pass.camera, options.observation);
     const double observation_ms = MillisecondsSince(start);
-    if (f == 0) tracker = StartPass(options, model, body, init, observation, guided, &pass);
+    if (!tracker) {
+      if (!init && !ShowsWholePerson(observation, options)) {
+        ++result.frames_before_person;
+        continue;
+      }
+      tracker = StartPass(options, model, body, init, observation, guided, &pass);
+    }
     FrameResult frame = tracker->Track(f, observation);
     frame.observation_ms = observation_ms;
     if (guide) {
@@ -160,6 +181,12 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
     pass.total_ms += frame.ms + frame.observation_ms;
     if (options.progress) options.progress(frame, total);
     result.frames.push_back(std::move(frame));
+  }
+  if (result.frames.empty() && result.frames_before_person > 0) {
+    ThrowFileError(input.video_path,
+                   "--init auto: none of its " + std::to_string(result.frames_before_person) +
+                       " frames shows the whole person (a silhouette clear of the image's left "
+                       "and right borders)");
   }
   if (result.frames.empty()) ThrowFileError(input.video_path, "the video has no frames");
   return pass;
@@ -207,18 +234,36 @@ TrackResult RunGuidedPasses(const TrackOptions& options, const TrackingModel& mo
   return std::move(previous.result);
 }
 
-}  // namespace
+// SilhouetteExtractor::LearnedFromVideo's default training frames.
+constexpr int kMog2TrainingFrames = 200;
 
-TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
-                       const BodyModel& body, const VideoInput& input,
-                       const std::optional<PoseState>& init) {
-  std::string error;
-  if (!options.Check(&error)) throw Error(error);
+// The silhouettes' extractor for `input`, and where its background came from.
+SilhouetteExtractor MakeTrackExtractor(const VideoInput& input, const TrackOptions& options,
+                                       TrackResult::Background* record) {
+  if (input.background_path.empty() && options.learned_background == BackgroundModelKind::kMedian) {
+    record->source = "median";
+    const cv::Mat median =
+        MedianBackgroundFromVideo(input.video_path, kMedianBackgroundFrames, &record->frames);
+    return SilhouetteExtractor::FromBackgroundImage(median, options.silhouette);
+  }
   BackgroundSource background;
   background.image_path = input.background_path;
-  SilhouetteExtractor extractor =
-      MakeSilhouetteExtractor(input.video_path, background, options.silhouette);
-  TrackPass first = RunTrackPass(options, model, body, input, init, &extractor, nullptr);
+  background.learned = options.learned_background;
+  if (input.background_path.empty()) {
+    record->source = "mog2";
+    record->frames = kMog2TrainingFrames;
+  } else {
+    record->source = "image";
+    record->path = input.background_path;
+  }
+  return MakeSilhouetteExtractor(input.video_path, background, options.silhouette);
+}
+
+// The passes of TrackVideo with `extractor`'s silhouettes.
+TrackResult TrackPasses(const TrackOptions& options, const TrackingModel& model,
+                        const BodyModel& body, const VideoInput& input,
+                        const std::optional<PoseState>& init, SilhouetteExtractor* extractor) {
+  TrackPass first = RunTrackPass(options, model, body, input, init, extractor, nullptr);
   const TrackPassOptions& passes = options.passes;
   if (!passes.smooth_trajectory) return std::move(first.result);
   const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / first.result.fps).dynamics;
@@ -236,8 +281,36 @@ TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
     first.result.heading_guide = record;
     return std::move(first.result);
   }
-  return RunGuidedPasses(options, model, body, input, init, &extractor, dynamics, guide, record,
+  return RunGuidedPasses(options, model, body, input, init, extractor, dynamics, guide, record,
                          std::move(first));
+}
+
+}  // namespace
+
+TrackResult TrackVideo(const TrackOptions& given_options, const TrackingModel& model,
+                       const BodyModel& body, const VideoInput& given_input,
+                       const std::optional<PoseState>& init) {
+  std::string error;
+  if (!given_options.Check(&error)) throw Error(error);
+  TrackResult::Background background;
+  SilhouetteExtractor extractor = MakeTrackExtractor(given_input, given_options, &background);
+  TrackOptions options = given_options;
+  VideoInput input = given_input;
+  std::optional<AutoCameraEstimate> auto_camera;
+  if (input.auto_camera) {
+    if (init) {
+      throw Error(
+          "--camera auto: needs --init auto (a given initial pose is in its own camera's world)");
+    }
+    auto_camera = EstimateAutoCameraFromVideo(input.video_path, &extractor, options.max_frames,
+                                              *input.auto_camera);
+    input.camera = auto_camera->camera;
+    options.frame.ground_y_mm = 0.0;  // AutoCamera's ground
+  }
+  TrackResult result = TrackPasses(options, model, body, input, init, &extractor);
+  result.background = background;
+  result.auto_camera = auto_camera;
+  return result;
 }
 
 void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,

@@ -6,6 +6,7 @@
 #include <variant>
 #include <vector>
 
+#include "llctrack/camera/camera.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/bvh.h"
 #include "llctrack/util/atomic_file.h"
@@ -114,6 +115,13 @@ nlohmann::json TrackJson(const TrackResult& result) {
   json["method"] = result.method;
   json["likelihood"] = result.likelihood;
   json["fps"] = result.fps;
+  const TrackResult::Background& background = result.background;
+  if (background.source == "image") {
+    json["background"] = {{"source", "image"}, {"path", background.path}};
+  } else if (!background.source.empty()) {
+    json["background"] = {{"source", background.source}, {"frames", background.frames}};
+  }
+  if (result.auto_camera) json["camera"] = result.auto_camera->ToJson();
   if (result.calibrated_ground_y_mm) {
     json["ground"] = {{"source", "camera"}, {"y_mm", *result.calibrated_ground_y_mm}};
   }
@@ -121,7 +129,8 @@ nlohmann::json TrackJson(const TrackResult& result) {
   if (result.init_search) {
     json["init_search"] = {{"candidates", result.init_search->candidates},
                            {"best_candidate_cost", result.init_search->best_candidate_cost},
-                           {"refined_costs", result.init_search->refined_costs}};
+                           {"refined_costs", result.init_search->refined_costs},
+                           {"frames_before_person", result.frames_before_person}};
   }
   if (result.body_estimate) json["body_estimate"] = result.body_estimate->ToJson();
   if (result.calibration) {
@@ -170,6 +179,9 @@ void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
   }
   WriteBvh((folder / "poses.bvh").string(), motion);
   WriteJsonFile((folder / "track.json").string(), TrackJson(result));
+  if (result.auto_camera) {
+    WriteCameraYaml((folder / "camera.yaml").string(), result.auto_camera->camera);
+  }
   if (result.calibration) {
     WriteSubjectJson((folder / "subject.json").string(), result.calibration->subject);
   }

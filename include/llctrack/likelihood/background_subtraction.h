@@ -124,8 +124,10 @@ class SilhouetteExtractor {
 // than half of those frames. CV_8UC3 BGR at the frame size. Throws
 // llctrack::Error "path: problem" when the video cannot be read or has no
 // frames, and when max_frames is outside [1, kMaxMedianBackgroundFrames].
+// `frames_used`, when not null, receives how many frames the median took.
 inline constexpr int kMaxMedianBackgroundFrames = 255;
-cv::Mat MedianBackgroundFromVideo(const std::string& video_path, int max_frames);
+cv::Mat MedianBackgroundFromVideo(const std::string& video_path, int max_frames,
+                                  int* frames_used = nullptr);
 
 // Morphological opening then closing (disc of radius_px), then the largest
 // components as described in SilhouetteOptions. Input/output CV_8UC1 0/255.

@@ -21,6 +21,9 @@
 
 namespace llctrack {
 
+// Frames the median background takes (`llctrack background`'s default).
+inline constexpr int kMedianBackgroundFrames = 63;
+
 // Each method's own settings; only the chosen method's are used.
 struct TrackMethodOptions {
   MhtOptions mht;
@@ -44,6 +47,11 @@ struct TrackMethodOptions {
 // How the first frame is used.
 struct TrackInitOptions {
   AutoInitOptions auto_init;  // the search when no initial pose is given
+  // The search starts on the first frame with a person (FrameTrackerOptions'
+  // tests) whose silhouette keeps this far (likelihood pixels, >= 0) from
+  // the image's left and right borders: a walker coming in from the side is
+  // searched for once wholly in.
+  int search_border_margin_px = 1;
   // With a given initial pose: measure the subject's shape on frame 0 at it
   // (track/subject_calibration.h), track with the measured body, and scale
   // the MHT's silhouette placements (PlacementDepthScale). Not with a
@@ -88,6 +96,11 @@ struct TrackOptions {
   TrackInitOptions init;
   TrackPassOptions passes;
   int max_frames = 0;  // > 0: track only the first max_frames frames
+  // Without a background image: the background learned from the video, the
+  // temporal median of kMedianBackgroundFrames frames spread over it (as
+  // `llctrack background`) or MOG2. Default:
+  // docs/decisions/track_default_background.md.
+  BackgroundModelKind learned_background = BackgroundModelKind::kMedian;
   // > 0: the video's frame rate, frames/s, in (0, 1000], instead of the
   // container's. 0: the container's, or 30 when it has none.
   double fps = 0.0;

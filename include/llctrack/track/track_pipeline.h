@@ -11,6 +11,7 @@
 
 #include "llctrack/body/body_model.h"
 #include "llctrack/camera/camera.h"
+#include "llctrack/track/auto_camera.h"
 #include "llctrack/track/global_dynamics.h"
 #include "llctrack/track/track_options.h"
 #include "llctrack/track/track_result.h"
@@ -22,18 +23,26 @@ namespace llctrack {
 // The video to track and how to see the person in it.
 struct VideoInput {
   std::string video_path;
-  Camera camera;                // calibration of the video's frames (scaled when sizes differ)
-  std::string background_path;  // empty: a MOG2 background learned from the video itself
+  Camera camera;  // calibration of the video's frames (scaled when sizes differ)
+  // Empty: the background learned from the video itself
+  // (TrackOptions::learned_background).
+  std::string background_path;
+  // When set, `camera` is ignored: the camera is estimated from the video's
+  // silhouettes (track/auto_camera.h) and every hypothesis stands on its
+  // ground (with ground contact on); TrackResult::auto_camera records it.
+  std::optional<AutoCameraOptions> auto_camera;
 };
 
-// Tracks the video from `init` (frame 0's pose; when absent, the frame-0
-// search of track/auto_init.h), the subject first measured on frame 0 when
+// Tracks the video from `init` (frame 0's pose; when absent, the search of
+// track/auto_init.h on the first frame whose silhouette shows the whole
+// person, the frames before it left out of the result and counted in
+// TrackResult::frames_before_person), the subject first measured on frame 0 when
 // options.init.calibrate_subject and `init` is given; then smooths the
 // trajectory and, for the MHT at a turn it missed, tracks the video again
 // guided by the heading of travel (TrackPassOptions). Throws llctrack::Error
 // when the options fail Check(), a file cannot be read, the camera's aspect
-// ratio differs from the video's, the video has no frames, or the person is
-// absent from frame 0 with the search.
+// ratio differs from the video's, the video has no frames, or no frame shows
+// the whole person for the search or the camera estimate.
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,
                        const std::optional<PoseState>& init);

@@ -11,6 +11,7 @@
 
 #include "llctrack/body/markers.h"
 #include "llctrack/body/pose_vector.h"
+#include "llctrack/track/auto_camera.h"
 #include "llctrack/track/auto_init.h"
 #include "llctrack/track/body_estimation.h"
 #include "llctrack/track/heading_guide.h"
@@ -48,7 +49,19 @@ struct TrackResult {
   // The calibrated ground every hypothesis stood on (world y, mm), when the
   // camera gave one and ground contact was on.
   std::optional<double> calibrated_ground_y_mm;
-  std::optional<AutoInitReport> init_search;      // when --init auto searched frame 0
+  // Where the silhouettes' background came from: an image (its path), or
+  // learned from the video ("median" or "mog2") over `frames` frames.
+  struct Background {
+    std::string source;  // "image" | "median" | "mog2"
+    std::string path;    // the image, for "image"
+    int frames = 0;      // the frames learned from, otherwise
+  };
+  Background background;
+  std::optional<AutoCameraEstimate> auto_camera;  // when the camera was estimated
+  std::optional<AutoInitReport> init_search;      // when --init auto searched
+  // With the search: the frames before the first one with the whole person,
+  // left out of `frames` (whose first entry is the search's frame).
+  int frames_before_person = 0;
   std::optional<SubjectCalibration> calibration;  // when the subject was measured
   std::optional<BodyEstimate> body_estimate;      // when the body was estimated
   // The silhouette placement's depth scale (PlacementDepthScale), or 1.
