@@ -103,7 +103,9 @@ void AddExperimentRunCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "the experiment's folder (of llctrack experiment --plan)")
       ->required();
   cmd->add_option("--run", args->run, "the run: <clip>/<camera>/<method>")->required();
-  cmd->add_option("--threads", args->threads, "track's worker threads (default 1)")
+  cmd->add_option("--threads", args->threads,
+                  "track's worker threads (default: $LLCTRACK_THREADS, else 1)")
+      ->envname("LLCTRACK_THREADS")
       ->check(InRange(1, kMaxRunThreads));
   cmd->add_option("track-args", args->track_args,
                   "after --: track's options for the run, without --out and --threads");

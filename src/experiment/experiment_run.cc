@@ -138,7 +138,7 @@ std::string PlanLine(const ExperimentRunSpec& spec) {
     line += (line.empty() ? "" : " ") + ShellQuote(word);
   };
   for (const std::string& word : head) add(word);
-  line += " --threads \"${LLCTRACK_THREADS:-1}\" --";
+  line += " --";
   for (const std::string& word : spec.track_args) add(word);
   return line;
 }

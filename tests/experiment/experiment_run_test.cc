@@ -52,8 +52,7 @@ TEST(ShellQuoteTest, TheShellReadsBackEveryWord) {
   EXPECT_EQ(ShellQuote("it's"), "'it'\\''s'");
 }
 
-// A plan line is the experiment-run command with exactly the spec's words,
-// its threads from LLCTRACK_THREADS (1 without it).
+// A plan line is the experiment-run command with exactly the spec's words.
 TEST(PlanLineTest, TheShellRunsTheRunsExactArguments) {
   const std::string echo = TempPath("print args");  // a space in the program's path too
   std::ofstream(echo) << "#!/bin/sh\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done\n";
@@ -65,12 +64,10 @@ TEST(PlanLineTest, TheShellRunsTheRunsExactArguments) {
   spec.method = "mht";
   spec.track_args = kAwkwardWords;
   spec.executable = echo;
-  std::vector<std::string> expected = {
-      "experiment-run", "--out", "/data/my exp", "--run", "39_01/cam0/mht", "--threads", "1", "--"};
+  std::vector<std::string> expected = {"experiment-run", "--out",          "/data/my exp",
+                                       "--run",          "39_01/cam0/mht", "--"};
   expected.insert(expected.end(), kAwkwardWords.begin(), kAwkwardWords.end());
-  EXPECT_EQ(ShellLines("unset LLCTRACK_THREADS; " + PlanLine(spec)), expected);
-  expected[6] = "3";
-  EXPECT_EQ(ShellLines("LLCTRACK_THREADS=3; export LLCTRACK_THREADS; " + PlanLine(spec)), expected);
+  EXPECT_EQ(ShellLines(PlanLine(spec)), expected);
   EXPECT_EQ(PlanLine(spec).find('\n'), std::string::npos);
 }
 

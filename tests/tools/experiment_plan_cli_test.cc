@@ -202,7 +202,8 @@ TEST_F(ExperimentPlanCliTest, CrossSubjectPlanGivesThePlainProtocolsResults) {
 }
 
 // experiment-run refuses a folder that is no experiment's, a malformed
-// --run and track arguments that override the run's own; the plan refuses
+// --run, track arguments that override the run's own and a LLCTRACK_THREADS
+// out of range; the plan refuses
 // to overwrite an input.
 TEST_F(ExperimentPlanCliTest, RefusesBadRunsAndAPlanOverAnInput) {
   const fs::path out = scratch_ / "planned", plan = scratch_ / "plan.txt";
@@ -224,6 +225,11 @@ TEST_F(ExperimentPlanCliTest, RefusesBadRunsAndAPlanOverAnInput) {
       "--out", "the track arguments give --out");
   testing::ExpectOneLineError(RunCli(base + "39_01/cam0/mht -- --method pf", scratch_), "--method",
                               "--method is not the run's 'mht'");
+  // The threads come from the environment of the machine that runs a line.
+  ::setenv("LLCTRACK_THREADS", "0", 1);
+  const testing::CliResult no_threads = RunCli(base + "39_01/cam0/mht -- --method mht", scratch_);
+  ::unsetenv("LLCTRACK_THREADS");
+  testing::ExpectOneLineError(no_threads, "--threads", "--threads");
   EXPECT_FALSE(fs::exists(out / "runs"));
 }
 

@@ -48,10 +48,10 @@ bool ReadFinishedRun(const ExperimentRunSpec& spec, ExperimentRun* run);
 bool TrackAndScoreRun(const ExperimentRunSpec& spec, ExperimentRun* run);
 
 // One line of a plan, for a POSIX shell:
-//   'EXE' experiment-run --out 'EXPERIMENT' --run 'CLIP/CAMERA/METHOD'
-//       --threads "${LLCTRACK_THREADS:-1}" -- 'TRACK_ARG'...
+//   'EXE' experiment-run --out 'EXPERIMENT' --run 'CLIP/CAMERA/METHOD' -- 'TRACK_ARG'...
 // every word quoted (ShellQuote), the paths as in `spec` (absolute when it
-// is), the threads chosen by the environment of the machine that runs it. Throws llctrack::Error
+// is); no threads (experiment-run takes them from LLCTRACK_THREADS, else 1,
+// on the machine that runs the line). Throws llctrack::Error
 // for a word holding a newline or a NUL, which no plan line can carry.
 std::string PlanLine(const ExperimentRunSpec& spec);
 
