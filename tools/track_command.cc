@@ -22,6 +22,7 @@
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/motion_io.h"
 #include "llctrack/render/gl_context.h"
+#include "llctrack/synth/clip_manifest.h"
 #include "llctrack/track/track_options.h"
 #include "llctrack/track/track_pipeline.h"
 #include "llctrack/track/track_writer.h"
@@ -45,17 +46,17 @@ struct TrackArgs {
 };
 
 // A synthetic clip's manifest.json (beside subject.json) names the mocap
-// it was made from; its ASF is the subject's skeleton.
+// it was made from; its ASF is the subject's skeleton. "" without a
+// manifest; a malformed manifest throws llctrack::Error naming it.
 std::string SkeletonFromManifest(const std::string& subject_path) {
-  const fs::path manifest = fs::path(subject_path).parent_path() / "manifest.json";
-  if (!fs::exists(manifest)) return "";
-  const nlohmann::json json = ReadJsonFile(manifest.string());
-  const nlohmann::json source = json.value("source", nlohmann::json::object());
-  std::string asf = source.value("asf", std::string());
-  const std::string mocap = source.value("mocap", std::string());
-  if (asf.empty() && fs::path(mocap).extension() == ".amc") asf = FindAsfForAmc(mocap);
-  if (asf.empty() && fs::path(mocap).extension() == ".bvh") asf = mocap;
-  for (const fs::path& candidate : {fs::path(asf), manifest.parent_path() / asf}) {
+  const fs::path manifest_path = fs::path(subject_path).parent_path() / kClipManifestFile;
+  if (!fs::exists(manifest_path)) return "";
+  const ClipSource source = ReadClipManifest(manifest_path.string()).source;
+  std::string asf = source.asf;
+  if (asf.empty() && fs::path(source.mocap).extension() == ".amc")
+    asf = FindAsfForAmc(source.mocap);
+  if (asf.empty() && fs::path(source.mocap).extension() == ".bvh") asf = source.mocap;
+  for (const fs::path& candidate : {fs::path(asf), manifest_path.parent_path() / asf}) {
     if (!asf.empty() && fs::exists(candidate)) return candidate.string();
   }
   return "";
@@ -99,7 +100,7 @@ std::vector<GuardedInput> TrackInputs(const TrackArgs& args) {
       {"--gplvm", args.gplvm},
       {"--priors", args.priors}};
   if (args.init != "auto") inputs.push_back({"--init", args.init});
-  const fs::path manifest = fs::path(args.subject).parent_path() / "manifest.json";
+  const fs::path manifest = fs::path(args.subject).parent_path() / kClipManifestFile;
   std::error_code ec;
   if (fs::exists(manifest, ec)) inputs.push_back({"the manifest.json beside --subject", manifest});
   if (args.skeleton.empty()) {

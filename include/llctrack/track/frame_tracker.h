@@ -2,9 +2,9 @@
 // Tracker (track/tracker.h). It scores hypotheses through HypothesisCost
 // (decode -> body model -> likelihood), reports the initial pose as the
 // first frame's estimate, and only predicts on a frame without a person (or
-// with foreground everywhere). A method's extras (e.g. the MHT's
-// re-detection, track/mht_redetection.h) attach as a FrameExtension; the
-// engine knows no method. Building a method's parts: track/method_factory.h.
+// with foreground everywhere). A method's extras (a re-detection, say)
+// attach as a FrameExtension; the engine knows no method. Building a
+// method's parts and extras: track/method_factory.h.
 #pragma once
 
 #include <Eigen/Core>
