@@ -2,6 +2,8 @@
 // "Numerical Optimization", 2nd ed.: Alg. 7.4 two-loop recursion, Alg. 3.5/3.6
 // line search with safeguarded cubic interpolation). Private to learn/: the
 // GPLVM (learn/gplvm.h) minimises its negative log likelihood with it.
+// Hand-written rather than Ceres' GradientProblemSolver:
+// docs/decisions/ceres_optimisers.md.
 #pragma once
 
 #include <Eigen/Core>

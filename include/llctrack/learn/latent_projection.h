@@ -14,7 +14,8 @@
 //
 // Method: Levenberg-Marquardt on g (d' unknowns, 3 x 15 marker residuals,
 // forward-difference Jacobian), started from the best of Eq. 6 and the
-// cluster means.
+// cluster means. Hand-written rather than Ceres' Solver:
+// docs/decisions/ceres_optimisers.md.
 #pragma once
 
 #include <Eigen/Core>
