@@ -137,6 +137,21 @@ TEST_F(ErrorsCli, UnreadableOrTruncatedVideo) {
   ExpectTrackRejected(learned, learned.video, "cannot decode");
 }
 
+// Without --skeleton, track takes the skeleton from the manifest.json beside
+// --subject (ReadClipManifest): one without its "source" is named.
+TEST_F(ErrorsCli, IncompleteManifestBesideTheSubjectIsNamed) {
+  TrackInputs inputs = GoodInputs();
+  const fs::path clip = scratch_ / "clip_without_source";
+  fs::create_directories(clip);
+  fs::copy_file(inputs.subject, clip / "subject.json");
+  nlohmann::json manifest =
+      nlohmann::json::parse(ReadText(inputs.subject.parent_path() / "manifest.json"));
+  manifest.erase("source");
+  WriteText(clip / "manifest.json", manifest.dump());
+  inputs.subject = clip / "subject.json";
+  ExpectTrackRejected(inputs, clip / "manifest.json", "key 'source' missing");
+}
+
 // Frames of another aspect ratio than the calibration's cannot be a resized
 // copy of the calibrated view (same aspect: the camera is scaled, docs/ERRORS.md).
 TEST_F(ErrorsCli, VideoFrameSizeDiffersFromCalibration) {
