@@ -138,6 +138,8 @@ void RunExperimentCommand(ExperimentArgs& args) {
   args.options.log = [](const std::string& line) {
     std::fprintf(stderr, "experiment: %s\n", line.c_str());
   };
+  args.options.command = args.command;
+  args.options.provenance = ProvenanceJson(CurrentExecutable().string());
   if (!args.plan.empty()) return WritePlan(args, PlanExperiment(args.options, args.out));
   const ExperimentResults results = RunExperiment(args.options, args.out);
   WriteExperimentReports(results, args.out);
@@ -165,7 +167,9 @@ void AddExperimentCommand(CLI::App& app) {
                   "per person)");
   cmd->add_option("--mocap", options.clips, "test clips (.amc with .asf beside, or .bvh)")
       ->required();
-  cmd->add_option("--methods", args->methods, "comma-separated (default mht,pf,apf,gplvm-pf)");
+  cmd->add_option("--methods", args->methods,
+                  "comma-separated (default mht,pf,apf,gplvm-pf); each may end in -online "
+                  "(track --online), and mht-paper is track --mht-variant paper");
   cmd->add_option("--cameras", options.cameras, "synthetic cameras per clip (default 4)")
       ->check(InRange(1, kMaxExperimentCameras));
   cmd->add_option("--frames", options.frames, "only the first N frames of each clip")

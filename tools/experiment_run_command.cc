@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "flags.h"
+#include "llctrack/experiment/experiment.h"
 #include "llctrack/experiment/experiment_run.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/output_guard.h"
@@ -68,8 +69,9 @@ ExperimentRunSpec SpecFromArgs(const ExperimentRunArgs& args) {
       throw Error("experiment-run: the track arguments give " + word.substr(0, word.find('=')) +
                   ", which is the run's own (its folder, --threads)");
     }
-    if (word == "--method" &&
-        (i + 1 == args.track_args.size() || args.track_args[i + 1] != spec.method)) {
+    // The run's method names its track method ("pf-online": pf, experiment.h).
+    if (word == "--method" && (i + 1 == args.track_args.size() ||
+                               args.track_args[i + 1] != ExperimentTrackMethod(spec.method))) {
       throw Error("experiment-run: the track arguments' --method is not the run's '" + spec.method +
                   "'");
     }

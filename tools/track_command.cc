@@ -130,6 +130,20 @@ void RunTrack(const TrackArgs& args) {
     throw Error(
         "--camera auto: needs --init auto (a given initial pose is in its own camera's world)");
   }
+  if (options.mht_variant == MhtVariant::kPaper && options.method != TrackMethod::kMht) {
+    throw Error(std::string("--mht-variant paper: needs --method mht, not ") +
+                TrackMethodName(options.method));
+  }
+  if ((options.online || options.mht_variant == MhtVariant::kPaper) && args.background.empty()) {
+    throw Error(std::string(options.online ? "--online" : "--mht-variant paper (online)") +
+                ": needs --background (an image of the empty scene); a background learned from "
+                "the video is learned from all of its frames, later ones included");
+  }
+  if ((options.online || options.mht_variant == MhtVariant::kPaper) && args.camera == "auto") {
+    throw Error(std::string(options.online ? "--online" : "--mht-variant paper (online)") +
+                ": needs a calibrated --camera FILE; --camera auto is estimated from the "
+                "silhouettes of all of the video's frames");
+  }
   if (args.init == "auto" && options.init.calibrate_subject) {
     throw Error(
         "--calibrate-subject needs --init FILE (it measures the body at that pose), "
@@ -323,6 +337,22 @@ void AddTrackCommand(CLI::App& app) {
       "and the tracked heading disagree (a missed turn), the video is tracked again "
       "with that direction as a prior on the heading, --guided-passes times, each pass "
       "guided by the one before");
+  cmd->add_flag(
+      "--online", options->online,
+      "causal tracking, every method: frame t's output uses frames 0..t only (no smoothing "
+      "over the whole video, no heading-guided passes); needs --background, as the learned "
+      "background is learned from every frame; track.json records \"online\": true");
+  cmd->add_option_function<std::string>(
+         "--mht-variant",
+         [options](const std::string& name) {
+           options->mht_variant = ParseMhtVariant(name, "--mht-variant");
+         },
+         "ours (default): the MHT as tuned here (latent-flow predictor, re-detection, mean "
+         "pelvis, and offline unless --online); paper: Algorithm 2 as published (every "
+         "initial mode at a cluster centre, constant-velocity latent predictor, the learned "
+         "global dynamics alone, the heaviest mode as the estimate, no re-detection), always "
+         "online (docs/decisions/track_mht_variant.md)")
+      ->default_str("ours");
   cmd->add_option("--guided-passes", options->passes.heading_guide.guided_passes,
                   "mht: how many heading-guided passes follow a missed turn (>= 1)")
       ->capture_default_str()

@@ -29,17 +29,23 @@ bool HasExtension(const std::string& path, const std::string& extension) {
   return ext == extension;
 }
 
+// Whether a method tracks with the GPLVM (gplvm-pf, online or not).
+bool NeedsGplvm(const std::vector<std::string>& methods) {
+  return std::any_of(methods.begin(), methods.end(), [](const std::string& method) {
+    return ExperimentTrackMethod(method) == "gplvm-pf";
+  });
+}
+
 // The options that decide a fold's results: a resumed fold must have the same.
 nlohmann::json FoldIdentity(const CrossSubjectOptions& options, const std::string& person,
                             const std::vector<std::string>& training,
                             const std::vector<std::string>& test) {
-  return {
-      {"person", person},
-      {"training_clips", training},
-      {"test_clips", test},
-      {"known_body", options.known_body},
-      {"person_height_mm", options.known_body ? 0.0 : options.person_height_mm},
-      {"learn_gplvm", std::count(options.methods.begin(), options.methods.end(), "gplvm-pf") > 0}};
+  return {{"person", person},
+          {"training_clips", training},
+          {"test_clips", test},
+          {"known_body", options.known_body},
+          {"person_height_mm", options.known_body ? 0.0 : options.person_height_mm},
+          {"learn_gplvm", NeedsGplvm(options.methods)}};
 }
 
 void CheckOrWriteFold(const nlohmann::json& identity, const fs::path& dir) {
@@ -64,9 +70,8 @@ bool CrossSubjectOptions::Check(std::string* error) const {
   const CheckFailure fail(error, "experiment --cross-subject: ");
   if (clips.size() < 2) return fail("needs the clips of at least two persons");
   if (methods.empty()) return fail("no methods given");
-  static const std::set<std::string> known = {"mht", "pf", "apf", "gplvm-pf"};
   for (const std::string& method : methods)
-    if (!known.count(method)) return fail("unknown method '" + method + "'");
+    if (!IsExperimentMethod(method)) return fail("unknown method '" + method + "'");
   if (cameras < 1) return fail("cameras must be >= 1");
   if (seeds.empty()) return fail("no seeds given");
   if (clips_per_person < 0 || frames < 0 || jobs < 0)
@@ -126,7 +131,7 @@ void VisitFoldExperiments(const CrossSubjectOptions& options, const std::string&
   }
   const std::string executable =
       options.executable.empty() ? CurrentExecutable().string() : options.executable;
-  const bool gplvm = std::count(options.methods.begin(), options.methods.end(), "gplvm-pf") > 0;
+  const bool gplvm = NeedsGplvm(options.methods);
 
   for (const auto& [person, test_clips] : persons) {
     std::vector<std::string> training_clips, training_persons;

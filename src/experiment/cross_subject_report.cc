@@ -110,8 +110,9 @@ void WriteCrossSubjectReports(const CrossSubjectOptions& options,
     if (!means.count("mht") || means.size() < 2) continue;
     ++compared;
     bool below = true;
+    // The baselines: the other track methods (not mht-online or mht-paper).
     for (const auto& [method, mean] : means)
-      if (method != "mht" && !(means.at("mht") < mean)) below = false;
+      if (ExperimentTrackMethod(method) != "mht" && !(means.at("mht") < mean)) below = false;
     held += below ? 1 : 0;
   }
   nlohmann::json json = {{"protocol", ProtocolJson(options)},

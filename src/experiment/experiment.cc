@@ -26,9 +26,21 @@ namespace llctrack {
 namespace fs = std::filesystem;
 namespace {
 
-const std::set<std::string>& KnownMethods() {
+const std::set<std::string>& TrackMethods() {
   static const std::set<std::string> methods = {"mht", "pf", "apf", "gplvm-pf"};
   return methods;
+}
+
+constexpr const char* kOnlineSuffix = "-online";
+constexpr const char* kPaperMht = "mht-paper";
+
+// `name` without its "-online" suffix; `name` when it has none.
+std::string WithoutOnlineSuffix(const std::string& name) {
+  const std::string suffix = kOnlineSuffix;
+  if (name.size() > suffix.size() &&
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+    return name.substr(0, name.size() - suffix.size());
+  return name;
 }
 
 // A clip to synthesise: its name and the synth arguments that make it.
@@ -182,6 +194,12 @@ class Experiment {
     for (const ClipPlan& clip : clips) results.clips.push_back(clip.name);
     results.methods = options_.methods;
     results.runs = std::move(runs);
+    results.protocol = {{"cameras", options_.cameras},       {"seed", options_.seed},
+                        {"frames", options_.frames},         {"long_frames", options_.long_frames},
+                        {"likelihood", options_.likelihood}, {"resolution", options_.resolution},
+                        {"smooth", options_.smooth},         {"known_body", options_.known_body}};
+    results.command = options_.command;
+    results.provenance = options_.provenance;
     return results;
   }
 
@@ -264,13 +282,15 @@ class Experiment {
                                      "--background", (camera / "background.png").string(),
                                      "--subject",    (clip / "subject.json").string(),
                                      "--init",       (clip / "init.json").string(),
-                                     "--method",     run.method,
+                                     "--method",     ExperimentTrackMethod(run.method),
                                      "--seed",       std::to_string(options_.seed)};
     if (!options_.likelihood.empty())
       argv.insert(argv.end(), {"--likelihood", options_.likelihood});
     if (!options_.resolution.empty())
       argv.insert(argv.end(), {"--resolution", options_.resolution});
     if (!options_.smooth) argv.push_back("--no-smooth");
+    const std::vector<std::string> variant = ExperimentMethodTrackFlags(run.method);
+    argv.insert(argv.end(), variant.begin(), variant.end());
     if (!options_.known_body) {
       const auto subject = std::find(argv.begin(), argv.end(), "--subject");
       argv.erase(subject, subject + 2);
@@ -321,8 +341,9 @@ bool ExperimentOptions::Check(std::string* error) const {
   if (clips.empty()) return fail("no clips given");
   if (methods.empty()) return fail("no methods given");
   for (const std::string& method : methods) {
-    if (!KnownMethods().count(method)) {
-      return fail("unknown method '" + method + "' (mht, pf, apf or gplvm-pf)");
+    if (!IsExperimentMethod(method)) {
+      return fail("unknown method '" + method +
+                  "' (mht, pf, apf or gplvm-pf, each optionally with -online, or mht-paper)");
     }
   }
   if (cameras < 1 || cameras > kMaxExperimentCameras) {
@@ -382,6 +403,20 @@ std::vector<std::string> UniqueClipNames(const std::vector<std::string>& clips) 
     names.push_back(name);
   }
   return names;
+}
+
+bool IsExperimentMethod(const std::string& name) {
+  return name == kPaperMht || TrackMethods().count(WithoutOnlineSuffix(name)) > 0;
+}
+
+std::string ExperimentTrackMethod(const std::string& name) {
+  return name == kPaperMht ? "mht" : WithoutOnlineSuffix(name);
+}
+
+std::vector<std::string> ExperimentMethodTrackFlags(const std::string& name) {
+  if (name == kPaperMht) return {"--mht-variant", "paper"};
+  if (WithoutOnlineSuffix(name) != name) return {"--online"};
+  return {};
 }
 
 bool IsLongWalkClip(const std::string& clip) { return clip.rfind(kLongWalkPrefix, 0) == 0; }

@@ -90,7 +90,14 @@ nlohmann::json ResultsJson(const ExperimentResults& results) {
                        {"runs", s.runs},
                        {"failed", s.failed}};
   }
-  return {{"runs", runs}, {"summary", summary}};
+  nlohmann::json json = {{"runs", runs},
+                         {"summary", summary},
+                         {"clips", results.clips},
+                         {"methods", results.methods},
+                         {"protocol", results.protocol}};
+  if (!results.command.empty()) json["command"] = results.command;
+  if (!results.provenance.empty()) json["provenance"] = results.provenance;
+  return json;
 }
 
 std::string Fixed(double value, int decimals = 1) {

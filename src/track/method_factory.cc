@@ -61,8 +61,10 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
     case TrackMethod::kMht: {
       // The body model lets init.json's pose be mapped to g by its markers.
       decoder = std::make_unique<LlcDecoder>(model.latent, &body);
+      // Algorithm 2 learns no latent flow: its modes start at rest.
+      const bool paper = options.mht_variant == MhtVariant::kPaper;
       auto mht = std::make_unique<MhtTracker>(methods.mht, model.latent.clusters(), priors.dynamics,
-                                              priors.latent_flow);
+                                              paper ? LatentFlow() : priors.latent_flow);
       redetection =
           std::make_unique<MhtRedetection>(methods.redetection, mht.get(), body, model.latent,
                                            options.init.auto_init, methods.mht, priors.dynamics);

@@ -170,7 +170,20 @@ MhtMode MhtTracker::SpawnAt(int cluster, const MhtMode& template_mode) {
 }
 
 void MhtTracker::Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) {
-  InitializeModes({state});
+  if (!options_.centre_initial_modes) {
+    InitializeModes({state});
+    return;
+  }
+  LLCTRACK_CHECK(state.size() == StateDims(latent_dims_) && state.allFinite());
+  modes_.clear();
+  next_id_ = 0;
+  MhtMode at_state;  // only its pelvis, heading and motion are used
+  at_state.state = state;
+  at_state.motion = dynamics_.MeanMotion();
+  modes_.push_back(SpawnAt(MostProbableClusters().front(), at_state));
+  modes_.front().weight = 1.0;
+  Respawn();
+  for (MhtMode& mode : modes_) mode.weight = 1.0 / modes_.size();
 }
 
 void MhtTracker::InitializeModes(const std::vector<Eigen::VectorXd>& states) {
@@ -385,10 +398,7 @@ void MhtTracker::MergeAndPrune() {
 void MhtTracker::Respawn() {
   const int free_slots = options_.modes - static_cast<int>(modes_.size());
   if (free_slots <= 0) return;
-  std::vector<int> by_weight(clusters_.size());
-  std::iota(by_weight.begin(), by_weight.end(), 0);
-  std::stable_sort(by_weight.begin(), by_weight.end(),
-                   [&](int a, int b) { return clusters_[a].weight > clusters_[b].weight; });
+  const std::vector<int> by_weight = MostProbableClusters();
   std::vector<int> candidates;
   for (int s : by_weight) {
     const bool occupied =
@@ -409,6 +419,14 @@ void MhtTracker::Respawn() {
     modes_.push_back(mode);
   }
   NormalizeWeights();
+}
+
+std::vector<int> MhtTracker::MostProbableClusters() const {
+  std::vector<int> by_weight(clusters_.size());
+  std::iota(by_weight.begin(), by_weight.end(), 0);
+  std::stable_sort(by_weight.begin(), by_weight.end(),
+                   [&](int a, int b) { return clusters_[a].weight > clusters_[b].weight; });
+  return by_weight;
 }
 
 void MhtTracker::NormalizeWeights() {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "llctrack/util/check_failure.h"
+#include "llctrack/util/error.h"
 
 namespace llctrack {
 namespace {
@@ -79,7 +80,33 @@ void TrackOptions::SetResolution(int width_px, int height_px) {
   frame.likelihood_options.sample_spacing_px = SampleSpacingForWidth(width_px);
 }
 
+const char* MhtVariantName(MhtVariant variant) {
+  return variant == MhtVariant::kPaper ? "paper" : "ours";
+}
+
+MhtVariant ParseMhtVariant(const std::string& name, const std::string& source) {
+  for (MhtVariant variant : {MhtVariant::kOurs, MhtVariant::kPaper}) {
+    if (name == MhtVariantName(variant)) return variant;
+  }
+  ThrowFileError(source, "unknown MHT variant '" + name + "' (expected ours or paper)");
+}
+
+void UsePaperMht(TrackOptions* options) {
+  options->mht_variant = MhtVariant::kPaper;
+  options->online = true;
+  MhtOptions& mht = options->methods.mht;
+  mht.centre_initial_modes = true;  // Sec. 3.3: the cluster centres as the initial modes
+  mht.flow_blend = 0.0;             // Algorithm 2: a constant-velocity predictor
+  mht.velocity_damping = 1.0;
+  mht.motion_gain = 0.0;  // Sec. 4: the learned linear dynamics of the translation
+  mht.mean_pelvis = false;
+  options->methods.redetection.modes = 0;  // no re-detection, turn or lost-track modes
+}
+
 bool TrackOptions::Check(std::string* error) const {
+  if (mht_variant == MhtVariant::kPaper && method != TrackMethod::kMht) {
+    return CheckFailure(error, "track: ")("the paper's MHT variant needs method mht");
+  }
   if (!frame.Check(error) || !observation.Check(error) || !silhouette.Check(error)) return false;
   if (!methods.Check(error) || !init.Check(error) || !passes.Check(error)) return false;
   if (max_frames < 0) return CheckFailure(error, "track: ")("max_frames must be >= 0");

@@ -265,7 +265,8 @@ TrackResult TrackPasses(const TrackOptions& options, const TrackingModel& model,
                         const std::optional<PoseState>& init, SilhouetteExtractor* extractor) {
   TrackPass first = RunTrackPass(options, model, body, input, init, extractor, nullptr);
   const TrackPassOptions& passes = options.passes;
-  if (!passes.smooth_trajectory) return std::move(first.result);
+  // Both passes after the first read the whole video.
+  if (!passes.smooth_trajectory || options.online) return std::move(first.result);
   const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / first.result.fps).dynamics;
   SmoothTrajectory(passes.smoother, dynamics, first.camera, init.has_value(), first.Body(body),
                    &first.result);
@@ -292,9 +293,21 @@ TrackResult TrackVideo(const TrackOptions& given_options, const TrackingModel& m
                        const std::optional<PoseState>& init) {
   std::string error;
   if (!given_options.Check(&error)) throw Error(error);
-  TrackResult::Background background;
-  SilhouetteExtractor extractor = MakeTrackExtractor(given_input, given_options, &background);
   TrackOptions options = given_options;
+  if (options.mht_variant == MhtVariant::kPaper) UsePaperMht(&options);
+  if (options.online && given_input.background_path.empty()) {
+    throw Error(
+        "online tracking (--online, --mht-variant paper) needs --background, an image of the "
+        "empty scene: a background learned from the video is learned from all of its frames, "
+        "later ones included");
+  }
+  if (options.online && given_input.auto_camera) {
+    throw Error(
+        "online tracking (--online, --mht-variant paper) needs a calibrated --camera: --camera "
+        "auto is estimated from the silhouettes of all of the video's frames");
+  }
+  TrackResult::Background background;
+  SilhouetteExtractor extractor = MakeTrackExtractor(given_input, options, &background);
   VideoInput input = given_input;
   std::optional<AutoCameraEstimate> auto_camera;
   if (input.auto_camera) {
@@ -308,6 +321,9 @@ TrackResult TrackVideo(const TrackOptions& given_options, const TrackingModel& m
     options.frame.ground_y_mm = 0.0;  // AutoCamera's ground
   }
   TrackResult result = TrackPasses(options, model, body, input, init, &extractor);
+  result.online = options.online;
+  result.mht_variant =
+      options.method == TrackMethod::kMht ? MhtVariantName(options.mht_variant) : std::string();
   result.background = background;
   result.auto_camera = auto_camera;
   return result;

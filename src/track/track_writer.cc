@@ -114,6 +114,10 @@ nlohmann::json TrackJson(const TrackResult& result) {
   json["version"] = kTrackVersion;
   json["method"] = result.method;
   json["likelihood"] = result.likelihood;
+  // Present only when online, and for another MHT variant than "ours".
+  if (result.online) json["online"] = true;
+  if (!result.mht_variant.empty() && result.mht_variant != "ours")
+    json["mht_variant"] = result.mht_variant;
   json["fps"] = result.fps;
   const TrackResult::Background& background = result.background;
   if (background.source == "image") {

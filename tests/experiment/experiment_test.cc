@@ -53,5 +53,35 @@ TEST(ExperimentOptionsTest, CheckRefusesAPlanTrackWouldRefuse) {
   EXPECT_TRUE(options.Check(&why)) << why;
 }
 
+// Experiment methods: the track methods, each with -online, and mht-paper;
+// their track method and flags.
+TEST(ExperimentMethodsTest, VariantsNameTheirTrackMethodAndFlags) {
+  for (const char* method : {"mht", "pf", "apf", "gplvm-pf"}) {
+    EXPECT_TRUE(IsExperimentMethod(method)) << method;
+    EXPECT_TRUE(IsExperimentMethod(std::string(method) + "-online")) << method;
+    EXPECT_EQ(ExperimentTrackMethod(std::string(method) + "-online"), method);
+    EXPECT_EQ(ExperimentTrackMethod(method), method);
+    EXPECT_TRUE(ExperimentMethodTrackFlags(method).empty()) << method;
+    EXPECT_EQ(ExperimentMethodTrackFlags(std::string(method) + "-online"),
+              std::vector<std::string>{"--online"});
+  }
+  EXPECT_TRUE(IsExperimentMethod("mht-paper"));
+  EXPECT_EQ(ExperimentTrackMethod("mht-paper"), "mht");
+  EXPECT_EQ(ExperimentMethodTrackFlags("mht-paper"),
+            (std::vector<std::string>{"--mht-variant", "paper"}));
+  for (const char* bad : {"-online", "pf-paper", "mht-online-online", "online", "mht:online"}) {
+    EXPECT_FALSE(IsExperimentMethod(bad)) << bad;
+  }
+  ExperimentOptions options;
+  options.model = "m.json";
+  options.clips = {"a.amc"};
+  options.methods = {"mht", "apf-online", "mht-paper"};
+  std::string error;
+  EXPECT_TRUE(options.Check(&error)) << error;
+  options.methods = {"mht-offline"};
+  EXPECT_FALSE(options.Check(&error));
+  EXPECT_NE(error.find("unknown method 'mht-offline'"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace llctrack

@@ -56,6 +56,35 @@ TEST_F(ExperimentCliTest, WritesResultsSummaryAndPlot) {
   EXPECT_FALSE(plot.empty());
 }
 
+// The online and paper variants run as methods of their own: each track
+// gets its flags (track.json says so), the default method's track does not,
+// and results.json records the protocol and command.
+TEST_F(ExperimentCliTest, OnlineAndPaperVariantsRunAsMethods) {
+  const fs::path model = LearnTinyModel();
+  const fs::path out = scratch_ / "exp";
+  const testing::CliResult run = RunCli(Args(model, out, "mht,mht-online,mht-paper"), scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json results = Results(out);
+  ASSERT_EQ(results["runs"].size(), 6u);
+  for (const nlohmann::json& r : results["runs"]) {
+    EXPECT_TRUE(r["ok"].get<bool>()) << r.dump();
+    const std::string method = r["method"];
+    const nlohmann::json track = nlohmann::json::parse(
+        ReadText(out / "runs" / r["clip"].get<std::string>() / r["camera"].get<std::string>() /
+                 method / "track" / "track.json"));
+    EXPECT_EQ(track["method"], "mht");
+    EXPECT_EQ(track.value("online", false), method != "mht") << method;
+    EXPECT_EQ(track.value("mht_variant", std::string("ours")),
+              method == "mht-paper" ? "paper" : "ours");
+  }
+  EXPECT_EQ(results["methods"], nlohmann::json({"mht", "mht-online", "mht-paper"}));
+  EXPECT_EQ(results["protocol"]["cameras"], 1);
+  EXPECT_EQ(results["protocol"]["seed"], 1);
+  EXPECT_NE(results["command"].get<std::string>().find("--methods mht,mht-online,mht-paper"),
+            std::string::npos);
+  EXPECT_TRUE(results["provenance"].contains("commit"));
+}
+
 // Each run's error decomposition is the one `llctrack eval --camera` gives
 // for the same files.
 TEST_F(ExperimentCliTest, RunsCarryTheErrorDecompositionOfEval) {

@@ -24,6 +24,7 @@
 #include "llctrack/mocap/bvh.h"
 #include "llctrack/track/track_pipeline.h"
 #include "llctrack/track/track_writer.h"
+#include "llctrack/util/json_io.h"
 
 namespace llctrack::testing {
 namespace {
@@ -218,6 +219,46 @@ TEST_F(TrackCli, GuidedPassesZeroIsAnError) {
   EXPECT_NE(run.err.find("--guided-passes: must be in [1, 10], got '0'"), std::string::npos)
       << run.err;
   EXPECT_FALSE(fs::exists(scratch_ / "zero"));
+}
+
+// --online and --mht-variant paper reach track.json; without --background,
+// or the paper's MHT with another method, they are one-line user errors.
+TEST_F(TrackCli, OnlineAndThePapersMhtAreRecordedAndChecked) {
+  const fs::path model = LearnTinyModel();
+  const nlohmann::json online =
+      ReadJsonFile((Track(model, "mht", "online", "--online") / "track.json").string());
+  EXPECT_EQ(online.value("online", false), true);
+  EXPECT_FALSE(online.contains("mht_variant"));  // "ours"
+  EXPECT_TRUE(online.at("trajectory_smoothing").is_null());
+  const nlohmann::json paper =
+      ReadJsonFile((Track(model, "mht", "paper", "--mht-variant paper") / "track.json").string());
+  EXPECT_EQ(paper.value("online", false), true);
+  EXPECT_EQ(paper.value("mht_variant", std::string()), "paper");
+  const nlohmann::json offline = ReadJsonFile((Track(model, "pf", "pf") / "track.json").string());
+  EXPECT_FALSE(offline.contains("online"));
+
+  TrackInputs inputs = TrackInputs::ForClip(model, clip_);
+  inputs.background.clear();
+  for (const auto& [extra, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--online", "--online: needs --background"},
+           {"--mht-variant paper", "--mht-variant paper (online): needs --background"}}) {
+    inputs.extra = extra;
+    const CliResult run = RunCli(inputs.Args(scratch_ / "refused"), scratch_);
+    EXPECT_EQ(run.exit_code, 2) << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+    EXPECT_NE(run.err.find(message), std::string::npos) << run.err;
+  }
+  inputs = TrackInputs::ForClip(model, clip_);
+  inputs.extra = "--method pf --mht-variant paper";
+  CliResult run = RunCli(inputs.Args(scratch_ / "refused"), scratch_);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("--mht-variant paper: needs --method mht, not pf"), std::string::npos)
+      << run.err;
+  inputs.extra = "--mht-variant published";
+  run = RunCli(inputs.Args(scratch_ / "refused"), scratch_);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("unknown MHT variant 'published'"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(scratch_ / "refused"));
 }
 
 // Measured at 80 x 60 with the one-clip model: MHT 35-40 mm over seeds 1-4

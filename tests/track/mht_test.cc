@@ -342,5 +342,31 @@ TEST(MhtTest, InvalidOptionsAndClustersAreErrors) {
   EXPECT_THROW(MhtTracker(ToyOptions(), {}, testing::ToyWalkerDynamics(0.04)), Error);
 }
 
+// Sec. 3.3's start (MhtOptions::centre_initial_modes): every mode at a
+// cluster centre with the given pelvis and heading; by default the first
+// mode keeps the given g.
+TEST(MhtTest, CentredInitialModesStartAtTheClusterCentres) {
+  Eigen::VectorXd state(StateDims(2));
+  state << 100, 900, 3000, 0.3, 1.7, 0.4;  // g between clusters 0 and 1
+  std::mt19937_64 rng(1);
+  MhtOptions options = ToyOptions();
+  options.centre_initial_modes = true;
+  MhtTracker centred(options, LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  centred.Initialize(state, rng);
+  ASSERT_EQ(centred.modes().size(), 3u);
+  std::set<int> clusters;
+  for (const MhtMode& mode : centred.modes()) {
+    EXPECT_EQ(mode.state.head<4>(), state.head<4>());
+    EXPECT_EQ(mode.state.tail<2>(), LineClusters()[mode.cluster].mean);
+    EXPECT_DOUBLE_EQ(mode.weight, 1.0 / 3);
+    clusters.insert(mode.cluster);
+  }
+  EXPECT_EQ(clusters.size(), 3u);  // one mode per centre
+
+  MhtTracker given(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  given.Initialize(state, rng);
+  EXPECT_EQ(given.modes().front().state, state);
+}
+
 }  // namespace
 }  // namespace llctrack

@@ -87,5 +87,36 @@ TEST(TrackOptionsTest, MethodNamesRoundTripAndAnUnknownOneIsAnError) {
   }
 }
 
+// The paper's MHT preset: Algorithm 2's settings, online, idempotent; the
+// variant needs the MHT; the names round trip.
+TEST(TrackOptionsTest, ThePapersMhtPresetSetsAlgorithmTwo) {
+  TrackOptions options;
+  EXPECT_FALSE(options.online);
+  EXPECT_EQ(options.mht_variant, MhtVariant::kOurs);
+  UsePaperMht(&options);
+  const TrackOptions once = options;
+  UsePaperMht(&options);
+  for (const TrackOptions* o : {&once, static_cast<const TrackOptions*>(&options)}) {
+    EXPECT_EQ(o->mht_variant, MhtVariant::kPaper);
+    EXPECT_TRUE(o->online);
+    EXPECT_TRUE(o->methods.mht.centre_initial_modes);
+    EXPECT_EQ(o->methods.mht.flow_blend, 0.0);
+    EXPECT_EQ(o->methods.mht.velocity_damping, 1.0);
+    EXPECT_EQ(o->methods.mht.motion_gain, 0.0);
+    EXPECT_FALSE(o->methods.mht.mean_pelvis);
+    EXPECT_EQ(o->methods.redetection.modes, 0);
+    EXPECT_EQ(o->methods.mht.modes, TrackOptions().methods.mht.modes);  // unstated: kept
+  }
+  std::string error;
+  EXPECT_TRUE(options.Check(&error)) << error;
+  options.method = TrackMethod::kParticleFilter;
+  EXPECT_FALSE(options.Check(&error));
+  EXPECT_THAT(error, HasSubstr("needs method mht"));
+  for (MhtVariant variant : {MhtVariant::kOurs, MhtVariant::kPaper}) {
+    EXPECT_EQ(ParseMhtVariant(MhtVariantName(variant), "--mht-variant"), variant);
+  }
+  EXPECT_THROW(ParseMhtVariant("published", "--mht-variant"), Error);
+}
+
 }  // namespace
 }  // namespace llctrack

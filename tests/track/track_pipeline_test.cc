@@ -2,8 +2,9 @@
 // 8 frames, tracked at 80 x 60) with a tiny model learned from CMU 07: every
 // frame tracked from the given pose and re-posed after the smoothing, the
 // progress reported, the same seed giving the same track, --no-smooth's
-// per-frame pelvis, the frame-0 search without a pose, and bad inputs as
-// errors.
+// per-frame pelvis, the frame-0 search without a pose, online tracking's
+// causality (frames after t changed, frames up to t the same), and bad
+// inputs as errors.
 #include "llctrack/track/track_pipeline.h"
 
 #include <gmock/gmock.h>
@@ -11,6 +12,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <opencv2/videoio.hpp>
 
 #include "llctrack/body/init_pose.h"
 #include "llctrack/body/subject.h"
@@ -18,6 +20,7 @@
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/synth/synthesize.h"
 #include "llctrack/util/error.h"
+#include "llctrack/util/video_io.h"
 #include "test_paths.h"
 
 namespace llctrack {
@@ -152,6 +155,98 @@ TEST(TrackPipelineTest, WithoutAPoseTheFrameZeroSearchStartsTheTrack) {
   EXPECT_FALSE(result.heading_guide.has_value());  // not the MHT
 }
 
+// The scene's video with every frame after `last_kept` black, as MJPG
+// (each frame coded alone, so the kept frames decode the same in every copy).
+std::string VideoWithLaterFramesBlack(const Scene& scene, int last_kept, const std::string& name) {
+  VideoReader reader(scene.input.video_path);
+  const std::string path = fs::path(scene.clip).parent_path() / (name + ".avi");
+  cv::Mat frame;
+  cv::VideoWriter writer;
+  for (int f = 0; reader.Read(&frame); ++f) {
+    if (!writer.isOpened()) {
+      writer.open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
+                  frame.size());
+      if (!writer.isOpened()) {
+        writer.open(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0, frame.size());
+      }
+    }
+    if (f > last_kept) frame.setTo(cv::Scalar(0, 0, 0));
+    writer.write(frame);
+  }
+  return path;
+}
+
+// True when every frame up to `last` has the same estimate in both tracks.
+bool SameUpTo(const TrackResult& a, const TrackResult& b, int last) {
+  for (int f = 0; f <= last; ++f) {
+    const FrameResult &x = a.frames.at(f), &y = b.frames.at(f);
+    if (x.markers.ToVector() != y.markers.ToVector() || x.pose.pelvis_mm != y.pose.pelvis_mm ||
+        x.pose.heading_rad != y.pose.heading_rad || x.pose.y != y.pose.y || x.cost != y.cost) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
+  const Scene& scene = GetScene();
+  constexpr int kLastKept = 4;
+  VideoInput whole = scene.input, cut = scene.input;
+  whole.video_path = VideoWithLaterFramesBlack(scene, kFrames, "whole");
+  cut.video_path = VideoWithLaterFramesBlack(scene, kLastKept, "cut");
+  {  // The two videos agree up to frame kLastKept and differ after it.
+    VideoReader a(whole.video_path), b(cut.video_path);
+    cv::Mat fa, fb;
+    for (int f = 0; a.Read(&fa) && b.Read(&fb); ++f) {
+      ASSERT_EQ(cv::norm(fa, fb, cv::NORM_INF) == 0, f <= kLastKept) << f;
+    }
+  }
+  auto track = [&](TrackOptions options, const VideoInput& input) {
+    const TrackResult result = TrackVideo(options, scene.model, *scene.body, input, scene.init);
+    EXPECT_EQ(result.frames.size(), static_cast<size_t>(kFrames));
+    return result;
+  };
+  // The default (offline) MHT smooths over the whole video: the frames up
+  // to kLastKept see the later ones.
+  const TrackOptions offline = SmallOptions();
+  EXPECT_FALSE(SameUpTo(track(offline, whole), track(offline, cut), kLastKept));
+
+  TrackOptions mht = SmallOptions();
+  mht.online = true;
+  TrackOptions paper = SmallOptions();
+  paper.mht_variant = MhtVariant::kPaper;
+  TrackOptions pf = mht;
+  pf.method = TrackMethod::kParticleFilter;
+  pf.methods.pf.particles = 50;
+  for (const TrackOptions& options : {mht, paper, pf}) {
+    const TrackResult a = track(options, whole), b = track(options, cut);
+    EXPECT_TRUE(a.online);
+    EXPECT_FALSE(a.smoothing.has_value());
+    EXPECT_FALSE(a.heading_guide.has_value());
+    EXPECT_TRUE(SameUpTo(a, b, kLastKept)) << TrackMethodName(options.method);
+    // The later frames are black: foreground everywhere, only predicted.
+    EXPECT_FALSE(a.frames[kLastKept + 1].foreground_everywhere);
+    EXPECT_TRUE(b.frames[kLastKept + 1].foreground_everywhere);
+  }
+}
+
+TEST(TrackPipelineTest, ThePapersMhtIsOnlineAndRecordsItsVariant) {
+  const Scene& scene = GetScene();
+  TrackOptions options = SmallOptions();
+  options.mht_variant = MhtVariant::kPaper;
+  options.max_frames = 3;
+  const TrackResult result = TrackVideo(options, scene.model, *scene.body, scene.input, scene.init);
+  EXPECT_TRUE(result.online);
+  EXPECT_EQ(result.mht_variant, "paper");
+  EXPECT_FALSE(result.smoothing.has_value());
+  EXPECT_FALSE(result.heading_guide.has_value());
+  ASSERT_EQ(result.frames.size(), 3u);
+  EXPECT_TRUE(std::holds_alternative<MhtSummary>(result.frames[1].summary));
+  TrackOptions pf = options;
+  pf.method = TrackMethod::kParticleFilter;
+  EXPECT_THROW(TrackVideo(pf, scene.model, *scene.body, scene.input, scene.init), Error);
+}
+
 TEST(TrackPipelineTest, BadInputsAreErrors) {
   const Scene& scene = GetScene();
   const TrackOptions options = SmallOptions();
@@ -170,6 +265,17 @@ TEST(TrackPipelineTest, BadInputsAreErrors) {
   TrackOptions bad = options;
   bad.max_frames = -1;
   EXPECT_THROW(TrackVideo(bad, scene.model, *scene.body, scene.input, scene.init), Error);
+  // Online needs a background image: a learned one is learned from every frame.
+  TrackOptions online = options;
+  online.online = true;
+  VideoInput learned = scene.input;
+  learned.background_path.clear();
+  try {
+    TrackVideo(online, scene.model, *scene.body, learned, scene.init);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("needs --background"));
+  }
 }
 
 }  // namespace

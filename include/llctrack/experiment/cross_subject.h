@@ -110,7 +110,8 @@ ExperimentPlan PlanCrossSubject(const CrossSubjectOptions& options, const std::s
 //     "percent_frames_over_200mm", "worst_run_percent_over_200mm"}
 //   pooled over every frame of every successful run of every fold and seed;
 //   a "video" is one (fold, seed, clip, camera); mht_below_every_baseline
-//   counts those where the MHT's mean is below every other method's.
+//   counts those where the MHT's ("mht") mean is below every baseline's
+//   (the methods whose ExperimentTrackMethod is not mht).
 void WriteCrossSubjectReports(const CrossSubjectOptions& options,
                               const CrossSubjectResults& results, const std::string& out_dir);
 

@@ -36,6 +36,7 @@ inline constexpr int kMaxExperimentJobs = 256;
 struct ExperimentOptions {
   std::string model;               // model file of `llctrack learn`
   std::vector<std::string> clips;  // mocap files of the test subject(s)
+  // IsExperimentMethod names; each is one run folder per video.
   std::vector<std::string> methods = {"mht", "pf", "apf", "gplvm-pf"};
   int cameras = 4;  // synthetic cameras per clip
   int frames = 0;   // > 0: only the first N video frames of each clip
@@ -57,6 +58,10 @@ struct ExperimentOptions {
   // Appended to every track command line.
   std::vector<std::string> extra_track_args;
   std::string executable;  // the llctrack binary; empty: this process's
+  // Recorded in results.json when not empty: the command line, and the
+  // source commit and machine (ProvenanceJson, experiment/cross_subject.h).
+  std::string command;
+  nlohmann::json provenance = nlohmann::json::object();
   // One line per started or finished run; may be empty.
   std::function<void(const std::string&)> log;
 
@@ -67,6 +72,18 @@ struct ExperimentOptions {
   // outside 8x8 .. 4096x4096, not 4:3).
   bool Check(std::string* error) const;
 };
+
+// The methods an experiment runs, by name: a track method (mht, pf, apf,
+// gplvm-pf) as `llctrack track --method` runs it; the same with "-online"
+// ("pf-online": track --online, causal); or "mht-paper" (track
+// --mht-variant paper: Algorithm 2 as published, online).
+bool IsExperimentMethod(const std::string& name);
+// The track method an experiment method runs ("pf-online" -> "pf",
+// "mht-paper" -> "mht"); meaningful only when IsExperimentMethod.
+std::string ExperimentTrackMethod(const std::string& name);
+// The track flags it adds to --method ExperimentTrackMethod(name): none,
+// {"--online"} or {"--mht-variant", "paper"}.
+std::vector<std::string> ExperimentMethodTrackFlags(const std::string& name);
 
 // The long walks' clip names: kLongWalkPrefix + the subject ("long-39").
 inline constexpr const char* kLongWalkPrefix = "long-";
@@ -103,6 +120,12 @@ struct ExperimentResults {
   std::vector<std::string> clips;    // clip names, in order (long ones last)
   std::vector<std::string> methods;  // as given
   std::vector<ExperimentRun> runs;   // clip-major, then camera, then method
+  // What produced them: the options' cameras, seed, frames, likelihood,
+  // resolution, smooth and known_body ({"cameras": .., ...}), command and
+  // provenance (ExperimentOptions).
+  nlohmann::json protocol = nlohmann::json::object();
+  std::string command;
+  nlohmann::json provenance = nlohmann::json::object();
 };
 
 // Runs (or resumes) the experiment in `out_dir` (created if needed, and
@@ -134,7 +157,9 @@ ExperimentPlan PlanExperiment(const ExperimentOptions& options, const std::strin
 
 // results.json, summary.md and error_vs_frame.png in `out_dir`, atomically.
 //   results.json: {"runs": [ExperimentRun::ToJson()...],
-//                  "summary": {"<method>": {"mean_mm", "median_mm", "fps", "runs", "failed"}}}
+//                  "summary": {"<method>": {"mean_mm", "median_mm", "fps", "runs", "failed"}},
+//                  "clips", "methods", "protocol", and "command" and "provenance"
+//                  when the options gave them}
 // The summary pools every frame of the method's successful runs (mean and
 // median over frames); fps is the mean over runs. summary.md's "all" rows
 // pool the clips that are not long walks ("long-<subject>"), whose own rows

@@ -102,6 +102,11 @@ struct MhtOptions {
   // mode's (pose, heading and FrameEstimate::cost stay the heaviest mode's).
   // Default: docs/decisions/track_mht_search.md.
   bool mean_pelvis = true;
+  // Initialize puts every mode at a cluster centre, most probable cluster
+  // first (Sec. 3.3: "the centers of the clusters as the initial modes"),
+  // with the given state's pelvis and heading; false: the first mode at the
+  // given state, the others at the centres. Default: the given pose is known.
+  bool centre_initial_modes = false;
 
   bool Check(std::string* error) const;
 };
@@ -132,7 +137,8 @@ class MhtTracker : public Tracker {
   int pose_dims() const override { return latent_dims_; }
 
   // The initial mode at `state` (e.g. the embedded frame-0 pose), the other
-  // modes at the cluster centres with the same pelvis and heading.
+  // modes at the cluster centres with the same pelvis and heading; with
+  // centre_initial_modes, every mode at a centre (equal weights).
   void Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) override;
   // Modes at the given states (at most `modes`, equal weights, zero
   // velocities, the dynamics' mean motion); free slots are spawned at cluster
@@ -182,6 +188,7 @@ class MhtTracker : public Tracker {
   void UpdatePosterior(const std::vector<ModeSamples>& samples);
   void MergeAndPrune();
   void Respawn();
+  std::vector<int> MostProbableClusters() const;  // cluster indices, heaviest P(s) first
   // A new mode at `state`: the flow's latent step, the given global motion,
   // no local statistics yet.
   MhtMode NewModeAt(const Eigen::VectorXd& state, const Eigen::VectorXd& motion);

@@ -85,8 +85,32 @@ struct TrackPassOptions {
   bool Check(std::string* error) const;
 };
 
+// Which MHT `method` kMht runs (`llctrack track --mht-variant`).
+//   kOurs   MhtOptions and MhtRedetectionOptions as given (the defaults:
+//           the latent-flow predictor, re-detection, the mean pelvis).
+//   kPaper  Algorithm 2 as published (UsePaperMht): every initial mode at a
+//           cluster centre, the constant-velocity latent predictor, the
+//           learned global dynamics alone, the heaviest mode as the
+//           estimate, no re-detection; always online. What differs and why:
+//           docs/decisions/track_mht_variant.md.
+enum class MhtVariant { kOurs, kPaper };
+
+// "ours", "paper".
+const char* MhtVariantName(MhtVariant variant);
+// Throws llctrack::Error "source: unknown MHT variant 'x' (expected ours or paper)".
+MhtVariant ParseMhtVariant(const std::string& name, const std::string& source);
+
 struct TrackOptions {
   TrackMethod method = TrackMethod::kMht;
+  // kPaper needs method kMht; TrackVideo then applies UsePaperMht.
+  MhtVariant mht_variant = MhtVariant::kOurs;
+  // Causal tracking: frame t's output depends on frames 0..t only, for every
+  // method. TrackVideo then neither smooths the trajectory nor runs guided
+  // passes (both read the whole video), and needs a background image (a
+  // background learned from the video is learned from all of its frames).
+  // Frame 0's subject calibration or body estimate and the frame-0 search
+  // use frame 0 only, and stay. Default off: docs/decisions/track_mht_variant.md.
+  bool online = false;
   // The per-frame engine: likelihood, ground contact, person-absent tests, seed.
   FrameTrackerOptions frame = DefaultFrameOptions();
   // The likelihood image: 320 x 240 (docs/decisions/track_resolution.md).
@@ -115,7 +139,16 @@ struct TrackOptions {
 
   static FrameTrackerOptions DefaultFrameOptions();  // sample spacing for 320 x 240
   static ObservationOptions DefaultObservation();    // 320 x 240
+  // False for a failing part, or for mht_variant kPaper with another method.
   bool Check(std::string* error) const;
 };
+
+// The paper's MHT (Sec. 3.3, Algorithm 2) on *options: mht_variant kPaper,
+// online, MhtOptions::centre_initial_modes, flow_blend 0 (the constant-
+// velocity predictor), velocity_damping 1, motion_gain 0 (the global
+// translation by the learned linear dynamics alone, Sec. 4), mean_pelvis
+// false, and no re-detection (MhtRedetectionOptions::modes 0). Every other
+// setting, which the paper does not state, is kept. Idempotent.
+void UsePaperMht(TrackOptions* options);
 
 }  // namespace llctrack

@@ -25,7 +25,8 @@ struct VideoInput {
   std::string video_path;
   Camera camera;  // calibration of the video's frames (scaled when sizes differ)
   // Empty: the background learned from the video itself
-  // (TrackOptions::learned_background).
+  // (TrackOptions::learned_background), from frames spread over all of it:
+  // not causal, so TrackOptions::online refuses it, as it does auto_camera.
   std::string background_path;
   // When set, `camera` is ignored: the camera is estimated from the video's
   // silhouettes (track/auto_camera.h) and every hypothesis stands on its
@@ -39,8 +40,11 @@ struct VideoInput {
 // TrackResult::frames_before_person), the subject first measured on frame 0 when
 // options.init.calibrate_subject and `init` is given; then smooths the
 // trajectory and, for the MHT at a turn it missed, tracks the video again
-// guided by the heading of travel (TrackPassOptions). Throws llctrack::Error
-// when the options fail Check(), a file cannot be read, the camera's aspect
+// guided by the heading of travel (TrackPassOptions); with options.online,
+// neither (frame t's output then depends on frames 0..t only), and with
+// mht_variant kPaper the options as UsePaperMht sets them. Throws
+// llctrack::Error when the options fail Check(), online has no background
+// image or an auto camera, a file cannot be read, the camera's aspect
 // ratio differs from the video's, the video has no frames, or no frame shows
 // the whole person for the search or the camera estimate.
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,

@@ -43,9 +43,11 @@ struct FrameResult {
 };
 
 struct TrackResult {
-  std::string method;      // TrackMethodName
-  std::string likelihood;  // "raster" | "analytic"
-  double fps = 30.0;       // the video's frame rate
+  std::string method;       // TrackMethodName
+  std::string likelihood;   // "raster" | "analytic"
+  bool online = false;      // tracked causally (TrackOptions::online)
+  std::string mht_variant;  // MhtVariantName for the MHT; empty for the other methods
+  double fps = 30.0;        // the video's frame rate
   // The calibrated ground every hypothesis stood on (world y, mm), when the
   // camera gave one and ground contact was on.
   std::optional<double> calibrated_ground_y_mm;
