@@ -70,7 +70,7 @@ std::string CommandLine() {
   std::string line = "llctrack";
   const size_t first = all.find('\0');
   if (first == std::string::npos) return line;
-  for (char c : all.substr(first + 1)) line += c == '\0' ? ' ' : c;
+  for (char c : all.substr(first)) line += c == '\0' ? ' ' : c;
   while (!line.empty() && line.back() == ' ') line.pop_back();
   return line;
 }

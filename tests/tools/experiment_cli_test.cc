@@ -168,6 +168,9 @@ TEST_F(ExperimentCliTest, ResumesAfterAKillWithoutRedoingFinishedRuns) {
   for (nlohmann::json* results : {&resumed, &uninterrupted}) {
     for (nlohmann::json& r : (*results)["runs"]) r.erase("fps");
     (*results).erase("summary");
+    // The command lines differ in --out only.
+    EXPECT_EQ((*results)["command"].get<std::string>().find("llctrack experiment --model"), 0u);
+    (*results).erase("command");
   }
   EXPECT_EQ(resumed, uninterrupted);
 }
