@@ -65,6 +65,9 @@ class ExperimentPlanCliTest : public testing::CliTest {
   static std::string ResultsWithoutTimings(const fs::path& out) {
     nlohmann::json results = nlohmann::json::parse(ReadText(out / "results.json"));
     EraseTimings(&results);
+    // The command lines differ in --out only.
+    EXPECT_EQ(results.value("command", std::string()).find("llctrack experiment --model"), 0u);
+    results.erase("command");
     return results.dump(1);
   }
   // The plain experiment of the same options, in its own folder.
