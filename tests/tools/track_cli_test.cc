@@ -249,6 +249,14 @@ TEST_F(TrackCli, OnlineAndThePapersMhtAreRecordedAndChecked) {
     EXPECT_NE(run.err.find(message), std::string::npos) << run.err;
   }
   inputs = TrackInputs::ForClip(model, clip_);
+  inputs.camera = "auto";
+  inputs.init = "auto";
+  inputs.extra = "--online";
+  CliResult automatic = RunCli(inputs.Args(scratch_ / "refused"), scratch_);
+  EXPECT_EQ(automatic.exit_code, 2) << automatic.err;
+  EXPECT_NE(automatic.err.find("--online: needs a calibrated --camera FILE"), std::string::npos)
+      << automatic.err;
+  inputs = TrackInputs::ForClip(model, clip_);
   inputs.extra = "--method pf --mht-variant paper";
   CliResult run = RunCli(inputs.Args(scratch_ / "refused"), scratch_);
   EXPECT_EQ(run.exit_code, 2) << run.err;
