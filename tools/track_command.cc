@@ -340,8 +340,9 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_flag(
       "--online", options->online,
       "causal tracking, every method: frame t's output uses frames 0..t only (no smoothing "
-      "over the whole video, no heading-guided passes); needs --background, as the learned "
-      "background is learned from every frame; track.json records \"online\": true");
+      "over the whole video, no heading-guided passes); needs --background and a calibrated "
+      "--camera, as the learned background and --camera auto use every frame; track.json "
+      "records \"online\": true");
   cmd->add_option_function<std::string>(
          "--mht-variant",
          [options](const std::string& name) {
