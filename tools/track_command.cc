@@ -4,10 +4,12 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,7 @@
 #include "llctrack/body/subject.h"
 #include "llctrack/camera/body_in_view.h"
 #include "llctrack/camera/camera.h"
+#include "llctrack/eval/person_boxes.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/motion_io.h"
 #include "llctrack/render/gl_context.h"
@@ -41,6 +44,8 @@ namespace fs = std::filesystem;
 struct TrackArgs {
   std::string model, video, camera, subject, init, background, out, skeleton, gplvm, priors;
   int threads = 0;
+  std::string person_box, boxes, write_masks;  // --person-box, --boxes, --write-masks
+  std::optional<int> person, start_frame;      // --person, --start-frame
   TrackOptions options;
   AutoCameraOptions auto_camera;  // with --camera auto
 };
@@ -79,12 +84,64 @@ Skeleton ReadSubjectSkeleton(const TrackArgs& args) {
   return ReadMotionFile(path).skeleton;
 }
 
-// `elapsed_s` since this pass began.
-void PrintProgress(const FrameResult& frame, int total, double elapsed_s) {
-  const double fps = elapsed_s > 0 ? (frame.frame + 1) / elapsed_s : 0.0;
+// `tracked` frames of `total` so far, `elapsed_s` since this pass began.
+void PrintProgress(const FrameResult& frame, int tracked, int total, double elapsed_s) {
+  const double fps = elapsed_s > 0 ? tracked / elapsed_s : 0.0;
   std::fprintf(stderr, "\rtrack%s: frame %d/%d  %.1f frames/s  cost %.3f%s   ",
-               frame.guided ? " (heading-guided pass)" : "", frame.frame + 1, total, fps,
-               frame.cost, frame.person_absent ? "  (person absent)" : "");
+               frame.guided ? " (heading-guided pass)" : "", tracked, total, fps, frame.cost,
+               frame.person_absent ? "  (person absent)" : "");
+}
+
+// "x,y,w,h" (pixels, w and h > 0) as a box; throws llctrack::Error naming --person-box.
+cv::Rect2d ParsePersonBox(const std::string& text) {
+  std::vector<double> values;
+  std::stringstream stream(text);
+  bool numbers = true;
+  for (std::string item; std::getline(stream, item, ',');) {
+    size_t used = 0;
+    try {
+      values.push_back(std::stod(item, &used));
+    } catch (const std::exception&) {
+      numbers = false;
+    }
+    numbers = numbers && used == item.size() && std::isfinite(values.back());
+  }
+  if (!numbers || values.size() != 4 || text.back() == ',' || !(values[2] > 0 && values[3] > 0)) {
+    throw Error("--person-box " + text +
+                ": expected x,y,w,h in pixels (four numbers, w and h > 0)");
+  }
+  return cv::Rect2d(values[0], values[1], values[2], values[3]);
+}
+
+// The start frame and the person's box in it from --start-frame,
+// --person-box or --boxes/--person (the box file read for the start frame
+// only; without --start-frame, the person's first annotated frame).
+void ApplyPersonFlags(const TrackArgs& args, TrackOptions* options) {
+  if (!args.person_box.empty() && !args.boxes.empty()) {
+    throw Error("--person-box and --boxes exclude each other");
+  }
+  if (args.boxes.empty() != !args.person.has_value()) {
+    throw Error("--boxes and --person go together (the box file and the person's id in it)");
+  }
+  options->start_frame = args.start_frame.value_or(0);
+  if (!args.person_box.empty()) options->person.start_box_px = ParsePersonBox(args.person_box);
+  if (args.boxes.empty()) return;
+  const std::vector<PersonBox> boxes = ReadPersonBoxes(args.boxes);
+  std::optional<PersonBox> first;
+  for (const PersonBox& box : boxes) {
+    if (box.person != *args.person) continue;
+    if (args.start_frame ? box.frame == *args.start_frame : (!first || box.frame < first->frame))
+      first = box;
+  }
+  if (!first) {
+    throw Error("--boxes " + args.boxes + ": person " + std::to_string(*args.person) +
+                " has no box" +
+                (args.start_frame ? " in frame " + std::to_string(*args.start_frame) : ""));
+  }
+  options->start_frame = first->frame;
+  options->person.start_box_px =
+      cv::Rect2d(first->center_x_px - first->width_px / 2,
+                 first->center_y_px - first->height_px / 2, first->width_px, first->height_px);
 }
 
 // Every file track reads, and the manifest and skeleton it finds beside
@@ -98,7 +155,8 @@ std::vector<GuardedInput> TrackInputs(const TrackArgs& args) {
       {"--background", args.background},
       {"--skeleton", args.skeleton},
       {"--gplvm", args.gplvm},
-      {"--priors", args.priors}};
+      {"--priors", args.priors},
+      {"--boxes", args.boxes}};
   if (args.init != "auto") inputs.push_back({"--init", args.init});
   const fs::path manifest = fs::path(args.subject).parent_path() / kClipManifestFile;
   std::error_code ec;
@@ -118,6 +176,7 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
 void RunTrack(const TrackArgs& args) {
   OutputGuard guard("track", TrackInputs(args));
   guard.AddFolder("--out", args.out);
+  guard.AddFolder("--write-masks", args.write_masks);
   PreferRasterizingOnDrawingThreads();  // before the first GL context
   std::unique_ptr<tbb::global_control> threads;
   if (args.threads > 0) {
@@ -144,6 +203,8 @@ void RunTrack(const TrackArgs& args) {
                 ": needs a calibrated --camera FILE; --camera auto is estimated from the "
                 "silhouettes of all of the video's frames");
   }
+  ApplyPersonFlags(args, &options);
+  options.keep_silhouettes = !args.write_masks.empty();
   if (args.init == "auto" && options.init.calibrate_subject) {
     throw Error(
         "--calibrate-subject needs --init FILE (it measures the body at that pose), "
@@ -202,7 +263,13 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
     options.frame.ground_y_mm = HorizontalGroundY(input.camera, args.camera);
   }
   input.background_path = args.background;
-  CheckVideoDecodes(args.video, options.max_frames);  // before the work, not in its middle
+  // Before the work, not in its middle.
+  const int decoded = CheckVideoDecodes(
+      args.video, options.max_frames > 0 ? options.start_frame + options.max_frames : 0);
+  if (options.start_frame >= decoded) {
+    throw Error("--start-frame " + std::to_string(options.start_frame) + ": " + args.video +
+                " has " + std::to_string(decoded) + " frames");
+  }
   if (init) {
     Markers markers;
     body.Pose(*init, nullptr, &markers);
@@ -211,13 +278,15 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
 
   const auto start = std::chrono::steady_clock::now();
   auto pass_start = start;
-  options.progress = [&pass_start](const FrameResult& frame, int total) {
-    if (frame.guided && frame.frame == 0) {
+  const int start_frame = options.start_frame;
+  options.progress = [&pass_start, start_frame](const FrameResult& frame, int total) {
+    const int tracked = frame.frame - start_frame + 1;
+    if (frame.guided && tracked == 1) {
       std::fputc('\n', stderr);  // the first pass's line stays
       pass_start = std::chrono::steady_clock::now();
     }
     PrintProgress(
-        frame, total,
+        frame, tracked, total,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - pass_start).count());
     SetProgressLineOpen(true);
   };
@@ -237,6 +306,7 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
     std::printf("%s: the first %d frames show no whole person; tracked from frame %d\n",
                 args.out.c_str(), result.frames_before_person, result.frames.front().frame);
   }
+  if (!args.write_masks.empty()) WriteSilhouettes(result, args.write_masks);
   const double mean_ms = result.MeanMsPerFrame();
   std::printf("%s: %zu frames (%d person absent), method %s, %.1f frames/s\n", args.out.c_str(),
               result.frames.size(), result.PersonAbsentFrames(), result.method.c_str(),
@@ -288,6 +358,27 @@ void AddTrackCommand(CLI::App& app) {
       ->check(SeedValue());
   cmd->add_option("--frames", options->max_frames, "track only the first N frames")
       ->check(InRange(0, 10000000));
+  cmd->add_option("--start-frame", args->start_frame,
+                  "the video frame (0-based) to start tracking at; --init is that frame's pose, "
+                  "and every output keeps the video's frame numbers (default 0, or with --boxes "
+                  "the person's first annotated frame)")
+      ->check(InRange(0, 10000000));
+  cmd->add_option("--person-box", args->person_box,
+                  "x,y,w,h: the tracked person's box in the start frame, pixels; the silhouette "
+                  "is then cut to that person's region, predicted from the track frame to frame");
+  cmd->add_option("--boxes", args->boxes,
+                  "a PETS 2009 box file (XML): with --person, the person's box in the start "
+                  "frame is the start region (later frames' boxes are not read)");
+  cmd->add_option("--person", args->person, "with --boxes: the tracked person's object id")
+      ->check(InRange(0, 100000000));
+  cmd->add_option("--person-margin", options->person.region.margin,
+                  "with a person box: each frame's region is the last estimate's image box grown "
+                  "by this x its height on every side")
+      ->capture_default_str()
+      ->check(InRange(0.0, 10.0));
+  cmd->add_option("--write-masks", args->write_masks,
+                  "also write the silhouette the tracker used for each frame, at the likelihood "
+                  "resolution, as DIR/NNNNNN.png (the video's frame number)");
   cmd->add_option("--fps", options->fps,
                   "the video's frame rate, frames/s, when the container's is wrong (default: "
                   "the container's)")

@@ -242,13 +242,23 @@ cv::Mat SilhouetteExtractor::RawForegroundFromModel(const cv::Mat& frame_bgr) {
   return raw;
 }
 
-cv::Mat SilhouetteExtractor::Extract(const cv::Mat& frame_bgr) {
+cv::Mat SilhouetteExtractor::RawForeground(const cv::Mat& frame_bgr) {
   CheckFrame(frame_bgr, frame_size_, "frame");
-  const cv::Mat raw = model_
-                          ? RawForegroundFromModel(frame_bgr)
-                          : RawForegroundFromImage(
-                                frame_bgr, IsGreyscale(frame_bgr) ? background_grey_ : background_);
-  return CleanSilhouette(raw, options_);
+  return model_ ? RawForegroundFromModel(frame_bgr)
+                : RawForegroundFromImage(frame_bgr,
+                                         IsGreyscale(frame_bgr) ? background_grey_ : background_);
+}
+
+cv::Mat SilhouetteExtractor::Extract(const cv::Mat& frame_bgr) {
+  return CleanSilhouette(RawForeground(frame_bgr), options_);
+}
+
+cv::Mat SilhouetteExtractor::Extract(const cv::Mat& frame_bgr, const cv::Rect& region) {
+  const cv::Mat raw = RawForeground(frame_bgr);
+  cv::Mat cut = cv::Mat::zeros(raw.size(), CV_8UC1);
+  const cv::Rect inside = region & cv::Rect(cv::Point(0, 0), raw.size());
+  if (inside.area() > 0) raw(inside).copyTo(cut(inside));
+  return CleanSilhouette(cut, options_);
 }
 
 cv::Mat CleanSilhouette(const cv::Mat& raw_foreground, const SilhouetteOptions& options) {

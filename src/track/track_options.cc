@@ -1,6 +1,7 @@
 #include "llctrack/track/track_options.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
@@ -103,6 +104,19 @@ void UsePaperMht(TrackOptions* options) {
   options->methods.redetection.modes = 0;  // no re-detection, turn or lost-track modes
 }
 
+bool TrackPersonOptions::Check(std::string* error) const {
+  if (start_box_px) {
+    const cv::Rect2d& box = *start_box_px;
+    if (!(std::isfinite(box.x) && std::isfinite(box.y) && box.width > 0 && box.height > 0 &&
+          std::isfinite(box.width) && std::isfinite(box.height))) {
+      return CheckFailure(error, "track: ")(
+          "the person box must have a finite position and a "
+          "positive width and height");
+    }
+  }
+  return region.Check(error);
+}
+
 bool TrackOptions::Check(std::string* error) const {
   if (mht_variant == MhtVariant::kPaper && method != TrackMethod::kMht) {
     return CheckFailure(error, "track: ")("the paper's MHT variant needs method mht");
@@ -112,7 +126,8 @@ bool TrackOptions::Check(std::string* error) const {
   if (max_frames < 0) return CheckFailure(error, "track: ")("max_frames must be >= 0");
   if (!(fps >= 0.0 && fps <= 1000.0))
     return CheckFailure(error, "track: ")("fps must be in [0, 1000]");
-  return true;
+  if (start_frame < 0) return CheckFailure(error, "track: ")("start_frame must be >= 0");
+  return person.Check(error);
 }
 
 }  // namespace llctrack

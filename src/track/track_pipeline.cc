@@ -7,6 +7,7 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <string>
 #include <vector>
 
 #include "llctrack/likelihood/background_source.h"
@@ -14,6 +15,7 @@
 #include "llctrack/track/heading_guide.h"
 #include "llctrack/track/method_factory.h"
 #include "llctrack/track/mht_redetection.h"
+#include "llctrack/track/person_region.h"
 #include "llctrack/track/pose_decoder.h"
 #include "llctrack/util/angle.h"
 #include "llctrack/util/error.h"
@@ -143,7 +145,7 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
   VideoReader video(input.video_path);  // a video cut short is an error naming the frame
   double fps = options.fps > 0 ? options.fps : video.fps();
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
-  int total = video.declared_frames();
+  int total = std::max(0, video.declared_frames() - options.start_frame);
   if (options.max_frames > 0 && (total <= 0 || options.max_frames < total))
     total = options.max_frames;
 
@@ -154,15 +156,46 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
   result.fps = fps;
   if (options.frame.ground_contact) result.calibrated_ground_y_mm = options.frame.ground_y_mm;
 
+  result.start_frame = options.start_frame;
+  if (options.person.start_box_px) result.person_region = options.person.region;
+
   cv::Mat frame_bgr;
+  for (int f = 0; f < options.start_frame; ++f) {
+    ThrowIfStopRequested();
+    if (!video.Read(&frame_bgr)) {
+      ThrowFileError(input.video_path, "the start frame " + std::to_string(options.start_frame) +
+                                           " is beyond the video's " + std::to_string(f) +
+                                           " frames");
+    }
+  }
   std::unique_ptr<FrameTracker> tracker;
+  BodyGeometry last_body;  // the last estimate's, for the next frame's person region
+  // f counts the tracked frames (the engine's and the guide's index); the
+  // results carry the video's frame numbers.
   for (int f = 0; options.max_frames == 0 || f < options.max_frames; ++f) {
     ThrowIfStopRequested();
     if (!video.Read(&frame_bgr)) break;
     if (f == 0) pass.camera = CameraForFrames(input.camera, frame_bgr.size(), input.video_path);
     const auto start = std::chrono::steady_clock::now();
-    const Observation observation =
-        MakeObservation(extractor->Extract(frame_bgr), pass.camera, options.observation);
+    cv::Mat silhouette;
+    std::optional<cv::Rect> region;
+    bool present = true;
+    if (options.person.start_box_px) {
+      const PersonRegionOptions& person = options.person.region;
+      // The start box until the track starts (--init auto may wait for the
+      // whole person), then the last estimate's.
+      region =
+          !tracker
+              ? GrowRegion(*options.person.start_box_px, person.start_margin, frame_bgr.size())
+              : GrowRegion(BodyImageBox(last_body, pass.camera), person.margin, frame_bgr.size());
+      PersonView view = RestrictToRegion(extractor->Extract(frame_bgr, *region), *region,
+                                         person.min_present_fraction);
+      silhouette = std::move(view.silhouette);
+      present = view.present;
+    } else {
+      silhouette = extractor->Extract(frame_bgr);
+    }
+    const Observation observation = MakeObservation(silhouette, pass.camera, options.observation);
     const double observation_ms = MillisecondsSince(start);
     if (!tracker) {
       if (!init && !ShowsWholePerson(observation, options)) {
@@ -172,7 +205,15 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
       tracker = StartPass(options, model, body, init, observation, guided, &pass);
     }
     FrameResult frame = tracker->Track(f, observation);
+    frame.frame = options.start_frame + f;
     frame.observation_ms = observation_ms;
+    frame.person_region_px = region;
+    frame.person_present = region ? present : !frame.person_absent;
+    pass.Body(body).Pose(frame.pose, &last_body, nullptr);
+    frame.silhouette_iou = SilhouetteIou(
+        BodySilhouette(last_body, observation.camera, observation.width(), observation.height()),
+        observation.silhouette);
+    if (options.keep_silhouettes) frame.silhouette = observation.silhouette;
     if (guide) {
       frame.guided = true;
       if (f < static_cast<int>(guide->heading_rad.size()))
@@ -259,11 +300,14 @@ SilhouetteExtractor MakeTrackExtractor(const VideoInput& input, const TrackOptio
   return MakeSilhouetteExtractor(input.video_path, background, options.silhouette);
 }
 
-// The passes of TrackVideo with `extractor`'s silhouettes.
+// The passes of TrackVideo with `extractor`'s silhouettes; *camera is the
+// frames' calibration.
 TrackResult TrackPasses(const TrackOptions& options, const TrackingModel& model,
                         const BodyModel& body, const VideoInput& input,
-                        const std::optional<PoseState>& init, SilhouetteExtractor* extractor) {
+                        const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
+                        Camera* camera) {
   TrackPass first = RunTrackPass(options, model, body, input, init, extractor, nullptr);
+  *camera = first.camera;
   const TrackPassOptions& passes = options.passes;
   // Both passes after the first read the whole video.
   if (!passes.smooth_trajectory || options.online) return std::move(first.result);
@@ -320,7 +364,14 @@ TrackResult TrackVideo(const TrackOptions& given_options, const TrackingModel& m
     input.camera = auto_camera->camera;
     options.frame.ground_y_mm = 0.0;  // AutoCamera's ground
   }
-  TrackResult result = TrackPasses(options, model, body, input, init, &extractor);
+  Camera camera;
+  TrackResult result = TrackPasses(options, model, body, input, init, &extractor, &camera);
+  const Eigen::Isometry3d cam_from_world = camera.CamFromWorld();
+  for (FrameResult& frame : result.frames) {
+    if ((cam_from_world * frame.pose.pelvis_mm).z() > 0) {
+      frame.pelvis_px = camera.Project(frame.pose.pelvis_mm);
+    }
+  }
   result.online = options.online;
   result.mht_variant =
       options.method == TrackMethod::kMht ? MhtVariantName(options.mht_variant) : std::string();

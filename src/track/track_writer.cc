@@ -1,7 +1,9 @@
 #include "llctrack/track/track_writer.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 #include <type_traits>
 #include <variant>
 #include <vector>
@@ -10,6 +12,7 @@
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/bvh.h"
 #include "llctrack/util/atomic_file.h"
+#include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
 #include "llctrack/util/output_guard.h"
 
@@ -78,6 +81,19 @@ nlohmann::json FrameJson(const FrameResult& frame) {
   return json;
 }
 
+// What the tracker saw of the person, for a run with a person region.
+void AddPersonView(const FrameResult& frame, nlohmann::json* json) {
+  (*json)["person_present"] = frame.person_present;
+  if (frame.person_region_px) {
+    const cv::Rect& r = *frame.person_region_px;
+    (*json)["person_region_px"] = {r.x, r.y, r.width, r.height};
+  }
+  (*json)["pelvis_px"] = frame.pelvis_px
+                             ? nlohmann::json({frame.pelvis_px->x(), frame.pelvis_px->y()})
+                             : nlohmann::json(nullptr);
+  (*json)["silhouette_iou"] = OptionalJson(frame.silhouette_iou);
+}
+
 nlohmann::json SmoothingJson(const TrackResult::Smoothing& smoothing) {
   const TrajectorySmootherOptions& o = smoothing.options;
   return {{"along_ray_sd_mm", o.along_ray_sd_mm},
@@ -129,6 +145,13 @@ nlohmann::json TrackJson(const TrackResult& result) {
   if (result.calibrated_ground_y_mm) {
     json["ground"] = {{"source", "camera"}, {"y_mm", *result.calibrated_ground_y_mm}};
   }
+  if (result.start_frame > 0) json["start_frame"] = result.start_frame;
+  if (result.person_region) {
+    const PersonRegionOptions& region = *result.person_region;
+    json["person_region"] = {{"start_margin", region.start_margin},
+                             {"margin", region.margin},
+                             {"min_present_fraction", region.min_present_fraction}};
+  }
   json["init"] = result.init_search ? "auto" : "file";
   if (result.init_search) {
     json["init_search"] = {{"candidates", result.init_search->candidates},
@@ -146,7 +169,10 @@ nlohmann::json TrackJson(const TrackResult& result) {
   json["heading_guide"] =
       result.heading_guide ? HeadingGuideJson(*result.heading_guide) : nlohmann::json(nullptr);
   nlohmann::json list = nlohmann::json::array();
-  for (const FrameResult& frame : result.frames) list.push_back(FrameJson(frame));
+  for (const FrameResult& frame : result.frames) {
+    list.push_back(FrameJson(frame));
+    if (result.person_region) AddPersonView(frame, &list.back());
+  }
   json["frames"] = list;
   const double mean_ms = result.MeanMsPerFrame();
   json["timing"] = {{"mean_ms_per_frame", mean_ms},
@@ -192,6 +218,20 @@ void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
   if (result.body_estimate) {
     WriteSubjectJson((folder / "subject.json").string(), result.body_estimate->subject);
     WriteAsf((folder / "skeleton.asf").string(), result.body_estimate->skeleton);
+  }
+  staged.Commit();
+}
+
+void WriteSilhouettes(const TrackResult& result, const std::string& out_dir) {
+  StagedDirectory staged(out_dir);
+  const std::filesystem::path folder = staged.path();
+  WriteOutputMarker(folder, "track");  // the guard of a later track accepts it
+  for (const FrameResult& frame : result.frames) {
+    if (frame.silhouette.empty()) continue;
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06d.png", frame.frame);
+    const std::string path = (folder / name).string();
+    if (!cv::imwrite(path, frame.silhouette)) ThrowFileError(path, "cannot write the image");
   }
   staged.Commit();
 }

@@ -102,11 +102,17 @@ class SilhouetteExtractor {
   // Not thread-safe (OpenCV's subtractors keep scratch state); use one
   // extractor per thread.
   cv::Mat Extract(const cv::Mat& frame_bgr);
+  // The silhouette of one person's `region` of the frame (pixels, clipped to
+  // the frame): the foreground outside it is dropped before the cleaning
+  // and the choice of components, so people elsewhere take no component's
+  // place. Throws as Extract does.
+  cv::Mat Extract(const cv::Mat& frame_bgr, const cv::Rect& region);
 
   cv::Size frame_size() const { return frame_size_; }
 
  private:
   SilhouetteExtractor(SilhouetteOptions options, cv::Size frame_size);
+  cv::Mat RawForeground(const cv::Mat& frame_bgr);  // checked, before cleaning
   cv::Mat RawForegroundFromImage(const cv::Mat& frame_bgr, const cv::Mat& background) const;
   cv::Mat RawForegroundFromModel(const cv::Mat& frame_bgr);
 

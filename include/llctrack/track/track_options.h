@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "llctrack/likelihood/background_subtraction.h"
@@ -14,6 +15,7 @@
 #include "llctrack/track/mht.h"
 #include "llctrack/track/mht_redetection.h"
 #include "llctrack/track/particle_filter.h"
+#include "llctrack/track/person_region.h"
 #include "llctrack/track/subject_calibration.h"
 #include "llctrack/track/track_method.h"
 #include "llctrack/track/track_result.h"
@@ -100,6 +102,17 @@ const char* MhtVariantName(MhtVariant variant);
 // Throws llctrack::Error "source: unknown MHT variant 'x' (expected ours or paper)".
 MhtVariant ParseMhtVariant(const std::string& name, const std::string& source);
 
+// Whom to track when several people are in view (track/person_region.h).
+struct TrackPersonOptions {
+  // The person's box in the start frame, frame pixels (x, y the top-left
+  // corner); when set, every frame's silhouette is cut to the person's
+  // region. None: the whole frame's silhouette is the person's.
+  std::optional<cv::Rect2d> start_box_px;
+  PersonRegionOptions region;
+
+  bool Check(std::string* error) const;
+};
+
 struct TrackOptions {
   TrackMethod method = TrackMethod::kMht;
   // kPaper needs method kMht; TrackVideo then applies UsePaperMht.
@@ -128,6 +141,12 @@ struct TrackOptions {
   // > 0: the video's frame rate, frames/s, in (0, 1000], instead of the
   // container's. 0: the container's, or 30 when it has none.
   double fps = 0.0;
+  // The video frame (0-based) tracking starts at, >= 0: the initial pose is
+  // this frame's, and every FrameResult::frame is the video's own number.
+  int start_frame = 0;
+  TrackPersonOptions person;
+  // Keep each frame's silhouette as the tracker saw it (FrameResult::silhouette).
+  bool keep_silhouettes = false;
 
   // Called after each frame with its result and the number of frames to track.
   std::function<void(const FrameResult&, int)> progress;

@@ -34,18 +34,22 @@ struct VideoInput {
   std::optional<AutoCameraOptions> auto_camera;
 };
 
-// Tracks the video from `init` (frame 0's pose; when absent, the search of
+// Tracks the video from options.start_frame ("frame 0" below: the first
+// tracked frame) on, from `init` (frame 0's pose; when absent, the search of
 // track/auto_init.h on the first frame whose silhouette shows the whole
 // person, the frames before it left out of the result and counted in
-// TrackResult::frames_before_person), the subject first measured on frame 0 when
-// options.init.calibrate_subject and `init` is given; then smooths the
-// trajectory and, for the MHT at a turn it missed, tracks the video again
-// guided by the heading of travel (TrackPassOptions); with options.online,
-// neither (frame t's output then depends on frames 0..t only), and with
-// mht_variant kPaper the options as UsePaperMht sets them. Throws
-// llctrack::Error when the options fail Check(), online has no background
-// image or an auto camera, a file cannot be read, the camera's aspect
-// ratio differs from the video's, the video has no frames, or no frame shows
+// TrackResult::frames_before_person), the subject first measured on frame 0
+// when options.init.calibrate_subject and `init` is given, each frame's
+// silhouette cut to the person's region when options.person.start_box_px is
+// set (track/person_region.h); then smooths the trajectory and, for the MHT
+// at a turn it missed, tracks the video again guided by the heading of
+// travel (TrackPassOptions); with options.online, neither (frame t's output
+// then depends on frames 0..t only), and with mht_variant kPaper the options
+// as UsePaperMht sets them. Every frame's pelvis_px is the projection of its
+// written pelvis. Throws llctrack::Error when the options fail Check(),
+// online has no background image or an auto camera, a file cannot be read,
+// the camera's aspect ratio differs from the video's, the video has no
+// frames or ends before the start frame, or no frame shows
 // the whole person for the search or the camera estimate.
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,

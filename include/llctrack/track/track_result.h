@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "llctrack/track/auto_init.h"
 #include "llctrack/track/body_estimation.h"
 #include "llctrack/track/heading_guide.h"
+#include "llctrack/track/person_region.h"
 #include "llctrack/track/subject_calibration.h"
 #include "llctrack/track/tracker_summary.h"
 #include "llctrack/track/trajectory_smoother.h"
@@ -22,7 +24,7 @@
 namespace llctrack {
 
 struct FrameResult {
-  int frame = 0;               // 0-based index in the video
+  int frame = 0;               // 0-based frame number in the video (from the start frame on)
   bool person_absent = false;  // (nearly) empty silhouette: predicted, not measured
   // Silhouette over (almost) the whole image: a lighting change or a moved
   // camera, not a person; predicted, not measured.
@@ -40,6 +42,20 @@ struct FrameResult {
   bool guided = false;
   std::optional<double> guide_heading_rad;
   TrackerSummary summary;  // the tracker's posterior after this frame
+  // With a person region (TrackPersonOptions::start_box_px): the region the
+  // silhouette was cut to (frame pixels) and whether it held the person
+  // (PersonView::present); without one, present = !person_absent.
+  std::optional<cv::Rect> person_region_px;
+  bool person_present = true;
+  // The estimate's pelvis (pose.pelvis_mm, as written) projected into the
+  // frame, distorted pixels; set by TrackVideo.
+  std::optional<Eigen::Vector2d> pelvis_px;
+  // IoU of the tracker's estimate's silhouette (BodySilhouette) with the
+  // observed one at the likelihood resolution; none when both are empty.
+  std::optional<double> silhouette_iou;
+  // The observed silhouette at the likelihood resolution, CV_8UC1 0/255,
+  // when TrackOptions::keep_silhouettes; else empty.
+  cv::Mat silhouette;
 };
 
 struct TrackResult {
@@ -48,6 +64,9 @@ struct TrackResult {
   bool online = false;      // tracked causally (TrackOptions::online)
   std::string mht_variant;  // MhtVariantName for the MHT; empty for the other methods
   double fps = 30.0;        // the video's frame rate
+  int start_frame = 0;      // the video frame tracking started at (TrackOptions::start_frame)
+  // The person region's options when the silhouette was cut to one.
+  std::optional<PersonRegionOptions> person_region;
   // The calibrated ground every hypothesis stood on (world y, mm), when the
   // camera gave one and ground contact was on.
   std::optional<double> calibrated_ground_y_mm;

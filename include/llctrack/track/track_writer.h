@@ -24,4 +24,9 @@ MarkerTable TrackMarkers(const TrackResult& result);
 void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
                        const std::string& out_dir);
 
+// DIR/NNNNNN.png (the video's frame number, 6 digits): every frame's kept
+// silhouette (FrameResult::silhouette, TrackOptions::keep_silhouettes), in a
+// StagedDirectory committed at the end.
+void WriteSilhouettes(const TrackResult& result, const std::string& out_dir);
+
 }  // namespace llctrack
