@@ -19,6 +19,7 @@
 
 namespace llctrack {
 
+// Defaults: docs/decisions/track_person_region.md.
 struct PersonRegionOptions {
   // The start frame's region: the given box grown by start_margin x its
   // height on every side, >= 0 (the box of an annotation is drawn tight).
