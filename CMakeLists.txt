@@ -135,6 +135,12 @@ if(LLCTRACK_BUILD_TESTS)
   if(TARGET tools_test)
     add_dependencies(tools_test llctrack_cli)
   endif()
+  # A table of bad inputs for every command, each to be one line and exit 2
+  # with nothing written and no input changed (tests/cli/bad_inputs.sh).
+  add_test(NAME BadInputsCli
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/bad_inputs.sh $<TARGET_FILE:llctrack_cli>
+      ${PROJECT_SOURCE_DIR})
+  set_tests_properties(BadInputsCli PROPERTIES TIMEOUT 1200)
 endif()
 
 if(LLCTRACK_BUILD_BENCH)

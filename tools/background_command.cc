@@ -7,6 +7,7 @@
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/output_guard.h"
+#include "llctrack/util/video_io.h"
 
 namespace llctrack::tools {
 
@@ -29,11 +30,14 @@ void AddBackgroundCommand(CLI::App& app) {
     if (args->frames < 1 || args->frames > kMaxMedianBackgroundFrames) {
       throw Error("--frames must be in [1, " + std::to_string(kMaxMedianBackgroundFrames) + "]");
     }
-    if (!cv::haveImageWriter(args->out)) {
-      ThrowFileError(args->out, "cannot write an image of this type (use .png or .jpg)");
-    }
     OutputGuard guard("background", {{"--video", args->video}});
     guard.AddFile("--out", args->out);
+    if (!cv::haveImageWriter(args->out)) {
+      throw Error("--out " + args->out + ": cannot write an image of this type (use .png or .jpg)");
+    }
+    // The median samples frames spread over the video: a video cut short
+    // would give a background of its first part with no word.
+    CheckVideoDecodes(args->video);
     const cv::Mat background = MedianBackgroundFromVideo(args->video, args->frames);
     WriteAtomicallyWith(args->out, [&](const std::filesystem::path& temporary) {
       if (!cv::imwrite(temporary.string(), background)) {

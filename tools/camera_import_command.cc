@@ -41,6 +41,9 @@ void AddCameraImportCommand(CLI::App& app) {
     OutputGuard guard("camera-import",
                       {{"--tsai", args->tsai}, {"--check-boxes", args->check_boxes}});
     guard.AddFile("--out", args->out);
+    // Read before the camera is written, so a bad box file leaves no --out.
+    const std::vector<PersonBox> boxes =
+        args->check_boxes.empty() ? std::vector<PersonBox>() : ReadPersonBoxes(args->check_boxes);
     const TsaiCamera tsai = ReadTsaiXml(args->tsai);
     TsaiImportSummary summary;
     const Camera camera = CameraFromTsai(tsai, args->tsai, args->options, &summary);
@@ -54,7 +57,7 @@ void AddCameraImportCommand(CLI::App& app) {
         summary.fit_rms_px, summary.fit_max_px);
     if (!args->check_boxes.empty()) {
       const BoxHeightCheck check =
-          CheckBoxHeights(camera, ReadPersonBoxes(args->check_boxes), args->person_height_mm);
+          CheckBoxHeights(camera, boxes, args->person_height_mm);
       std::printf(
           "%s: %d boxes, a %.0f mm person at the foot point minus the box height: median "
           "%+.2f px, mean |.| %.2f px, 10%%-90%% [%+.2f, %+.2f] px, median ratio %.3f\n",

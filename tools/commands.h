@@ -6,6 +6,8 @@
 
 #include <CLI/CLI.hpp>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace llctrack::tools {
 
@@ -19,6 +21,12 @@ void AddOverlayCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
 void AddLikelihoodCompareCommand(CLI::App& app);
 void AddTrackCommand(CLI::App& app);
+
+// Throws llctrack::Error "<flag>: ..." unless `words` are flags `llctrack
+// learn` accepts (in range), other than the inputs and outputs (--mocap,
+// --out, --validate, --report, --latent-plot, --latent-csv) a command that
+// runs learn sets itself.
+void CheckLearnArguments(const std::vector<std::string>& words, const std::string& flag);
 
 // Thrown by a command whose work failed although its input was good (an
 // experiment with failed runs): main() prints the one line and exits 1.

@@ -77,20 +77,27 @@ std::string CommandLine() {
 
 std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
   std::vector<std::uint64_t> seeds;
+  const std::string why =
+      "--seeds: expected comma-separated integers from 0 to 18446744073709551615, got '" + text +
+      "'";
   for (const std::string& part : SplitCommas(text)) {
+    // Digits only: std::stoull would wrap "-1" to 2^64 - 1.
+    if (part.find_first_not_of("0123456789") != std::string::npos) throw Error(why);
     try {
-      size_t used = 0;
-      const unsigned long long seed = std::stoull(part, &used);
-      if (used != part.size()) throw std::invalid_argument(part);
-      seeds.push_back(seed);
+      seeds.push_back(std::stoull(part));
     } catch (const std::exception&) {
-      throw Error("--seeds: expected comma-separated non-negative integers, got '" + text + "'");
+      throw Error(why);
     }
   }
+  if (seeds.empty()) throw Error(why);
   return seeds;
 }
 
 void RunCrossSubjectCommand(ExperimentArgs& args) {
+  if (!args.options.model.empty())
+    throw Error("--model: not used with --cross-subject, which learns one model per person");
+  if (args.options.long_frames > 0) throw Error("--long: not available with --cross-subject");
+  if (args.no_smooth) throw Error("--no-smooth: not available with --cross-subject");
   CrossSubjectOptions options;
   options.clips = args.options.clips;
   options.methods = SplitCommas(args.methods);
@@ -105,6 +112,13 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
   if (!args.seeds.empty()) options.seeds = ParseSeeds(args.seeds);
   std::istringstream words(args.learn_args);
   for (std::string word; words >> word;) options.learn_args.push_back(word);
+  CheckLearnArguments(options.learn_args, "--learn-args");
+  std::vector<GuardedInput> inputs;
+  for (const std::string& clip : options.clips) AddMocapInput("--mocap", clip, &inputs);
+  OutputGuard guard("experiment", inputs);
+  // folds/: folders of an llctrack from before the marker.
+  guard.AddFolder("--out", args.out, {"folds"});
+  CheckCrossSubjectPlan(options);
   options.command = args.command;
   options.provenance = ProvenanceJson(CurrentExecutable().string());
   options.log = [](const std::string& line) {
@@ -119,8 +133,18 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
   }
   const CrossSubjectResults results = RunCrossSubject(options, args.out);
   WriteCrossSubjectReports(options, results, args.out);
-  std::printf("%s: %zu folds x seeds; results.json, summary.md\n", args.out.c_str(),
-              results.folds.size());
+  size_t runs = 0, failed = 0;
+  for (const CrossSubjectFold& fold : results.folds) {
+    for (const ExperimentRun& run : fold.results.runs) failed += run.ok ? 0 : 1;
+    runs += fold.results.runs.size();
+  }
+  std::printf("%s: %zu folds x seeds, %zu runs (%zu failed); results.json, summary.md\n",
+              args.out.c_str(), results.folds.size(), runs, failed);
+  if (failed > 0) {
+    throw CommandFailed("experiment --cross-subject: " + std::to_string(failed) + " of " +
+                        std::to_string(runs) + " runs failed (listed in " + args.out +
+                        "/summary.md; each run's log.txt under folds/ says why)");
+  }
 }
 
 void RunExperimentCommand(ExperimentArgs& args) {
@@ -199,7 +223,8 @@ void AddExperimentCommand(CLI::App& app) {
                 "estimated from --person-height)");
   cmd->add_option("--person-height", args->person_height_mm,
                   "with --cross-subject: the height (mm) track's body estimate starts from "
-                  "(default 1700)");
+                  "(default 1700)")
+      ->check(InRange(500.0, 2500.0));
   cmd->add_option("--seeds", args->seeds, "with --cross-subject: comma-separated seeds");
   cmd->add_option(
       "--learn-args", args->learn_args,

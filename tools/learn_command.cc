@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -142,13 +143,9 @@ void RunLearn(LearnArgs& args) {
               plot.c_str(), csv.c_str(), args.report.empty() ? "" : ", ", args.report.c_str());
 }
 
-}  // namespace
-
-void AddLearnCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("learn",
-                                 "Learn the latent walking model (MFA + LLE + "
-                                 "LLC) and the trackers' priors from mocap");
-  auto args = std::make_shared<LearnArgs>();
+// learn's flags, bound to `args` (so CheckLearnArguments parses them as
+// learn itself does).
+void AddLearnOptions(CLI::App* cmd, LearnArgs* args) {
   LearnOptions& learn = args->options.learn;
   cmd->add_option("--mocap", args->mocap, "training clips (.bvh, or .amc with its .asf beside)")
       ->required();
@@ -185,6 +182,45 @@ void AddLearnCommand(CLI::App& app) {
                   "latent.png (default: beside the report, else the model)");
   cmd->add_option("--latent-csv", args->latent_csv,
                   "latent.csv, g per training frame (default: beside latent.png)");
+}
+
+}  // namespace
+
+void CheckLearnArguments(const std::vector<std::string>& words, const std::string& flag) {
+  static const std::set<std::string> per_fold = {"--mocap",  "--out",         "--validate",
+                                                 "--report", "--latent-plot", "--latent-csv"};
+  for (const std::string& word : words) {
+    const std::string name = word.substr(0, word.find('='));
+    if (per_fold.count(name)) {
+      throw Error(flag + ": " + name + " is not an option here (each learn's inputs and outputs " +
+                  "are set by the command)");
+    }
+  }
+  CLI::App app;
+  CLI::App* cmd = app.add_subcommand("learn");
+  LearnArgs args;
+  AddLearnOptions(cmd, &args);
+  std::vector<std::string> argv = {"llctrack", "learn", "--mocap", "x.amc", "--out", "x.json"};
+  argv.insert(argv.end(), words.begin(), words.end());
+  std::vector<char*> pointers;
+  for (std::string& word : argv) pointers.push_back(word.data());
+  try {
+    app.parse(static_cast<int>(pointers.size()), pointers.data());
+  } catch (const CLI::ParseError& error) {
+    std::string what = error.what();
+    for (char& c : what) c = c == '\n' ? ' ' : c;
+    throw Error(flag + ": " + what);
+  }
+  std::string why;
+  if (!args.options.learn.Check(&why)) throw Error(flag + ": " + why);
+}
+
+void AddLearnCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("learn",
+                                 "Learn the latent walking model (MFA + LLE + "
+                                 "LLC) and the trackers' priors from mocap");
+  auto args = std::make_shared<LearnArgs>();
+  AddLearnOptions(cmd, args.get());
   cmd->callback([args] { RunLearn(*args); });
 }
 

@@ -102,6 +102,12 @@ void RunCompare(const CompareArgs& args) {
   guard.AddFile("--report", args.report);
   guard.AddFile("--report", fs::path(args.report).parent_path() / "cost_vs_perturbation.png");
   const cv::Size resolution = ParseResolution(args.resolution, "--resolution");
+  ObservationOptions observation_options;
+  observation_options.width = resolution.width;
+  observation_options.height = resolution.height;
+  observation_options.truncation_px = args.truncation_px;
+  std::string why;
+  if (!observation_options.Check(&why)) throw Error("--resolution " + args.resolution + ": " + why);
   if (args.frames < 1) throw Error("--frames must be at least 1");
   if (args.background != "auto" && args.background != "image" && args.background != "mog2" &&
       args.background != "median") {
@@ -125,10 +131,6 @@ void RunCompare(const CompareArgs& args) {
       ReadSubjectJson(ClipFilePath(args.clip, manifest.files.subject, manifest_path));
   const BodyModel model(truth.skeleton, PoseParameterization::ForSkeleton(truth.skeleton), subject);
 
-  ObservationOptions observation_options;
-  observation_options.width = resolution.width;
-  observation_options.height = resolution.height;
-  observation_options.truncation_px = args.truncation_px;
   SilhouetteExtractor extractor =
       MakeSilhouetteExtractor(video_path, Background(args, background_path), {});
   const std::vector<StudyFrame> frames =

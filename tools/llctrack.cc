@@ -49,6 +49,17 @@ int main(int argc, char** argv) {
   llctrack::tools::AddBackgroundCommand(app);
 
   llctrack::InstallTerminationHandlers();
+  // CLI11 would only say "A subcommand is required" for a misspelt one.
+  if (argc >= 2 && argv[1][0] != '-') {
+    try {
+      app.get_subcommand(argv[1]);
+    } catch (const CLI::OptionNotFound&) {
+      std::string known;
+      for (const CLI::App* command : app.get_subcommands([](CLI::App*) { return true; }))
+        known += (known.empty() ? "" : ", ") + command->get_name();
+      return ReportError(("unknown command '" + std::string(argv[1]) + "' (" + known + ")").c_str());
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

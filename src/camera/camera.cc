@@ -1,5 +1,6 @@
 #include "llctrack/camera/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -45,6 +46,49 @@ Eigen::Vector2d NormalizedFromPixel(const Eigen::Matrix3d& K, const Eigen::Vecto
 template <typename Derived>
 bool AllFinite(const Eigen::MatrixBase<Derived>& m) {
   return m.allFinite();
+}
+
+// Why OpenCV's distortion `d` cannot be a lens's over the image of `camera`
+// (empty when it can): walking the undistorted radius r outwards until the
+// distorted radius reaches the farthest corner, the radial factor stays in
+// [1/kMaxDistortionScale, kMaxDistortionScale], the distorted radius grows
+// with r, and the tangential shift, at most 3 (|p1| + |p2|) r^2, stays within
+// kMaxTangentialShift r.
+std::string DistortionProblem(const Camera& camera) {
+  const Eigen::Matrix<double, 5, 1>& d = camera.distortion;
+  if ((d.array() == 0.0).all()) return "";
+  const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = d[4];
+  const double fx = camera.K(0, 0), fy = camera.K(1, 1);
+  const double dx = std::max(camera.K(0, 2), camera.width - camera.K(0, 2)) / fx;
+  const double dy = std::max(camera.K(1, 2), camera.height - camera.K(1, 2)) / fy;
+  const double corner = std::hypot(dx, dy);
+  if (!(corner > 0.0)) return "";
+  const int steps = 2000;
+  const double step = kMaxDistortionScale * corner / steps;
+  double previous = 0.0;
+  for (int i = 1; i <= steps; ++i) {
+    const double r = i * step, r2 = r * r;
+    const double factor = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    std::ostringstream why;
+    why << "distortion_coefficients ";
+    if (!(factor >= 1.0 / kMaxDistortionScale && factor <= kMaxDistortionScale)) {
+      why << "scale the radius by " << factor << " inside the image (at most "
+          << kMaxDistortionScale << "x either way for a lens)";
+      return why.str();
+    }
+    if (!(r * factor > previous)) {
+      why << "fold the image over inside it (the distorted radius stops growing)";
+      return why.str();
+    }
+    if (!(3.0 * (std::abs(p1) + std::abs(p2)) * r <= kMaxTangentialShift)) {
+      why << "shift points tangentially by more than " << kMaxTangentialShift
+          << " of their distance from the principal point inside the image";
+      return why.str();
+    }
+    previous = r * factor;
+    if (previous >= corner) break;
+  }
+  return "";
 }
 
 }  // namespace
@@ -155,6 +199,8 @@ void Camera::Validate(const std::string& source) const {
                                " mm is implausible (at most " +
                                std::to_string(static_cast<int>(kMaxTranslationMm)) + " mm)");
   }
+  const std::string distortion_problem = DistortionProblem(*this);
+  if (!distortion_problem.empty()) ThrowFileError(source, distortion_problem);
   constexpr double kRotationTolerance = 1e-6;
   const double orthonormality_error =
       (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();

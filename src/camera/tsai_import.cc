@@ -40,6 +40,18 @@ double Positive(const XmlElement& element, const std::string& attribute, const s
   return value;
 }
 
+// A rotation angle in radians, within [-100, 100] (a few turns either way;
+// beyond, the sine and cosine of the file's number mean nothing).
+double Angle(const XmlElement& element, const std::string& attribute, const std::string& path) {
+  const double value = XmlNumber(element, attribute, path);
+  if (!(std::abs(value) <= 100.0)) {
+    ThrowParseError(path, element.line,
+                    "<" + element.name + "> attribute '" + attribute +
+                        "' must be an angle in [-100, 100] radians");
+  }
+  return value;
+}
+
 // An optional attribute that repeats a derived value must agree with it.
 void CheckDerived(const XmlElement& element, const std::string& attribute, double derived,
                   const std::string& path) {
@@ -121,8 +133,8 @@ TsaiCamera ReadTsaiXml(const std::string& path) {
   const XmlElement& extrinsic = ChildOfRoot(elements, "Extrinsic", path);
   tsai.translation_mm = {XmlNumber(extrinsic, "tx", path), XmlNumber(extrinsic, "ty", path),
                          XmlNumber(extrinsic, "tz", path)};
-  tsai.rotation_rad = {XmlNumber(extrinsic, "rx", path), XmlNumber(extrinsic, "ry", path),
-                       XmlNumber(extrinsic, "rz", path)};
+  tsai.rotation_rad = {Angle(extrinsic, "rx", path), Angle(extrinsic, "ry", path),
+                       Angle(extrinsic, "rz", path)};
   return tsai;
 }
 

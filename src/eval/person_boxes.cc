@@ -11,9 +11,10 @@ namespace {
 
 int Integer(const XmlElement& element, const std::string& attribute, const std::string& path) {
   const double value = XmlNumber(element, attribute, path);
-  if (!(value == std::floor(value) && std::abs(value) <= 1e9)) {
+  if (!(value == std::floor(value) && value >= 0 && value <= 1e9)) {
     ThrowParseError(path, element.line,
-                    "<" + element.name + "> attribute '" + attribute + "' must be an integer");
+                    "<" + element.name + "> attribute '" + attribute +
+                        "' must be an integer from 0 to 1000000000");
   }
   return static_cast<int>(value);
 }

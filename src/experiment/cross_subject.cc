@@ -15,6 +15,7 @@
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
+#include "llctrack/util/output_guard.h"
 #include "llctrack/util/signals.h"
 #include "llctrack/util/subprocess.h"
 
@@ -108,6 +109,34 @@ std::map<std::string, std::vector<std::string>> GroupClipsByPerson(
   return persons;
 }
 
+void CheckCrossSubjectPlan(const CrossSubjectOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw Error(why);
+  // What every fold's experiment checks (likelihood, resolution, a clip
+  // given twice, ...), with its model still to be learned.
+  ExperimentOptions experiment;
+  experiment.model = "model.json";
+  experiment.clips = options.clips;
+  experiment.methods = options.methods;
+  experiment.cameras = options.cameras;
+  experiment.frames = options.frames;
+  experiment.jobs = options.jobs;
+  experiment.likelihood = options.likelihood;
+  experiment.resolution = options.resolution;
+  if (!experiment.Check(&why)) throw Error(why);
+  for (const std::string& clip : options.clips) {
+    if (!fs::exists(clip)) ThrowFileError(clip, "cannot open: no such file");
+    // Read once now: a clip learn or synth cannot read would fail its fold
+    // only after the folds before it ran.
+    if (ReadMotionFile(clip).NumFrames() == 0) ThrowFileError(clip, "has no frames");
+  }
+  const auto persons = GroupClipsByPerson(options.clips, options.clips_per_person);
+  if (persons.size() < 2) {
+    throw Error("experiment --cross-subject: the clips are of one person ('" +
+                persons.begin()->first + "'); the protocol needs at least two");
+  }
+}
+
 namespace {
 
 // One (fold, seed) experiment: its options, its folder, and its fold record
@@ -120,15 +149,10 @@ using FoldExperimentVisitor = std::function<void(
 // person-major, then seed.
 void VisitFoldExperiments(const CrossSubjectOptions& options, const std::string& out_dir,
                           const FoldExperimentVisitor& visit) {
-  std::string why;
-  if (!options.Check(&why)) throw Error(why);
-  for (const std::string& clip : options.clips)
-    if (!fs::exists(clip)) ThrowFileError(clip, "cannot open: no such file");
+  CheckCrossSubjectPlan(options);
   const auto persons = GroupClipsByPerson(options.clips, options.clips_per_person);
-  if (persons.size() < 2) {
-    throw Error("experiment --cross-subject: the clips are of one person ('" +
-                persons.begin()->first + "'); the protocol needs at least two");
-  }
+  fs::create_directories(out_dir);
+  WriteOutputMarker(out_dir, "experiment");
   const std::string executable =
       options.executable.empty() ? CurrentExecutable().string() : options.executable;
   const bool gplvm = NeedsGplvm(options.methods);

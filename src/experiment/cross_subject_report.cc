@@ -153,6 +153,15 @@ void WriteCrossSubjectReports(const CrossSubjectOptions& options,
   add_rows("pooled", "all", json.at("pooled"));
   md += "\nMHT below every baseline on " + std::to_string(held) + " of " +
         std::to_string(compared) + " videos (fold, seed, clip, camera).\n";
+  std::string failed_runs;
+  for (const CrossSubjectFold& fold : results.folds) {
+    for (const ExperimentRun& run : fold.results.runs) {
+      if (run.ok) continue;
+      failed_runs += "- folds/" + fold.person + "/seed" + std::to_string(fold.seed) + "/runs/" +
+                     run.clip + "/" + run.camera + "/" + run.method + ": " + run.error + "\n";
+    }
+  }
+  if (!failed_runs.empty()) md += "\n## Failed runs\n\n" + failed_runs;
   WriteFileAtomically(out / "summary.md", md);
 }
 

@@ -342,35 +342,35 @@ bool ExperimentOptions::Check(std::string* error) const {
   if (methods.empty()) return fail("no methods given");
   for (const std::string& method : methods) {
     if (!IsExperimentMethod(method)) {
-      return fail("unknown method '" + method +
+      return fail("--methods: unknown method '" + method +
                   "' (mht, pf, apf or gplvm-pf, each optionally with -online, or mht-paper)");
     }
   }
   if (cameras < 1 || cameras > kMaxExperimentCameras) {
-    return fail("cameras must be in [1, " + std::to_string(kMaxExperimentCameras) + "]");
+    return fail("--cameras must be in [1, " + std::to_string(kMaxExperimentCameras) + "]");
   }
-  if (frames < 0 || long_frames < 0 || jobs < 0) return fail("frames, long and jobs must be >= 0");
+  if (frames < 0 || long_frames < 0 || jobs < 0) return fail("--frames, --long and --jobs must be >= 0");
   if (jobs > kMaxExperimentJobs) {
-    return fail("jobs must be at most " + std::to_string(kMaxExperimentJobs));
+    return fail("--jobs must be at most " + std::to_string(kMaxExperimentJobs));
   }
   if (!likelihood.empty()) {
     const std::vector<std::string> names = LikelihoodNames();
     if (std::find(names.begin(), names.end(), likelihood) == names.end()) {
-      return fail("unknown likelihood '" + likelihood + "' (raster or analytic)");
+      return fail("--likelihood: unknown likelihood '" + likelihood + "' (raster or analytic)");
     }
   }
   if (!resolution.empty()) {
     try {
-      const cv::Size size = ParseResolution(resolution, "resolution");
+      const cv::Size size = ParseResolution(resolution, "--resolution");
       ObservationOptions observation;
       observation.width = size.width;
       observation.height = size.height;
       std::string why;
-      if (!observation.Check(&why)) return fail("resolution: " + why);
+      if (!observation.Check(&why)) return fail("--resolution " + resolution + ": " + why);
       // The synthetic cameras are synth's default 640 x 480: track refuses
       // another aspect ratio.
       if (std::abs(3.0 * size.width / (4.0 * size.height) - 1.0) > 0.01) {
-        return fail("resolution '" + resolution + "' must have the clips' 4:3 aspect ratio");
+        return fail("--resolution " + resolution + ": must have the clips' 4:3 aspect ratio");
       }
     } catch (const Error& parse_error) {
       return fail(parse_error.what());
@@ -379,7 +379,7 @@ bool ExperimentOptions::Check(std::string* error) const {
   std::set<std::string> seen;
   for (const std::string& clip : clips) {
     if (!seen.insert(fs::absolute(clip).lexically_normal().string()).second) {
-      return fail("clip " + clip + " is given twice");
+      return fail("--mocap: clip " + clip + " is given twice");
     }
   }
   return true;

@@ -520,10 +520,14 @@ class AmcParser {
       const double value = ParseFiniteNumber(tokens[k + 1], path_, line_, "a number");
       const double scale =
           IsRotation(joint.channels[channel]) ? angle_to_deg_ : skeleton_.file_unit_mm;
+      const bool rotation = IsRotation(joint.channels[channel]);
       row[channel_offset_[j] + channel] = value * scale;
-      if (!std::isfinite(row[channel_offset_[j] + channel]))
+      if (!(std::abs(value * scale) <= (rotation ? kMaxMotionAngleDeg : kMaxMotionTranslationMm)))
         ThrowParseError(path_, line_,
-                        "expected a value that fits in mm, got " + Quote(tokens[k + 1]));
+                        rotation ? "expected an angle within 100000 degrees, got " +
+                                       Quote(tokens[k + 1])
+                                 : "expected a translation within 10 km (10000000 mm), got " +
+                                       Quote(tokens[k + 1]));
     }
   }
 

@@ -256,8 +256,15 @@ MotionHeader ParseMotionHeader(const std::vector<TextLine>& lines, size_t index,
   return header;
 }
 
+// The frames' channel values (in file units), each within
+// kMaxMotionAngleDeg (rotations) or kMaxMotionTranslationMm once scaled by
+// unit_mm (translations).
 Eigen::MatrixXd ParseFrames(const std::vector<TextLine>& lines, const MotionHeader& header,
-                            int num_channels, const std::string& path) {
+                            const Skeleton& skeleton, double unit_mm, const std::string& path) {
+  std::vector<bool> rotation;
+  for (const Joint& joint : skeleton.joints)
+    for (ChannelType type : joint.channels) rotation.push_back(IsRotation(type));
+  const int num_channels = static_cast<int>(rotation.size());
   std::vector<const TextLine*> data;
   for (size_t i = header.first_data_line; i < lines.size(); ++i)
     if (!SplitTokens(lines[i].text).empty()) data.push_back(&lines[i]);
@@ -277,8 +284,16 @@ Eigen::MatrixXd ParseFrames(const std::vector<TextLine>& lines, const MotionHead
       ThrowParseError(path, data[f]->number,
                       "expected " + std::to_string(num_channels) + " channel values, got " +
                           std::to_string(tokens.size()));
-    for (int c = 0; c < num_channels; ++c)
+    for (int c = 0; c < num_channels; ++c) {
       frames(f, c) = ParseFiniteNumber(tokens[c], path, data[f]->number, "a channel value");
+      if (rotation[c] ? !(std::abs(frames(f, c)) <= kMaxMotionAngleDeg)
+                      : !(std::abs(frames(f, c) * unit_mm) <= kMaxMotionTranslationMm))
+        ThrowParseError(path, data[f]->number,
+                        rotation[c] ? "expected an angle within 100000 degrees, got " +
+                                          Quote(tokens[c])
+                                    : "expected a translation within 10 km (10000000 mm), got " +
+                                          Quote(tokens[c]));
+    }
   }
   return frames;
 }
@@ -353,8 +368,8 @@ Motion ReadBvh(const std::string& path, const BvhReadOptions& options) {
     ThrowParseError(path, in.line(), "expected at least one channel in the hierarchy, got none");
   const MotionHeader header = ParseMotionHeader(lines, in.NextLineIndex(), path);
   motion.fps = header.fps;
-  motion.frames = ParseFrames(lines, header, num_channels, path);
   const double unit_mm = options.unit_mm > 0 ? options.unit_mm : DetectBvhUnitMm(motion.skeleton);
+  motion.frames = ParseFrames(lines, header, motion.skeleton, unit_mm, path);
   ScaleLengths(unit_mm, &motion);
   motion.skeleton.file_unit_mm = unit_mm;
   CheckFinite(motion, path);

@@ -245,6 +245,34 @@ TEST(CameraTest, ImplausibleCalibrationIsRefused) {
   EXPECT_NO_THROW(edge.Validate("cam.yaml"));
 }
 
+// A distortion no lens has inside the image: scaling radii by 1e30, folding
+// the image over (r - r^3 peaks at r = 0.58, before the corner at r = 0.77),
+// a tangential shift of the whole radius; the test camera's own (a real
+// lens's) passes.
+TEST(CameraTest, ImplausibleDistortionIsRefused) {
+  const std::vector<std::pair<Eigen::Matrix<double, 5, 1>, std::string>> cases = {
+      {(Eigen::Matrix<double, 5, 1>() << 1e30, 0, 0, 0, 0).finished(), "scale the radius by"},
+      {(Eigen::Matrix<double, 5, 1>() << -1.0, 0, 0, 0, 0).finished(), "fold the image over"},
+      {(Eigen::Matrix<double, 5, 1>() << 0, 0, 1.0, 0, 0).finished(), "shift points tangentially"},
+  };
+  for (const auto& [distortion, problem] : cases) {
+    Camera camera = TestCamera();
+    camera.distortion = distortion;
+    try {
+      camera.Validate("cam.yaml");
+      ADD_FAILURE() << "accepted; expected " << problem;
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("cam.yaml: distortion_coefficients ", 0), 0u)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(TestCamera().Validate("cam.yaml"));
+  Camera barrel = TestCamera();
+  barrel.distortion << -0.45, 0.2, 0, 0, 0;  // a wide-angle lens, monotonic over the image
+  EXPECT_NO_THROW(barrel.Validate("cam.yaml"));
+}
+
 class CameraYamlTest : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -96,6 +96,27 @@ TEST_F(CrossSubjectCliTest, OneFoldPerPersonPooledAndResumable) {
   EXPECT_EQ(resumed["pooled"], results["pooled"]);
 }
 
+// gplvm-pf with models learned without a GPLVM: its run of each fold fails,
+// the reports list it, and the command exits 1.
+TEST_F(CrossSubjectCliTest, AFailedFoldRunExitsOne) {
+  const fs::path out = scratch_ / "cross";
+  const testing::CliResult run =
+      RunCli("experiment --cross-subject --known-body --mocap " +
+                 AssetPath("cmu/amc/39/39_01.amc") + " " + AssetPath("cmu/amc/07/07_01.amc") +
+                 " --methods mht,gplvm-pf --cameras 1 --frames 3 --seeds 1 --resolution 80x60"
+                 " --jobs 2 --learn-args=\"--factors 2 --em-iterations 20 --no-gplvm\" --out " +
+                 out.string(),
+             scratch_);
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_NE(run.err.find("llctrack: error: experiment --cross-subject: 2 of 4 runs failed"),
+            std::string::npos)
+      << run.err;
+  const std::string summary = ReadText(out / "summary.md");
+  EXPECT_NE(summary.find("## Failed runs"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("/gplvm-pf: track"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("/mht: "), std::string::npos) << summary;
+}
+
 TEST_F(CrossSubjectCliTest, OnePersonIsAnError) {
   const testing::CliResult run =
       RunCli("experiment --cross-subject --mocap " + AssetPath("cmu/amc/39/39_01.amc") + " " +

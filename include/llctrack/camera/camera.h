@@ -23,6 +23,11 @@ inline constexpr double kMinFocalPerSide = 0.02;
 inline constexpr double kMaxFocalPerSide = 600.0;
 inline constexpr double kMaxPixelAspect = 4.0;
 inline constexpr double kMaxTranslationMm = 1e6;
+// The radial distortion may scale a point's distance from the principal point
+// by 1/kMaxDistortionScale to kMaxDistortionScale inside the image, and the
+// tangential terms shift it by at most kMaxTangentialShift of that distance.
+inline constexpr double kMaxDistortionScale = 4.0;
+inline constexpr double kMaxTangentialShift = 0.5;
 
 struct Camera {
   std::string name;
@@ -55,7 +60,10 @@ struct Camera {
   // calibration is implausible: a side over kMaxImageSide, the principal
   // point outside the image, a focal length outside [kMinFocalPerSide,
   // kMaxFocalPerSide] x the longer image side, fx and fy apart by more than kMaxPixelAspect, or the
-  // camera farther than kMaxTranslationMm from the world origin (|t|).
+  // camera farther than kMaxTranslationMm from the world origin (|t|), or a
+  // distortion that folds the image over (the distorted radius not
+  // increasing with the undistorted one) or scales or shifts it beyond
+  // kMaxDistortionScale / kMaxTangentialShift before the farthest corner.
   void Validate(const std::string& source) const;
 };
 

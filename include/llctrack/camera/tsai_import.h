@@ -57,7 +57,8 @@ struct TsaiCamera {
 // Reads a Tsai XML file. Throws llctrack::Error "path: problem" or
 // "path:line[:column]: problem" for a missing file, malformed XML, a missing
 // element or attribute, a value that is not a finite number, an image size
-// that is not a positive integer, non-positive f, dx, dy, ncx, nfx or sx, and
+// that is not a positive integer, non-positive f, dx, dy, ncx, nfx or sx, a
+// rotation angle outside [-100, 100] radians, and
 // dpx/dpy attributes (optional) that disagree with dx ncx / nfx and dy by more
 // than 1e-6 relative.
 TsaiCamera ReadTsaiXml(const std::string& path);

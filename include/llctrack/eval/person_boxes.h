@@ -25,7 +25,7 @@ struct PersonBox {
 // Every box of the file, in file order. Throws llctrack::Error
 // "path[:line]: problem" for malformed XML, a root other than <dataset>, a
 // <box> outside <object> or <object> outside <frame>, missing or non-numeric
-// attributes, non-integer frame numbers or ids, and non-positive sizes.
+// attributes, frame numbers or ids that are not integers from 0 to 10^9, and non-positive sizes.
 std::vector<PersonBox> ReadPersonBoxes(const std::string& path);
 
 struct BoxHeightCheck {

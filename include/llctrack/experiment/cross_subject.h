@@ -87,10 +87,18 @@ struct CrossSubjectResults {
   std::vector<std::string> methods;
 };
 
-// Runs (or resumes) the protocol in out_dir. Throws llctrack::Error for
-// invalid options, unreadable clips, fewer than two persons, a failed learn,
-// or a folder holding a run with other options; single failed runs are
-// recorded in the results instead.
+// Throws llctrack::Error (one line) for a plan that could not run to its
+// end: options Check() refuses, what ExperimentOptions::Check refuses of the
+// folds' experiments (an unknown likelihood, a resolution track refuses, a
+// clip given twice), a clip that is missing, unreadable or has no frames, or
+// clips of fewer than two persons.
+void CheckCrossSubjectPlan(const CrossSubjectOptions& options);
+
+// Runs (or resumes) the protocol in out_dir (created if needed, and marked
+// with OutputMarkerName("experiment"), util/output_guard.h). Throws
+// llctrack::Error for what CheckCrossSubjectPlan refuses (before out_dir is
+// touched), a failed learn, or a folder holding a run with other options;
+// single failed runs are recorded in the results instead.
 CrossSubjectResults RunCrossSubject(const CrossSubjectOptions& options, const std::string& out_dir);
 
 // RunCrossSubject up to the tracks (docs/EXPERIMENT.md, "Plans"): the same

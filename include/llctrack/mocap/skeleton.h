@@ -75,6 +75,12 @@ struct Skeleton {
   void Validate(const std::string& source) const;
 };
 
+// The largest channel values a motion file may hold (ReadBvh, ReadAmc refuse
+// more): a translation of 10 km from the origin, and a rotation of 10^5
+// degrees (a wound-up angle of about 280 turns).
+inline constexpr double kMaxMotionTranslationMm = 1e7;
+inline constexpr double kMaxMotionAngleDeg = 1e5;
+
 // F frames x Skeleton::NumChannels() values, row f = frame f.
 struct Motion {
   Skeleton skeleton;
