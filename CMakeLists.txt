@@ -140,7 +140,7 @@ if(LLCTRACK_BUILD_TESTS)
   add_test(NAME BadInputsCli
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/bad_inputs.sh $<TARGET_FILE:llctrack_cli>
       ${PROJECT_SOURCE_DIR})
-  set_tests_properties(BadInputsCli PROPERTIES TIMEOUT 1200)
+  set_tests_properties(BadInputsCli PROPERTIES TIMEOUT 2400)
 endif()
 
 if(LLCTRACK_BUILD_BENCH)

@@ -56,8 +56,7 @@ void AddCameraImportCommand(CLI::App& app) {
         camera.distortion[0], camera.distortion[1], camera.distortion[4], summary.fit_samples,
         summary.fit_rms_px, summary.fit_max_px);
     if (!args->check_boxes.empty()) {
-      const BoxHeightCheck check =
-          CheckBoxHeights(camera, boxes, args->person_height_mm);
+      const BoxHeightCheck check = CheckBoxHeights(camera, boxes, args->person_height_mm);
       std::printf(
           "%s: %d boxes, a %.0f mm person at the foot point minus the box height: median "
           "%+.2f px, mean |.| %.2f px, 10%%-90%% [%+.2f, %+.2f] px, median ratio %.3f\n",

@@ -118,19 +118,14 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
   OutputGuard guard("experiment", inputs);
   // folds/: folders of an llctrack from before the marker.
   guard.AddFolder("--out", args.out, {"folds"});
+  guard.AddFile("--plan", args.plan);
   CheckCrossSubjectPlan(options);
   options.command = args.command;
   options.provenance = ProvenanceJson(CurrentExecutable().string());
   options.log = [](const std::string& line) {
     std::fprintf(stderr, "experiment: %s\n", line.c_str());
   };
-  if (!args.plan.empty()) {
-    std::vector<GuardedInput> inputs;
-    for (const std::string& clip : options.clips) AddMocapInput("--mocap", clip, &inputs);
-    OutputGuard guard("experiment", inputs);
-    guard.AddFile("--plan", args.plan);
-    return WritePlan(args, PlanCrossSubject(options, args.out));
-  }
+  if (!args.plan.empty()) return WritePlan(args, PlanCrossSubject(options, args.out));
   const CrossSubjectResults results = RunCrossSubject(options, args.out);
   WriteCrossSubjectReports(options, results, args.out);
   size_t runs = 0, failed = 0;

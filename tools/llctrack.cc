@@ -57,7 +57,8 @@ int main(int argc, char** argv) {
       std::string known;
       for (const CLI::App* command : app.get_subcommands([](CLI::App*) { return true; }))
         known += (known.empty() ? "" : ", ") + command->get_name();
-      return ReportError(("unknown command '" + std::string(argv[1]) + "' (" + known + ")").c_str());
+      return ReportError(
+          ("unknown command '" + std::string(argv[1]) + "' (" + known + ")").c_str());
     }
   }
   try {

@@ -349,7 +349,8 @@ bool ExperimentOptions::Check(std::string* error) const {
   if (cameras < 1 || cameras > kMaxExperimentCameras) {
     return fail("--cameras must be in [1, " + std::to_string(kMaxExperimentCameras) + "]");
   }
-  if (frames < 0 || long_frames < 0 || jobs < 0) return fail("--frames, --long and --jobs must be >= 0");
+  if (frames < 0 || long_frames < 0 || jobs < 0)
+    return fail("--frames, --long and --jobs must be >= 0");
   if (jobs > kMaxExperimentJobs) {
     return fail("--jobs must be at most " + std::to_string(kMaxExperimentJobs));
   }

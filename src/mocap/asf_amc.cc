@@ -523,11 +523,11 @@ class AmcParser {
       const bool rotation = IsRotation(joint.channels[channel]);
       row[channel_offset_[j] + channel] = value * scale;
       if (!(std::abs(value * scale) <= (rotation ? kMaxMotionAngleDeg : kMaxMotionTranslationMm)))
-        ThrowParseError(path_, line_,
-                        rotation ? "expected an angle within 100000 degrees, got " +
-                                       Quote(tokens[k + 1])
-                                 : "expected a translation within 10 km (10000000 mm), got " +
-                                       Quote(tokens[k + 1]));
+        ThrowParseError(
+            path_, line_,
+            rotation
+                ? "expected an angle within 100000 degrees, got " + Quote(tokens[k + 1])
+                : "expected a translation within 10 km (10000000 mm), got " + Quote(tokens[k + 1]));
     }
   }
 

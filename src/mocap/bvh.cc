@@ -288,11 +288,11 @@ Eigen::MatrixXd ParseFrames(const std::vector<TextLine>& lines, const MotionHead
       frames(f, c) = ParseFiniteNumber(tokens[c], path, data[f]->number, "a channel value");
       if (rotation[c] ? !(std::abs(frames(f, c)) <= kMaxMotionAngleDeg)
                       : !(std::abs(frames(f, c) * unit_mm) <= kMaxMotionTranslationMm))
-        ThrowParseError(path, data[f]->number,
-                        rotation[c] ? "expected an angle within 100000 degrees, got " +
-                                          Quote(tokens[c])
-                                    : "expected a translation within 10 km (10000000 mm), got " +
-                                          Quote(tokens[c]));
+        ThrowParseError(
+            path, data[f]->number,
+            rotation[c]
+                ? "expected an angle within 100000 degrees, got " + Quote(tokens[c])
+                : "expected a translation within 10 km (10000000 mm), got " + Quote(tokens[c]));
     }
   }
   return frames;

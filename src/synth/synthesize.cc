@@ -214,6 +214,7 @@ struct ClipRenderer::Impl {
   Impl(const SynthScene& s, const SynthOptions& o) : scene(s), options(o) {
     offsets = SubFrameOffsets(options);
     for (const Camera& camera : scene.cameras) {
+      ThrowIfStopRequested();  // each backdrop takes a while; up to 64 cameras
       pinhole_backgrounds.push_back(RenderBackdrop(camera, scene.backdrop));
       distortion.push_back(MakeDistortionMap(camera));
       backgrounds.push_back(Distorted(pinhole_backgrounds.back(), distortion.back()));

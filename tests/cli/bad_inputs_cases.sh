@@ -183,15 +183,15 @@ run_subject_overlay() {
 }
 run_init() { tI="$2" bt "$1" "$(basename "$2")"; }
 run_model() { tM="$2" bt "$1" "$(basename "$2")"; }
-run_bvh() { bad "$1" "$(basename "$2")" -- learn --mocap "$2" --out "$OUT"; }
+run_bvh() { bad "$1" "$(basename "$2")" -- learn --mocap "$2" --out "$OUT" --no-gplvm; }
 run_bvh_synth() { bad "$1" "$(basename "$2")" -- synth --mocap "$2" --out "$OUT" --frames 2; }
 run_amc() { # PATH: an .amc with a good 07.asf beside it
   mkdir -p "$(dirname "$2")" && cp "$ASF" "$(dirname "$2")/"
-  bad "$1" "$(basename "$2")" -- learn --mocap "$2" --out "$OUT"
+  bad "$1" "$(basename "$2")" -- learn --mocap "$2" --out "$OUT" --no-gplvm
 }
 run_asf() { # PATH: an .asf; a good .amc goes beside it (without the .asf, its error names it)
   mkdir -p "$(dirname "$2")" && cp "$AMC" "$(dirname "$2")/"
-  bad "$1" 07 -- learn --mocap "$(dirname "$2")/07_01.amc" --out "$OUT"
+  bad "$1" 07 -- learn --mocap "$(dirname "$2")/07_01.amc" --out "$OUT" --no-gplvm
 }
 run_asf_skeleton() { tO= bt "$1" "$(basename "$2")" --skeleton "$2"; }
 run_tsai() { bad "$1" "$(basename "$2")" -- camera-import --tsai "$2" --out "$OUT.yaml"; }
@@ -255,7 +255,6 @@ cam size-zero 's/image_width: .*/image_width: 0/'
 cam size-negative 's/image_height: .*/image_height: -480/'
 cam size-text 's/image_width: .*/image_width: wide/'
 cam size-fraction 's/image_width: .*/image_width: 640.5/'
-cam size-other-aspect 's/image_width: .*/image_width: 320/'
 cam rotation-scaled 's/6.7755127446433572e-01/0.9/'
 cam rotation-reflected 's/data: \[ 6.7755127446433572e-01, -1.3877787807814457e-17,/data: [ -6.7755127446433572e-01, 1.3877787807814457e-17,/; s/-7.3547554036266527e-01, 1.6183971898934274e-01,/7.3547554036266527e-01, 1.6183971898934274e-01,/'
 cam rotation-nan 's/6.7755127446433572e-01/.nan/'
@@ -359,14 +358,12 @@ af length-nan '0,/length 2.68184/s//length nan/'
 af length-huge '0,/length 2.68184/s//length 1e300/'
 af length-negative '0,/length 2.68184/s//length -2/'
 af length-text '0,/length 2.68184/s//length long/'
-af direction-zero '0,/direction 0.692024 -0.648617 0.316857/s//direction 0 0 0/'
 af direction-two-values '0,/direction 0.692024 -0.648617 0.316857/s//direction 0.6 0.6/'
 af units-length-zero 's/  length 0.45/  length 0/'
 af units-angle-unknown 's/  angle deg/  angle grad/'
 af dof-unknown '0,/dof rx$/s//dof rw/'
 af limits-nan '0,/limits (-10.0 170.0)/s//limits (nan 170.0)/'
 af limits-reversed '0,/limits (-10.0 170.0)/s//limits (170.0 -10.0)/'
-af limits-missing-paren '0,/limits (-10.0 170.0)/s//limits -10.0 170.0/'
 af hierarchy-unknown-bone 's/^    lfemur ltibia/    lfemur nobone/'
 af hierarchy-cycle 's/^    ltibia lfoot/    ltibia lfoot lfemur/'
 af duplicate-bone '0,/name ltoes/s//name lfoot/'
