@@ -242,6 +242,9 @@ TEST(CameraTest, ImplausibleCalibrationIsRefused) {
   Camera edge = TestCamera();
   edge.K(0, 2) = edge.width;
   edge.K(0, 0) = edge.K(1, 1) = edge.width / (2 * std::tan(85.0 * M_PI / 180));
+  // Without distortion: the test camera's polynomial folds over long before
+  // the corner of a 170-degree image (ImplausibleDistortionIsRefused).
+  edge.distortion.setZero();
   EXPECT_NO_THROW(edge.Validate("cam.yaml"));
 }
 
