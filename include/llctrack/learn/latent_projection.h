@@ -5,10 +5,9 @@
 // Eq. 6 (LatentModel::Embed) maps y through the MFA responsibilities r_s(y).
 // For a training pose those are sharp and right; for a pose of another
 // person they are decided by whatever differs most in units of the noise
-// model, which for a walk is the person's posture, not the gait phase: CMU
-// subject 39 carries its pelvis 9 degrees more pitched and its lower back 12
-// degrees less than subject 07, two offsets that cancel in the world but are
-// hundreds of noise standard deviations to the MFA. Measuring the fit where
+// model, which for a walk is the person's posture, not the gait phase:
+// posture offsets between people cancel in the world but are large in units
+// of the MFA's noise. Measuring the fit where
 // it matters, on the body, is what a tracker does when it scores a latent
 // point by the image of the posed body (docs/decisions/learn_latent_projection.md).
 //
