@@ -171,7 +171,7 @@ nlohmann::json TrackJson(const TrackResult& result) {
   nlohmann::json list = nlohmann::json::array();
   for (const FrameResult& frame : result.frames) {
     list.push_back(FrameJson(frame));
-    if (result.person_region) AddPersonView(frame, &list.back());
+    AddPersonView(frame, &list.back());
   }
   json["frames"] = list;
   const double mean_ms = result.MeanMsPerFrame();

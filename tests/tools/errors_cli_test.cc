@@ -369,6 +369,7 @@ TEST_F(RuntimeConditionsCli, EmptyFramesAreMarkedPersonAbsent) {
   ASSERT_EQ(track["frames"].size(), 4u);
   for (const nlohmann::json& frame : track["frames"]) {
     EXPECT_EQ(frame.value("person_absent", false), true) << frame["frame"];
+    EXPECT_EQ(frame.at("person_present"), false) << frame["frame"];  // no region: !person_absent
     EXPECT_EQ(frame["cost"], 0.0);
   }
   EXPECT_EQ(track["frames_person_absent"], 4);

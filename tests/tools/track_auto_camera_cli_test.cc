@@ -60,6 +60,12 @@ TEST_F(TrackAutoCameraCli, WaitsForThePersonAndWritesTheEstimatedCamera) {
   EXPECT_EQ(track["init_search"]["frames_before_person"], kEmptyFrames);
   ASSERT_EQ(track["frames"].size(), static_cast<size_t>(kFrames));
   EXPECT_EQ(track["frames"][0]["frame"], kEmptyFrames);  // the video's own numbers
+  for (const nlohmann::json& frame : track["frames"]) {
+    EXPECT_TRUE(frame.at("person_present").get<bool>()) << frame["frame"];
+    const double iou = frame.at("silhouette_iou").get<double>();
+    EXPECT_GT(iou, 0.0) << frame["frame"];
+    EXPECT_LE(iou, 1.0) << frame["frame"];
+  }
   const MarkerTable markers = ReadMarkerCsv((out / "markers.csv").string());
   ASSERT_EQ(markers.NumFrames(), kFrames);
   EXPECT_EQ(markers.frames.front(), kEmptyFrames);
