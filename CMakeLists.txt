@@ -136,11 +136,14 @@ if(LLCTRACK_BUILD_TESTS)
     add_dependencies(tools_test llctrack_cli)
   endif()
   # A table of bad inputs for every command, each to be one line and exit 2
-  # with nothing written and no input changed (tests/cli/bad_inputs.sh).
-  add_test(NAME BadInputsCli
-    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/bad_inputs.sh $<TARGET_FILE:llctrack_cli>
-      ${PROJECT_SOURCE_DIR})
-  set_tests_properties(BadInputsCli PROPERTIES TIMEOUT 2400)
+  # with nothing written and no input changed (tests/cli/bad_inputs.sh), as
+  # 4 shards that ctest runs in parallel.
+  foreach(shard RANGE 3)
+    add_test(NAME BadInputsCli.Shard${shard}
+      COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/bad_inputs.sh $<TARGET_FILE:llctrack_cli>
+        ${PROJECT_SOURCE_DIR} "" ${shard}/4)
+    set_tests_properties(BadInputsCli.Shard${shard} PROPERTIES TIMEOUT 1200)
+  endforeach()
 endif()
 
 if(LLCTRACK_BUILD_BENCH)

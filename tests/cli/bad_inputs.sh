@@ -7,13 +7,19 @@
 #     file or flag the case breaks,
 #   * leave no output (the case's --out, and no lock or staging file beside
 #     it), and
-#   * change no input (checksums of every input file before and after).
-# Usage: tests/cli/bad_inputs.sh LLCTRACK SOURCE_DIR [NAME_FILTER]
+#   * change no input (size, mtime and inode of every input file, before and
+#     after).
+# Usage: tests/cli/bad_inputs.sh LLCTRACK SOURCE_DIR [NAME_FILTER] [K/N]
+# K/N (0 <= K < N) runs only every N-th case from the K-th, so that ctest can
+# run the table as N shards in parallel.
 # Prints one line per failed case and a count; exits 1 when any case failed.
 set -u
 cli="$1"
 src="$2"
 filter="${3:-}"
+shard="${4:-0/1}"
+shard_k="${shard%/*}"
+shard_n="${shard#*/}"
 W=$(mktemp -d "${TMPDIR:-/tmp}/llctrack_bad_inputs.XXXXXX")
 trap 'rm -rf "$W"' EXIT
 export LC_ALL=C
@@ -63,8 +69,12 @@ EOF
 # --- the checks --------------------------------------------------------------
 cases=0
 failures=0
+index=0 # every case that passes the name filter, run or not (the shard's count)
 
-checksums() { find "$FIX" "$IN" -type f -print0 | sort -z | xargs -0 sha256sum; }
+# Size, modification time (ns) and inode of every input: any write to, or
+# replacement of, an input changes one of them; far cheaper than hashing the
+# fixtures twice per case.
+checksums() { find "$FIX" "$IN" -type f -printf '%p %s %T@ %i\n' | sort; }
 
 # bad NAME WORD -- ARGS...: runs `llctrack ARGS` (where $OUT is this case's
 # output path, not existing unless the case made it) and checks the rules
@@ -73,6 +83,8 @@ bad() {
   local name="$1" word="$2"
   shift 3
   [ -n "$filter" ] && [[ "$name" != *$filter* ]] && return 0
+  index=$((index + 1))
+  [ $(((index - 1) % shard_n)) != "$shard_k" ] && return 0
   cases=$((cases + 1))
   local before_in before_outs after_in after_outs
   before_in=$(checksums)
