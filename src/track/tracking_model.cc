@@ -140,6 +140,16 @@ Gplvm TrainGplvmOnClips(const Eigen::MatrixXd& poses, const std::vector<MotionCl
   return gplvm;
 }
 
+// The GPLVM's training needs as many frames as its active set; checked before
+// EM so that a too-short training set is one error and no minutes of work.
+void CheckGplvmCanTrain(const Eigen::MatrixXd& poses, const LearnTrackingModelOptions& options) {
+  if (!options.gplvm || poses.rows() >= options.gplvm_options.active_set) return;
+  throw Error("--mocap: the training clips give " + std::to_string(poses.rows()) +
+              " frames, fewer than the GPLVM's active set of " +
+              std::to_string(options.gplvm_options.active_set) +
+              " (give more clips, or --no-gplvm if gplvm-pf is not needed)");
+}
+
 }  // namespace
 
 ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
@@ -154,6 +164,7 @@ ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
   LearnedModel learned;
   learned.pose = ParameterizeClips(train);
   const Eigen::MatrixXd poses = StackPoses(learned.pose, train);
+  CheckGplvmCanTrain(poses, options);
   Log(options, "learning: " + std::to_string(poses.rows()) + " frames x " +
                    std::to_string(poses.cols()) + " pose components from " +
                    std::to_string(train.size()) + " clips at " + std::to_string(options.fps) +

@@ -525,3 +525,8 @@ bad args-cross-clip-no-frames 39_01.amc -- experiment --cross-subject --mocap "$
   --out "$OUT"
 bad args-track-gplvm-missing gplvm.json -- $(track_args) --gplvm "$IN/none/gplvm.json"
 bad args-track-priors-bad priors.json -- $(track_args) --priors "$(echo '{}' | mk args-priors priors.json)"
+
+# learn with the GPLVM on fewer frames than its active set: refused before EM.
+short_amc=$(awk '$0 == "201" { exit } { print }' "$AMC" | mk learn-gplvm-short-clip 07_01.amc)
+cp "$ASF" "$(dirname "$short_amc")/"
+bad learn-gplvm-short-clip "active set" -- learn --mocap "$short_amc" --out "$OUT"
