@@ -266,6 +266,9 @@ class AsfParser {
     } else if (EqualsIgnoreCase(key, "direction")) {
       ExpectCount(tokens, 4, "'direction <x> <y> <z>'");
       bone.direction = Vector(tokens, 1, "a direction component");
+      // A unit vector by the format; a zero one would put the bone's end on
+      // its start whatever its length.
+      if (bone.direction.norm() < 1e-6) Fail("a nonzero direction", "0 0 0");
       bone.has_direction = true;
     } else if (EqualsIgnoreCase(key, "length")) {
       ExpectCount(tokens, 2, "'length <value>'");
