@@ -27,11 +27,13 @@
 #include "llctrack/util/error.h"
 #include "llctrack/util/video_io.h"
 #include "test_paths.h"
+#include "tiny_walk_scene.h"
 
 namespace llctrack {
 namespace {
 
-using testing::AssetPath;
+using testing::LearnTinyTrackingModel;
+using testing::SynthTinyWalk;
 
 constexpr int kFrames = 14;
 constexpr int kStart = 10;
@@ -59,23 +61,9 @@ const Crowd& GetCrowd() {
   static const std::unique_ptr<Crowd> crowd = [] {
     auto c = std::make_unique<Crowd>();
     const std::string clip = scratch.File("clip");
-    SynthOptions synth;
-    synth.max_frames = kFrames;
-    synth.rig.num_cameras = 1;
-    synth.rig.width = 160;
-    synth.rig.height = 120;
-    synth.seed = 5;
-    const Motion walk = ReadAsfAmc(AssetPath("cmu/amc/39/39_01.amc"));
-    const SynthSummary summary = SynthesizeClip(walk, synth, clip);
-    LearnTrackingModelOptions learn;
-    learn.learn.mfa.components = 2;
-    learn.learn.mfa.max_iterations = 20;
-    learn.gplvm = false;
-    LearnTrackingModelReport report;
-    const std::string model_path = scratch.File("model.json");
-    WriteModelFile(model_path,
-                   LearnTrackingModel({AssetPath("cmu/amc/07/07_01.amc")}, {}, learn, &report));
-    c->model = LoadTrackingModel(model_path, {});
+    SynthSummary summary;
+    const Motion walk = SynthTinyWalk(kFrames, clip, &summary);
+    c->model = LearnTinyTrackingModel(scratch.File("model.json"));
     c->body = std::make_unique<BodyModel>(walk.skeleton, c->model.pose,
                                           ReadSubjectJson(clip + "/subject.json"));
     const MarkerTable truth = ReadMarkerCsv(clip + "/truth_markers.csv");

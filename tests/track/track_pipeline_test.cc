@@ -22,13 +22,15 @@
 #include "llctrack/util/error.h"
 #include "llctrack/util/video_io.h"
 #include "test_paths.h"
+#include "tiny_walk_scene.h"
 
 namespace llctrack {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::AssetPath;
 using ::testing::HasSubstr;
+using testing::LearnTinyTrackingModel;
+using testing::SynthTinyWalk;
 
 constexpr int kFrames = 8;
 
@@ -45,23 +47,8 @@ const Scene& GetScene() {
   static const std::unique_ptr<Scene> scene = [] {
     auto s = std::make_unique<Scene>();
     s->clip = scratch.File("clip");
-    SynthOptions synth;
-    synth.max_frames = kFrames;
-    synth.rig.num_cameras = 1;
-    synth.rig.width = 160;
-    synth.rig.height = 120;
-    synth.seed = 5;
-    const Motion walk = ReadAsfAmc(AssetPath("cmu/amc/39/39_01.amc"));
-    SynthesizeClip(walk, synth, s->clip);
-    LearnTrackingModelOptions learn;
-    learn.learn.mfa.components = 2;
-    learn.learn.mfa.max_iterations = 20;
-    learn.gplvm = false;
-    LearnTrackingModelReport report;
-    const std::string model_path = scratch.File("model.json");
-    WriteModelFile(model_path,
-                   LearnTrackingModel({AssetPath("cmu/amc/07/07_01.amc")}, {}, learn, &report));
-    s->model = LoadTrackingModel(model_path, {});
+    const Motion walk = SynthTinyWalk(kFrames, s->clip);
+    s->model = LearnTinyTrackingModel(scratch.File("model.json"));
     s->body = std::make_unique<BodyModel>(walk.skeleton, s->model.pose,
                                           ReadSubjectJson(s->clip + "/subject.json"));
     s->init = ReadInitJson(s->clip + "/init.json", s->model.pose);
