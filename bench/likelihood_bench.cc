@@ -141,14 +141,19 @@ std::vector<BodyGeometry> Batch(const BenchScene& scene, int size) {
 // Likelihoods live as long as the program: the raster one keeps its GL
 // context, created on this (the benchmark) thread.
 // render_threads 0: the default (2 drawing threads when threads >= 2).
+// scoring: the raster path's LikelihoodOptions::raster_scoring.
 Likelihood& CachedLikelihood(const std::string& name, int threads, int slices,
-                             int render_threads = 0) {
-  static std::map<std::tuple<std::string, int, int, int>, std::unique_ptr<Likelihood>> cache;
-  auto& likelihood = cache[{name, threads, slices, render_threads}];
+                             int render_threads = 0,
+                             RasterScoring scoring = LikelihoodOptions().raster_scoring) {
+  static std::map<std::tuple<std::string, int, int, int, RasterScoring>,
+                  std::unique_ptr<Likelihood>>
+      cache;
+  auto& likelihood = cache[{name, threads, slices, render_threads, scoring}];
   if (!likelihood) {
     LikelihoodOptions options;
     options.num_threads = threads;
     options.render_threads = render_threads;
+    options.raster_scoring = scoring;
     if (slices > 0) options.render_slices = slices;
     likelihood = MakeLikelihood(name, options);
   }
@@ -171,13 +176,14 @@ void SetCpuRate(benchmark::State& state, size_t items_per_iteration, double star
       static_cast<double>(items_per_iteration) * static_cast<double>(state.iterations()) / seconds;
 }
 
-void WholePath(benchmark::State& state, const std::string& name) {
+void WholePath(benchmark::State& state, const std::string& name,
+               RasterScoring scoring = LikelihoodOptions().raster_scoring) {
   const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
   const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
   const int slices = state.range(3);          // 0: the default
   const int render_threads = state.range(4);  // 0: the default
   Likelihood& likelihood =
-      CachedLikelihood(name, static_cast<int>(state.range(2)), slices, render_threads);
+      CachedLikelihood(name, static_cast<int>(state.range(2)), slices, render_threads, scoring);
   std::vector<CostTerms> costs;
   // Untimed first call: the raster path creates its GL context and llvmpipe
   // compiles its shaders then; the renderer also sizes its target.
@@ -223,6 +229,23 @@ void BM_RasterDrawingThreads(benchmark::State& state) { WholePath(state, "raster
 BENCHMARK(BM_RasterDrawingThreads)
     ->ArgsProduct({{160}, {80, 160, 1024}, {2}, {0}, {1, 2}})
     ->ArgNames({"width", "batch", "threads", "slices", "render_threads"})
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The raster path's two scoring modes (LikelihoodOptions::raster_scoring):
+// the chamfer stages on the CPU after a read-back of the label tiles, or in
+// the GL pipeline (a compute pass; 8 numbers per tile read back). Same costs.
+// Args: (width, batch, threads, slices, render_threads, scoring: 0 cpu,
+// 1 shader); run with --benchmark_enable_random_interleaving=true.
+void BM_RasterScoring(benchmark::State& state) {
+  const RasterScoring scoring = state.range(5) == 1 ? RasterScoring::kShader : RasterScoring::kCpu;
+  WholePath(state, "raster", scoring);
+  state.SetLabel(RasterScoringName(scoring));
+}
+BENCHMARK(BM_RasterScoring)
+    ->ArgsProduct({{160, 320}, {256, 1024}, {2}, {0}, {0}, {0, 1}})
+    ->ArgNames({"width", "batch", "threads", "slices", "render_threads", "scoring"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
@@ -308,7 +331,9 @@ struct BodytrackStyleTerm {
 // 2 raster, 3 analytic with sparse samples (sample_spacing_px 3, 8 per cap
 // circle: other costs than the default's, to show the trade-off), 4 the
 // analytic path's reference implementation (tests/likelihood/
-// analytic_reference.h, the code the fast path replaced; same costs).
+// analytic_reference.h, the code the fast path replaced; same costs),
+// 5 raster with raster_scoring kShader (the chamfer in the GL pipeline; the
+// costs of variant 2).
 void BM_SideBySide(benchmark::State& state) {
   const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
   const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
@@ -341,8 +366,11 @@ void BM_SideBySide(benchmark::State& state) {
         likelihood = MakeLikelihood("analytic", options);
       }
       likelihood->Score(scene.observation, batch, &costs);
+    } else if (variant == 5) {
+      CachedLikelihood("raster", threads, 0, 0, RasterScoring::kShader)
+          .Score(scene.observation, batch, &costs);
     } else {
-      CachedLikelihood(variant == 0 ? "analytic" : "raster", threads, 0)
+      CachedLikelihood(variant == 0 ? "analytic" : "raster", threads, 0, 0, RasterScoring::kCpu)
           .Score(scene.observation, batch, &costs);
     }
   };
@@ -355,12 +383,12 @@ void BM_SideBySide(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(batch.size()));
   SetCpuRate(state, batch.size(), cpu_start);
-  const char* labels[] = {"analytic", "bodytrack-style", "raster", "analytic-sparse",
-                          "analytic-reference"};
+  const char* labels[] = {"analytic",        "bodytrack-style",    "raster",
+                          "analytic-sparse", "analytic-reference", "raster-shader"};
   state.SetLabel(labels[variant]);
 }
 BENCHMARK(BM_SideBySide)
-    ->ArgsProduct({{160, 320}, {256}, {1, 2}, {0, 1, 2, 3, 4}})
+    ->ArgsProduct({{160, 320}, {256}, {1, 2}, {0, 1, 2, 3, 4, 5}})
     ->ArgNames({"width", "batch", "threads", "variant"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()

@@ -26,10 +26,23 @@ bool LikelihoodOptions::Check(std::string* error) const {
   }
   if (render_slices < 3 || render_slices > 256) return fail("render_slices must be in [3, 256]");
   if (render_threads < 0 || render_threads > 8) return fail("render_threads must be in [0, 8]");
+  if (raster_scoring != RasterScoring::kCpu && raster_scoring != RasterScoring::kShader) {
+    return fail("raster_scoring must be cpu or shader");
+  }
   if (max_tiles_per_pass < 1 || max_tiles_per_pass > 4096) {
     return fail("max_tiles_per_pass must be in [1, 4096]");
   }
   return true;
+}
+
+RasterScoring ParseRasterScoring(const std::string& text, const std::string& source) {
+  if (text == "cpu") return RasterScoring::kCpu;
+  if (text == "shader") return RasterScoring::kShader;
+  throw Error(source + ": unknown raster scoring '" + text + "' (expected cpu or shader)");
+}
+
+std::string RasterScoringName(RasterScoring scoring) {
+  return scoring == RasterScoring::kShader ? "shader" : "cpu";
 }
 
 double TotalCost(const CostTerms& terms, const LikelihoodOptions& options) {

@@ -10,6 +10,7 @@
 
 #include "likelihood/parallel_for.h"
 #include "likelihood/render_lane.h"
+#include "likelihood/shader_chamfer.h"
 #include "llctrack/likelihood/chamfer.h"
 #include "llctrack/render/gl_context.h"
 #include "llctrack/render/renderer.h"
@@ -93,8 +94,9 @@ RasterLikelihood::RasterLikelihood(const LikelihoodOptions& options) : options_(
 }
 
 RasterLikelihood::~RasterLikelihood() {
-  lanes_.clear();     // each ends its thread and its own context
-  renderer_.reset();  // GL objects before their context
+  lanes_.clear();    // each ends its thread and its own context
+  chamfer_.reset();  // GL objects before their context
+  renderer_.reset();
   context_.reset();
 }
 
@@ -112,9 +114,11 @@ void RasterLikelihood::EnsureRenderer() {
     RenderOptions render_options;
     render_options.slices = options_.render_slices;
     renderer_ = std::make_unique<Renderer>(*context_, render_options);
+    const bool shader = options_.raster_scoring == RasterScoring::kShader;
+    if (shader) chamfer_ = std::make_unique<internal::ShaderChamfer>(*context_);
     render_thread_ = std::this_thread::get_id();
     for (int i = 1; i < RenderThreads(); ++i)
-      lanes_.push_back(std::make_unique<internal::RenderLane>(render_options));
+      lanes_.push_back(std::make_unique<internal::RenderLane>(render_options, shader));
   }
   LLCTRACK_CHECK(render_thread_ == std::this_thread::get_id())
       << "RasterLikelihood::Score called from another thread than its first call; use one "
@@ -125,8 +129,9 @@ void RasterLikelihood::EnsureRenderer() {
 // The tiles of one GL pass: which hypotheses, where, and their atlas.
 struct RasterLikelihood::Pass {
   std::vector<TileRequest> requests;
-  std::vector<size_t> hypothesis;  // batch index of each request
-  TileAtlas atlas;
+  std::vector<size_t> hypothesis;        // batch index of each request
+  TileAtlas atlas;                       // kCpu: the label tiles
+  std::vector<internal::TileSums> sums;  // kShader: their chamfer sums
 };
 
 // Regions of interest and render requests for batch[begin, end); a
@@ -155,19 +160,36 @@ void RasterLikelihood::PreparePass(const Observation& observation,
   }
 }
 
-double RasterLikelihood::DrawPass(Renderer& renderer, Pass* pass) {
+double RasterLikelihood::DrawPass(Renderer& renderer, internal::ShaderChamfer* chamfer,
+                                  const Observation& observation, Pass* pass) const {
   if (pass->requests.empty()) return 0.0;
   const auto start = std::chrono::steady_clock::now();
-  pass->atlas = renderer.RenderTiles(pass->requests);
+  if (chamfer == nullptr) {
+    pass->atlas = renderer.RenderTiles(pass->requests);
+  } else {
+    chamfer->SetObservation(observation, observation_id_);
+    pass->sums.clear();
+    const bool with_silhouette = options_.silhouette_weight > 0.0;
+    renderer.DrawTiles(pass->requests, [&](const LabelLayers& layers) {
+      chamfer->Score(layers, pass->requests, with_silhouette, &pass->sums);
+    });
+  }
   return SecondsSince(start);
 }
 
-void RasterLikelihood::RenderPass(Pass* pass) {
-  stage_seconds_.render_and_read_back += DrawPass(*renderer_, pass);
+void RasterLikelihood::RenderPass(const Observation& observation, Pass* pass) {
+  stage_seconds_.render_and_read_back += DrawPass(*renderer_, chamfer_.get(), observation, pass);
 }
 
 void RasterLikelihood::ScorePass(const Observation& observation, const Pass& pass,
                                  std::vector<CostTerms>* costs) {
+  if (chamfer_) {
+    for (size_t r = 0; r < pass.requests.size(); ++r) {
+      (*costs)[pass.hypothesis[r]] =
+          internal::ShaderChamfer::Costs(pass.sums[r], observation, options_);
+    }
+    return;
+  }
   const auto start = std::chrono::steady_clock::now();
   parallel_->Run(pass.requests.size(), /*grain=*/4, [&](size_t begin, size_t end) {
     TileChamferWorkspace& workspace = workspaces_->local();
@@ -185,11 +207,13 @@ void RasterLikelihood::ScoreRange(const Observation& observation,
                                   std::vector<CostTerms>* costs) {
   // About 4 passes (>= kMinTilesPerPass tiles each), so that the CPU stages
   // of pass k run on the pool while this thread draws pass k + 1.
-  const size_t pass_size = std::clamp<size_t>((end - begin + 3) / 4, kMinTilesPerPass,
-                                              static_cast<size_t>(options_.max_tiles_per_pass));
+  // With the chamfer in the GL context there is nothing to overlap.
+  const size_t max_tiles = static_cast<size_t>(options_.max_tiles_per_pass);
+  const size_t pass_size =
+      chamfer_ ? max_tiles : std::clamp<size_t>((end - begin + 3) / 4, kMinTilesPerPass, max_tiles);
   Pass passes[2];
   PreparePass(observation, batch, begin, std::min(end, begin + pass_size), costs, &passes[0]);
-  RenderPass(&passes[0]);
+  RenderPass(observation, &passes[0]);
   int current = 0;
   for (size_t next_begin = begin + pass_size; next_begin < end; next_begin += pass_size) {
     Pass& drawn = passes[current];
@@ -198,7 +222,7 @@ void RasterLikelihood::ScoreRange(const Observation& observation,
                             [&] {
                               PreparePass(observation, batch, next_begin,
                                           std::min(end, next_begin + pass_size), costs, &next);
-                              RenderPass(&next);
+                              RenderPass(observation, &next);
                             });
     current = 1 - current;
   }
@@ -208,6 +232,7 @@ void RasterLikelihood::ScoreRange(const Observation& observation,
 void RasterLikelihood::Score(const Observation& observation, const std::vector<BodyGeometry>& batch,
                              std::vector<CostTerms>* costs) {
   EnsureRenderer();
+  ++observation_id_;
   costs->assign(batch.size(), CostTerms());
   if (batch.empty()) return;
   // Contiguous shares, one per drawing thread; a batch too small to give
@@ -231,8 +256,9 @@ void RasterLikelihood::Score(const Observation& observation, const std::vector<B
         PreparePass(observation, batch, b, std::min(end, b + max_tiles), costs,
                     &lane_passes[l].back());
       }
-      lanes_[l]->Start([passes = &lane_passes[l], seconds = &lane_seconds[l]](Renderer& renderer) {
-        for (Pass& pass : *passes) *seconds += DrawPass(renderer, &pass);
+      lanes_[l]->Start([this, &observation, passes = &lane_passes[l], seconds = &lane_seconds[l]](
+                           Renderer& renderer, internal::ShaderChamfer* chamfer) {
+        for (Pass& pass : *passes) *seconds += DrawPass(renderer, chamfer, observation, &pass);
       });
       ++started;
     }

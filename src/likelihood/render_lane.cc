@@ -5,8 +5,8 @@
 
 namespace llctrack::internal {
 
-RenderLane::RenderLane(const RenderOptions& options) {
-  thread_ = std::thread([this, options] { Loop(options); });
+RenderLane::RenderLane(const RenderOptions& options, bool shader_chamfer) {
+  thread_ = std::thread([this, options, shader_chamfer] { Loop(options, shader_chamfer); });
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [this] { return ready_; });
   if (error_) {
@@ -26,12 +26,14 @@ RenderLane::~RenderLane() {
   if (thread_.joinable()) thread_.join();
 }
 
-void RenderLane::Loop(const RenderOptions& options) {
+void RenderLane::Loop(const RenderOptions& options, bool shader_chamfer) {
   std::unique_ptr<GlContext> context;
   std::unique_ptr<Renderer> renderer;
+  std::unique_ptr<ShaderChamfer> chamfer;
   try {
     context = std::make_unique<GlContext>();
     renderer = std::make_unique<Renderer>(*context, options);
+    if (shader_chamfer) chamfer = std::make_unique<ShaderChamfer>(*context);
   } catch (...) {
     std::lock_guard<std::mutex> lock(mutex_);
     error_ = std::current_exception();
@@ -48,7 +50,7 @@ void RenderLane::Loop(const RenderOptions& options) {
     lock.unlock();
     std::exception_ptr error;
     try {
-      job_(*renderer);
+      job_(*renderer, chamfer.get());
     } catch (...) {
       error = std::current_exception();
     }
@@ -58,11 +60,12 @@ void RenderLane::Loop(const RenderOptions& options) {
     changed_.notify_all();
   }
   lock.unlock();
-  renderer.reset();  // GL objects before their context, on this thread
+  chamfer.reset();  // GL objects before their context, on this thread
+  renderer.reset();
   context.reset();
 }
 
-void RenderLane::Start(std::function<void(Renderer&)> job) {
+void RenderLane::Start(Job job) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     LLCTRACK_CHECK(!job_pending_) << "RenderLane::Start while a job is in flight";

@@ -17,32 +17,36 @@
 #include <thread>
 #include <utility>
 
+#include "likelihood/shader_chamfer.h"
 #include "llctrack/render/renderer.h"
 
 namespace llctrack::internal {
 
 class RenderLane {
  public:
-  // Starts the thread, which makes its GlContext and Renderer; throws
-  // llctrack::Error (the thread's own) when it cannot.
-  explicit RenderLane(const RenderOptions& options);
+  // Starts the thread, which makes its GlContext and Renderer, and with
+  // shader_chamfer its ShaderChamfer; throws llctrack::Error (the thread's
+  // own) when it cannot.
+  explicit RenderLane(const RenderOptions& options, bool shader_chamfer = false);
   // Waits for a job in flight, then ends the thread (its GL objects first).
   ~RenderLane();
   RenderLane(const RenderLane&) = delete;
   RenderLane& operator=(const RenderLane&) = delete;
 
-  // Runs job(renderer) on the lane's thread; returns at once. One job at a
-  // time: Start again only after Wait.
-  void Start(std::function<void(Renderer&)> job);
+  // Runs job(renderer, chamfer) on the lane's thread (chamfer is null
+  // without shader_chamfer); returns at once. One job at a time: Start again
+  // only after Wait.
+  using Job = std::function<void(Renderer&, ShaderChamfer*)>;
+  void Start(Job job);
   // Blocks until the job has run; rethrows what it threw.
   void Wait();
 
  private:
-  void Loop(const RenderOptions& options);
+  void Loop(const RenderOptions& options, bool shader_chamfer);
 
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::function<void(Renderer&)> job_;
+  Job job_;
   bool job_pending_ = false;
   bool ready_ = false;  // the thread made its renderer (or failed to)
   bool stop_ = false;

@@ -361,14 +361,12 @@ RenderedView Renderer::Render(const BodyGeometry& body, const Camera& camera, in
   return view;
 }
 
-TileAtlas Renderer::RenderTiles(const std::vector<TileRequest>& requests) {
+void Renderer::DrawTiles(const std::vector<TileRequest>& requests,
+                         const std::function<void(const LabelLayers&)>& per_pass) {
   Impl& impl = *impl_;
   const cv::Size tile_size = CheckRequests(requests, impl.max_tile_size);
+  if (requests.empty()) return;
   const int width = tile_size.width, height = tile_size.height;
-  TileAtlas atlas;
-  atlas.labels = cv::Mat::zeros(height * static_cast<int>(requests.size()), width, CV_8UC1);
-  if (requests.empty()) return atlas;
-
   if (!impl.context.IsCurrent()) impl.context.MakeCurrent();
   const std::int64_t layer_bytes = std::int64_t{width} * height * 5;  // R8UI + 32F depth
   const auto layers_per_pass = static_cast<size_t>(
@@ -378,13 +376,22 @@ TileAtlas Renderer::RenderTiles(const std::vector<TileRequest>& requests) {
     impl.EnsureTarget(width, height, static_cast<int>(last - first));
     impl.UploadInstances(requests, first, last);
     impl.DrawPass(width, height, static_cast<int>(last - first), impl.instances.size());
-    // One read-back for all layers of the pass, into the atlas rows.
-    impl.ReadLabels(width, height, static_cast<int>(last - first),
-                    atlas.labels.ptr(static_cast<int>(first) * height));
-    ++atlas.passes;
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    per_pass(LabelLayers{impl.label_layers, first, last - first, width, height});
   }
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
 
+TileAtlas Renderer::RenderTiles(const std::vector<TileRequest>& requests) {
+  const cv::Size tile_size = CheckRequests(requests, impl_->max_tile_size);
+  const int width = tile_size.width, height = tile_size.height;
+  TileAtlas atlas;
+  atlas.labels = cv::Mat::zeros(height * static_cast<int>(requests.size()), width, CV_8UC1);
+  // One read-back for all layers of a pass, into the atlas rows.
+  DrawTiles(requests, [&](const LabelLayers& layers) {
+    impl_->ReadLabels(width, height, static_cast<int>(layers.count),
+                      atlas.labels.ptr(static_cast<int>(layers.first) * height));
+    ++atlas.passes;
+  });
   for (size_t r = 0; r < requests.size(); ++r) {
     const cv::Rect tile(0, static_cast<int>(r) * height, requests[r].roi.width,
                         requests[r].roi.height);

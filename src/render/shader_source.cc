@@ -104,6 +104,9 @@ std::string LoadShaderSource(const std::string& file_name) {
   return found->second;
 }
 
+GlProgram::GlProgram(const std::string& compute_file)
+    : program_(LinkProgram({{GL_COMPUTE_SHADER, compute_file}})) {}
+
 GlProgram::GlProgram(const std::string& vertex_file, const std::string& fragment_file)
     : program_(
           LinkProgram({{GL_VERTEX_SHADER, vertex_file}, {GL_FRAGMENT_SHADER, fragment_file}})) {}

@@ -29,7 +29,7 @@ TEST(RenderLane, DrawsOnItsOwnThreadWhatTheCallerDraws) {
   RenderLane lane(RenderOptions{});
   TileAtlas drawn;
   std::thread::id drawer;
-  lane.Start([&](Renderer& lane_renderer) {
+  lane.Start([&](Renderer& lane_renderer, ShaderChamfer*) {
     drawer = std::this_thread::get_id();
     drawn = lane_renderer.RenderTiles(requests);
   });
@@ -43,17 +43,17 @@ TEST(RenderLane, DrawsOnItsOwnThreadWhatTheCallerDraws) {
 
 TEST(RenderLane, RethrowsTheJobsErrorAndRunsTheNextJob) {
   RenderLane lane(RenderOptions{});
-  lane.Start([](Renderer&) { throw Error("lane job failed"); });
+  lane.Start([](Renderer&, ShaderChamfer*) { throw Error("lane job failed"); });
   EXPECT_THROW(lane.Wait(), Error);
   bool ran = false;
-  lane.Start([&](Renderer&) { ran = true; });
+  lane.Start([&](Renderer&, ShaderChamfer*) { ran = true; });
   EXPECT_NO_THROW(lane.Wait());
   EXPECT_TRUE(ran);
   // A job in flight at destruction is waited for, not cut off.
   bool finished = false;
   {
     RenderLane another(RenderOptions{});
-    another.Start([&](Renderer&) {
+    another.Start([&](Renderer&, ShaderChamfer*) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       finished = true;
     });

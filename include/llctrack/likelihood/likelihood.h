@@ -48,6 +48,16 @@ struct CostTerms {
   int model_edge_points = 0;  // model edge pixels (raster) or samples (analytic) scored
 };
 
+// Where the raster path's chamfer stages run (LikelihoodOptions::raster_scoring).
+enum class RasterScoring {
+  kCpu,     // label tiles read back, scored on the TBB pool (chamfer.h)
+  kShader,  // a compute pass scores the label layers in the GL context; needs OpenGL 4.3
+};
+
+// "cpu" | "shader"; throws llctrack::Error naming `source` for anything else.
+RasterScoring ParseRasterScoring(const std::string& text, const std::string& source);
+std::string RasterScoringName(RasterScoring scoring);
+
 struct LikelihoodOptions {
   double model_to_obs_weight = 0.5;
   double obs_to_model_weight = 0.5;
@@ -77,6 +87,12 @@ struct LikelihoodOptions {
   // contiguous parts; costs do not depend on it. 0 = 2 when the CPU stages
   // get 2 or more threads, else 1; at most 8.
   int render_threads = 0;
+  // Raster path: where edges, distances and both chamfer terms (and the
+  // silhouette counts) are computed. kShader reads back 8 numbers per tile
+  // instead of its labels; its costs equal kCpu's bit for bit when
+  // truncation_px <= 511 (src/likelihood/shader_chamfer.h). Default:
+  // docs/decisions/likelihood_raster_scoring.md.
+  RasterScoring raster_scoring = RasterScoring::kCpu;
 
   bool Check(std::string* error) const;
 };

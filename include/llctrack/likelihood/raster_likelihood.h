@@ -14,6 +14,10 @@
 //     distance field (distance_transform.h ColumnDistanceField: only the
 //     vertical pass; the observed edge pixels finish it), the two chamfer
 //     terms and, when weighted, the silhouette overlap.
+//     With raster_scoring = kShader, step 3 runs in the GL context instead,
+//     as a compute pass over the label layers right after each draw; the
+//     drawing thread reads back 8 sums per tile, no labels, and the same
+//     costs come out (src/likelihood/shader_chamfer.h).
 // The renderer draws the undistorted pinhole model; the observation is made
 // undistorted for it (observation.h).
 //
@@ -28,6 +32,7 @@
 // batch size or the pass split.
 #pragma once
 
+#include <cstdint>
 #include <exception>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -42,6 +47,7 @@ namespace llctrack {
 namespace internal {
 class BatchParallelFor;
 class RenderLane;
+class ShaderChamfer;
 }  // namespace internal
 class GlContext;
 class Renderer;
@@ -62,6 +68,7 @@ class RasterLikelihood : public Likelihood {
   struct StageSeconds {
     double render_and_read_back = 0.0;  // RenderTiles
     double chamfer = 0.0;               // edges + distance field + chamfer, all tiles
+                                        // (kShader: in render_and_read_back)
   };
   const StageSeconds& stage_seconds() const { return stage_seconds_; }
 
@@ -72,9 +79,11 @@ class RasterLikelihood : public Likelihood {
   void PreparePass(const Observation& observation, const std::vector<BodyGeometry>& batch,
                    size_t begin, size_t end, std::vector<CostTerms>* costs, Pass* pass) const;
   // Draws pass->requests into pass->atlas with `renderer` (on the thread that
-  // owns it); the seconds it took.
-  static double DrawPass(Renderer& renderer, Pass* pass);
-  void RenderPass(Pass* pass);  // DrawPass on this thread's renderer, timed
+  // owns it), or with `chamfer` into pass->sums; the seconds it took.
+  double DrawPass(Renderer& renderer, internal::ShaderChamfer* chamfer,
+                  const Observation& observation, Pass* pass) const;
+  // DrawPass on this thread's renderer, timed.
+  void RenderPass(const Observation& observation, Pass* pass);
   void ScorePass(const Observation& observation, const Pass& pass, std::vector<CostTerms>* costs);
   // batch[begin, end) drawn by this thread's renderer, its CPU stages on the
   // pool alongside the drawing of the next pass.
@@ -89,8 +98,10 @@ class RasterLikelihood : public Likelihood {
   std::unique_ptr<Workspaces> workspaces_;  // per-thread chamfer scratch, kept across calls
   std::unique_ptr<GlContext> context_;
   std::unique_ptr<Renderer> renderer_;
+  std::unique_ptr<internal::ShaderChamfer> chamfer_;          // kShader only
   std::vector<std::unique_ptr<internal::RenderLane>> lanes_;  // the other drawing threads
   std::thread::id render_thread_;
+  std::uint64_t observation_id_ = 0;  // counts Score calls: each may bring another observation
   StageSeconds stage_seconds_;
 };
 

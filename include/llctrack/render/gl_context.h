@@ -82,6 +82,8 @@ std::string LoadShaderSource(const std::string& file_name);
 // llctrack::Error "shaders/<file>: compile error: <first line of the log>".
 class GlProgram {
  public:
+  // A compute program (needs OpenGL 4.3 or GL_ARB_compute_shader).
+  explicit GlProgram(const std::string& compute_file);
   GlProgram(const std::string& vertex_file, const std::string& fragment_file);
   // With a geometry shader stage between them.
   GlProgram(const std::string& vertex_file, const std::string& geometry_file,

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -86,6 +87,21 @@ struct TileAtlas {
   cv::Mat Tile(int i) const { return labels(tiles.at(static_cast<size_t>(i))); }
 };
 
+// The label layers of one GL pass of Renderer::DrawTiles, left on the GL side
+// for a pass that reads them in place (e.g. a compute shader): requests
+// [first, first + count) occupy layers 0 .. count - 1 of `texture` (a
+// GL_TEXTURE_2D_ARRAY of GL_R8UI labels, window rows = tile rows), request
+// first + i's tile at the top-left of layer i. Texels of a layer beyond its
+// tile's roi show the view beyond the roi, not background; layers and texels
+// past `count` or the pass's width x height are stale.
+struct LabelLayers {
+  unsigned int texture = 0;  // a GLuint
+  size_t first = 0;
+  size_t count = 0;
+  int width = 0;   // the pass's layer region: the largest roi width ...
+  int height = 0;  // ... and height of the requests
+};
+
 class Renderer {
  public:
   // Compiles the shaders and makes the GL objects in `context`, which must be
@@ -112,6 +128,14 @@ class Renderer {
   // roi, one larger than the GL limits, or a cylinder with a non-finite
   // endpoint or a negative or non-finite radius.
   TileAtlas RenderTiles(const std::vector<TileRequest>& requests);
+
+  // The drawing of RenderTiles without the read-back: after each GL pass
+  // (every pass has the same layer region, at most the renderer's layer
+  // limit of layers), per_pass(layers) runs with the context current and may
+  // read the layers; the next pass overwrites them. Same errors as
+  // RenderTiles; nothing is drawn for an empty request list.
+  void DrawTiles(const std::vector<TileRequest>& requests,
+                 const std::function<void(const LabelLayers&)>& per_pass);
 
  private:
   struct Impl;
