@@ -84,11 +84,16 @@ void ShaderChamfer::SetObservation(const Observation& observation, std::uint64_t
       scratch_[std::size_t{1} * y * width + x] = ToFixed(row[x], shift);
   }
   Upload(buffers_[kDistance], scratch_.data(), pixels * sizeof(std::uint32_t));
+  silhouette_row_words_ = (width + 31) / 32 + 1;
+  scratch_.assign(static_cast<std::size_t>(silhouette_row_words_) * height, 0);
   for (int y = 0; y < height; ++y) {
     const uchar* row = observation.silhouette.ptr<uchar>(y);
-    for (int x = 0; x < width; ++x) scratch_[std::size_t{1} * y * width + x] = row[x] != 0;
+    std::uint32_t* bits = scratch_.data() + static_cast<std::size_t>(y) * silhouette_row_words_;
+    for (int x = 0; x < width; ++x) {
+      if (row[x] != 0) bits[x / 32] |= std::uint32_t{1} << (x % 32);
+    }
   }
-  Upload(buffers_[kSilhouette], scratch_.data(), pixels * sizeof(std::uint32_t));
+  Upload(buffers_[kSilhouette], scratch_.data(), scratch_.size() * sizeof(std::uint32_t));
 
   scratch_.clear();
   for (const cv::Point& p : observation.edge_points) {
@@ -128,7 +133,8 @@ void ShaderChamfer::Score(const LabelLayers& layers, const std::vector<TileReque
     LLCTRACK_CHECK((roi & image) == roi && !roi.empty()) << "tile outside the likelihood image";
     tiles[i] = TileInfo{
         {roi.x, roi.y, roi.width, roi.height}, static_cast<std::uint32_t>(words), {0, 0, 0}};
-    words += static_cast<std::size_t>(roi.width) * ((roi.height + 31) / 32);
+    // tile_chamfer.comp.glsl: model bits and edge bits.
+    words += 2 * ((static_cast<std::size_t>(roi.width) + 31) / 32) * roi.height;
   }
   Upload(buffers_[kTiles], tiles.data(), tiles.size() * sizeof(TileInfo));
   if (words > model_edge_capacity_) {
@@ -146,6 +152,7 @@ void ShaderChamfer::Score(const LabelLayers& layers, const std::vector<TileReque
   glUniform1i(program_.UniformLocation("truncation"), truncation_px_);
   glUniform1i(program_.UniformLocation("num_observed_edges"), num_observed_edges_);
   glUniform1i(program_.UniformLocation("with_silhouette"), with_silhouette ? 1 : 0);
+  glUniform1i(program_.UniformLocation("silhouette_row_words"), silhouette_row_words_);
   glActiveTexture(GL_TEXTURE0 + kLabelUnit);
   glBindTexture(GL_TEXTURE_2D_ARRAY, layers.texture);
   glDispatchCompute(static_cast<GLuint>(layers.count), 1, 1);

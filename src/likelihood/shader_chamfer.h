@@ -76,6 +76,7 @@ class ShaderChamfer {
   cv::Size image_size_;
   int truncation_px_ = 0;
   int num_observed_edges_ = 0;
+  int silhouette_row_words_ = 0;
   std::size_t model_edge_capacity_ = 0;  // words allocated in kModelEdges
   std::vector<std::uint32_t> scratch_;
 };
