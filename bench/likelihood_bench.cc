@@ -37,6 +37,8 @@
 #include "llctrack/render/gl.h"
 #include "llctrack/render/gl_context.h"
 #include "llctrack/render/renderer.h"
+// The raster path's in-pipeline chamfer (internal to the likelihood module).
+#include "../src/likelihood/shader_chamfer.h"
 // The analytic path's former implementation, kept for the tests.
 #include "../tests/likelihood/analytic_reference.h"
 
@@ -439,6 +441,45 @@ void BM_StageRenderAndReadBack(benchmark::State& state) {
   SetCpuRate(state, requests.size(), cpu_start);
 }
 
+// The drawing alone (Renderer::DrawTiles, no read-back; glFinish so the draw
+// is done), and the drawing followed by the in-pipeline chamfer pass
+// (raster_scoring kShader's GL work: compute pass and 8 numbers per tile).
+void BM_StageDraw(benchmark::State& state) {
+  const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
+  const std::vector<TileRequest> requests = Requests(scene, static_cast<int>(state.range(1)));
+  Renderer& renderer = *RenderFixture::Get().renderer;
+  const auto draw = [&] { renderer.DrawTiles(requests, [](const LabelLayers&) { glFinish(); }); };
+  draw();  // untimed: target sizing, shader compilation
+  const double cpu_start = ProcessCpuSeconds();
+  for (auto _ : state) draw();
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(requests.size()));
+  SetCpuRate(state, requests.size(), cpu_start);
+}
+
+void BM_StageDrawAndShaderChamfer(benchmark::State& state) {
+  const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
+  const std::vector<TileRequest> requests = Requests(scene, static_cast<int>(state.range(1)));
+  RenderFixture& fixture = RenderFixture::Get();
+  static std::unique_ptr<internal::ShaderChamfer> chamfer;
+  if (!chamfer) chamfer = std::make_unique<internal::ShaderChamfer>(*fixture.context);
+  chamfer->SetObservation(scene.observation, static_cast<std::uint64_t>(state.range(0)));
+  std::vector<internal::TileSums> sums;
+  const auto score = [&] {
+    sums.clear();
+    fixture.renderer->DrawTiles(requests, [&](const LabelLayers& layers) {
+      chamfer->Score(layers, requests, /*with_silhouette=*/false, &sums);
+    });
+  };
+  score();  // untimed: target sizing, shader compilation
+  const double cpu_start = ProcessCpuSeconds();
+  for (auto _ : state) {
+    score();
+    benchmark::DoNotOptimize(sums.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(requests.size()));
+  SetCpuRate(state, requests.size(), cpu_start);
+}
+
 // Read-back alone: glReadPixels of an 8-bit single-channel target holding
 // as many pixels as the batch's atlas (laid out 1024 pixels wide).
 void BM_StageReadBack(benchmark::State& state) {
@@ -571,6 +612,8 @@ void TileStageArgs(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_StageRenderAndReadBack)->Apply(StageArgs);
 BENCHMARK(BM_StageReadBack)->Apply(StageArgs);
+BENCHMARK(BM_StageDraw)->Apply(StageArgs);
+BENCHMARK(BM_StageDrawAndShaderChamfer)->Apply(StageArgs);
 BENCHMARK(BM_StageEdges)->Apply(TileStageArgs);
 BENCHMARK(BM_StageDistanceColumnField)->Apply(TileStageArgs);
 BENCHMARK(BM_StageDistanceFullEdt)->Apply(TileStageArgs);
