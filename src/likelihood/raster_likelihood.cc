@@ -110,15 +110,23 @@ int RasterLikelihood::RenderThreads() const {
 
 void RasterLikelihood::EnsureRenderer() {
   if (!context_) {
-    context_ = std::make_unique<GlContext>();
+    // Made in locals and kept only when all succeed, so that a failure (no
+    // compute shaders, no second context) fails every call, not just the first.
+    auto context = std::make_unique<GlContext>();
     RenderOptions render_options;
     render_options.slices = options_.render_slices;
-    renderer_ = std::make_unique<Renderer>(*context_, render_options);
+    auto renderer = std::make_unique<Renderer>(*context, render_options);
     const bool shader = options_.raster_scoring == RasterScoring::kShader;
-    if (shader) chamfer_ = std::make_unique<internal::ShaderChamfer>(*context_);
-    render_thread_ = std::this_thread::get_id();
+    std::unique_ptr<internal::ShaderChamfer> chamfer;
+    if (shader) chamfer = std::make_unique<internal::ShaderChamfer>(*context);
+    std::vector<std::unique_ptr<internal::RenderLane>> lanes;
     for (int i = 1; i < RenderThreads(); ++i)
-      lanes_.push_back(std::make_unique<internal::RenderLane>(render_options, shader));
+      lanes.push_back(std::make_unique<internal::RenderLane>(render_options, shader));
+    context_ = std::move(context);
+    renderer_ = std::move(renderer);
+    chamfer_ = std::move(chamfer);
+    lanes_ = std::move(lanes);
+    render_thread_ = std::this_thread::get_id();
   }
   LLCTRACK_CHECK(render_thread_ == std::this_thread::get_id())
       << "RasterLikelihood::Score called from another thread than its first call; use one "
