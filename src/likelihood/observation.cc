@@ -97,8 +97,8 @@ cv::Mat SilhouetteEdges(const cv::Mat& mask) {
   return edges;
 }
 
-Observation MakeObservation(const cv::Mat& frame_silhouette, const Camera& frame_camera,
-                            const ObservationOptions& options) {
+cv::Mat LikelihoodSilhouette(const cv::Mat& frame_silhouette, const Camera& frame_camera,
+                             const ObservationOptions& options) {
   std::string error;
   if (!options.Check(&error)) throw Error("observation: " + error);
   if (frame_silhouette.empty() || frame_silhouette.type() != CV_8UC1) {
@@ -118,13 +118,24 @@ Observation MakeObservation(const cv::Mat& frame_silhouette, const Camera& frame
                 std::to_string(frame_camera.width) + "x" + std::to_string(frame_camera.height) +
                 ")");
   }
+  return DownsampledSilhouette(frame_silhouette, frame_camera,
+                               cv::Size(options.width, options.height));
+}
 
+Observation ObservationFromSilhouette(const cv::Mat& silhouette, const Camera& frame_camera,
+                                      const ObservationOptions& options) {
+  std::string error;
+  if (!options.Check(&error)) throw Error("observation: " + error);
+  if (silhouette.type() != CV_8UC1 || silhouette.cols != options.width ||
+      silhouette.rows != options.height) {
+    throw Error("observation: a likelihood silhouette must be 8-bit single-channel, " +
+                std::to_string(options.width) + "x" + std::to_string(options.height));
+  }
   Observation observation;
   observation.camera = ScaleCamera(frame_camera, options.width, options.height);
-  observation.camera.distortion.setZero();  // the silhouette is undistorted below
+  observation.camera.distortion.setZero();  // the silhouette is undistorted
   observation.truncation_px = options.truncation_px;
-  observation.silhouette = DownsampledSilhouette(frame_silhouette, frame_camera,
-                                                 cv::Size(options.width, options.height));
+  observation.silhouette = silhouette;
   observation.edges = SilhouetteEdges(observation.silhouette);
   if (cv::countNonZero(observation.edges) > 0) {
     cv::findNonZero(observation.edges, observation.edge_points);
@@ -135,6 +146,12 @@ Observation MakeObservation(const cv::Mat& frame_silhouette, const Camera& frame
   cv::integral(observation.silhouette / 255, observation.silhouette_integral, CV_32S);
   observation.silhouette_area_px = cv::countNonZero(observation.silhouette);
   return observation;
+}
+
+Observation MakeObservation(const cv::Mat& frame_silhouette, const Camera& frame_camera,
+                            const ObservationOptions& options) {
+  return ObservationFromSilhouette(LikelihoodSilhouette(frame_silhouette, frame_camera, options),
+                                   frame_camera, options);
 }
 
 cv::Size ParseResolution(const std::string& text, const std::string& source) {

@@ -1,5 +1,7 @@
 #include "llctrack/track/track_pipeline.h"
 
+#include <tbb/global_control.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,8 +19,10 @@
 #include "llctrack/track/mht_redetection.h"
 #include "llctrack/track/person_region.h"
 #include "llctrack/track/pose_decoder.h"
+#include "llctrack/track/silhouette_cache.h"
 #include "llctrack/util/angle.h"
 #include "llctrack/util/error.h"
+#include "llctrack/util/prefetcher.h"
 #include "llctrack/util/signals.h"
 #include "llctrack/util/video_io.h"
 
@@ -65,7 +69,8 @@ struct TrackPass {
   TrackResult result;
   Camera camera;  // the video's frames' calibration
   std::optional<BodyModel> measured_body;
-  double total_ms = 0;  // every frame's tracking and observation time
+  double total_ms = 0;   // every frame's tracking and observation time
+  int total_frames = 0;  // the frames the progress callback announces
 
   const BodyModel& Body(const BodyModel& given) const {
     return measured_body ? *measured_body : given;
@@ -135,13 +140,117 @@ std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const Track
   return std::move(method.engine);
 }
 
-// `extractor` serves every pass: a background image, or a model learned
-// from the video and then frozen, so the silhouettes are the same each time.
+// One frame as a pass tracks it.
+struct ObservedFrame {
+  Observation observation;
+  double observation_ms = 0;       // the silhouette and the observation
+  std::optional<cv::Rect> region;  // the person's region, when cut to it
+  bool present = true;             // whether the region shows the person
+};
+
+// The pass's engine, started on the first frame that may start it, and its
+// per-frame results.
+class PassTracker {
+ public:
+  PassTracker(const TrackOptions& options, const TrackingModel& model, const BodyModel& body,
+              const std::optional<PoseState>& init, const GuidedPass* guided, int total,
+              TrackPass* pass)
+      : options_(options),
+        model_(model),
+        body_(body),
+        init_(init),
+        guided_(guided),
+        total_(total),
+        pass_(*pass) {}
+
+  bool started() const { return tracker_ != nullptr; }
+  // The last estimate's body, for the next frame's person region.
+  const BodyGeometry& last_body() const { return last_body_; }
+
+  // Frame f (the engine's and the guide's index) of the tracked frames.
+  void Track(int f, const ObservedFrame& input) {
+    TrackResult& result = pass_.result;
+    const Observation& observation = input.observation;
+    if (!tracker_) {
+      if (!init_ && !ShowsWholePerson(observation, options_)) {
+        ++result.frames_before_person;
+        return;
+      }
+      tracker_ = StartPass(options_, model_, body_, init_, observation, guided_, &pass_);
+    }
+    FrameResult frame = tracker_->Track(f, observation);
+    frame.frame = options_.start_frame + f;  // the video's frame number
+    frame.observation_ms = input.observation_ms;
+    frame.person_region_px = input.region;
+    frame.person_present = input.region ? input.present : !frame.person_absent;
+    pass_.Body(body_).Pose(frame.pose, &last_body_, nullptr);
+    frame.silhouette_iou = SilhouetteIou(
+        BodySilhouette(last_body_, observation.camera, observation.width(), observation.height()),
+        observation.silhouette);
+    if (options_.keep_silhouettes) frame.silhouette = observation.silhouette;
+    if (guided_) {
+      const HeadingGuide& guide = guided_->guide;
+      frame.guided = true;
+      if (f < static_cast<int>(guide.heading_rad.size()))
+        frame.guide_heading_rad = guide.heading_rad[f];
+    }
+    pass_.total_ms += frame.ms + frame.observation_ms;
+    if (options_.progress) options_.progress(frame, total_);
+    result.frames.push_back(std::move(frame));
+  }
+
+ private:
+  const TrackOptions& options_;
+  const TrackingModel& model_;
+  const BodyModel& body_;
+  const std::optional<PoseState>& init_;
+  const GuidedPass* guided_;
+  int total_;
+  TrackPass& pass_;
+  std::unique_ptr<FrameTracker> tracker_;
+  BodyGeometry last_body_;
+};
+
+void StartResult(const TrackOptions& options, double fps, TrackResult* result) {
+  result->method = TrackMethodName(options.method);
+  result->likelihood = options.frame.likelihood;
+  result->fps = fps;
+  if (options.frame.ground_contact) result->calibrated_ground_y_mm = options.frame.ground_y_mm;
+  result->start_frame = options.start_frame;
+  if (options.person.start_box_px) result->person_region = options.person.region;
+}
+
+void CheckPassTracked(const TrackResult& result, const std::string& video_path) {
+  if (result.frames.empty() && result.frames_before_person > 0) {
+    ThrowFileError(video_path,
+                   "--init auto: none of its " + std::to_string(result.frames_before_person) +
+                       " frames shows the whole person (a silhouette clear of the image's left "
+                       "and right borders)");
+  }
+  if (result.frames.empty()) ThrowFileError(video_path, "the video has no frames");
+}
+
+// Frames observed ahead of the tracker, when PrefetchFrames.
+constexpr int kPrefetchedFrames = 2;
+
+// Whether a pass observes the video's next frames on a thread of its own:
+// with two or more threads allowed (tbb::global_control, `--threads`), and
+// not with a person region, whose next region needs this frame's estimate.
+bool PrefetchFrames(const TrackOptions& options) {
+  return !options.person.start_box_px &&
+         tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) >= 2;
+}
+
+// A pass over the video. `extractor` serves every pass: a background image,
+// or a model learned from the video and then frozen, so the silhouettes are
+// the same each time. When `cache` is given, every tracked frame's
+// likelihood silhouette is added to it (not with a person region: those
+// silhouettes follow the pass's own track).
 TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,
                        const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
-                       const GuidedPass* guided) {
-  const HeadingGuide* guide = guided ? &guided->guide : nullptr;
+                       const GuidedPass* guided, SilhouetteCache* cache) {
+  LLCTRACK_CHECK(!(cache && options.person.start_box_px));
   VideoReader video(input.video_path);  // a video cut short is an error naming the frame
   double fps = options.fps > 0 ? options.fps : video.fps();
   if (!(fps > 0) || !std::isfinite(fps)) fps = 30.0;  // containers without a rate
@@ -150,15 +259,8 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
     total = options.max_frames;
 
   TrackPass pass;
-  TrackResult& result = pass.result;
-  result.method = TrackMethodName(options.method);
-  result.likelihood = options.frame.likelihood;
-  result.fps = fps;
-  if (options.frame.ground_contact) result.calibrated_ground_y_mm = options.frame.ground_y_mm;
-
-  result.start_frame = options.start_frame;
-  if (options.person.start_box_px) result.person_region = options.person.region;
-
+  pass.total_frames = total;
+  StartResult(options, fps, &pass.result);
   cv::Mat frame_bgr;
   for (int f = 0; f < options.start_frame; ++f) {
     ThrowIfStopRequested();
@@ -168,68 +270,80 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
                                            " frames");
     }
   }
-  std::unique_ptr<FrameTracker> tracker;
-  BodyGeometry last_body;  // the last estimate's, for the next frame's person region
-  // f counts the tracked frames (the engine's and the guide's index); the
-  // results carry the video's frame numbers.
-  for (int f = 0; options.max_frames == 0 || f < options.max_frames; ++f) {
+  PassTracker tracker(options, model, body, init, guided, total, &pass);
+  // The next video frame observed into *frame; false at the end.
+  int frames_read = 0;
+  Camera frame_camera;  // the frames' calibration, from the first frame's size
+  auto observe_next = [&](ObservedFrame* frame) {
+    if (options.max_frames > 0 && frames_read >= options.max_frames) return false;
     ThrowIfStopRequested();
-    if (!video.Read(&frame_bgr)) break;
-    if (f == 0) pass.camera = CameraForFrames(input.camera, frame_bgr.size(), input.video_path);
+    if (!video.Read(&frame_bgr)) return false;
+    if (frames_read++ == 0) {
+      frame_camera = CameraForFrames(input.camera, frame_bgr.size(), input.video_path);
+    }
     const auto start = std::chrono::steady_clock::now();
     cv::Mat silhouette;
-    std::optional<cv::Rect> region;
-    bool present = true;
+    frame->region.reset();
+    frame->present = true;
     if (options.person.start_box_px) {
       const PersonRegionOptions& person = options.person.region;
       // The start box until the track starts (--init auto may wait for the
       // whole person), then the last estimate's.
-      region =
-          !tracker
+      frame->region =
+          !tracker.started()
               ? GrowRegion(*options.person.start_box_px, person.start_margin, frame_bgr.size())
-              : GrowRegion(BodyImageBox(last_body, pass.camera), person.margin, frame_bgr.size());
-      PersonView view = RestrictToRegion(extractor->Extract(frame_bgr, *region), *region,
-                                         person.min_present_fraction);
+              : GrowRegion(BodyImageBox(tracker.last_body(), frame_camera), person.margin,
+                           frame_bgr.size());
+      PersonView view = RestrictToRegion(extractor->Extract(frame_bgr, *frame->region),
+                                         *frame->region, person.min_present_fraction);
       silhouette = std::move(view.silhouette);
-      present = view.present;
+      frame->present = view.present;
     } else {
       silhouette = extractor->Extract(frame_bgr);
     }
-    const Observation observation = MakeObservation(silhouette, pass.camera, options.observation);
-    const double observation_ms = MillisecondsSince(start);
-    if (!tracker) {
-      if (!init && !ShowsWholePerson(observation, options)) {
-        ++result.frames_before_person;
-        continue;
-      }
-      tracker = StartPass(options, model, body, init, observation, guided, &pass);
-    }
-    FrameResult frame = tracker->Track(f, observation);
-    frame.frame = options.start_frame + f;
-    frame.observation_ms = observation_ms;
-    frame.person_region_px = region;
-    frame.person_present = region ? present : !frame.person_absent;
-    pass.Body(body).Pose(frame.pose, &last_body, nullptr);
-    frame.silhouette_iou = SilhouetteIou(
-        BodySilhouette(last_body, observation.camera, observation.width(), observation.height()),
-        observation.silhouette);
-    if (options.keep_silhouettes) frame.silhouette = observation.silhouette;
-    if (guide) {
-      frame.guided = true;
-      if (f < static_cast<int>(guide->heading_rad.size()))
-        frame.guide_heading_rad = guide->heading_rad[f];
-    }
-    pass.total_ms += frame.ms + frame.observation_ms;
-    if (options.progress) options.progress(frame, total);
-    result.frames.push_back(std::move(frame));
+    const cv::Mat small = LikelihoodSilhouette(silhouette, frame_camera, options.observation);
+    if (cache) cache->Add(small);
+    frame->observation = ObservationFromSilhouette(small, frame_camera, options.observation);
+    frame->observation_ms = MillisecondsSince(start);
+    return true;
+  };
+  // f counts the tracked frames; the results carry the video's frame numbers.
+  ObservedFrame frame;
+  if (PrefetchFrames(options)) {
+    // The next frames are observed on a thread of their own while this one
+    // tracks; observe_next's state is that thread's until the pass ends.
+    Prefetcher<ObservedFrame> frames(observe_next, kPrefetchedFrames);
+    for (int f = 0; frames.Next(&frame); ++f) tracker.Track(f, frame);
+  } else {
+    for (int f = 0; observe_next(&frame); ++f) tracker.Track(f, frame);
   }
-  if (result.frames.empty() && result.frames_before_person > 0) {
-    ThrowFileError(input.video_path,
-                   "--init auto: none of its " + std::to_string(result.frames_before_person) +
-                       " frames shows the whole person (a silhouette clear of the image's left "
-                       "and right borders)");
+  pass.camera = frame_camera;
+  CheckPassTracked(pass.result, input.video_path);
+  return pass;
+}
+
+// A guided pass over the frames `cache` kept from the first pass (the same
+// observations, without the video).
+TrackPass ReplayTrackPass(const TrackOptions& options, const TrackingModel& model,
+                          const BodyModel& body, const VideoInput& input,
+                          const std::optional<PoseState>& init, const SilhouetteCache& cache,
+                          const GuidedPass& guided) {
+  const TrackPass& first = guided.previous;
+  TrackPass pass;
+  pass.total_frames = first.total_frames;
+  pass.camera = first.camera;
+  StartResult(options, first.result.fps, &pass.result);
+  PassTracker tracker(options, model, body, init, &guided, first.total_frames, &pass);
+  for (int f = 0; f < cache.size(); ++f) {
+    ThrowIfStopRequested();
+    const auto start = std::chrono::steady_clock::now();
+    ObservedFrame frame;
+    frame.observation =
+        ObservationFromSilhouette(cache.Silhouette(f), pass.camera, options.observation);
+    frame.observation_ms = MillisecondsSince(start);
+    tracker.Track(f, frame);
   }
-  if (result.frames.empty()) ThrowFileError(input.video_path, "the video has no frames");
+  CheckPassTracked(pass.result, input.video_path);
   return pass;
 }
 
@@ -247,19 +361,23 @@ HeadingGuide GuideFromTrack(const TrackResult& result, const GlobalDynamics& dyn
 // The guided passes after `first` (smoothed, its guide triggered), each
 // guided by the previous pass's smoothed trajectory: a guided pass follows
 // the corners better, so the next guide is better. Returns the last pass's
-// result with the guide's record.
+// result with the guide's record. The passes replay `cache`'s frames when
+// given (the first pass kept them), else read the video again.
 TrackResult RunGuidedPasses(const TrackOptions& options, const TrackingModel& model,
                             const BodyModel& body, const VideoInput& input,
                             const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
-                            const GlobalDynamics& dynamics, const HeadingGuide& guide,
-                            TrackResult::HeadingGuideRecord record, TrackPass first) {
+                            const SilhouetteCache* cache, const GlobalDynamics& dynamics,
+                            const HeadingGuide& guide, TrackResult::HeadingGuideRecord record,
+                            TrackPass first) {
   const HeadingGuideOptions& guide_options = options.passes.heading_guide;
   HeadingGuide last_guide = guide;
   TrackPass previous = std::move(first);
   for (int pass = 0; pass < guide_options.guided_passes; ++pass) {
     if (pass > 0) last_guide = GuideFromTrack(previous.result, dynamics, guide_options);
     const GuidedPass guided{last_guide, previous};
-    TrackPass next = RunTrackPass(options, model, body, input, init, extractor, &guided);
+    TrackPass next =
+        cache ? ReplayTrackPass(options, model, body, input, init, *cache, guided)
+              : RunTrackPass(options, model, body, input, init, extractor, &guided, nullptr);
     SmoothTrajectory(options.passes.smoother, dynamics, next.camera, init.has_value(),
                      next.Body(body), &next.result);
     record.earlier_passes_ms += previous.total_ms;
@@ -306,9 +424,16 @@ TrackResult TrackPasses(const TrackOptions& options, const TrackingModel& model,
                         const BodyModel& body, const VideoInput& input,
                         const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
                         Camera* camera) {
-  TrackPass first = RunTrackPass(options, model, body, input, init, extractor, nullptr);
-  *camera = first.camera;
   const TrackPassOptions& passes = options.passes;
+  // The first pass keeps its frames when guided passes may follow (not with
+  // a person region, whose silhouettes follow each pass's own track).
+  const bool may_guide = passes.smooth_trajectory && !options.online &&
+                         options.method == TrackMethod::kMht && passes.guide_heading;
+  std::optional<SilhouetteCache> cache;
+  if (may_guide && !options.person.start_box_px) cache.emplace();
+  TrackPass first = RunTrackPass(options, model, body, input, init, extractor, nullptr,
+                                 cache ? &*cache : nullptr);
+  *camera = first.camera;
   // Both passes after the first read the whole video.
   if (!passes.smooth_trajectory || options.online) return std::move(first.result);
   const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / first.result.fps).dynamics;
@@ -326,8 +451,8 @@ TrackResult TrackPasses(const TrackOptions& options, const TrackingModel& model,
     first.result.heading_guide = record;
     return std::move(first.result);
   }
-  return RunGuidedPasses(options, model, body, input, init, extractor, dynamics, guide, record,
-                         std::move(first));
+  return RunGuidedPasses(options, model, body, input, init, extractor, cache ? &*cache : nullptr,
+                         dynamics, guide, record, std::move(first));
 }
 
 }  // namespace

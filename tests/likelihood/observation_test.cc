@@ -120,6 +120,40 @@ TEST(MakeObservation, RemovesLensDistortion) {
   EXPECT_NEAR(m.m01 / m.m00, pinhole.y(), 1.0);
 }
 
+TEST(MakeObservation, InTwoStepsIsTheSameBitForBit) {
+  Camera camera = TestCamera(640, 480);
+  camera.distortion << -0.2, 0.04, 0.001, -0.002, 0.0;
+  cv::Mat silhouette(480, 640, CV_8UC1, cv::Scalar(0));
+  cv::ellipse(silhouette, cv::Point(300, 250), cv::Size(61, 173), 17, 0, 360, cv::Scalar(7),
+              cv::FILLED);  // any non-zero value is the person
+  cv::circle(silhouette, cv::Point(420, 120), 23, cv::Scalar(255), cv::FILLED);
+  ObservationOptions options;
+  options.width = 320;
+  options.height = 240;
+  options.truncation_px = 7;
+  const Observation one = MakeObservation(silhouette, camera, options);
+  const cv::Mat small = LikelihoodSilhouette(silhouette, camera, options);
+  ASSERT_EQ(small.size(), cv::Size(320, 240));
+  EXPECT_EQ(cv::countNonZero((small != 0) & (small != 255)), 0);  // 0/255 only
+  const Observation two = ObservationFromSilhouette(small.clone(), camera, options);
+  auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0;
+  };
+  EXPECT_TRUE(same(one.silhouette, two.silhouette));
+  EXPECT_TRUE(same(one.edges, two.edges));
+  EXPECT_TRUE(same(one.edge_distance, two.edge_distance));
+  EXPECT_TRUE(same(one.silhouette_distance, two.silhouette_distance));
+  EXPECT_TRUE(same(one.silhouette_integral, two.silhouette_integral));
+  EXPECT_EQ(one.edge_points, two.edge_points);
+  EXPECT_GT(one.silhouette_area_px, 0);
+  EXPECT_EQ(one.silhouette_area_px, two.silhouette_area_px);
+  EXPECT_EQ(one.truncation_px, two.truncation_px);
+  EXPECT_EQ(one.camera.K, two.camera.K);
+  EXPECT_EQ(two.camera.distortion.norm(), 0.0);
+  EXPECT_THROW(ObservationFromSilhouette(small(cv::Rect(0, 0, 160, 120)), camera, options), Error);
+  EXPECT_THROW(ObservationFromSilhouette(cv::Mat(240, 320, CV_32F), camera, options), Error);
+}
+
 TEST(MakeObservation, RejectsMismatchedInput) {
   const Camera camera = TestCamera(640, 480);
   ObservationOptions options;

@@ -3,12 +3,13 @@
 // frame tracked from the given pose and re-posed after the smoothing, the
 // progress reported, the same seed giving the same track, --no-smooth's
 // per-frame pelvis, the frame-0 search without a pose, online tracking's
-// causality (frames after t changed, frames up to t the same), and bad
-// inputs as errors.
+// causality (frames after t changed, frames up to t the same), guided
+// passes replaying the first pass's frames, and bad inputs as errors.
 #include "llctrack/track/track_pipeline.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <filesystem>
 #include <memory>
@@ -214,6 +215,49 @@ TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
     // The later frames are black: foreground everywhere, only predicted.
     EXPECT_FALSE(a.frames[kLastKept + 1].foreground_everywhere);
     EXPECT_TRUE(b.frames[kLastKept + 1].foreground_everywhere);
+  }
+}
+
+// A guide that always triggers on the tiny clip: every frame's travel
+// heading counts, and any disagreement triggers.
+TrackOptions AlwaysGuidedOptions() {
+  TrackOptions options = SmallOptions();
+  HeadingGuideOptions& guide = options.passes.heading_guide;
+  guide.half_window = 1;
+  guide.trigger_window = 1;
+  guide.min_speed_mm_s = 0;
+  guide.trigger_deg = 0;
+  options.keep_silhouettes = true;
+  return options;
+}
+
+TEST(TrackPipelineTest, GuidedPassesScoreTheFramesTheFirstPassRead) {
+  const Scene& scene = GetScene();
+  auto track = [&](const TrackOptions& options, int threads) {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    return TrackVideo(options, scene.model, *scene.body, scene.input, scene.init);
+  };
+  const TrackOptions guided = AlwaysGuidedOptions();
+  TrackOptions once = guided;
+  once.passes.guide_heading = false;
+  // One pass reads the video; the guided passes replay the first pass's
+  // frames, on one thread or with the frames observed on a second.
+  const TrackResult read = track(once, 1), read_ahead = track(once, 2);
+  const TrackResult replayed = track(guided, 1), prefetched = track(guided, 2);
+  ASSERT_TRUE(replayed.heading_guide && replayed.heading_guide->triggered);
+  EXPECT_EQ(replayed.heading_guide->guided_passes, 2);
+  ASSERT_EQ(read.frames.size(), static_cast<size_t>(kFrames));
+  ASSERT_EQ(replayed.frames.size(), read.frames.size());
+  ASSERT_EQ(prefetched.frames.size(), read.frames.size());
+  for (int f = 0; f < kFrames; ++f) {
+    const FrameResult& frame = replayed.frames[f];
+    EXPECT_TRUE(frame.guided) << f;
+    EXPECT_EQ(frame.frame, f);
+    ASSERT_FALSE(frame.silhouette.empty()) << f;
+    EXPECT_EQ(cv::norm(frame.silhouette, read.frames[f].silhouette, cv::NORM_INF), 0) << f;
+    EXPECT_EQ(frame.markers.ToVector(), prefetched.frames[f].markers.ToVector()) << f;
+    EXPECT_EQ(frame.cost, prefetched.frames[f].cost) << f;
+    EXPECT_EQ(read.frames[f].markers.ToVector(), read_ahead.frames[f].markers.ToVector()) << f;
   }
 }
 

@@ -67,6 +67,19 @@ cv::Mat SilhouetteEdges(const cv::Mat& mask);
 Observation MakeObservation(const cv::Mat& frame_silhouette, const Camera& frame_camera,
                             const ObservationOptions& options);
 
+// MakeObservation in two steps, for callers that keep the small silhouette
+// (MakeObservation(s, c, o) == ObservationFromSilhouette(
+// LikelihoodSilhouette(s, c, o), c, o), bit for bit):
+// the silhouette at the likelihood resolution (undistorted, area-averaged,
+// CV_8UC1 0/255), throwing as MakeObservation does;
+cv::Mat LikelihoodSilhouette(const cv::Mat& frame_silhouette, const Camera& frame_camera,
+                             const ObservationOptions& options);
+// and the observation of such a silhouette (CV_8UC1, 0 or 255, options.width
+// x options.height) of a frame seen by `frame_camera`. Throws llctrack::Error
+// when the options fail Check() or the silhouette's size or type differs.
+Observation ObservationFromSilhouette(const cv::Mat& silhouette, const Camera& frame_camera,
+                                      const ObservationOptions& options);
+
 // Parses "160x120" into width and height; throws llctrack::Error naming
 // `source` on anything else (non-numeric, zero, negative).
 cv::Size ParseResolution(const std::string& text, const std::string& source);
