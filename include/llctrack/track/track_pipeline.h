@@ -43,12 +43,14 @@ struct VideoInput {
 // silhouette cut to the person's region when options.person.start_box_px is
 // set (track/person_region.h); then smooths the trajectory and, for the MHT
 // at a turn it missed, tracks the video again guided by the heading of
-// travel (TrackPassOptions); with options.online, neither (frame t's output
-// then depends on frames 0..t only), and with mht_variant kPaper the options
-// as UsePaperMht sets them. Every frame's pelvis_px is the projection of its
-// written pelvis. Throws llctrack::Error when the options fail Check(),
-// online has no background image or an auto camera, a file cannot be read,
-// the camera's aspect ratio differs from the video's, the video has no
+// travel (TrackPassOptions; the first pass's frames replayed,
+// track/silhouette_cache.h, unless cut to a person region); with
+// options.online, neither (frame t's output then depends on frames 0..t
+// only), and with mht_variant kPaper the options as UsePaperMht sets them.
+// Every frame's pelvis_px is the projection of its written pelvis. Throws
+// llctrack::Error when the options fail Check(), online has no background
+// image or an auto camera, a file cannot be read, the camera's aspect ratio
+// differs from the video's, the video has no
 // frames or ends before the start frame, or no frame shows
 // the whole person for the search or the camera estimate.
 TrackResult TrackVideo(const TrackOptions& options, const TrackingModel& model,
