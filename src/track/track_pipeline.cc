@@ -119,7 +119,9 @@ std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const Track
   }
   if (init) {
     method.engine->Initialize(*init);
-    if (options.init.calibrate_subject) {
+    // A body measured on frame 0 (its radii fitted a little wider than the
+    // person) places the silhouette's depth farther than the person is.
+    if (options.init.calibrate_subject || options.init.estimate_body) {
       result.placement_depth_scale = PlacementDepthScale(observation, tracked_body, *init);
       if (method.mht_redetection) {
         method.mht_redetection->SetPlacementDepthScale(result.placement_depth_scale);

@@ -159,7 +159,10 @@ nlohmann::json TrackJson(const TrackResult& result) {
                            {"refined_costs", result.init_search->refined_costs},
                            {"frames_before_person", result.frames_before_person}};
   }
-  if (result.body_estimate) json["body_estimate"] = result.body_estimate->ToJson();
+  if (result.body_estimate) {
+    json["body_estimate"] = result.body_estimate->ToJson();
+    json["body_estimate"]["placement_depth_scale"] = result.placement_depth_scale;
+  }
   if (result.calibration) {
     json["subject_calibration"] = result.calibration->ToJson();
     json["subject_calibration"]["placement_depth_scale"] = result.placement_depth_scale;

@@ -398,6 +398,9 @@ TEST_F(TrackCli, WithoutASubjectTheBodyIsEstimated) {
   EXPECT_LE(height, 1.2 * 1600.0);
   EXPECT_LE(track["body_estimate"]["cost_scaled"].get<double>(),
             track["body_estimate"]["cost_nominal"].get<double>());
+  const double depth_scale = track["body_estimate"]["placement_depth_scale"].get<double>();
+  EXPECT_GE(depth_scale, 0.8);
+  EXPECT_LE(depth_scale, 1.25);
   const Skeleton estimated = ReadAsf((out / "skeleton.asf").string());
   EXPECT_NEAR(RestStatureMm(estimated), 0.87 * height, 0.01 * height);
   std::string why;

@@ -4,7 +4,8 @@
 // progress reported, the same seed giving the same track, --no-smooth's
 // per-frame pelvis, the frame-0 search without a pose, online tracking's
 // causality (frames after t changed, frames up to t the same), guided
-// passes replaying the first pass's frames, and bad inputs as errors.
+// passes replaying the first pass's frames, the estimated body's placement
+// depth scale, and bad inputs as errors.
 #include "llctrack/track/track_pipeline.h"
 
 #include <gmock/gmock.h>
@@ -276,6 +277,27 @@ TEST(TrackPipelineTest, ThePapersMhtIsOnlineAndRecordsItsVariant) {
   TrackOptions pf = options;
   pf.method = TrackMethod::kParticleFilter;
   EXPECT_THROW(TrackVideo(pf, scene.model, *scene.body, scene.input, scene.init), Error);
+}
+
+// A body estimated on frame 0 (its radii measured a little wider than the
+// person) also measures the silhouette placement's depth scale there, which
+// the MHT's re-detection applies; a given body keeps the placement as it is.
+TEST(TrackPipelineTest, AnEstimatedBodyMeasuresThePlacementDepthScale) {
+  const Scene& scene = GetScene();
+  TrackOptions options = SmallOptions();
+  options.passes.smooth_trajectory = false;
+  options.max_frames = 2;
+  const TrackResult given = TrackVideo(options, scene.model, *scene.body, scene.input, scene.init);
+  EXPECT_FALSE(given.body_estimate.has_value());
+  EXPECT_EQ(given.placement_depth_scale, 1.0);
+
+  options.init.estimate_body = true;
+  const TrackResult estimated =
+      TrackVideo(options, scene.model, *scene.body, scene.input, scene.init);
+  ASSERT_TRUE(estimated.body_estimate.has_value());
+  EXPECT_NE(estimated.placement_depth_scale, 1.0);
+  EXPECT_GE(estimated.placement_depth_scale, 0.8);
+  EXPECT_LE(estimated.placement_depth_scale, 1.25);
 }
 
 TEST(TrackPipelineTest, BadInputsAreErrors) {

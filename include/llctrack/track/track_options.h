@@ -62,8 +62,10 @@ struct TrackInitOptions {
   SubjectCalibrationOptions calibration;
   // With a given initial pose, for a body that is only the nominal body of
   // a height (track without --subject, body/body_proportions.h): measure
-  // its scale and radii on frame 0 (track/body_estimation.h) and track with
-  // the estimate. Excludes calibrate_subject (the estimate measures the radii).
+  // its scale and radii on frame 0 (track/body_estimation.h), track with
+  // the estimate and scale the MHT's silhouette placements
+  // (PlacementDepthScale, docs/decisions/track_placement_depth_scale.md).
+  // Excludes calibrate_subject (the estimate measures the radii).
   bool estimate_body = false;
   BodyEstimationOptions body_estimation;
 

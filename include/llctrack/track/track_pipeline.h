@@ -39,7 +39,9 @@ struct VideoInput {
 // track/auto_init.h on the first frame whose silhouette shows the whole
 // person, the frames before it left out of the result and counted in
 // TrackResult::frames_before_person), the subject first measured on frame 0
-// when options.init.calibrate_subject and `init` is given, each frame's
+// when options.init.calibrate_subject and `init` is given (or the body
+// estimated, options.init.estimate_body; either also measures the MHT's
+// placement depth scale, PlacementDepthScale), each frame's
 // silhouette cut to the person's region when options.person.start_box_px is
 // set (track/person_region.h); then smooths the trajectory and, for the MHT
 // at a turn it missed, tracks the video again guided by the heading of
