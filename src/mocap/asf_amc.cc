@@ -21,6 +21,7 @@ using mocap_internal::ParseFiniteNumber;
 using mocap_internal::ParseInteger;
 using mocap_internal::Quote;
 using mocap_internal::SplitLines;
+using mocap_internal::SplitParenthesizedPairs;
 using mocap_internal::SplitTokens;
 using mocap_internal::TextLine;
 using Tokens = std::vector<std::string_view>;
@@ -282,24 +283,22 @@ class AsfParser {
     } else if (EqualsIgnoreCase(key, "dof")) {
       bone.channels = DofsToChannels(tokens, /*allow_translation=*/false);
       bone.file_dofs = ReverseRotationOrder(bone.channels);
-    }  // id, bodymass, cofmass: unused.
+    } else if (!EqualsIgnoreCase(key, "id") && !EqualsIgnoreCase(key, "bodymass") &&
+               !EqualsIgnoreCase(key, "cofmass")) {  // read, unused
+      Fail(key[0] == '(' ? "'limits' before a (min max) pair"
+                         : "a bone entry (id, name, direction, length, axis, dof, limits, "
+                           "bodymass, cofmass)",
+           Quote(key));
+    }
   }
 
-  // "(min max)" pairs from tokens[first...], e.g. "(-160.0" "20.0)": the
-  // parentheses may touch the numbers or stand alone.
+  // "(min max)" pairs from tokens[first...] (SplitParenthesizedPairs).
   void ParseLimits(const Tokens& tokens, size_t first, AsfBone* bone) const {
-    std::string text;
-    for (size_t i = first; i < tokens.size(); ++i) {
-      for (char c : tokens[i]) text += (c == '(' || c == ')') ? ' ' : c;
-      text += ' ';
-    }
-    const Tokens numbers = SplitTokens(text);
-    if (numbers.empty() || numbers.size() % 2 != 0)
-      Fail("'limits' as (min max) pairs", std::to_string(numbers.size()) + " number(s)");
-    for (size_t i = 0; i < numbers.size(); i += 2) {
-      const double low = Number(numbers[i], "a limit") * file_.angle_to_deg;
-      const double high = Number(numbers[i + 1], "a limit") * file_.angle_to_deg;
-      if (!(low <= high)) Fail("a limit with min <= max", Quote(tokens[0]));
+    const Tokens rest(tokens.begin() + static_cast<std::ptrdiff_t>(first), tokens.end());
+    for (const auto& [min, max] : SplitParenthesizedPairs(rest, path_, line_, "limits")) {
+      const double low = Number(min, "a limit") * file_.angle_to_deg;
+      const double high = Number(max, "a limit") * file_.angle_to_deg;
+      if (!(low <= high)) Fail("a limit with min <= max", Quote(rest[0]));
       bone->limits.emplace_back(low, high);
     }
   }

@@ -87,6 +87,36 @@ long long ParseInteger(std::string_view token, long long min_value, long long ma
   return value;
 }
 
+std::vector<std::pair<std::string, std::string>> SplitParenthesizedPairs(
+    const std::vector<std::string_view>& tokens, const std::string& path, int line,
+    const std::string& what) {
+  std::string text;
+  for (std::string_view token : tokens) {
+    text += token;
+    text += ' ';
+  }
+  const auto fail = [&](const std::string& expected, const std::string& got) {
+    ThrowParseError(path, line, "expected " + expected + ", got " + got);
+  };
+  std::vector<std::pair<std::string, std::string>> pairs;
+  size_t pos = text.find_first_not_of(' ');
+  if (pos == std::string::npos) fail("'" + what + "' as (min max) pairs", "nothing");
+  while (pos != std::string::npos) {
+    const size_t close = text.find(')', pos);
+    if (text[pos] != '(' || close == std::string::npos) {
+      fail("a (min max) " + what + " pair, in parentheses",
+           Quote(std::string_view(text).substr(pos, text.find(' ', pos) - pos)));
+    }
+    const std::string inside = text.substr(pos + 1, close - pos - 1);
+    const std::vector<std::string_view> items = SplitTokens(inside);
+    if (items.size() != 2 || inside.find('(') != std::string::npos)
+      fail("two numbers (min max) in a " + what + " pair", Quote("(" + inside + ")"));
+    pairs.emplace_back(items[0], items[1]);
+    pos = text.find_first_not_of(' ', close + 1);
+  }
+  return pairs;
+}
+
 bool EqualsIgnoreCase(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i)

@@ -7,6 +7,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace llctrack::mocap_internal {
@@ -36,6 +37,15 @@ double ParseFiniteNumber(std::string_view token, const std::string& path, int li
 // Parses a decimal integer in [min_value, max_value].
 long long ParseInteger(std::string_view token, long long min_value, long long max_value,
                        const std::string& path, int line, const std::string& what);
+
+// The (a b) pairs of `tokens` joined by spaces, e.g. ASF limits "(-160.0"
+// "20.0)" "(-70 70)": each pair in its own parentheses, which may touch the
+// numbers or stand alone. Throws "path:line: expected ..." naming `what` for
+// anything else (no pair, a bare number, a missing parenthesis, other than
+// two items in a pair).
+std::vector<std::pair<std::string, std::string>> SplitParenthesizedPairs(
+    const std::vector<std::string_view>& tokens, const std::string& path, int line,
+    const std::string& what);
 
 // Case-insensitive ASCII comparison.
 bool EqualsIgnoreCase(std::string_view a, std::string_view b);

@@ -423,7 +423,40 @@ TEST_F(AsfAmcErrors, LimitsThatDoNotFitTheDofs) {
   ExpectAsfError(reversed, "27", "expected a limit with min <= max");
   std::string odd = GoodAsf();
   odd.replace(odd.find("(-10.0 170.0)"), 13, "(-10.0)");
-  ExpectAsfError(odd, "27", "expected 'limits' as (min max) pairs, got 1 number(s)");
+  ExpectAsfError(odd, "27", "expected two numbers (min max) in a limits pair, got '(-10.0)'");
+}
+
+TEST_F(AsfAmcErrors, LimitsOutsideParenthesesAreMalformed) {
+  const auto with_knee_limits = [](const std::string& limits) {
+    std::string asf = GoodAsf();
+    asf.replace(asf.find("limits (-10.0 170.0)"), 20, limits);
+    return asf;
+  };
+  ExpectAsfError(with_knee_limits("limits -10.0 170.0"), "27",
+                 "expected a (min max) limits pair, in parentheses, got '-10.0'");
+  ExpectAsfError(with_knee_limits("limits (-10.0 170.0"), "27",
+                 "expected a (min max) limits pair, in parentheses, got '(-10.0'");
+  ExpectAsfError(with_knee_limits("limits -10.0 170.0)"), "27", "got '-10.0'");
+  ExpectAsfError(with_knee_limits("limits (-10.0 170.0) 5"), "27", "got '5'");
+  ExpectAsfError(with_knee_limits("limits ((-10.0 170.0))"), "27",
+                 "expected two numbers (min max) in a limits pair, got '((-10.0 170.0)'");
+  ExpectAsfError(with_knee_limits("limits"), "27", "expected 'limits' as (min max) pairs");
+  // A pair on a line of its own after a bone's other entries, not after `limits`.
+  std::string stray = GoodAsf();
+  stray.replace(stray.find("   dof rx\n"), 10, "   (1 2)\n   dof rx\n");
+  ExpectAsfError(stray, "26", "expected 'limits' before a (min max) pair, got '(1'");
+  std::string unknown = GoodAsf();
+  unknown.replace(unknown.find("   dof rx\n"), 10, "   lenght 7\n   dof rx\n");
+  ExpectAsfError(unknown, "26", "expected a bone entry (id, name, direction, length, axis, dof");
+  // Parentheses touching the numbers or standing alone, two pairs on one line: all read.
+  std::string spaced = GoodAsf();
+  spaced.replace(spaced.find("limits (-45.0 90.0)\n          (-70.0 20.0)"), 42,
+                 "limits ( -45.0 90.0 )(-70.0 20.0)");
+  const Skeleton skeleton = ReadAsf(Write("spaced.asf", spaced));
+  const Joint& foot = skeleton.joints[skeleton.JointIndex("foot")];  // channels [Z, X]
+  ASSERT_EQ(foot.limits.size(), 2u);
+  EXPECT_EQ(foot.limits[0].min, -70.0);
+  EXPECT_EQ(foot.limits[1].max, 90.0);
 }
 
 TEST_F(AsfAmcErrors, WriteAsfReadsBackTheSameSkeleton) {
