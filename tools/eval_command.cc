@@ -14,7 +14,9 @@ namespace llctrack::tools {
 
 void AddEvalCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "eval", "Per-frame mean 3-D distance (mm) over the 15 body markers, and a summary");
+      "eval",
+      "Per-frame mean 3-D distance (mm) over the 15 body markers, and a summary, on the frames "
+      "the truth and the estimate both have (by frame number)");
   struct Args {
     std::string truth, estimate, report, camera;
   };
@@ -31,16 +33,30 @@ void AddEvalCommand(CLI::App& app) {
         "eval",
         {{"--truth", args->truth}, {"--estimate", args->estimate}, {"--camera", args->camera}});
     guard.AddFile("--report", args->report);
-    const MarkerTable truth = ReadMarkerCsv(args->truth);
-    const MarkerTable estimate = ReadMarkerCsv(args->estimate);
+    const MarkerTable all_truth = ReadMarkerCsv(args->truth);
+    const MarkerTable all_estimate = ReadMarkerCsv(args->estimate);
     std::optional<Camera> camera;
     if (!args->camera.empty()) camera = ReadCameraYaml(args->camera);
+    const SharedFrames shared =
+        KeepSharedFrames(all_truth, all_estimate, args->truth, args->estimate);
+    const MarkerTable& truth = shared.truth;
+    const MarkerTable& estimate = shared.estimate;
     const MarkerErrorSummary summary = CompareMarkers(truth, estimate, args->truth, args->estimate);
     std::printf(
         "frames %d  mean %.1f mm  median %.1f mm  p90 %.1f mm  max %.1f mm  >100mm %d  >200mm %d\n",
         summary.frames, summary.mean_mm, summary.median_mm, summary.p90_mm, summary.max_mm,
         summary.frames_over_100mm, summary.frames_over_200mm);
+    if (truth.NumFrames() != all_truth.NumFrames() ||
+        estimate.NumFrames() != all_estimate.NumFrames()) {
+      std::printf("scored the %d frames (%d..%d) both have: the truth has %d, the estimate %d\n",
+                  truth.NumFrames(), truth.frames.front(), truth.frames.back(),
+                  all_truth.NumFrames(), all_estimate.NumFrames());
+    }
     nlohmann::json report = summary.ToJson();
+    // "frames" (the scored ones) and per_frame_mm are for these frame numbers.
+    report["scored_frames"] = truth.frames;
+    report["truth_frames"] = all_truth.NumFrames();
+    report["estimate_frames"] = all_estimate.NumFrames();
     if (camera) {
       const ErrorDecomposition d = DecomposeMarkerError(truth, estimate, camera->CenterInWorld(),
                                                         args->truth, args->estimate);

@@ -18,6 +18,12 @@ double Quantile(const std::vector<double>& sorted, double q) {
   return sorted[lower] + fraction * (sorted[upper] - sorted[lower]);
 }
 
+std::string FrameRange(const MarkerTable& table) {
+  if (table.frames.empty()) return "no frames";
+  return std::to_string(table.NumFrames()) + " frames, " + std::to_string(table.frames.front()) +
+         ".." + std::to_string(table.frames.back());
+}
+
 }  // namespace
 
 nlohmann::json MarkerErrorSummary::ToJson() const {
@@ -74,6 +80,32 @@ std::vector<int> MatchMarkerTables(const MarkerTable& truth, const MarkerTable& 
                                         truth_source + " has " +
                                         std::to_string(truth.NumMarkers()));
   return index_in_estimate;
+}
+
+SharedFrames KeepSharedFrames(const MarkerTable& truth, const MarkerTable& estimate,
+                              const std::string& truth_source, const std::string& estimate_source) {
+  SharedFrames shared;
+  shared.truth.marker_names = truth.marker_names;
+  shared.estimate.marker_names = estimate.marker_names;
+  // Both tables list their frames in increasing order (ReadMarkerCsv's contract).
+  for (int t = 0, e = 0; t < truth.NumFrames() && e < estimate.NumFrames();) {
+    if (truth.frames[t] < estimate.frames[e]) {
+      ++t;
+    } else if (estimate.frames[e] < truth.frames[t]) {
+      ++e;
+    } else {
+      shared.truth.AddFrame(truth.frames[t], truth.positions[t]);
+      shared.estimate.AddFrame(estimate.frames[e], estimate.positions[e]);
+      ++t;
+      ++e;
+    }
+  }
+  if (shared.truth.frames.empty()) {
+    ThrowFileError(estimate_source, "shares no frame number with " + truth_source + " (" +
+                                        FrameRange(estimate) + "; the truth has " +
+                                        FrameRange(truth) + ")");
+  }
+  return shared;
 }
 
 MarkerErrorSummary CompareMarkers(const MarkerTable& truth, const MarkerTable& estimate,

@@ -66,6 +66,51 @@ TEST(MarkerErrorTest, MismatchedFramesOrMarkersAreUserErrors) {
   }
 }
 
+TEST(KeepSharedFramesTest, ScoresTheFramesBothHaveByNumber) {
+  // The truth covers frames 0..9; a track started at frame 6 covers 6..11.
+  const MarkerTable truth = MakeTable(10, 0.0);
+  MarkerTable late;
+  late.marker_names = truth.marker_names;
+  for (int f = 6; f < 12; ++f) {
+    std::vector<Eigen::Vector3d> markers = f < 10 ? truth.positions[f] : truth.positions[0];
+    markers[0].x() += 3.0 * f;  // frame f's pelvis 3f mm off: a per-frame error of f mm
+    late.AddFrame(f, markers);
+  }
+  const SharedFrames shared = KeepSharedFrames(truth, late);
+  EXPECT_EQ(shared.truth.frames, (std::vector<int>{6, 7, 8, 9}));
+  EXPECT_EQ(shared.estimate.frames, shared.truth.frames);
+  const MarkerErrorSummary s = CompareMarkers(shared.truth, shared.estimate);
+  ASSERT_EQ(s.frames, 4);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(s.per_frame_mm[k], 6.0 + k, 1e-9);
+  EXPECT_NEAR(s.mean_mm, 7.5, 1e-9);
+}
+
+TEST(KeepSharedFramesTest, GapsOnEitherSideAreSkipped) {
+  MarkerTable truth, estimate;
+  truth.marker_names = estimate.marker_names = {"pelvis"};
+  for (int f : {0, 2, 3, 5, 8}) truth.AddFrame(f, {Eigen::Vector3d(f, 0, 0)});
+  for (int f : {1, 2, 5, 6, 8, 9}) estimate.AddFrame(f, {Eigen::Vector3d(f, 0, 1)});
+  const SharedFrames shared = KeepSharedFrames(truth, estimate);
+  EXPECT_EQ(shared.truth.frames, (std::vector<int>{2, 5, 8}));
+  EXPECT_EQ(shared.estimate.positions[1][0], Eigen::Vector3d(5, 0, 1));
+  EXPECT_EQ(shared.truth.positions[2][0], Eigen::Vector3d(8, 0, 0));
+}
+
+TEST(KeepSharedFramesTest, NoSharedFrameIsAUserErrorNamingBothRanges) {
+  const MarkerTable truth = MakeTable(4, 0.0);
+  MarkerTable later;
+  later.marker_names = truth.marker_names;
+  for (int f = 10; f < 13; ++f) later.AddFrame(f, truth.positions[0]);
+  try {
+    KeepSharedFrames(truth, later, "t.csv", "e.csv");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "e.csv: shares no frame number with t.csv (3 frames, 10..12; the truth has 4 "
+              "frames, 0..3)");
+  }
+}
+
 class MarkerCsvTest : public ::testing::Test {
  protected:
   std::filesystem::path dir_ =

@@ -35,6 +35,18 @@ std::vector<int> MatchMarkerTables(const MarkerTable& truth, const MarkerTable& 
                                    const std::string& truth_source = "truth",
                                    const std::string& estimate_source = "estimate");
 
+// The frames both tables have, by frame number: each table cut to them, in
+// frame order (a track started at `track --start-frame N`, or by an init
+// search that waited for the person, covers only part of its clip's truth).
+// Throws llctrack::Error naming `estimate_source` and both tables' frame
+// ranges when they share no frame.
+struct SharedFrames {
+  MarkerTable truth, estimate;
+};
+SharedFrames KeepSharedFrames(const MarkerTable& truth, const MarkerTable& estimate,
+                              const std::string& truth_source = "truth",
+                              const std::string& estimate_source = "estimate");
+
 // Summary statistics of per-frame errors (median and p90 by linear
 // interpolation between order statistics).
 MarkerErrorSummary SummarizeErrors(std::vector<double> per_frame_mm);
