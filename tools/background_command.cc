@@ -35,6 +35,11 @@ void AddBackgroundCommand(CLI::App& app) {
     if (!cv::haveImageWriter(args->out)) {
       throw Error("--out " + args->out + ": cannot write an image of this type (use .png or .jpg)");
     }
+    if (const std::string format = StillImageFormat(args->video); !format.empty()) {
+      throw Error("--video " + args->video + ": is a still image (" + format +
+                  "), not a video; the background is the median of a video's frames (a still "
+                  "of the empty scene is one already: give it to track --background)");
+    }
     // The median samples frames spread over the video: a video cut short
     // would give a background of its first part with no word.
     CheckVideoDecodes(args->video);

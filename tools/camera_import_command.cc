@@ -32,7 +32,12 @@ void AddCameraImportCommand(CLI::App& app) {
   cmd->add_option("--person-height", args->person_height_mm,
                   "the person's height for --check-boxes, mm")
       ->capture_default_str();
-  cmd->callback([args] {
+  cmd->callback([args, cmd] {
+    if (cmd->count("--person-height") > 0 && args->check_boxes.empty()) {
+      throw Error(
+          "--person-height: only with --check-boxes (the height the boxes are checked "
+          "against)");
+    }
     std::string problem;
     if (!args->options.Check(&problem)) throw Error("--fit-step: " + problem);
     if (!(args->person_height_mm > 0.0 && args->person_height_mm < 3000.0)) {

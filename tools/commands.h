@@ -28,6 +28,11 @@ void AddTrackCommand(CLI::App& app);
 // runs learn sets itself.
 void CheckLearnArguments(const std::vector<std::string>& words, const std::string& flag);
 
+// Throws llctrack::Error "<what>: ..." unless `words` form a command line
+// `llctrack track` parses: its required flags, no unknown ones, every value
+// in range (files are not opened).
+void CheckTrackArguments(const std::vector<std::string>& words, const std::string& what);
+
 // Thrown by a command whose work failed although its input was good (an
 // experiment with failed runs): main() prints the one line and exits 1.
 class CommandFailed : public std::runtime_error {

@@ -1,5 +1,6 @@
 // llctrack experiment: the paper's Fig. 4 comparison in one restartable
 // command (layout: include/llctrack/experiment/experiment.h, docs/EXPERIMENT.md).
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -21,13 +22,25 @@
 namespace llctrack::tools {
 namespace {
 
-std::vector<std::string> SplitCommas(const std::string& text) {
+// The items of a comma-separated list given as `flag`; throws llctrack::Error
+// for an empty item ("mht,,pf", "1,") or one given twice (two runs would
+// share one folder).
+std::vector<std::string> SplitCommas(const std::string& text, const std::string& flag) {
   std::vector<std::string> parts;
-  std::stringstream in(text);
-  for (std::string part; std::getline(in, part, ',');) {
-    if (!part.empty()) parts.push_back(part);
+  size_t begin = 0;
+  while (true) {
+    const size_t comma = text.find(',', begin);
+    const std::string part = text.substr(begin, comma == std::string::npos ? comma : comma - begin);
+    if (part.empty()) {
+      throw Error(flag + ": expected a comma-separated list without empty items, got '" + text +
+                  "'");
+    }
+    if (std::find(parts.begin(), parts.end(), part) != parts.end())
+      throw Error(flag + ": '" + part + "' is given twice in '" + text + "'");
+    parts.push_back(part);
+    if (comma == std::string::npos) return parts;
+    begin = comma + 1;
   }
-  return parts;
 }
 
 struct ExperimentArgs {
@@ -38,6 +51,7 @@ struct ExperimentArgs {
   // --cross-subject and its options (experiment/cross_subject.h).
   bool cross_subject = false, quick = false, known_body = false;
   double person_height_mm = 1700;
+  bool person_height_given = false;
   std::string seeds;       // comma-separated; empty: 1,2,3 (quick: 1)
   std::string learn_args;  // space-separated, passed to every learn
   std::string command;
@@ -80,7 +94,7 @@ std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
   const std::string why =
       "--seeds: expected comma-separated integers from 0 to 18446744073709551615, got '" + text +
       "'";
-  for (const std::string& part : SplitCommas(text)) {
+  for (const std::string& part : SplitCommas(text, "--seeds")) {
     // Digits only: std::stoull would wrap "-1" to 2^64 - 1.
     if (part.find_first_not_of("0123456789") != std::string::npos) throw Error(why);
     try {
@@ -98,9 +112,12 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
     throw Error("--model: not used with --cross-subject, which learns one model per person");
   if (args.options.long_frames > 0) throw Error("--long: not available with --cross-subject");
   if (args.no_smooth) throw Error("--no-smooth: not available with --cross-subject");
+  if (args.known_body && args.person_height_given) {
+    throw Error("--person-height: not used with --known-body (the runs track the true body)");
+  }
   CrossSubjectOptions options;
   options.clips = args.options.clips;
-  options.methods = SplitCommas(args.methods);
+  options.methods = SplitCommas(args.methods, "--methods");
   options.cameras = args.options.cameras;
   options.frames = args.options.frames;
   options.jobs = args.options.jobs;
@@ -144,9 +161,13 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
 
 void RunExperimentCommand(ExperimentArgs& args) {
   if (args.cross_subject) return RunCrossSubjectCommand(args);
-  if (args.quick || args.known_body || !args.seeds.empty() || !args.learn_args.empty())
-    throw Error("experiment: --quick, --known-body, --seeds and --learn-args need --cross-subject");
-  args.options.methods = SplitCommas(args.methods);
+  if (args.quick || args.known_body || !args.seeds.empty() || !args.learn_args.empty() ||
+      args.person_height_given) {
+    throw Error(
+        "experiment: --quick, --known-body, --person-height, --seeds and --learn-args need "
+        "--cross-subject");
+  }
+  args.options.methods = SplitCommas(args.methods, "--methods");
   args.options.smooth = !args.no_smooth;
   std::vector<GuardedInput> inputs = {{"--model", args.options.model}};
   for (const std::string& clip : args.options.clips) AddMocapInput("--mocap", clip, &inputs);
@@ -229,7 +250,8 @@ void AddExperimentCommand(CLI::App& app) {
                   "to do (for GNU parallel, a Slurm array); rerun without --plan to collect")
       ->type_name("FILE");
   cmd->add_option("--out", args->out, "output folder; rerun to resume")->required();
-  cmd->callback([args] {
+  cmd->callback([args, cmd] {
+    args->person_height_given = cmd->count("--person-height") > 0;
     args->command = CommandLine();
     RunExperimentCommand(*args);
   });

@@ -57,6 +57,10 @@ ExperimentRunSpec SpecFromArgs(const ExperimentRunArgs& args) {
   spec.clip = parts[0];
   spec.camera = parts[1];
   spec.method = parts[2];
+  if (!IsExperimentMethod(spec.method)) {
+    throw Error("--run '" + args.run + "': unknown method '" + spec.method +
+                "' (mht, pf, apf or gplvm-pf, each optionally with -online, or mht-paper)");
+  }
   const fs::path camera = spec.ClipDir() / spec.camera / "camera.yaml";
   if (!fs::exists(camera)) {
     ThrowFileError(camera.string(),
@@ -84,6 +88,10 @@ ExperimentRunSpec SpecFromArgs(const ExperimentRunArgs& args) {
 
 void RunExperimentRunCommand(const ExperimentRunArgs& args) {
   const ExperimentRunSpec spec = SpecFromArgs(args);
+  // Arguments that track would refuse are the plan line's error, not a failed run.
+  std::vector<std::string> words = spec.track_args;
+  words.insert(words.end(), {"--threads", "1", "--out", "run"});
+  CheckTrackArguments(words, "experiment-run: the track arguments");
   ExperimentRun run;
   if (!TrackAndScoreRun(spec, &run)) ThrowIfStopRequested();
   if (!run.ok) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <string>
 #include <vector>
@@ -105,6 +106,16 @@ void RunLearn(LearnArgs& args) {
   const std::string csv = args.latent_csv.empty()
                               ? (fs::path(plot).parent_path() / "latent.csv").string()
                               : args.latent_csv;
+  if (!cv::haveImageWriter(plot)) {
+    throw Error("--latent-plot " + plot + ": cannot write an image of this type (use .png)");
+  }
+  std::set<fs::path> clips;
+  for (const std::string& clip : args.mocap) {
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(clip, ec);
+    if (!clips.insert(ec ? fs::path(clip) : canonical).second)
+      throw Error("--mocap: clip " + clip + " is given twice");
+  }
   OutputGuard guard("learn", LearnInputs(args));
   guard.AddFile("--out", args.out);
   guard.AddFile("--report", args.report);

@@ -48,6 +48,23 @@ int main(int argc, char** argv) {
   llctrack::tools::AddCameraImportCommand(app);
   llctrack::tools::AddBackgroundCommand(app);
 
+  // An option given an empty value ("--camera ''", an unset shell variable)
+  // would read as one not given, or as a file named "": refused for every
+  // command before its work.
+  for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {
+    command->parse_complete_callback([command] {
+      for (const CLI::Option* option : command->get_options()) {
+        if (!option->nonpositional() || option->count() == 0) continue;
+        for (const std::string& value : option->results()) {
+          if (value.empty()) {
+            throw llctrack::Error(option->get_name() +
+                                  ": empty value (give a value, or leave the option out)");
+          }
+        }
+      }
+    });
+  }
+
   llctrack::InstallTerminationHandlers();
   // CLI11 would only say "A subcommand is required" for a misspelt one.
   if (argc >= 2 && argv[1][0] != '-') {

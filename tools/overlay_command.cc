@@ -97,7 +97,20 @@ void RunOverlay(const OverlayArgs& args) {
   const auto estimate = MarkersByFrame(ReadMarkerCsv(markers_path), markers_path);
   std::map<int, MarkerPositions> truth;
   if (!args.truth.empty()) truth = MarkersByFrame(ReadMarkerCsv(args.truth), args.truth);
+  if (const std::string format = StillImageFormat(args.video);
+      !format.empty() && !(estimate.size() == 1 && estimate.begin()->first == 0)) {
+    throw Error("--video " + args.video + ": is a still image (" + format +
+                "), not a video; overlay draws a track on the video it was tracked in (a still "
+                "only under a track of its one frame, track --frames 1)");
+  }
   const std::vector<cv::Mat> frames = ReadVideo(args.video, camera);
+  // A track of another (longer) video would be drawn on none, or only some, of its frames.
+  if (!estimate.empty() && estimate.rbegin()->first >= static_cast<int>(frames.size())) {
+    throw Error("--track " + markers_path + ": tracks frames " +
+                std::to_string(estimate.begin()->first) + ".." +
+                std::to_string(estimate.rbegin()->first) + ", but " + args.video + " has " +
+                std::to_string(frames.size()) + " frames (a track of another video?)");
+  }
   double fps = VideoReader(args.video).fps();
   if (!(fps > 0)) fps = 30.0;
 

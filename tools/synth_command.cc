@@ -71,6 +71,15 @@ void RunSynth(const SynthArgs& args) {
   options.rig.height = args.height;
   options.rig.horizontal_fov_deg = args.fov_deg;
   options.cameras = ReadCameras(args.camera_files);
+  for (size_t i = 0; i < options.cameras.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (options.cameras[i].name == options.cameras[j].name) {
+        throw Error("--camera " + args.camera_files[i] + ": has the file name '" +
+                    options.cameras[i].name + "' of " + args.camera_files[j] +
+                    " (each camera's folder in the clip is named after its file)");
+      }
+    }
+  }
   options.seed = args.seed;
   options.motion_blur = args.motion_blur;
   options.shadow = args.shadow;

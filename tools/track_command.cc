@@ -48,7 +48,25 @@ struct TrackArgs {
   std::optional<int> person, start_frame;      // --person, --start-frame
   TrackOptions options;
   AutoCameraOptions auto_camera;  // with --camera auto
+  // Whether these were given: each is refused where it would be ignored.
+  bool fov_given = false, person_height_given = false, person_margin_given = false;
 };
+
+// Flags that the other flags make unused: refused, not ignored.
+void CheckUnusedFlags(const TrackArgs& args) {
+  if (args.fov_given && args.camera != "auto") {
+    throw Error("--fov: only with --camera auto (a calibrated camera has its own focal length)");
+  }
+  if (args.person_height_given && !args.subject.empty() && args.camera != "auto") {
+    throw Error(
+        "--person-height: not used with --subject and a calibrated --camera (the body "
+        "is the subject's; the height starts the body estimate without --subject, and "
+        "scales the camera estimate of --camera auto)");
+  }
+  if (args.person_margin_given && args.person_box.empty() && args.boxes.empty()) {
+    throw Error("--person-margin: needs a person box (--person-box, or --boxes and --person)");
+  }
+}
 
 // A synthetic clip's manifest.json (beside subject.json) names the mocap
 // it was made from; its ASF is the subject's skeleton. "" without a
@@ -99,6 +117,9 @@ cv::Rect2d ParsePersonBox(const std::string& text) {
   bool numbers = true;
   for (std::string item; std::getline(stream, item, ',');) {
     size_t used = 0;
+    // Decimal only: std::stod also reads hexadecimal ("0x10") and "inf".
+    numbers =
+        numbers && !item.empty() && item.find_first_not_of("0123456789+-.eE") == std::string::npos;
     try {
       values.push_back(std::stod(item, &used));
     } catch (const std::exception&) {
@@ -106,7 +127,8 @@ cv::Rect2d ParsePersonBox(const std::string& text) {
     }
     numbers = numbers && used == item.size() && std::isfinite(values.back());
   }
-  if (!numbers || values.size() != 4 || text.back() == ',' || !(values[2] > 0 && values[3] > 0)) {
+  if (!numbers || values.size() != 4 || text.empty() || text.back() == ',' ||
+      !(values[2] > 0 && values[3] > 0)) {
     throw Error("--person-box " + text +
                 ": expected x,y,w,h in pixels (four numbers, w and h > 0)");
   }
@@ -142,6 +164,61 @@ void ApplyPersonFlags(const TrackArgs& args, TrackOptions* options) {
   options->person.start_box_px =
       cv::Rect2d(first->center_x_px - first->width_px / 2,
                  first->center_y_px - first->height_px / 2, first->width_px, first->height_px);
+}
+
+// The start box (--person-box, or --boxes' box of the start frame) must
+// mark a person who can be tracked in the video's frames: its centre inside
+// the image, at least kMinBodyHeightPx tall and 2 px wide.
+void CheckPersonBoxInImage(const TrackArgs& args, const TrackOptions& options) {
+  if (!options.person.start_box_px) return;
+  const cv::Rect2d& box = *options.person.start_box_px;
+  cv::VideoCapture video = OpenVideo(args.video);
+  const double width = video.get(cv::CAP_PROP_FRAME_WIDTH);
+  const double height = video.get(cv::CAP_PROP_FRAME_HEIGHT);
+  const std::string what = args.person_box.empty()
+                               ? "--boxes " + args.boxes + ": person " +
+                                     std::to_string(args.person.value_or(0)) + "'s box in frame " +
+                                     std::to_string(options.start_frame)
+                               : "--person-box " + args.person_box;
+  const double cx = box.x + box.width / 2, cy = box.y + box.height / 2;
+  if (!(cx >= 0 && cx <= width && cy >= 0 && cy <= height)) {
+    std::ostringstream text;
+    text << what << ": the box's centre (" << cx << ", " << cy << ") px lies outside the " << width
+         << "x" << height << " frames of " << args.video;
+    throw Error(text.str());
+  }
+  if (!(box.height >= kMinBodyHeightPx && box.width >= 2)) {
+    std::ostringstream text;
+    text << what << ": a box of " << box.width << "x" << box.height
+         << " px is too small to hold a person to track (at least 2 px wide and "
+         << kMinBodyHeightPx << " px tall)";
+    throw Error(text.str());
+  }
+}
+
+// A still image as --video (FFmpeg reads it as a video of one frame) only
+// with an explicit --frames 1, a --background and a calibrated --camera:
+// a background learned from that one frame, or a camera estimated from it,
+// would be the person's own silhouette.
+void CheckStillImage(const TrackArgs& args, const TrackOptions& options) {
+  const std::string format = StillImageFormat(args.video);
+  if (format.empty()) return;
+  const std::string what = "--video " + args.video + ": is a still image (" + format + ")";
+  if (options.max_frames != 1) {
+    throw Error(what +
+                ", not a video; give a video file (ffmpeg -framerate 25 -i frame_%04d.png "
+                "video.mp4 makes one of numbered images), or --frames 1 to track this one image");
+  }
+  if (args.background.empty()) {
+    throw Error(what +
+                ": tracking it needs --background (no background can be learned from "
+                "one image)");
+  }
+  if (args.camera == "auto") {
+    throw Error(what +
+                ": tracking it needs a calibrated --camera FILE (--camera auto is "
+                "estimated from the silhouettes of many frames)");
+  }
 }
 
 // Every file track reads, and the manifest and skeleton it finds beside
@@ -203,6 +280,8 @@ void RunTrack(const TrackArgs& args) {
                 ": needs a calibrated --camera FILE; --camera auto is estimated from the "
                 "silhouettes of all of the video's frames");
   }
+  CheckUnusedFlags(args);
+  CheckStillImage(args, options);
   ApplyPersonFlags(args, &options);
   options.keep_silhouettes = !args.write_masks.empty();
   if (args.init == "auto" && options.init.calibrate_subject) {
@@ -270,6 +349,7 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
     throw Error("--start-frame " + std::to_string(options.start_frame) + ": " + args.video +
                 " has " + std::to_string(decoded) + " frames");
   }
+  CheckPersonBoxInImage(args, options);
   if (init) {
     Markers markers;
     body.Pose(*init, nullptr, &markers);
@@ -313,14 +393,9 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
               mean_ms > 0 ? 1000.0 / mean_ms : 0.0);
 }
 
-}  // namespace
-
-void AddTrackCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand(
-      "track",
-      "Track the 3-D pose of a walking person in a video (MHT in the LLC latent space, or "
-      "a baseline particle filter)");
-  auto args = std::make_shared<TrackArgs>();
+// track's flags, bound to `args` (so CheckTrackArguments parses them as
+// track itself does).
+void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
   TrackOptions* options = &args->options;
   cmd->add_option("--model", args->model, "model file from llctrack learn")->required();
   cmd->add_option("--video", args->video, "the video to track")->required();
@@ -449,7 +524,43 @@ void AddTrackCommand(CLI::App& app) {
                   "mht: how many heading-guided passes follow a missed turn (>= 1)")
       ->capture_default_str()
       ->check(InRange(1, 10));
-  cmd->callback([args] { RunTrack(*args); });
+}
+
+}  // namespace
+
+void CheckTrackArguments(const std::vector<std::string>& words, const std::string& what) {
+  CLI::App app;
+  CLI::App* cmd = app.add_subcommand("track");
+  TrackArgs args;
+  AddTrackOptions(cmd, &args);
+  std::vector<std::string> argv = {"llctrack", "track"};
+  argv.insert(argv.end(), words.begin(), words.end());
+  std::vector<char*> pointers;
+  for (std::string& word : argv) pointers.push_back(word.data());
+  try {
+    app.parse(static_cast<int>(pointers.size()), pointers.data());
+  } catch (const CLI::ParseError& error) {
+    std::string message = error.what();
+    for (char& c : message) c = c == '\n' ? ' ' : c;
+    throw Error(what + ": " + message);
+  } catch (const Error& error) {
+    throw Error(what + ": " + error.what());
+  }
+}
+
+void AddTrackCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "track",
+      "Track the 3-D pose of a walking person in a video (MHT in the LLC latent space, or "
+      "a baseline particle filter)");
+  auto args = std::make_shared<TrackArgs>();
+  AddTrackOptions(cmd, args.get());
+  cmd->callback([args, cmd] {
+    args->fov_given = cmd->count("--fov") > 0;
+    args->person_height_given = cmd->count("--person-height") > 0;
+    args->person_margin_given = cmd->count("--person-margin") > 0;
+    RunTrack(*args);
+  });
 }
 
 }  // namespace llctrack::tools

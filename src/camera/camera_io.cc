@@ -238,6 +238,8 @@ Camera ReadCameraFromYaml(const YAML::Node& root, const std::string& path) {
 Camera ReadCameraYaml(const std::string& path) {
   std::error_code ec;
   // Checked first: a folder or a missing file gets its own message.
+  if (std::filesystem::is_directory(path, ec))
+    ThrowFileError(path, "is a folder, not a camera file");
   if (!std::filesystem::is_regular_file(path, ec)) ThrowFileError(path, "no such camera file");
   const std::string text = ReadWholeFile(path);
   if (text.empty()) ThrowFileError(path, "empty camera file");

@@ -106,6 +106,9 @@ void StagedDirectory::Commit() {
 }
 
 std::string ReadFileToString(const fs::path& path) {
+  std::error_code ec;
+  // An ifstream opens a folder, and reads it as an empty file.
+  if (fs::is_directory(path, ec)) ThrowFileError(path.string(), "is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowFileError(path.string(), std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream ss;

@@ -1,13 +1,57 @@
 #include "llctrack/util/video_io.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <string_view>
 
 #include "llctrack/util/error.h"
 
 namespace llctrack {
+
+namespace {
+
+// The image format whose signature starts `head`; empty for none.
+std::string ImageSignature(const std::string& head) {
+  const auto starts = [&head](std::string_view magic, size_t at = 0) {
+    return head.size() >= at + magic.size() && head.compare(at, magic.size(), magic) == 0;
+  };
+  using namespace std::string_view_literals;
+  if (starts("\x89PNG\r\n\x1a\n"sv)) return "PNG";
+  if (starts("\xff\xd8\xff"sv)) return "JPEG";
+  if (starts("BM"sv)) return "BMP";
+  if (starts("II*\0"sv) || starts("MM\0*"sv)) return "TIFF";
+  if (starts("RIFF"sv) && starts("WEBP"sv, 8)) return "WebP";
+  if (starts("GIF87a"sv) || starts("GIF89a"sv)) return "GIF";
+  if (starts("\0\0\0\x0cjP  "sv) || starts("\xff\x4f\xff\x51"sv)) return "JPEG 2000";
+  if (starts("\x76\x2f\x31\x01"sv)) return "OpenEXR";
+  if (head.size() >= 3 && head[0] == 'P' && head[1] >= '1' && head[1] <= '7' &&
+      std::isspace(static_cast<unsigned char>(head[2]))) {
+    return "PNM";
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string StillImageFormat(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return "";
+  std::string head(16, '\0');
+  std::ifstream file(path, std::ios::binary);
+  file.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(std::max<std::streamsize>(0, file.gcount())));
+  const std::string format = ImageSignature(head);
+  if (format.empty()) return "";
+  ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0);  // as OpenVideo
+  cv::VideoCapture video(path, cv::CAP_FFMPEG);
+  cv::Mat frame;
+  if (!video.isOpened() || !video.read(frame)) return "";  // OpenVideo's error to report
+  return video.read(frame) ? "" : format;                  // a second frame: a video
+}
 
 cv::VideoCapture OpenVideo(const std::string& path) {
   std::error_code ec;

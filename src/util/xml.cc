@@ -49,6 +49,7 @@ const std::string* XmlElement::Attribute(const std::string& attribute) const {
 
 std::vector<XmlElement> ReadXmlElements(const std::string& path) {
   std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) ThrowFileError(path, "is a folder, not an XML file");
   if (!std::filesystem::is_regular_file(path, ec)) ThrowFileError(path, "no such XML file");
   const std::string text = ReadFileToString(path);
   if (text.empty()) ThrowFileError(path, "empty XML file");

@@ -374,6 +374,15 @@ af root-order-unknown 's/order TX TY TZ RX RY RZ/order TX TY TQ RX RY RZ/'
 af axis-nan '0,/axis 0 0 20  XYZ/s//axis nan 0 20  XYZ/'
 af axis-order-unknown '0,/axis 0 0 20  XYZ/s//axis 0 0 20  XYW/'
 af begin-without-end '0,/^  end/s///'
+af limits-without-parentheses '0,/limits (-10.0 170.0)/s//limits -10.0 170.0/'
+af limits-unclosed '0,/limits (-10.0 170.0)/s//limits (-10.0 170.0/'
+af limits-unopened '0,/limits (-10.0 170.0)/s//limits -10.0 170.0)/'
+af limits-three-numbers '0,/limits (-10.0 170.0)/s//limits (-10.0 170.0 5)/'
+af limits-extra-number '0,/limits (-10.0 170.0)/s//limits (-10.0 170.0) 5/'
+af limits-nested '0,/limits (-10.0 170.0)/s//limits ((-10.0 170.0))/'
+af limits-empty '0,/limits (-10.0 170.0)/s//limits/'
+af limits-continuation-bare '0,/^           (-70.0 70.0)/s//           -70.0 70.0/'
+af bone-entry-unknown '0,/length 2.68184/s//lenght 2.68184/'
 
 generic tsai "$TSAI" View_001.xml run_tsai
 ts() { edit tsai "$1" run_tsai "$TSAI" View_001.xml "$2"; }
@@ -450,6 +459,15 @@ generic video "$V" video.mp4 run_video run_video_background run_video_overlay
 p=$(echo "not a video" | mk video-text video.mp4) && run_video video-text "$p"
 mkdir -p "$IN/video-still"
 ffmpeg -loglevel quiet -f lavfi -i color=c=gray:size=160x120 -frames:v 1 "$IN/video-still/still.png" </dev/null
+STILL="$IN/video-still/still.png"
+run_video video-still-image "$STILL"
+run_video_background video-still-image-background "$STILL"
+run_video_overlay video-still-image-overlay "$STILL"
+bad video-still-image-frames-1-learned-background still.png -- track --model "$M" \
+  --video "$STILL" --camera "$C" --subject "$S" --init "$I" --frames 1 --threads 1 --out "$OUT"
+still_jpeg=$(mkdir -p "$IN/video-still-jpeg" && ffmpeg -loglevel quiet -i "$STILL" \
+  "$IN/video-still-jpeg/frame.mp4.jpg" </dev/null && echo "$IN/video-still-jpeg/frame.mp4.jpg")
+run_video video-still-jpeg "$still_jpeg"
 mkdir -p "$IN/video-size"
 ffmpeg -loglevel quiet -f lavfi -i testsrc=size=64x64:rate=30 -frames:v 10 -c:v mjpeg "$IN/video-size/square.avi" </dev/null
 run_video video-other-aspect-ratio "$IN/video-size/square.avi"
@@ -531,3 +549,55 @@ bad args-track-priors-bad priors.json -- $(track_args) --priors "$(echo '{}' | m
 short_amc=$(awk '$0 == "201" { exit } { print }' "$AMC" | mk learn-gplvm-short-clip 07_01.amc)
 cp "$ASF" "$(dirname "$short_amc")/"
 bad learn-gplvm-short-clip "active set" -- learn --mocap "$short_amc" --out "$OUT"
+
+# Found by a hostile sweep of the newer flags -------------------------------
+# An empty value reads as no value: refused for every command.
+bad sweep-empty-camera --camera -- $(tC=- track_args | sed 's/--camera -//') --camera ""
+bad sweep-empty-person-box --person-box -- $(track_args) --person-box ""
+bad sweep-empty-plan --plan -- "${EXP[@]}" --out "$OUT" --plan ""
+bad sweep-empty-report --report -- eval --truth "$T" --estimate "$T" --report ""
+# --person-box or --boxes' box must mark a trackable person in the frames.
+for v in 0x10,1,20,40 500,500,10,40 1e308,1e308,10,10 0,0,1e308,1e308 -1000,-1000,10,40 \
+  0,0,0.001,0.001 10,10,40,4; do
+  bad "sweep-person-box=$v" --person-box -- $(track_args) --person-box "$v"
+done
+far_box=$(sed 's/xc="300"/xc="30000"/' "$FIX/boxes.xml" | mk sweep-boxes-outside boxes.xml)
+bad sweep-boxes-box-outside-the-image boxes.xml -- $(track_args) --boxes "$far_box" --person 1
+# Flags that the others make unused are refused, not ignored.
+bad sweep-track-fov-without-auto-camera --fov -- $(track_args) --fov 60
+bad sweep-track-person-height-with-subject --person-height -- $(track_args) --person-height 1800
+bad sweep-track-person-margin-without-a-box --person-margin -- $(track_args) --person-margin 0.5
+bad sweep-camera-import-person-height-without-boxes --person-height -- "${IMPORT[@]}" \
+  --person-height 1800
+bad sweep-experiment-person-height-without-cross --person-height -- "${EXP[@]}" \
+  --person-height 1800 --out "$OUT"
+bad sweep-cross-person-height-with-known-body --person-height -- "${CROSS[@]}" --person-height 1800
+# Lists with empty or repeated items (repeated runs would share a folder).
+for v in 1,,2 1, ,1 1,1; do bad "sweep-seeds=$v" --seeds -- "${CROSS[@]}" --seeds "$v"; done
+EXP_ANY=(experiment --model "$M" --mocap "$FIX/39/39_01.amc" --cameras 1 --frames 2 --out "$OUT")
+for v in mht,mht mht, mht,,pf; do bad "sweep-methods=$v" --methods -- "${EXP_ANY[@]}" --methods "$v"; done
+# A track of frames the video does not have.
+late=$(awk -F, 'NR == 1 { print; next } { $1 = $1 + 100; print }' OFS=, "$T" |
+  mk sweep-overlay-late markers.csv)
+bad sweep-overlay-track-beyond-the-video markers.csv -- overlay --video "$V" --camera "$C" \
+  --track "$(dirname "$late")" --subject "$S" --out "$OUT.mp4" --contact-sheet 3
+# learn: a latent plot it cannot write (was found after the model was written); a clip twice.
+bad sweep-learn-latent-plot-txt --latent-plot -- learn --mocap "$AMC" --out "$OUT" \
+  --latent-plot "$OUT.txt" --no-gplvm
+bad sweep-learn-mocap-twice --mocap -- learn --mocap "$AMC" "$AMC" --out "$OUT" --no-gplvm
+bad sweep-synth-two-cameras-one-name camera.yaml -- synth --mocap "$AMC" --camera "$C" \
+  "$(mkcopy sweep-synth-camera "$C")" --out "$OUT" --frames 2
+# A folder where a file goes is named as one.
+bad sweep-eval-truth-a-folder "is a folder" -- eval --truth "$FIX/39" --estimate "$T"
+bad sweep-synth-asf-a-folder "is a folder" -- synth --mocap "$AMC" --asf "$FIX/39" --out "$OUT"
+# experiment-run: a method no experiment runs; track arguments track refuses.
+PLANX="$FIX/plan-experiment"
+"$cli" "${EXP[@]}" --out "$PLANX" --plan "$FIX/plan.txt" >/dev/null 2>&1 ||
+  fail "could not write the experiment plan"
+read -r -a plan_line <"$FIX/plan.txt"
+bad sweep-experiment-run-unknown-method nope -- experiment-run --out "$PLANX" \
+  --run 39_01/cam0/nope
+for extra in --nope "--frames abc" "--video $V"; do
+  # shellcheck disable=SC2086
+  bad "sweep-experiment-run-track-args=$extra" "${extra%% *}" -- "${plan_line[@]:1}" $extra
+done

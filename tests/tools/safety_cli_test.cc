@@ -8,8 +8,10 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -306,6 +308,84 @@ TEST_F(SafetyCli, TrackRefusesAVideoCutShortUnlessFramesStopsBefore) {
   inputs.frames = 2;
   const CliResult run = RunCli(inputs.Args(scratch_ / "out"), scratch_);
   EXPECT_EQ(run.exit_code, 0) << run.err;
+}
+
+// A still image as --video: refused (naming it and what to give instead),
+// unless --frames 1 asks for that one image, with a background image; then
+// its track scores against the clip's truth on the one frame both have.
+TEST_F(SafetyCli, AStillImageIsTrackedOnlyWhenFramesOneAsksForIt) {
+  const fs::path clip = SynthTinyClip(3);
+  TrackInputs inputs = TrackInputs::ForClip(LearnTinyModel(), clip);
+  cv::VideoCapture source(inputs.video.string(), cv::CAP_FFMPEG);
+  cv::Mat frame;
+  ASSERT_TRUE(source.read(frame));
+  const fs::path still = scratch_ / "still.png";
+  ASSERT_TRUE(cv::imwrite(still.string(), frame));
+  inputs.video = still;
+  ExpectRefused(inputs.Args(scratch_ / "out"), "still.png",
+                "is a still image (PNG), not a video; give a video file");
+  ExpectRefused("background --video " + still.string() + " --out " + (scratch_ / "bg.png").string(),
+                "still.png", "is a still image (PNG), not a video");
+  inputs.frames = 1;
+  const fs::path background = inputs.background;
+  inputs.background.clear();
+  ExpectRefused(inputs.Args(scratch_ / "out"), "still.png", "tracking it needs --background");
+  inputs.background = background;
+  const CliResult run = RunCli(inputs.Args(scratch_ / "out"), scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string markers = (scratch_ / "out" / "markers.csv").string();
+  const fs::path report = scratch_ / "eval.json";
+  const CliResult scored = RunCli("eval --truth " + (clip / "truth_markers.csv").string() +
+                                      " --estimate " + markers + " --report " + report.string(),
+                                  scratch_);
+  ASSERT_EQ(scored.exit_code, 0) << scored.err;
+  const nlohmann::json json = nlohmann::json::parse(ReadText(report));
+  EXPECT_EQ(json.at("frames"), 1);
+  EXPECT_EQ(json.at("scored_frames"), nlohmann::json::array({0}));
+  EXPECT_EQ(json.at("truth_frames"), 3);
+  EXPECT_EQ(json.at("estimate_frames"), 1);
+}
+
+// eval scores the frames truth and estimate both have, by number (a track
+// from --start-frame 1 against a truth from frame 0), and refuses tables
+// that share none.
+TEST_F(SafetyCli, EvalScoresTheFramesBothHave) {
+  const fs::path clip = SynthTinyClip(4);
+  const fs::path truth = clip / "truth_markers.csv";
+  std::istringstream lines(ReadText(truth));
+  std::string header, line, later, beyond;
+  std::getline(lines, header);
+  while (std::getline(lines, line)) {
+    const int frame = std::stoi(line.substr(0, line.find(',')));
+    // Frames 1..3 of the truth, the x of each marker 12 mm off.
+    if (frame >= 1) {
+      const size_t x = line.find(',', line.find(',') + 1) + 1;
+      const size_t end = line.find(',', x);
+      const double shifted = std::stod(line.substr(x, end - x)) + 12.0;
+      later += line.substr(0, x) + std::to_string(shifted) + line.substr(end) + "\n";
+      beyond += std::to_string(frame + 10) + line.substr(line.find(',')) + "\n";
+    }
+  }
+  const fs::path estimate = scratch_ / "late" / "markers.csv";
+  fs::create_directories(estimate.parent_path());
+  WriteText(estimate, header + "\n" + later);
+  const fs::path report = scratch_ / "eval.json";
+  const CliResult run = RunCli("eval --truth " + truth.string() + " --estimate " +
+                                   estimate.string() + " --report " + report.string(),
+                               scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json json = nlohmann::json::parse(ReadText(report));
+  EXPECT_EQ(json.at("frames"), 3);
+  EXPECT_EQ(json.at("scored_frames"), nlohmann::json::array({1, 2, 3}));
+  EXPECT_EQ(json.at("truth_frames"), 4);
+  EXPECT_NEAR(json.at("mean_mm").get<double>(), 12.0, 1e-3);
+  EXPECT_NE(run.out.find("scored the 3 frames (1..3) both have"), std::string::npos) << run.out;
+  const fs::path disjoint = scratch_ / "beyond" / "markers.csv";
+  fs::create_directories(disjoint.parent_path());
+  WriteText(disjoint, header + "\n" + beyond);
+  ExpectRefused("eval --truth " + truth.string() + " --estimate " + disjoint.string() +
+                    " --report " + (scratch_ / "none.json").string(),
+                "markers.csv", "shares no frame number with");
 }
 
 }  // namespace

@@ -56,4 +56,12 @@ class VideoReader {
 // their work rather than in the middle of it.
 int CheckVideoDecodes(const std::string& path, int max_frames = 0);
 
+// The format of `path` ("PNG", "JPEG", "BMP", "TIFF", "WebP", "GIF", "PNM",
+// "JPEG 2000", "OpenEXR") when it is a still image: a file with that
+// format's signature that decodes to a single frame (FFmpeg reads such a file
+// as a video of one frame; a multi-frame GIF or a stream of JPEGs is a
+// video). Empty for anything else, a missing file or one FFmpeg cannot
+// decode included (OpenVideo reports those).
+std::string StillImageFormat(const std::string& path);
+
 }  // namespace llctrack
