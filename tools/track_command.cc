@@ -168,7 +168,8 @@ void ApplyPersonFlags(const TrackArgs& args, TrackOptions* options) {
 
 // The start box (--person-box, or --boxes' box of the start frame) must
 // mark a person who can be tracked in the video's frames: its centre inside
-// the image, at least kMinBodyHeightPx tall and 2 px wide.
+// the image, at least kMinBodyHeightPx tall and 2 px wide, at most twice the
+// frames' size.
 void CheckPersonBoxInImage(const TrackArgs& args, const TrackOptions& options) {
   if (!options.person.start_box_px) return;
   const cv::Rect2d& box = *options.person.start_box_px;
@@ -185,6 +186,13 @@ void CheckPersonBoxInImage(const TrackArgs& args, const TrackOptions& options) {
     std::ostringstream text;
     text << what << ": the box's centre (" << cx << ", " << cy << ") px lies outside the " << width
          << "x" << height << " frames of " << args.video;
+    throw Error(text.str());
+  }
+  if (!(box.width <= 2 * width && box.height <= 2 * height)) {
+    std::ostringstream text;
+    text << what << ": a box of " << box.width << "x" << box.height
+         << " px is larger than twice the " << width << "x" << height << " frames of "
+         << args.video;
     throw Error(text.str());
   }
   if (!(box.height >= kMinBodyHeightPx && box.width >= 2)) {

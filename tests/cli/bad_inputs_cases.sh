@@ -558,7 +558,7 @@ bad sweep-empty-plan --plan -- "${EXP[@]}" --out "$OUT" --plan ""
 bad sweep-empty-report --report -- eval --truth "$T" --estimate "$T" --report ""
 # --person-box or --boxes' box must mark a trackable person in the frames.
 for v in 0x10,1,20,40 500,500,10,40 1e308,1e308,10,10 0,0,1e308,1e308 -1000,-1000,10,40 \
-  0,0,0.001,0.001 10,10,40,4; do
+  0,0,0.001,0.001 10,10,40,4 -1e300,-1e300,2e300,2e300 -1000,-1000,2080,2060; do
   bad "sweep-person-box=$v" --person-box -- $(track_args) --person-box "$v"
 done
 far_box=$(sed 's/xc="300"/xc="30000"/' "$FIX/boxes.xml" | mk sweep-boxes-outside boxes.xml)
