@@ -40,7 +40,9 @@ PoseParameterization ParameterizeClips(const std::vector<MotionClip>& clips) {
   return pose;
 }
 
-Eigen::MatrixXd StackPoses(const PoseParameterization& pose, const std::vector<MotionClip>& clips) {
+Eigen::MatrixXd StackPoses(const PoseParameterization& pose, const std::vector<MotionClip>& clips,
+                           const std::vector<Eigen::VectorXd>& offsets) {
+  LLCTRACK_CHECK(offsets.empty() || offsets.size() == clips.size());
   Eigen::Index rows = 0;
   for (const MotionClip& clip : clips) {
     RequireMatch(pose, clip);
@@ -48,8 +50,12 @@ Eigen::MatrixXd StackPoses(const PoseParameterization& pose, const std::vector<M
   }
   Eigen::MatrixXd stacked(rows, pose.Dims());
   Eigen::Index row = 0;
-  for (const MotionClip& clip : clips) {
-    const Eigen::MatrixXd poses = pose.PoseMatrix(clip.motion);
+  for (size_t c = 0; c < clips.size(); ++c) {
+    Eigen::MatrixXd poses = pose.PoseMatrix(clips[c].motion);
+    if (!offsets.empty()) {
+      LLCTRACK_CHECK(offsets[c].size() == poses.cols());
+      poses.rowwise() += offsets[c].transpose();
+    }
     stacked.middleRows(row, poses.rows()) = poses;
     row += poses.rows();
   }

@@ -101,14 +101,19 @@ LatentFlow LatentFlow::FromJson(const nlohmann::json& json, const std::string& s
 
 LatentFlow FitLatentFlow(const std::vector<const Motion*>& motions,
                          const PoseParameterization& pose, const LatentModel& latent,
-                         double frame_interval_s) {
+                         double frame_interval_s,
+                         const std::vector<Eigen::VectorXd>& pose_offsets) {
   LLCTRACK_CHECK(frame_interval_s > 0);
+  LLCTRACK_CHECK(pose_offsets.empty() || pose_offsets.size() == motions.size());
   std::vector<Eigen::VectorXd> points, steps;
-  for (const Motion* motion : motions) {
+  for (size_t m = 0; m < motions.size(); ++m) {
+    const Motion* motion = motions[m];
     std::string why;
     if (!pose.Matches(motion->skeleton, &why)) throw Error("latent flow: " + why);
     const int stride = std::max(1, static_cast<int>(std::lround(frame_interval_s * motion->fps)));
-    const Eigen::MatrixXd g = latent.Embed(pose.PoseMatrix(*motion));  // N x d'
+    Eigen::MatrixXd poses = pose.PoseMatrix(*motion);
+    if (!pose_offsets.empty()) poses.rowwise() += pose_offsets[m].transpose();
+    const Eigen::MatrixXd g = latent.Embed(poses);  // N x d'
     // Scaled to the requested interval when it is not a whole number of
     // mocap frames.
     const double scale = frame_interval_s * motion->fps / stride;

@@ -115,7 +115,8 @@ MotionPriors MotionPriors::FromJson(const nlohmann::json& json, const std::strin
 
 MotionPriors FitMotionPriors(const std::vector<const Motion*>& motions,
                              const PoseParameterization& pose, double frame_interval_s,
-                             const LatentModel* latent) {
+                             const LatentModel* latent,
+                             const std::vector<Eigen::VectorXd>& pose_offsets) {
   if (motions.empty()) throw Error("motion priors: no training motions");
   LLCTRACK_CHECK(frame_interval_s > 0);
   std::vector<std::vector<PoseState>> states;
@@ -142,7 +143,9 @@ MotionPriors FitMotionPriors(const std::vector<const Motion*>& motions,
   const double measured_interval = strides.front() / fps;
   priors.pose_step_sd = PoseStepSd(poses, strides) * (frame_interval_s / measured_interval);
   priors.component_names = pose.ComponentNames();
-  if (latent) priors.latent_flow = FitLatentFlow(motions, pose, *latent, frame_interval_s);
+  if (latent) {
+    priors.latent_flow = FitLatentFlow(motions, pose, *latent, frame_interval_s, pose_offsets);
+  }
   return priors;
 }
 

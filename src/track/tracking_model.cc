@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "llctrack/learn/latent_plot.h"
+#include "llctrack/learn/person_offsets.h"
 #include "llctrack/learn/training_data.h"
 #include "llctrack/util/error.h"
 
@@ -163,7 +164,11 @@ ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
 
   LearnedModel learned;
   learned.pose = ParameterizeClips(train);
-  const Eigen::MatrixXd poses = StackPoses(learned.pose, train);
+  const std::vector<Eigen::VectorXd> offsets = options.person_offsets
+                                                   ? PersonPostureOffsets(learned.pose, train)
+                                                   : std::vector<Eigen::VectorXd>();
+  if (!offsets.empty()) Log(options, "learning: each person's posture offset removed");
+  const Eigen::MatrixXd poses = StackPoses(learned.pose, train, offsets);
   CheckGplvmCanTrain(poses, options);
   Log(options, "learning: " + std::to_string(poses.rows()) + " frames x " +
                    std::to_string(poses.cols()) + " pose components from " +
@@ -200,8 +205,8 @@ ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
   ModelFile file = ToModelFile(learned);
   std::vector<const Motion*> motions;
   for (const MotionClip& clip : train) motions.push_back(&clip.motion);
-  SetMotionPriorsSection(FitMotionPriors(motions, learned.pose, 1.0 / options.fps, &learned.latent),
-                         &file);
+  SetMotionPriorsSection(
+      FitMotionPriors(motions, learned.pose, 1.0 / options.fps, &learned.latent, offsets), &file);
   if (options.gplvm) {
     const Gplvm gplvm = TrainGplvmOnClips(poses, train, options, report);
     file.Set({kGplvmSectionName, kGplvmJsonVersion, gplvm.ToJson()});

@@ -31,6 +31,9 @@ PoseParameterization ParameterizeClips(const std::vector<MotionClip>& clips);
 
 // All clips' pose vectors stacked in clip order: sum of frames x D, radians.
 // Each clip must match `pose` (llctrack::Error naming the clip otherwise).
-Eigen::MatrixXd StackPoses(const PoseParameterization& pose, const std::vector<MotionClip>& clips);
+// `offsets`, when not empty, holds one D-vector per clip, added to each of
+// that clip's rows (learn/person_offsets.h).
+Eigen::MatrixXd StackPoses(const PoseParameterization& pose, const std::vector<MotionClip>& clips,
+                           const std::vector<Eigen::VectorXd>& offsets = {});
 
 }  // namespace llctrack

@@ -55,8 +55,12 @@ class LatentFlow {
 // matches) and pairs it with the frame `round(frame_interval_s * fps)`
 // later, from every phase. Throws llctrack::Error when a motion does not
 // match `pose` or is shorter than one interval.
+// `pose_offsets`, when not empty, holds one D-vector per motion, added to its
+// pose vectors before they are embedded: the offsets the model was learned
+// with (learn/person_offsets.h).
 LatentFlow FitLatentFlow(const std::vector<const Motion*>& motions,
                          const PoseParameterization& pose, const LatentModel& latent,
-                         double frame_interval_s);
+                         double frame_interval_s,
+                         const std::vector<Eigen::VectorXd>& pose_offsets = {});
 
 }  // namespace llctrack

@@ -51,10 +51,12 @@ struct MotionPriors {
 // skeletons `pose` matches) for the given tracking frame interval: frames are
 // taken `round(frame_interval_s * fps)` apart from every phase. Throws
 // llctrack::Error when a motion does not match `pose` or the motions are too
-// short. With `latent`, the latent flow is fitted too.
+// short. With `latent`, the latent flow is fitted too, from the pose vectors
+// plus `pose_offsets` (one per motion, or empty; FitLatentFlow).
 MotionPriors FitMotionPriors(const std::vector<const Motion*>& motions,
                              const PoseParameterization& pose, double frame_interval_s,
-                             const LatentModel* latent = nullptr);
+                             const LatentModel* latent = nullptr,
+                             const std::vector<Eigen::VectorXd>& pose_offsets = {});
 
 // Atomic JSON file; Load throws llctrack::Error naming the path.
 void SaveMotionPriors(const std::string& path, const MotionPriors& priors);
