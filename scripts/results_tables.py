@@ -159,8 +159,8 @@ def training_persons_table(results, path):
                      f"{', with uncommitted changes' if prov.get('dirty') else ''}; "
                      f"{p['clips_per_person'] or 'all'} clips per person, {p['cameras']} cameras, "
                      f"seeds {','.join(str(s) for s in p['seeds'])}, {body})")
-    lines += ["", "| test person | training persons | models | MHT mean mm | pose alone mm "
-                  "| pelvis along the ray mm | runs |", "|---|---|---|---|---|---|---|"]
+    lines += ["", "| test person | training persons | models | seed | MHT mean mm | pose alone mm "
+                  "| pelvis along the ray mm | runs |", "|---|---|---|---|---|---|---|---|"]
     persons = sorted({f["person"] for e in experiments for f in e["folds"]})
     verdicts = []
     for person in persons:
@@ -172,31 +172,44 @@ def training_persons_table(results, path):
                 training = "+".join(f["training_persons"])
                 mean = f["summary"]["mean_mm"]
                 if len(f["training_persons"]) == 1:
-                    singles[training] = mean
+                    singles[(training, f["seed"])] = mean
                 parts = [decomposition_mm(f["runs"], key)
                          for key in ("pelvis_aligned_mm", "along_ray_mm")]
-                lines.append(f"| {person} | {training} | {e['label']} | {mean:.1f} | " +
+                lines.append(f"| {person} | {training} | {e['label']} | {f['seed']} | {mean:.1f} | " +
                              " | ".join("-" if v is None else f"{v:.1f}" for v in parts) +
                              f" | {f['summary']['runs']} ({f['summary']['failed']}) |")
         for e in experiments:
             for f in e["folds"]:
                 if f["person"] != person or len(f["training_persons"]) < 2 or not f["summary"]:
                     continue
-                alone = [singles.get(t) for t in f["training_persons"]]
+                alone = [singles.get((t, f["seed"])) for t in f["training_persons"]]
                 if any(a is None for a in alone):
                     continue
                 held = f["summary"]["mean_mm"] <= min(alone)
-                verdicts.append(f"test person {person}, {e['label']}: "
+                verdicts.append(f"test person {person}, seed {f['seed']}, {e['label']}: "
                                 f"{'+'.join(f['training_persons'])} "
                                 f"{f['summary']['mean_mm']:.1f} mm against "
                                 f"{' / '.join(f'{a:.1f}' for a in alone)} alone: "
                                 f"{'at least as good' if held else 'worse'}")
     for e in experiments:
         if len(e["folds"]) > 2 and e.get("pooled"):
-            verdicts.append(f"{e['label']}, pooled over its {len(e['folds'])} folds: "
+            seeds = ",".join(str(s) for s in e["protocol"]["seeds"])
+            verdicts.append(f"{e['label']}, seed {seeds}, pooled over its {len(e['folds'])} folds: "
                             f"{e['pooled']['mean_mm']:.1f} mm "
                             f"({e['pooled']['percent_frames_over_200mm']:.1f} % of frames over "
                             f"200 mm)")
+    # Every seed of one kind of model (the label before any parenthesis), frame-weighted.
+    kinds = {}
+    for e in experiments:
+        if len(e["folds"]) > 2 and e.get("pooled"):
+            kinds.setdefault(e["label"].split(" (")[0], []).append(e)
+    for kind, group in kinds.items():
+        if len(group) < 2:
+            continue
+        frames = sum(e["pooled"]["frames"] for e in group)
+        mean = sum(e["pooled"]["frames"] * e["pooled"]["mean_mm"] for e in group) / frames
+        seeds = ",".join(str(s) for e in group for s in e["protocol"]["seeds"])
+        verdicts.append(f"{kind}, seeds {seeds} together: {mean:.1f} mm")
     lines += [""] + [f"- {v}" for v in verdicts]
     return "\n".join(lines) + "\n"
 
