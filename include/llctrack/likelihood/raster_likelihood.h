@@ -14,7 +14,7 @@
 //     distance field (distance_transform.h ColumnDistanceField: only the
 //     vertical pass; the observed edge pixels finish it), the two chamfer
 //     terms and, when weighted, the silhouette overlap.
-//     With raster_scoring = kShader, step 3 runs in the GL context instead,
+//     With raster_scoring = kShader, the third step is done in the GL context,
 //     as a compute pass over the label layers right after each draw; the
 //     drawing thread reads back 8 sums per tile, no labels, and the same
 //     costs come out (src/likelihood/shader_chamfer.h).
