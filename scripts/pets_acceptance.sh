@@ -8,14 +8,17 @@
 # Usage: scripts/pets_acceptance.sh BUILD_DIR PETS_DIR WORK_DIR RESULTS.json [PERSON ...]
 #   PETS_DIR holds vtest.avi and PETS2009-S2L1.xml (README there); WORK_DIR
 #   receives the camera, model, background and one track folder per person
-#   (reused when present: delete it to re-run); default persons 15 19 9.
+#   (reused when present: delete it to re-run); default persons 10 16 17 18
+#   19, every walker of the box file with 100 to 160 annotated frames. Next
+#   to RESULTS.json, RESULTS_frames.csv holds the per-frame rows
+#   (scripts/pets_score.py --frames-out; plotted by scripts/plot_pets_iou.py).
 # Environment: FPS (default 7, the camera's real rate), FRAMES (0: every
 # annotated frame of the person; N: at most N), JOBS (parallel tracks, 1).
 set -euo pipefail
 build=$1 pets=$2 work=$3 results=$4
 shift 4
 persons=("$@")
-[ ${#persons[@]} -gt 0 ] || persons=(15 19 9)
+[ ${#persons[@]} -gt 0 ] || persons=(10 16 17 18 19)
 fps=${FPS:-7} frames=${FRAMES:-0} jobs=${JOBS:-1}
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=$build/llctrack
@@ -66,5 +69,5 @@ done
 xargs -P "$jobs" -I{} bash -c {} < "$jobs_file"
 
 python3 "$root/scripts/pets_score.py" --boxes "$pets/PETS2009-S2L1.xml" "${runs[@]}" \
-  --out "$results" --command "$(printf '%s; ' "${commands[@]}")" \
+  --out "$results" --frames-out "${results%.json}_frames.csv" --command "$(printf '%s; ' "${commands[@]}")" \
   --machine "$(uname -m), $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), shared with other work"

@@ -3,7 +3,8 @@
 
 Usage:
   scripts/pets_score.py --boxes PETS2009-S2L1.xml --run ID:DIR [--run ID:DIR ...]
-                        [--out RESULTS.json] [--command TEXT] [--machine TEXT]
+                        [--out RESULTS.json] [--frames-out FRAMES.csv]
+                        [--command TEXT] [--machine TEXT]
 
 Each --run names the tracked person's object id in the box file and the track
 output folder (track.json written with --person-box or --boxes, so its frames
@@ -15,6 +16,9 @@ in which the person has a box:
                   the calibrated ground (track.json's ground.y_mm; world +Y up).
 The acceptance (issue 22): pelvis_in_box >= 0.9 and |ankle_median_mm| <= 100.
 Frames the box file has no box for (the person out of view) are counted apart.
+With --frames-out, one CSV row per tracked frame (person, frame, person_present,
+pelvis_in_box: 1/0/empty without a box, silhouette_iou: empty when none), for
+scripts/plot_pets_iou.py.
 Prints a table and, with --out, writes the results as JSON (with the commit of
 the working tree, the command and the machine), atomically.
 """
@@ -67,16 +71,24 @@ def score_run(person, folder, boxes_path):
     ankles = read_ankles(os.path.join(folder, "markers.csv"))
     inside = scored = unboxed = 0
     heights = []
+    rows = []
     for frame in track["frames"]:
         n = frame["frame"]
+        iou = frame.get("silhouette_iou")
+        row = [person, n, int(bool(frame.get("person_present"))), "",
+               "" if iou is None else f"{iou:.4f}"]
+        rows.append(row)
         if n not in boxes:
             unboxed += 1
             continue
         scored += 1
         px = frame.get("pelvis_px")
+        hit = False
         if px is not None:
             x0, y0, x1, y1 = boxes[n]
-            inside += x0 <= px[0] <= x1 and y0 <= px[1] <= y1
+            hit = x0 <= px[0] <= x1 and y0 <= px[1] <= y1
+        inside += hit
+        row[3] = int(hit)
         heights.append(ankles[n] - ground_y)
     frames = track["frames"]
     result = {
@@ -94,10 +106,26 @@ def score_run(person, folder, boxes_path):
             f["silhouette_iou"] for f in frames if f.get("silhouette_iou") is not None)
         if any(f.get("silhouette_iou") is not None for f in frames) else None,
     }
+    result["frame_rows"] = rows
     result["passes"] = (result["pelvis_in_box"] is not None and
                         result["pelvis_in_box"] >= PELVIS_IN_BOX_NEEDED and
                         abs(result["ankle_median_mm"]) <= ANKLE_MEDIAN_MM_NEEDED)
     return result
+
+
+def write_frames(f, rows):
+    writer = csv.writer(f, lineterminator="\n")
+    writer.writerow(["person", "frame", "person_present", "pelvis_in_box", "silhouette_iou"])
+    writer.writerows(rows)
+
+
+def write_atomic(path, write):
+    """Writes `path` through write(file) into a temporary file renamed over it."""
+    folder = os.path.dirname(os.path.abspath(path))
+    with tempfile.NamedTemporaryFile("w", dir=folder, delete=False, suffix=".tmp",
+                                     newline="") as f:
+        write(f)
+    os.replace(f.name, path)
 
 
 def commit():
@@ -118,6 +146,7 @@ def main():
     parser.add_argument("--run", action="append", required=True, metavar="ID:DIR",
                         help="person id and its track output folder")
     parser.add_argument("--out", help="write the results here (JSON)")
+    parser.add_argument("--frames-out", help="write the per-frame rows here (CSV)")
     parser.add_argument("--command", default="", help="the command that made the runs")
     parser.add_argument("--machine", default="", help="the machine they ran on")
     args = parser.parse_args()
@@ -127,6 +156,9 @@ def main():
         if not sep or not person.isdigit():
             raise SystemExit(f"--run {spec}: expected ID:DIR")
         runs.append(score_run(int(person), folder, args.boxes))
+    frame_rows = [row for r in runs for row in r.pop("frame_rows")]
+    if args.frames_out:
+        write_atomic(args.frames_out, lambda f: write_frames(f, frame_rows))
     print(f"{'person':>6} {'frames':>13} {'scored':>6} {'pelvis in box':>13} "
           f"{'ankle median':>12} {'IoU':>5}  pass")
     for r in runs:
@@ -147,11 +179,7 @@ def main():
             "runs": runs,
             "all_pass": all(r["passes"] for r in runs),
         }
-        folder = os.path.dirname(os.path.abspath(args.out))
-        with tempfile.NamedTemporaryFile("w", dir=folder, delete=False, suffix=".tmp") as f:
-            json.dump(document, f, indent=2)
-            f.write("\n")
-        os.replace(f.name, args.out)
+        write_atomic(args.out, lambda f: (json.dump(document, f, indent=2), f.write("\n")))
     return 0
 
 

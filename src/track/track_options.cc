@@ -114,7 +114,7 @@ bool TrackPersonOptions::Check(std::string* error) const {
           "positive width and height");
     }
   }
-  return region.Check(error);
+  return region.Check(error) && follower.Check(error);
 }
 
 bool TrackOptions::Check(std::string* error) const {

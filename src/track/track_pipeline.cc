@@ -275,7 +275,8 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
   PassTracker tracker(options, model, body, init, guided, total, &pass);
   // The next video frame observed into *frame; false at the end.
   int frames_read = 0;
-  Camera frame_camera;  // the frames' calibration, from the first frame's size
+  Camera frame_camera;                     // the frames' calibration, from the first frame's size
+  std::optional<PersonFollower> follower;  // with a person box: the person's image box
   auto observe_next = [&](ObservedFrame* frame) {
     if (options.max_frames > 0 && frames_read >= options.max_frames) return false;
     ThrowIfStopRequested();
@@ -289,15 +290,23 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
     frame->present = true;
     if (options.person.start_box_px) {
       const PersonRegionOptions& person = options.person.region;
-      // The start box until the track starts (--init auto may wait for the
-      // whole person), then the last estimate's.
-      frame->region =
-          !tracker.started()
-              ? GrowRegion(*options.person.start_box_px, person.start_margin, frame_bgr.size())
-              : GrowRegion(BodyImageBox(tracker.last_body(), frame_camera), person.margin,
-                           frame_bgr.size());
-      PersonView view = RestrictToRegion(extractor->Extract(frame_bgr, *frame->region),
-                                         *frame->region, person.min_present_fraction);
+      // The start frame's region is the given box's; every later frame's is
+      // the followed box's, found on the foreground of its search window.
+      cv::Mat foreground;
+      if (!follower) {
+        frame->region =
+            GrowRegion(*options.person.start_box_px, person.start_margin, frame_bgr.size());
+        foreground = extractor->Extract(frame_bgr, *frame->region);
+        follower.emplace(options.person.follower, *options.person.start_box_px, frame_camera,
+                         options.frame.ground_contact ? options.frame.ground_y_mm : std::nullopt,
+                         frame_bgr, foreground);
+      } else {
+        const cv::Rect window = follower->SearchWindow(frame_bgr.size());
+        follower->Update(frame_bgr, extractor->Extract(frame_bgr, window));
+        frame->region = GrowRegion(follower->box(), person.margin, frame_bgr.size());
+        foreground = extractor->Extract(frame_bgr, *frame->region);
+      }
+      PersonView view = RestrictToRegion(foreground, *frame->region, person.min_present_fraction);
       silhouette = std::move(view.silhouette);
       frame->present = view.present;
     } else {

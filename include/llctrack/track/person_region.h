@@ -2,8 +2,8 @@
 // --person-box` / `--boxes --person`): the silhouette that the likelihood,
 // the frame-0 search and the MHT's lost-track search see is cut to the
 // tracked person's region of the frame. The start frame's region is the
-// given box; every later frame's is predicted from the track: the image box
-// of the last estimate's body, grown by a margin. Pixels outside the region
+// given box; every later frame's is the box of the person followed on the
+// foreground (track/person_follower.h), grown by a margin. Pixels outside the region
 // are background, so another person neither sizes the body nor drags it away.
 //
 // Also what the tracker saw, per frame: the region's verdict (person
@@ -24,10 +24,9 @@ struct PersonRegionOptions {
   // The start frame's region: the given box grown by start_margin x its
   // height on every side, >= 0 (the box of an annotation is drawn tight).
   double start_margin = 0.1;
-  // A later frame's region: the image box of the last estimate's body grown
-  // by margin x that box's height on every side, >= 0. It covers a walker's
-  // step between frames and the parts (head top, hands) outside the box of
-  // the body's cylinder axes.
+  // A later frame's region: the followed person's box grown by margin x
+  // its height on every side, >= 0. It covers the limbs and the head top
+  // outside a box the follower places a few pixels off.
   double margin = 0.25;
   // The person is present when the region's silhouette covers at least this
   // fraction of the region, in [0, 1); otherwise the frame's silhouette is

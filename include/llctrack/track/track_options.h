@@ -15,6 +15,7 @@
 #include "llctrack/track/mht.h"
 #include "llctrack/track/mht_redetection.h"
 #include "llctrack/track/particle_filter.h"
+#include "llctrack/track/person_follower.h"
 #include "llctrack/track/person_region.h"
 #include "llctrack/track/subject_calibration.h"
 #include "llctrack/track/track_method.h"
@@ -111,6 +112,9 @@ struct TrackPersonOptions {
   // region. None: the whole frame's silhouette is the person's.
   std::optional<cv::Rect2d> start_box_px;
   PersonRegionOptions region;
+  // Follows the person's box on the foreground (track/person_follower.h);
+  // every later frame's region is its box grown by region.margin.
+  PersonFollowerOptions follower;
 
   bool Check(std::string* error) const;
 };
