@@ -217,10 +217,13 @@ void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
   }
   if (result.calibration) {
     WriteSubjectJson((folder / "subject.json").string(), result.calibration->subject);
-  }
-  if (result.body_estimate) {
+  } else if (result.body_estimate) {
     WriteSubjectJson((folder / "subject.json").string(), result.body_estimate->subject);
     WriteAsf((folder / "skeleton.asf").string(), result.body_estimate->skeleton);
+  } else {
+    // The body tracked as given (--subject, or the nominal body of
+    // --person-height under --init auto), for `llctrack overlay`.
+    WriteSubjectJson((folder / "subject.json").string(), body.subject());
   }
   staged.Commit();
 }

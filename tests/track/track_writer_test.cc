@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "likelihood/likelihood_test_scene.h"
+#include "llctrack/body/subject.h"
 #include "llctrack/mocap/bvh.h"
 #include "llctrack/util/json_io.h"
 #include "test_paths.h"
@@ -203,7 +204,15 @@ TEST(TrackWriterTest, WritesMarkersBvhAndTrackJsonTogether) {
   EXPECT_EQ(motion.frames.rows(), 3);
   EXPECT_NEAR(motion.fps, 25.0, 1e-9);
   EXPECT_EQ(ReadJsonFile(out + "/track.json"), TrackJson(result));
-  EXPECT_FALSE(fs::exists(out + "/subject.json"));  // no calibration
+  // No calibration or estimate: the body's own subject, for the overlay.
+  const Subject written = ReadSubjectJson(out + "/subject.json");
+  const Subject& given = Body().subject();
+  for (size_t i = 0; i < written.radii.size(); ++i) {
+    EXPECT_NEAR(written.radii[i].start_mm, given.radii[i].start_mm, 1e-6) << i;
+    EXPECT_NEAR(written.radii[i].end_mm, given.radii[i].end_mm, 1e-6) << i;
+  }
+  EXPECT_EQ(written.bone_lengths_mm.size(), given.bone_lengths_mm.size());
+  EXPECT_FALSE(fs::exists(out + "/skeleton.asf"));
 }
 
 }  // namespace

@@ -19,7 +19,8 @@ nlohmann::json TrackJson(const TrackResult& result);
 MarkerTable TrackMarkers(const TrackResult& result);
 
 // DIR/markers.csv, DIR/poses.bvh (the tracked motion on `body`'s skeleton),
-// DIR/track.json and, when the subject was measured, DIR/subject.json, in a
+// DIR/track.json and DIR/subject.json (the measured or estimated subject,
+// else `body`'s; with an estimate also DIR/skeleton.asf), in a
 // StagedDirectory committed at the end (util/atomic_file.h).
 void WriteTrackOutputs(const TrackResult& result, const BodyModel& body,
                        const std::string& out_dir);
