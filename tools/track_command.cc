@@ -448,15 +448,16 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       ->check(InRange(0, 10000000));
   cmd->add_option("--person-box", args->person_box,
                   "x,y,w,h: the tracked person's box in the start frame, pixels; the silhouette "
-                  "is then cut to that person's region, predicted from the track frame to frame");
+                  "is then cut to that person's region, followed on the foreground frame to frame "
+                  "(by its motion and colours)");
   cmd->add_option("--boxes", args->boxes,
                   "a PETS 2009 box file (XML): with --person, the person's box in the start "
                   "frame is the start region (later frames' boxes are not read)");
   cmd->add_option("--person", args->person, "with --boxes: the tracked person's object id")
       ->check(InRange(0, 100000000));
   cmd->add_option("--person-margin", options->person.region.margin,
-                  "with a person box: each frame's region is the last estimate's image box grown "
-                  "by this x its height on every side")
+                  "with a person box: each frame's region is the followed person's box grown by "
+                  "this x its height on every side")
       ->capture_default_str()
       ->check(InRange(0.0, 10.0));
   cmd->add_option("--write-masks", args->write_masks,
