@@ -370,8 +370,15 @@ TEST_F(TrackCli, CalibrateSubjectMeasuresTheBodyOnFrameZero) {
   const Subject measured = ReadSubjectJson((out / "subject.json").string());
   EXPECT_DOUBLE_EQ(measured.head_length_scale, calibration["scales"]["head_length"].get<double>());
 
+  // Without calibration the given subject is written back as given.
   const fs::path given = Track(model, "mht", "given");
-  EXPECT_FALSE(fs::exists(given / "subject.json"));
+  const Subject input = ReadSubjectJson((clip_ / "subject.json").string());
+  const Subject written = ReadSubjectJson((given / "subject.json").string());
+  for (size_t i = 0; i < input.radii.size(); ++i) {
+    EXPECT_NEAR(written.radii[i].start_mm, input.radii[i].start_mm, 1e-6) << i;
+    EXPECT_NEAR(written.radii[i].end_mm, input.radii[i].end_mm, 1e-6) << i;
+  }
+  EXPECT_NEAR(written.head_length_scale, input.head_length_scale, 1e-6);
   EXPECT_FALSE(
       nlohmann::json::parse(ReadText(given / "track.json")).contains("subject_calibration"));
 }
@@ -435,7 +442,7 @@ TEST_F(TrackCli, AutoInitLandsNearTheTruthOnFrameZero) {
   EXPECT_LT(error.mean_mm, 800.0);
   const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
   EXPECT_EQ(track["init"], "auto");
-  EXPECT_FALSE(fs::exists(out / "subject.json"));
+  EXPECT_TRUE(fs::exists(out / "subject.json"));  // the given subject, for the overlay
 }
 
 }  // namespace
