@@ -9,6 +9,9 @@
 #include <cstdlib>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "llctrack/util/error.h"
 
 namespace llctrack::tools {
 
@@ -53,6 +56,24 @@ inline CLI::Validator SeedValue() {
         return std::string();
       },
       "UINT64");
+}
+
+// Parses `argv` (the program's name first) with `app` as the command line
+// would be; a parse error, or an llctrack::Error from a callback, becomes
+// llctrack::Error "WHAT: <the message on one line>".
+inline void ParseWordsOrThrow(CLI::App& app, std::vector<std::string> argv,
+                              const std::string& what) {
+  std::vector<char*> pointers;
+  for (std::string& word : argv) pointers.push_back(word.data());
+  try {
+    app.parse(static_cast<int>(pointers.size()), pointers.data());
+  } catch (const CLI::ParseError& error) {
+    std::string message = error.what();
+    for (char& c : message) c = c == '\n' ? ' ' : c;
+    throw Error(what + ": " + message);
+  } catch (const Error& error) {
+    throw Error(what + ": " + error.what());
+  }
 }
 
 }  // namespace llctrack::tools

@@ -218,15 +218,7 @@ void CheckLearnArguments(const std::vector<std::string>& words, const std::strin
   AddLearnOptions(cmd, &args);
   std::vector<std::string> argv = {"llctrack", "learn", "--mocap", "x.amc", "--out", "x.json"};
   argv.insert(argv.end(), words.begin(), words.end());
-  std::vector<char*> pointers;
-  for (std::string& word : argv) pointers.push_back(word.data());
-  try {
-    app.parse(static_cast<int>(pointers.size()), pointers.data());
-  } catch (const CLI::ParseError& error) {
-    std::string what = error.what();
-    for (char& c : what) c = c == '\n' ? ' ' : c;
-    throw Error(flag + ": " + what);
-  }
+  ParseWordsOrThrow(app, std::move(argv), flag);
   std::string why;
   if (!args.options.learn.Check(&why)) throw Error(flag + ": " + why);
 }

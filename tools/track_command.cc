@@ -544,17 +544,7 @@ void CheckTrackArguments(const std::vector<std::string>& words, const std::strin
   AddTrackOptions(cmd, &args);
   std::vector<std::string> argv = {"llctrack", "track"};
   argv.insert(argv.end(), words.begin(), words.end());
-  std::vector<char*> pointers;
-  for (std::string& word : argv) pointers.push_back(word.data());
-  try {
-    app.parse(static_cast<int>(pointers.size()), pointers.data());
-  } catch (const CLI::ParseError& error) {
-    std::string message = error.what();
-    for (char& c : message) c = c == '\n' ? ' ' : c;
-    throw Error(what + ": " + message);
-  } catch (const Error& error) {
-    throw Error(what + ": " + error.what());
-  }
+  ParseWordsOrThrow(app, std::move(argv), what);
 }
 
 void AddTrackCommand(CLI::App& app) {
