@@ -2,8 +2,8 @@
 // TrackVideo's first pass so that the heading-guided passes after it observe
 // the same frames without decoding the video or subtracting its background
 // again: the observation of a kept silhouette (ObservationFromSilhouette) is
-// the one the first pass scored, bit for bit. One bit per pixel (a 320 x 240
-// frame in 9,600 bytes).
+// the one the first pass scored, bit for bit. One bit per pixel: a frame
+// takes width x height / 8 bytes, rounded up.
 #pragma once
 
 #include <cstdint>
