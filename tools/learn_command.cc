@@ -31,7 +31,6 @@ struct LearnArgs {
   std::string out, report, latent_plot, latent_csv;
   LearnTrackingModelOptions options;
   bool no_gplvm = false;
-  bool no_person_offsets = false;
   double min_noise_deg = 0;
 };
 
@@ -124,7 +123,6 @@ void RunLearn(LearnArgs& args) {
   guard.AddFile("--latent-csv", csv);
 
   args.options.gplvm = !args.no_gplvm;
-  args.options.person_offsets = !args.no_person_offsets;
   const double min_noise_rad = args.min_noise_deg * M_PI / 180.0;
   args.options.learn.mfa.min_noise_variance = min_noise_rad * min_noise_rad;
   args.options.gplvm_options.seed = args.options.learn.mfa.seed;
@@ -188,9 +186,9 @@ void AddLearnOptions(CLI::App* cmd, LearnArgs* args) {
   cmd->add_option("--em-iterations", learn.mfa.max_iterations, "EM iterations at most (500)")
       ->check(InRange(1, 1000000));
   cmd->add_flag("--no-gplvm", args->no_gplvm, "skip the GPLVM (needed only by gplvm-pf)");
-  cmd->add_flag("--no-person-offsets", args->no_person_offsets,
-                "keep each training person's posture offset (default: removed when the clips "
-                "are of several persons)");
+  cmd->add_flag("--person-offsets,!--no-person-offsets", args->options.person_offsets,
+                "remove each training person's posture offset when the clips are of several "
+                "persons (default: kept, the poses as given)");
   cmd->add_option("--gplvm-iterations", args->options.gplvm_options.iterations,
                   "L-BFGS iterations of the GPLVM at most (default 1000)")
       ->check(InRange(1, 1000000));

@@ -61,11 +61,11 @@ struct LearnTrackingModelOptions {
   // Frame rate the clips are resampled to: the tracked videos' rate (synth's
   // default), so the priors and latent steps are per video frame.
   double fps = 30.0;
-  // With clips of several persons, remove each person's posture offset
+  // With clips of several persons, true removes each person's posture offset
   // before learning (learn/person_offsets.h; every learned part, the GPLVM
   // and the latent flow included, sees the offset poses). No effect on the
   // clips of one person. Why: docs/decisions/learn_person_offsets.md.
-  bool person_offsets = true;
+  bool person_offsets = false;
   // Train the GPLVM of the GPLVM particle filter too (section "gplvm").
   bool gplvm = true;
   GplvmOptions gplvm_options;
