@@ -512,6 +512,11 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "and the tracked heading disagree (a missed turn), the video is tracked again "
       "with that direction as a prior on the heading, --guided-passes times, each pass "
       "guided by the one before");
+  cmd->add_flag_callback(
+      "--no-walker-pace", [options] { options->methods.mht.pace.enabled = false; },
+      "mht: predict at the training persons' mean walking pace; by default the prediction "
+      "follows the walker's own pace, estimated from the track so far (causal; "
+      "docs/decisions/track_walker_pace.md)");
   cmd->add_flag(
       "--online", options->online,
       "causal tracking, every method: frame t's output uses frames 0..t only (no smoothing "

@@ -57,6 +57,7 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
   std::unique_ptr<PoseDecoder> decoder;
   std::unique_ptr<Tracker> tracker;
   std::unique_ptr<MhtRedetection> redetection;
+  MhtTracker* mht_tracker = nullptr;
   switch (options.method) {
     case TrackMethod::kMht: {
       // The body model lets init.json's pose be mapped to g by its markers.
@@ -68,6 +69,7 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
       redetection =
           std::make_unique<MhtRedetection>(methods.redetection, mht.get(), body, model.latent,
                                            options.init.auto_init, methods.mht, priors.dynamics);
+      mht_tracker = mht.get();
       tracker = std::move(mht);
       break;
     }
@@ -100,6 +102,7 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
   }
   MethodEngine result;
   result.mht_redetection = redetection.get();
+  result.mht = mht_tracker;
   result.engine = std::make_unique<FrameTracker>(options.frame, body, std::move(decoder),
                                                  std::move(tracker), std::move(redetection));
   return result;

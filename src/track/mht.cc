@@ -83,7 +83,7 @@ bool MhtOptions::Check(std::string* error) const {
   if (!(cluster_variance_floor > 0) || !std::isfinite(cluster_variance_floor)) {
     return fail("mht: cluster_variance_floor must be > 0");
   }
-  return true;
+  return pace.Check(error);
 }
 
 MhtTracker::MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clusters,
@@ -94,6 +94,8 @@ MhtTracker::MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clu
       flow_(std::move(flow)) {
   std::string error;
   if (!options_.Check(&error)) throw Error(error);
+  pace_ = WalkerPace(options_.pace, dynamics_);
+  paced_dynamics_ = dynamics_;
   if (clusters_.empty()) throw Error("mht: the latent model has no clusters");
   latent_dims_ = static_cast<int>(clusters_[0].mean.size());
   if (latent_dims_ < 1) throw Error("mht: latent clusters have no dimensions");
@@ -169,6 +171,17 @@ MhtMode MhtTracker::SpawnAt(int cluster, const MhtMode& template_mode) {
   return mode;
 }
 
+void MhtTracker::ResetPace(const Eigen::Vector3d& pelvis_mm) {
+  pace_.Reset(pelvis_mm);
+  paced_dynamics_ = pace_.enabled() ? pace_.Paced(dynamics_) : dynamics_;
+}
+
+void MhtTracker::ObservePace(const FrameEstimate& estimate) {
+  if (!pace_.enabled()) return;
+  pace_.Observe(estimate.state.segment<3>(kStatePelvisRow), estimate.state[kStateHeadingRow]);
+  paced_dynamics_ = pace_.Paced(dynamics_);
+}
+
 void MhtTracker::Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) {
   if (!options_.centre_initial_modes) {
     InitializeModes({state});
@@ -177,9 +190,10 @@ void MhtTracker::Initialize(const Eigen::VectorXd& state, std::mt19937_64& rng) 
   LLCTRACK_CHECK(state.size() == StateDims(latent_dims_) && state.allFinite());
   modes_.clear();
   next_id_ = 0;
+  ResetPace(state.segment<3>(kStatePelvisRow));
   MhtMode at_state;  // only its pelvis, heading and motion are used
   at_state.state = state;
-  at_state.motion = dynamics_.MeanMotion();
+  at_state.motion = paced_dynamics_.MeanMotion();
   modes_.push_back(SpawnAt(MostProbableClusters().front(), at_state));
   modes_.front().weight = 1.0;
   Respawn();
@@ -190,9 +204,10 @@ void MhtTracker::InitializeModes(const std::vector<Eigen::VectorXd>& states) {
   LLCTRACK_CHECK(!states.empty());
   modes_.clear();
   next_id_ = 0;
+  ResetPace(states.front().segment<3>(kStatePelvisRow));
   const int count = std::min<int>(options_.modes, static_cast<int>(states.size()));
   for (int k = 0; k < count; ++k) {
-    MhtMode mode = NewModeAt(states[k], dynamics_.MeanMotion());
+    MhtMode mode = NewModeAt(states[k], paced_dynamics_.MeanMotion());
     mode.weight = 1.0 / count;
     modes_.push_back(mode);
   }
@@ -210,7 +225,7 @@ void MhtTracker::PredictModes(std::mt19937_64& rng) {
     // ... and the global dynamics' mean step for pelvis and heading.
     Eigen::MatrixXd state = mode.state;
     Eigen::MatrixXd motion = mode.motion;
-    dynamics_.Propagate(0.0, rng, &state, &motion);  // noise 0: draws nothing
+    paced_dynamics_.Propagate(0.0, rng, &state, &motion);  // noise 0: draws nothing
     mode.state = state.col(0);
     mode.motion = motion.col(0);
     predicted_clusters_.push_back(MostLikelyCluster(mode.state.tail(latent_dims_)));
@@ -219,8 +234,9 @@ void MhtTracker::PredictModes(std::mt19937_64& rng) {
 
 Eigen::VectorXd MhtTracker::PredictedLatentStep(const MhtMode& mode) const {
   if (flow_.empty() || options_.flow_blend == 0) return mode.latent_velocity;
-  return (1.0 - options_.flow_blend) * mode.latent_velocity +
-         options_.flow_blend * flow_.StepAt(mode.state.tail(latent_dims_));
+  Eigen::VectorXd flow_step = flow_.StepAt(mode.state.tail(latent_dims_));
+  if (pace_.enabled()) flow_step *= pace_.latent_factor();
+  return (1.0 - options_.flow_blend) * mode.latent_velocity + options_.flow_blend * flow_step;
 }
 
 // `count` hypotheses around `center`: g from the mode's cluster covariance
@@ -242,7 +258,7 @@ Eigen::MatrixXd MhtTracker::SampleAround(int mode_index, const Eigen::VectorXd& 
     global.colwise() = previous_states_[mode_index];
     Eigen::MatrixXd motion(GlobalDynamics::kMotionDims, count);
     motion.colwise() = modes_[mode_index].motion;
-    dynamics_.Propagate(options_.dynamics_noise_scale, rng, &global, &motion);
+    paced_dynamics_.Propagate(options_.dynamics_noise_scale, rng, &global, &motion);
     states.topRows(kStateGlobalDims) = global.topRows(kStateGlobalDims);
   }
   Eigen::VectorXd sd = Eigen::VectorXd::Zero(center.size());
@@ -485,6 +501,7 @@ FrameEstimate MhtTracker::Update(const BatchCost& cost, std::mt19937_64& rng) {
   int evaluations = 0;
   for (const ModeSamples& s : samples) evaluations += static_cast<int>(s.costs.size());
   FrameEstimate estimate = Report(evaluations, true);
+  ObservePace(estimate);
   MergeAndPrune();
   Respawn();
   return estimate;
@@ -497,7 +514,9 @@ FrameEstimate MhtTracker::Predict(std::mt19937_64& rng) {
     mode.cluster = MostLikelyCluster(mode.state.tail(latent_dims_));
     mode.evaluated = false;
   }
-  return Report(0, false);
+  FrameEstimate estimate = Report(0, false);
+  ObservePace(estimate);
+  return estimate;
 }
 
 FrameEstimate MhtTracker::Report(int evaluations, bool measured) const {

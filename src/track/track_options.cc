@@ -101,6 +101,7 @@ void UsePaperMht(TrackOptions* options) {
   mht.velocity_damping = 1.0;
   mht.motion_gain = 0.0;  // Sec. 4: the learned linear dynamics of the translation
   mht.mean_pelvis = false;
+  mht.pace.enabled = false;                // the learned dynamics' own pace
   options->methods.redetection.modes = 0;  // no re-detection, turn or lost-track modes
 }
 

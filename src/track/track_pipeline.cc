@@ -84,6 +84,18 @@ struct GuidedPass {
   const TrackPass& previous;
 };
 
+// A guided pass's MHT starts from the pace the previous pass's smoothed
+// trajectory kept (WalkerPaceOptions::guided_prior_s).
+void StartAtThePreviousPace(const TrackOptions& options, const TrackResult& previous,
+                            MhtTracker* mht) {
+  const double weight_s = options.methods.mht.pace.guided_prior_s;
+  if (weight_s <= 0 || !mht->pace().enabled() || !previous.smoothing ||
+      !previous.smoothing->mean_pace_mm_s) {
+    return;
+  }
+  mht->SetPacePrior(*previous.smoothing->mean_pace_mm_s / mht->pace().mean_speed_mm_s(), weight_s);
+}
+
 // The engine for `pass`, initialised on frame 0's `observation`: the subject
 // measured first when asked (or taken from the previous pass), then the
 // given pose or the frame-0 search.
@@ -117,6 +129,7 @@ std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const Track
     method.mht_redetection->SetHeadingGuide(guided->guide.heading_rad,
                                             options.passes.heading_guide.sd_rad);
   }
+  if (guided && method.mht) StartAtThePreviousPace(options, guided->previous.result, method.mht);
   if (init) {
     method.engine->Initialize(*init);
     // A body measured on frame 0 (its radii fitted a little wider than the

@@ -16,6 +16,8 @@ struct MethodEngine {
   std::unique_ptr<FrameTracker> engine;
   // The MHT's re-detection, owned by `engine`; null for the other methods.
   MhtRedetection* mht_redetection = nullptr;
+  // The MHT itself, owned by `engine`; null for the other methods.
+  MhtTracker* mht = nullptr;
 };
 
 // options.method's engine for frames `frame_interval_s` > 0 seconds apart,

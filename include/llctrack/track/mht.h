@@ -38,6 +38,7 @@
 #include "llctrack/track/global_dynamics.h"
 #include "llctrack/track/latent_flow.h"
 #include "llctrack/track/tracker.h"
+#include "llctrack/track/walker_pace.h"
 
 namespace llctrack {
 
@@ -107,6 +108,11 @@ struct MhtOptions {
   // with the given state's pelvis and heading; false: the first mode at the
   // given state, the others at the centres. Default: the given pose is known.
   bool centre_initial_modes = false;
+  // The prediction at the walker's own pace, estimated from the estimates so
+  // far (track/walker_pace.h): the global dynamics' mean forward speed and
+  // the latent flow's step scaled by it. Causal.
+  // Default: docs/decisions/track_walker_pace.md.
+  WalkerPaceOptions pace;
 
   bool Check(std::string* error) const;
 };
@@ -150,6 +156,11 @@ class MhtTracker : public Tracker {
   // spawn weight, the flow's latent step and the heaviest mode's motion.
   void SetRedetections(std::vector<Eigen::VectorXd> states) { redetections_ = std::move(states); }
   FrameEstimate Predict(std::mt19937_64& rng) override;
+  // The walker's pace factor (MhtOptions::pace; 1 when off) and its prior
+  // (WalkerPace::SetPrior), which the next Initialize starts from.
+  double pace_factor() const { return pace_.factor(); }
+  const WalkerPace& pace() const { return pace_; }
+  void SetPacePrior(double factor, double weight_s) { pace_.SetPrior(factor, weight_s); }
 
   // A prior on the heading from outside the tracker (beyond the paper): every
   // later Update adds 0.5 (wrap(heading - heading_rad) / sd_rad)^2 to each
@@ -194,6 +205,9 @@ class MhtTracker : public Tracker {
   MhtMode NewModeAt(const Eigen::VectorXd& state, const Eigen::VectorXd& motion);
   MhtMode SpawnAt(int cluster, const MhtMode& template_mode);
   FrameEstimate Report(int evaluations, bool measured) const;
+  // Starts the pace estimate at `pelvis_mm`, or adds the estimate to it.
+  void ResetPace(const Eigen::Vector3d& pelvis_mm);
+  void ObservePace(const FrameEstimate& estimate);
   MhtSummary Summary() const;  // the modes; best_mode left 0
   double LatentDistance(const MhtMode& a, const MhtMode& b) const;
 
@@ -201,6 +215,8 @@ class MhtTracker : public Tracker {
   std::vector<LatentCluster> clusters_;
   std::vector<ClusterCache> cache_;
   GlobalDynamics dynamics_;
+  WalkerPace pace_;
+  GlobalDynamics paced_dynamics_;  // dynamics_ at the walker's pace: the prediction's
   LatentFlow flow_;
   int latent_dims_ = 0;
   std::vector<MhtMode> modes_;

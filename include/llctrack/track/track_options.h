@@ -172,8 +172,9 @@ struct TrackOptions {
 // online, MhtOptions::centre_initial_modes, flow_blend 0 (the constant-
 // velocity predictor), velocity_damping 1, motion_gain 0 (the global
 // translation by the learned linear dynamics alone, Sec. 4), mean_pelvis
-// false, and no re-detection (MhtRedetectionOptions::modes 0). Every other
-// setting, which the paper does not state, is kept. Idempotent.
+// false, the training pace (MhtOptions::pace off), and no re-detection
+// (MhtRedetectionOptions::modes 0). Every other setting, which the paper does not state, is kept.
+// Idempotent.
 void UsePaperMht(TrackOptions* options);
 
 }  // namespace llctrack
