@@ -13,13 +13,14 @@
 #   to RESULTS.json, RESULTS_frames.csv holds the per-frame rows
 #   (scripts/pets_score.py --frames-out; plotted by scripts/plot_pets_iou.py).
 # Environment: FPS (default 7, the camera's real rate), FRAMES (0: every
-# annotated frame of the person; N: at most N), JOBS (parallel tracks, 1).
+# annotated frame of the person; N: at most N), JOBS (parallel tracks, 1),
+# TRACK_FLAGS (more `track` flags for every person, e.g. --person-box-weight 0).
 set -euo pipefail
 build=$1 pets=$2 work=$3 results=$4
 shift 4
 persons=("$@")
 [ ${#persons[@]} -gt 0 ] || persons=(10 16 17 18 19)
-fps=${FPS:-7} frames=${FRAMES:-0} jobs=${JOBS:-1}
+fps=${FPS:-7} frames=${FRAMES:-0} jobs=${JOBS:-1} track_flags=${TRACK_FLAGS:-}
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=$build/llctrack
 mkdir -p "$work"
@@ -58,6 +59,7 @@ for person in "${persons[@]}"; do
   [ "$frames" -gt 0 ] && [ "$count" -gt "$frames" ] && count=$frames
   out=$work/person_$person
   flags="--init auto --fps $fps --start-frame $start --frames $count --person-box $box"
+  [ -n "$track_flags" ] && flags="$flags $track_flags"
   commands+=("llctrack track --model model.json --video vtest.avi --camera camera.yaml --background background.png --skeleton assets/cmu/amc/16/16.asf $flags --out person_$person")
   runs+=(--run "$person:$out")
   [ -f "$out/track.json" ] && continue

@@ -49,7 +49,8 @@ struct TrackArgs {
   TrackOptions options;
   AutoCameraOptions auto_camera;  // with --camera auto
   // Whether these were given: each is refused where it would be ignored.
-  bool fov_given = false, person_height_given = false, person_margin_given = false;
+  bool fov_given = false, person_height_given = false, person_margin_given = false,
+       person_box_weight_given = false;
 };
 
 // Flags that the other flags make unused: refused, not ignored.
@@ -65,6 +66,9 @@ void CheckUnusedFlags(const TrackArgs& args) {
   }
   if (args.person_margin_given && args.person_box.empty() && args.boxes.empty()) {
     throw Error("--person-margin: needs a person box (--person-box, or --boxes and --person)");
+  }
+  if (args.person_box_weight_given && args.person_box.empty() && args.boxes.empty()) {
+    throw Error("--person-box-weight: needs a person box (--person-box, or --boxes and --person)");
   }
 }
 
@@ -460,6 +464,11 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
                   "this x its height on every side")
       ->capture_default_str()
       ->check(InRange(0.0, 10.0));
+  cmd->add_option("--person-box-weight", options->frame.person_box.weight,
+                  "with a person box: the cost of a pelvis that projects outside the followed "
+                  "box's central ellipse (weight x the squared excess, in its radii); 0 is off")
+      ->capture_default_str()
+      ->check(InRange(0.0, 1000.0));
   cmd->add_option("--write-masks", args->write_masks,
                   "also write the silhouette the tracker used for each frame, at the likelihood "
                   "resolution, as DIR/NNNNNN.png (the video's frame number)");
@@ -563,6 +572,7 @@ void AddTrackCommand(CLI::App& app) {
     args->fov_given = cmd->count("--fov") > 0;
     args->person_height_given = cmd->count("--person-height") > 0;
     args->person_margin_given = cmd->count("--person-margin") > 0;
+    args->person_box_weight_given = cmd->count("--person-box-weight") > 0;
     RunTrack(*args);
   });
 }

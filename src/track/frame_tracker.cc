@@ -20,6 +20,7 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
 bool FrameTrackerOptions::Check(std::string* error) const {
   const CheckFailure fail(error, "track: ");
   if (!likelihood_options.Check(error)) return false;
+  if (!person_box.Check(error)) return false;
   if (!(min_person_area_fraction >= 0 && min_person_area_fraction < 1)) {
     return fail("min_person_area_fraction must be in [0, 1)");
   }
@@ -48,6 +49,7 @@ FrameTracker::FrameTracker(const FrameTrackerOptions& options, const BodyModel& 
   }
   likelihood_ = MakeLikelihood(options_.likelihood, options_.likelihood_options);
   cost_ = std::make_unique<HypothesisCost>(body_, *decoder_, likelihood_.get());
+  cost_->SetPersonBoxTerm(options_.person_box);
 }
 
 FrameTracker::~FrameTracker() = default;

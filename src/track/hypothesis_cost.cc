@@ -4,9 +4,35 @@
 #include <cmath>
 #include <limits>
 
+#include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
+
+bool PersonBoxTermOptions::Check(std::string* error) const {
+  const CheckFailure fail(error, "track: ");
+  if (!(weight >= 0 && std::isfinite(weight))) {
+    return fail("person box term weight must be >= 0 (got ", weight, ")");
+  }
+  if (!(half_width > 0 && std::isfinite(half_width))) {
+    return fail("person box term half_width must be > 0 (got ", half_width, ")");
+  }
+  if (!(half_height > 0 && std::isfinite(half_height))) {
+    return fail("person box term half_height must be > 0 (got ", half_height, ")");
+  }
+  return true;
+}
+
+double PersonBoxTermOptions::Cost(const Eigen::Vector2d& pelvis_px,
+                                  const cv::Rect2d& box_px) const {
+  if (weight == 0 || !(box_px.height > 0) || !pelvis_px.allFinite()) return 0.0;
+  const double dx =
+      (pelvis_px.x() - (box_px.x + 0.5 * box_px.width)) / (half_width * box_px.height);
+  const double dy =
+      (pelvis_px.y() - (box_px.y + 0.5 * box_px.height)) / (half_height * box_px.height);
+  const double outside = std::max(0.0, std::sqrt(dx * dx + dy * dy) - 1.0);
+  return weight * outside * outside;
+}
 
 HypothesisCost::HypothesisCost(const BodyModel& body, const PoseDecoder& decoder,
                                Likelihood* likelihood)
@@ -89,6 +115,15 @@ Eigen::VectorXd HypothesisCost::Evaluate(const Observation& observation,
   LLCTRACK_CHECK(terms_.size() == poses.size());
   Eigen::VectorXd costs(static_cast<Eigen::Index>(terms_.size()));
   for (size_t k = 0; k < terms_.size(); ++k) costs[static_cast<Eigen::Index>(k)] = terms_[k].total;
+  if (observation.person_box_px && person_box_.weight > 0) {
+    const Eigen::Isometry3d cam_from_world = observation.camera.CamFromWorld();
+    for (size_t k = 0; k < poses.size(); ++k) {
+      const Eigen::Vector3d& pelvis = poses[k].pelvis_mm;
+      if ((cam_from_world * pelvis).z() <= 0) continue;  // behind: the likelihood sees nothing
+      costs[static_cast<Eigen::Index>(k)] +=
+          person_box_.Cost(observation.camera.Project(pelvis), *observation.person_box_px);
+    }
+  }
   evaluations_ += static_cast<long long>(poses.size());
   return costs;
 }

@@ -32,22 +32,18 @@ bool PersonRegionOptions::Check(std::string* error) const {
   return true;
 }
 
-cv::Rect2d BodyImageBox(const BodyGeometry& body, const Camera& camera) {
-  const Eigen::Isometry3d cam_from_world = camera.CamFromWorld();
-  double min_x = INFINITY, min_y = INFINITY, max_x = -INFINITY, max_y = -INFINITY;
-  for (const TaperedCylinder& part : body.parts) {
-    for (const Eigen::Vector3d& point : {part.start_mm, part.end_mm}) {
-      if ((cam_from_world * point).z() < kMinDepthMm) continue;
-      const Eigen::Vector2d px = camera.Project(point);
-      if (!px.allFinite()) continue;
-      min_x = std::min(min_x, px.x());
-      min_y = std::min(min_y, px.y());
-      max_x = std::max(max_x, px.x());
-      max_y = std::max(max_y, px.y());
-    }
-  }
-  if (!(max_x >= min_x && max_y >= min_y)) return cv::Rect2d();
-  return cv::Rect2d(min_x, min_y, max_x - min_x, max_y - min_y);
+cv::Rect2d BoxInCamera(const cv::Rect2d& box_px, const Camera& from, const Camera& to) {
+  // Same pose: an ideal pixel of `from` maps to `to` by to.K from.K^-1.
+  const Eigen::Matrix3d to_from = to.K * from.K.inverse();
+  auto map = [&](double x, double y) {
+    const Eigen::Vector2d ideal = from.Undistort(Eigen::Vector2d(x, y));
+    const Eigen::Vector3d q = to_from * Eigen::Vector3d(ideal.x(), ideal.y(), 1.0);
+    return Eigen::Vector2d(q.x() / q.z(), q.y() / q.z());
+  };
+  const double cx = box_px.x + 0.5 * box_px.width, cy = box_px.y + 0.5 * box_px.height;
+  const Eigen::Vector2d left = map(box_px.x, cy), right = map(box_px.x + box_px.width, cy);
+  const Eigen::Vector2d top = map(cx, box_px.y), bottom = map(cx, box_px.y + box_px.height);
+  return cv::Rect2d(left.x(), top.y(), right.x() - left.x(), bottom.y() - top.y());
 }
 
 cv::Rect GrowRegion(const cv::Rect2d& box, double margin, cv::Size image) {

@@ -161,6 +161,10 @@ struct ObservedFrame {
   double observation_ms = 0;       // the silhouette and the observation
   std::optional<cv::Rect> region;  // the person's region, when cut to it
   bool present = true;             // whether the region shows the person
+  // The followed person's box (frame pixels) and whether the follower found
+  // the person in it (PersonFollower::Update), with a person region.
+  std::optional<cv::Rect2d> person_box;
+  bool person_found = false;
 };
 
 // The pass's engine, started on the first frame that may start it, and its
@@ -197,6 +201,8 @@ class PassTracker {
     frame.frame = options_.start_frame + f;  // the video's frame number
     frame.observation_ms = input.observation_ms;
     frame.person_region_px = input.region;
+    frame.person_box_px = input.person_box;
+    frame.person_found = input.person_found;
     frame.person_present = input.region ? input.present : !frame.person_absent;
     pass_.Body(body_).Pose(frame.pose, &last_body_, nullptr);
     frame.silhouette_iou = SilhouetteIou(
@@ -232,7 +238,11 @@ void StartResult(const TrackOptions& options, double fps, TrackResult* result) {
   result->fps = fps;
   if (options.frame.ground_contact) result->calibrated_ground_y_mm = options.frame.ground_y_mm;
   result->start_frame = options.start_frame;
-  if (options.person.start_box_px) result->person_region = options.person.region;
+  if (options.person.start_box_px) {
+    result->person_region = options.person.region;
+    result->person_follower = options.person.follower;
+    result->person_box_term = options.frame.person_box;
+  }
 }
 
 void CheckPassTracked(const TrackResult& result, const std::string& video_path) {
@@ -301,6 +311,8 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
     cv::Mat silhouette;
     frame->region.reset();
     frame->present = true;
+    frame->person_box.reset();
+    frame->person_found = false;
     if (options.person.start_box_px) {
       const PersonRegionOptions& person = options.person.region;
       // The start frame's region is the given box's; every later frame's is
@@ -310,12 +322,15 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
         frame->region =
             GrowRegion(*options.person.start_box_px, person.start_margin, frame_bgr.size());
         foreground = extractor->Extract(frame_bgr, *frame->region);
+        frame->person_box = *options.person.start_box_px;
+        frame->person_found = true;
         follower.emplace(options.person.follower, *options.person.start_box_px, frame_camera,
                          options.frame.ground_contact ? options.frame.ground_y_mm : std::nullopt,
                          frame_bgr, foreground);
       } else {
         const cv::Rect window = follower->SearchWindow(frame_bgr.size());
-        follower->Update(frame_bgr, extractor->Extract(frame_bgr, window));
+        frame->person_found = follower->Update(frame_bgr, extractor->Extract(frame_bgr, window));
+        frame->person_box = follower->box();
         frame->region = GrowRegion(follower->box(), person.margin, frame_bgr.size());
         foreground = extractor->Extract(frame_bgr, *frame->region);
       }
@@ -328,6 +343,12 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
     const cv::Mat small = LikelihoodSilhouette(silhouette, frame_camera, options.observation);
     if (cache) cache->Add(small);
     frame->observation = ObservationFromSilhouette(small, frame_camera, options.observation);
+    // The person-box term (track/hypothesis_cost.h) holds the pelvis to the
+    // box only where the follower found the person in it.
+    if (frame->person_box && frame->person_found && frame->present) {
+      frame->observation.person_box_px =
+          BoxInCamera(*frame->person_box, frame_camera, frame->observation.camera);
+    }
     frame->observation_ms = MillisecondsSince(start);
     return true;
   };

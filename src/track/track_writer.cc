@@ -88,6 +88,11 @@ void AddPersonView(const FrameResult& frame, nlohmann::json* json) {
     const cv::Rect& r = *frame.person_region_px;
     (*json)["person_region_px"] = {r.x, r.y, r.width, r.height};
   }
+  if (frame.person_box_px) {
+    const cv::Rect2d& b = *frame.person_box_px;
+    (*json)["person_box_px"] = {b.x, b.y, b.width, b.height};
+    (*json)["person_found"] = frame.person_found;
+  }
   (*json)["pelvis_px"] = frame.pelvis_px
                              ? nlohmann::json({frame.pelvis_px->x(), frame.pelvis_px->y()})
                              : nlohmann::json(nullptr);
@@ -151,6 +156,19 @@ nlohmann::json TrackJson(const TrackResult& result) {
     json["person_region"] = {{"start_margin", region.start_margin},
                              {"margin", region.margin},
                              {"min_present_fraction", region.min_present_fraction}};
+  }
+  if (result.person_follower) {
+    const PersonFollowerOptions& f = *result.person_follower;
+    json["person_follower"] = {
+        {"search_margin", f.search_margin}, {"iterations", f.iterations},
+        {"max_shift", f.max_shift},         {"velocity_gain", f.velocity_gain},
+        {"min_fill", f.min_fill},           {"colour_model", f.colour_model},
+        {"others_memory", f.others_memory}, {"max_coast_frames", f.max_coast_frames}};
+  }
+  if (result.person_box_term) {
+    const PersonBoxTermOptions& b = *result.person_box_term;
+    json["person_box_term"] = {
+        {"weight", b.weight}, {"half_width", b.half_width}, {"half_height", b.half_height}};
   }
   json["init"] = result.init_search ? "auto" : "file";
   if (result.init_search) {

@@ -10,6 +10,8 @@
 
 #include "cli_fixture.h"
 #include "llctrack/eval/marker_table.h"
+#include "llctrack/track/hypothesis_cost.h"
+#include "llctrack/track/person_follower.h"
 
 namespace llctrack::testing {
 namespace {
@@ -58,17 +60,27 @@ TEST_F(TrackPersonCli, BoxesStartAtThePersonsFirstBoxAndKeepTheVideosFrameNumber
   const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
   EXPECT_EQ(track["start_frame"], 2);
   ASSERT_TRUE(track.contains("person_region"));
+  // The follower's and the person-box term's options, as run.
+  EXPECT_EQ(track["person_follower"]["max_shift"], PersonFollowerOptions().max_shift);
+  EXPECT_EQ(track["person_follower"]["colour_model"], PersonFollowerOptions().colour_model);
+  EXPECT_EQ(track["person_box_term"]["weight"], PersonBoxTermOptions().weight);
+  EXPECT_EQ(track["person_box_term"]["half_width"], PersonBoxTermOptions().half_width);
   ASSERT_EQ(track["frames"].size(), 2u);
   for (int f = 0; f < 2; ++f) {
     const nlohmann::json& frame = track["frames"][f];
     EXPECT_EQ(frame["frame"], 2 + f);
     EXPECT_TRUE(frame["person_present"].get<bool>()) << f;
     EXPECT_EQ(frame["pelvis_px"].size(), 2u) << f;
+    EXPECT_EQ(frame["person_box_px"].size(), 4u) << f;
+    EXPECT_TRUE(frame.contains("person_found")) << f;
     EXPECT_GT(frame["silhouette_iou"].get<double>(), 0.0) << f;
     EXPECT_TRUE(fs::exists(masks / ("00000" + std::to_string(2 + f) + ".png"))) << f;
   }
   // The first region is the box (10..150 x 10..110) grown by 0.1 x its height.
   EXPECT_EQ(track["frames"][0]["person_region_px"], (std::vector<int>{0, 0, 160, 120}));
+  // and the first followed box is the start box itself.
+  EXPECT_EQ(track["frames"][0]["person_box_px"], (std::vector<double>{10, 10, 140, 100}));
+  EXPECT_TRUE(track["frames"][0]["person_found"].get<bool>());
   EXPECT_FALSE(fs::exists(masks / "000001.png"));
 }
 
@@ -85,6 +97,7 @@ TEST_F(TrackPersonCli, BadPersonFlagsAreOneLineErrors) {
       {"--boxes " + boxes + " --person 3 --start-frame 1", "has no box in frame 1"},
       {"--boxes " + boxes + " --person 3 --person-box 1,2,3,4", "exclude each other"},
       {"--start-frame 40", "--start-frame 40"},
+      {"--person-box-weight 1", "needs a person box"},
   };
   for (const auto& c : cases) {
     const CliResult run = Track(c.flags, scratch_ / "bad");

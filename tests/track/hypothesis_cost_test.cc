@@ -115,5 +115,64 @@ TEST_F(GroundContactTest, WithoutGroundThePelvisHeightIsKept) {
   EXPECT_NEAR((raised - level).mean(), 300.0, 1e-6);
 }
 
+TEST(PersonBoxTermTest, NothingInsideTheEllipseAndTheSquaredExcessOutside) {
+  PersonBoxTermOptions options;
+  options.weight = 3.0;
+  options.half_width = 0.1;                 // 10 px of the 100 px box
+  options.half_height = 0.2;                // 20 px
+  const cv::Rect2d box(100, 200, 40, 100);  // centre (120, 250)
+  EXPECT_EQ(options.Cost({120, 250}, box), 0.0);
+  EXPECT_EQ(options.Cost({127, 264}, box), 0.0);               // e = sqrt(0.49 + 0.49) < 1
+  EXPECT_NEAR(options.Cost({140, 250}, box), 3.0, 1e-12);      // e = 2
+  EXPECT_NEAR(options.Cost({120, 190}, box), 3.0 * 4, 1e-12);  // e = 3
+  EXPECT_NEAR(options.Cost({100, 250}, box), options.Cost({140, 250}, box), 1e-12);
+  options.weight = 0;
+  EXPECT_EQ(options.Cost({140, 250}, box), 0.0);
+
+  std::string error;
+  EXPECT_TRUE(PersonBoxTermOptions().Check(&error)) << error;
+  PersonBoxTermOptions bad;
+  bad.weight = -1;
+  EXPECT_FALSE(bad.Check(&error));
+  EXPECT_NE(error.find("weight"), std::string::npos) << error;
+  bad = PersonBoxTermOptions();
+  bad.half_width = 0;
+  EXPECT_FALSE(bad.Check(&error));
+  EXPECT_NE(error.find("half_width"), std::string::npos) << error;
+}
+
+TEST_F(GroundContactTest, ThePersonBoxTermAddsToTheCostOfAPelvisOffTheBox) {
+  const Eigen::MatrixXd states = States(0.0);
+  const std::vector<PoseState> poses = cost_.ToPoseStates(states);
+  // A camera 6 m to the side of the walk, looking at the first pose's pelvis.
+  Eigen::Vector3d walk = poses[3].pelvis_mm - poses[0].pelvis_mm;
+  walk.y() = 0;
+  const Eigen::Vector3d side = Eigen::Vector3d::UnitY().cross(walk).normalized();
+  observation_.camera = LookAtCamera(poses[0].pelvis_mm + 6000 * side + Eigen::Vector3d(0, 500, 0),
+                                     poses[0].pelvis_mm, 320, 240, 60.0);
+  const Eigen::VectorXd plain = cost_.Evaluate(observation_, states);
+  // A box of 60 px height around the first pelvis's image point.
+  const Eigen::Vector2d first = observation_.camera.Project(poses[0].pelvis_mm);
+  observation_.person_box_px = cv::Rect2d(first.x() - 10, first.y() - 30, 20, 60);
+  // Off until set.
+  EXPECT_EQ((cost_.Evaluate(observation_, states) - plain).cwiseAbs().maxCoeff(), 0.0);
+  PersonBoxTermOptions options;
+  options.weight = 2.0;
+  options.half_width = 0.1;
+  options.half_height = 0.2;
+  cost_.SetPersonBoxTerm(options);
+  const Eigen::VectorXd boxed = cost_.Evaluate(observation_, states);
+  int outside = 0;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d p = observation_.camera.Project(poses[k].pelvis_mm);
+    const double e = std::hypot((p.x() - first.x()) / 6.0, (p.y() - first.y()) / 12.0);
+    const double expected = e > 1 ? 2.0 * (e - 1) * (e - 1) : 0.0;
+    outside += e > 1;
+    EXPECT_NEAR(boxed[k] - plain[k], expected, 1e-9) << k;
+  }
+  EXPECT_EQ(boxed[0], plain[0]);
+  EXPECT_GE(outside, 2);  // the walk's later poses leave the box
+}
+
 }  // namespace
 }  // namespace llctrack

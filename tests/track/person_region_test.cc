@@ -1,7 +1,7 @@
 // The person region (track/person_region.h): grown and clipped boxes, a
 // silhouette cut to one person's region (another blob dropped, an almost
-// empty region emptied), the body's image box against cv::projectPoints of
-// its cylinders' end points, the filled body silhouette's area against a
+// empty region emptied), a box mapped to the likelihood's camera against
+// cv::undistortPoints, the filled body silhouette's area against a
 // side-on cylinder's projected rectangle, and the IoU of masks.
 #include "llctrack/track/person_region.h"
 
@@ -52,43 +52,36 @@ TEST(PersonRegionTest, TheRegionKeepsItsPersonAndDropsAnother) {
   EXPECT_FALSE(RestrictToRegion(silhouette, cv::Rect(), 0.0).present);
 }
 
-TEST(PersonRegionTest, TheBodyBoxBoundsTheProjectedEndPoints) {
-  const Camera camera = TestCamera();
-  BodyGeometry body;
-  body.parts.push_back(
-      TaperedCylinder::Between(BodyPart::kTorso, {-300, -800, 0}, {200, 700, 300}, 100, 80));
-  body.parts.push_back(
-      TaperedCylinder::Between(BodyPart::kHead, {400, 100, -200}, {500, 300, 0}, 60, 60));
-  std::vector<cv::Point3d> points;
-  for (const TaperedCylinder& part : body.parts) {
-    for (const Eigen::Vector3d& p : {part.start_mm, part.end_mm})
-      points.emplace_back(p.x(), p.y(), p.z());
-  }
-  cv::Mat K, dist, R;
-  cv::eigen2cv(camera.K, K);
-  cv::eigen2cv(Eigen::Matrix<double, 5, 1>(camera.distortion), dist);
-  cv::eigen2cv(camera.R, R);
-  cv::Mat rvec, tvec = (cv::Mat_<double>(3, 1) << camera.t.x(), camera.t.y(), camera.t.z());
-  cv::Rodrigues(R, rvec);
-  std::vector<cv::Point2d> projected;
-  cv::projectPoints(points, rvec, tvec, K, dist, projected);
-  double min_x = 1e9, min_y = 1e9, max_x = -1e9, max_y = -1e9;
-  for (const cv::Point2d& p : projected) {
-    min_x = std::min(min_x, p.x);
-    min_y = std::min(min_y, p.y);
-    max_x = std::max(max_x, p.x);
-    max_y = std::max(max_y, p.y);
-  }
-  const cv::Rect2d box = BodyImageBox(body, camera);
-  EXPECT_NEAR(box.x, min_x, 1e-3);
-  EXPECT_NEAR(box.y, min_y, 1e-3);
-  EXPECT_NEAR(box.x + box.width, max_x, 1e-3);
-  EXPECT_NEAR(box.y + box.height, max_y, 1e-3);
-
-  BodyGeometry behind;
-  behind.parts.push_back(
-      TaperedCylinder::Between(BodyPart::kTorso, {0, 0, -5000}, {0, 100, -5000}, 50, 50));
-  EXPECT_EQ(BodyImageBox(behind, camera).area(), 0.0);
+TEST(PersonRegionTest, ABoxMapsToTheUndistortedPixelsOfTheScaledCamera) {
+  const Camera frame = TestCamera();
+  Camera small = ScaleCamera(frame, 320, 240);
+  small.distortion.setZero();
+  const cv::Rect2d box(500, 60, 40, 120);  // near the corner, where the distortion shows
+  // cv::undistortPoints with the scaled camera's matrix as P: the edge
+  // midpoints in the small camera's ideal pixels.
+  cv::Mat K, dist, P;
+  cv::eigen2cv(frame.K, K);
+  cv::eigen2cv(Eigen::Matrix<double, 5, 1>(frame.distortion), dist);
+  cv::eigen2cv(small.K, P);
+  const std::vector<cv::Point2d> midpoints = {
+      {500, 120}, {540, 120}, {520, 60}, {520, 180}};  // left, right, top, bottom
+  std::vector<cv::Point2d> ideal;
+  cv::undistortPoints(
+      midpoints, ideal, K, dist, cv::noArray(), P,
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
+  const cv::Rect2d mapped = BoxInCamera(box, frame, small);
+  EXPECT_NEAR(mapped.x, ideal[0].x, 1e-3);
+  EXPECT_NEAR(mapped.x + mapped.width, ideal[1].x, 1e-3);
+  EXPECT_NEAR(mapped.y, ideal[2].y, 1e-3);
+  EXPECT_NEAR(mapped.y + mapped.height, ideal[3].y, 1e-3);
+  // Without distortion it is the scaling alone: u' = (u + 0.5) s - 0.5.
+  Camera pinhole = frame;
+  pinhole.distortion.setZero();
+  const cv::Rect2d scaled = BoxInCamera(box, pinhole, small);
+  EXPECT_NEAR(scaled.x, (500 + 0.5) * 0.5 - 0.5, 1e-9);
+  EXPECT_NEAR(scaled.y, (60 + 0.5) * 0.5 - 0.5, 1e-9);
+  EXPECT_NEAR(scaled.width, 20, 1e-9);
+  EXPECT_NEAR(scaled.height, 60, 1e-9);
 }
 
 TEST(PersonRegionTest, ASideOnCylinderFillsItsProjectedRectangle) {

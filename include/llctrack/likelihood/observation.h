@@ -20,6 +20,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,10 @@ struct Observation {
   cv::Mat silhouette_distance;  // CV_32F: min(distance to the silhouette, truncation); 0 inside
   cv::Mat silhouette_integral;  // CV_32SC1 (height+1) x (width+1): integral of silhouette / 255
   int silhouette_area_px = 0;
+  // The tracked person's box followed in this frame (track/person_follower.h),
+  // at this resolution and undistorted, when there is one; the likelihood
+  // does not read it (the tracker's person-box term does, track/hypothesis_cost.h).
+  std::optional<cv::Rect2d> person_box_px;
 
   int width() const { return silhouette.cols; }
   int height() const { return silhouette.rows; }

@@ -44,6 +44,9 @@ struct FrameTrackerOptions {
   // "Foreground everywhere": silhouette area > this fraction, in
   // (min_person_area_fraction, 1].
   double max_foreground_fraction = 0.9;
+  // Scores the pelvis against the frame's followed person box, when the
+  // observation has one (HypothesisCost::SetPersonBoxTerm).
+  PersonBoxTermOptions person_box;
   std::uint64_t seed = 1;  // the engine's generator, the run's only randomness
 
   bool Check(std::string* error) const;

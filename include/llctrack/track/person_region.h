@@ -27,7 +27,7 @@ struct PersonRegionOptions {
   // A later frame's region: the followed person's box grown by margin x
   // its height on every side, >= 0. It covers the limbs and the head top
   // outside a box the follower places a few pixels off.
-  double margin = 0.25;
+  double margin = 0.1;
   // The person is present when the region's silhouette covers at least this
   // fraction of the region, in [0, 1); otherwise the frame's silhouette is
   // emptied, so the frame is tracked as one without a person (predicted).
@@ -36,10 +36,11 @@ struct PersonRegionOptions {
   bool Check(std::string* error) const;
 };
 
-// The image box (frame pixels, with lens distortion) of `body` seen by
-// `camera`: the bounds of its cylinders' projected axis end points. Empty
-// (zero size) when no end point lies in front of the camera.
-cv::Rect2d BodyImageBox(const BodyGeometry& body, const Camera& camera);
+// `box_px` (pixels of `from`, with its lens distortion) in the undistorted
+// pixels of `to`, a camera at the same pose (e.g. ScaleCamera of `from`
+// without distortion): the box through the images of its four edge
+// midpoints.
+cv::Rect2d BoxInCamera(const cv::Rect2d& box_px, const Camera& from, const Camera& to);
 
 // `box` grown by margin x box.height on every side, rounded outwards to
 // whole pixels and clipped to an image of `image`'s size; may be empty.

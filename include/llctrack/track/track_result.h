@@ -16,6 +16,8 @@
 #include "llctrack/track/auto_init.h"
 #include "llctrack/track/body_estimation.h"
 #include "llctrack/track/heading_guide.h"
+#include "llctrack/track/hypothesis_cost.h"
+#include "llctrack/track/person_follower.h"
 #include "llctrack/track/person_region.h"
 #include "llctrack/track/subject_calibration.h"
 #include "llctrack/track/tracker_summary.h"
@@ -47,6 +49,11 @@ struct FrameResult {
   // (PersonView::present); without one, present = !person_absent.
   std::optional<cv::Rect> person_region_px;
   bool person_present = true;
+  // With a person region: the followed person's box (frame pixels, the
+  // start box on the first frame) and whether the follower found the person
+  // in it (else the box coasted on its prediction).
+  std::optional<cv::Rect2d> person_box_px;
+  bool person_found = false;
   // The estimate's pelvis (pose.pelvis_mm, as written) projected into the
   // frame, distorted pixels; set by TrackVideo.
   std::optional<Eigen::Vector2d> pelvis_px;
@@ -67,6 +74,9 @@ struct TrackResult {
   int start_frame = 0;      // the video frame tracking started at (TrackOptions::start_frame)
   // The person region's options when the silhouette was cut to one.
   std::optional<PersonRegionOptions> person_region;
+  // With a person region: the follower's and the person-box term's options.
+  std::optional<PersonFollowerOptions> person_follower;
+  std::optional<PersonBoxTermOptions> person_box_term;
   // The calibrated ground every hypothesis stood on (world y, mm), when the
   // camera gave one and ground contact was on.
   std::optional<double> calibrated_ground_y_mm;
