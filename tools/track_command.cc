@@ -51,6 +51,7 @@ struct TrackArgs {
   // Whether these were given: each is refused where it would be ignored.
   bool fov_given = false, person_height_given = false, person_margin_given = false,
        person_box_weight_given = false;
+  std::optional<double> noise_scale;  // --noise-scale: the chosen filter's
 };
 
 // Flags that the other flags make unused: refused, not ignored.
@@ -69,6 +70,9 @@ void CheckUnusedFlags(const TrackArgs& args) {
   }
   if (args.person_box_weight_given && args.person_box.empty() && args.boxes.empty()) {
     throw Error("--person-box-weight: needs a person box (--person-box, or --boxes and --person)");
+  }
+  if (args.noise_scale && args.options.method == TrackMethod::kMht) {
+    throw Error("--noise-scale: only for a particle filter (--method pf, apf or gplvm-pf)");
   }
 }
 
@@ -293,6 +297,7 @@ void RunTrack(const TrackArgs& args) {
                 "silhouettes of all of the video's frames");
   }
   CheckUnusedFlags(args);
+  if (args.noise_scale) *options.methods.NoiseScale(options.method) = *args.noise_scale;
   CheckStillImage(args, options);
   ApplyPersonFlags(args, &options);
   options.keep_silhouettes = !args.write_masks.empty();
@@ -543,6 +548,11 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
          "global dynamics alone, the heaviest mode as the estimate, no re-detection), always "
          "online (docs/decisions/track_mht_variant.md)")
       ->default_str("ours");
+  cmd->add_option("--noise-scale", args->noise_scale,
+                  "pf, apf, gplvm-pf: the diffusion per frame as a multiple of the mocap's "
+                  "frame-to-frame sd (gplvm-pf: of the GPLVM trajectory's latent step sd); "
+                  "default: docs/decisions/track_baseline_noise.md")
+      ->check(InRange(0.0, 10.0));
   cmd->add_option("--guided-passes", options->passes.heading_guide.guided_passes,
                   "mht: how many heading-guided passes follow a missed turn (>= 1)")
       ->capture_default_str()

@@ -76,14 +76,14 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
     case TrackMethod::kParticleFilter: {
       decoder = std::make_unique<JointAngleDecoder>(dims);
       ParticleFilterOptions pf = methods.pf;
-      SetJointAngleDiffusion(methods.joint_noise_scale, priors, body, &pf.diffusion);
+      SetJointAngleDiffusion(methods.pf_noise_scale, priors, body, &pf.diffusion);
       tracker = std::make_unique<ParticleFilter>(pf, dims, priors.dynamics);
       break;
     }
     case TrackMethod::kAnnealedParticleFilter: {
       decoder = std::make_unique<JointAngleDecoder>(dims);
       AnnealedParticleFilterOptions apf = methods.apf;
-      SetJointAngleDiffusion(methods.joint_noise_scale, priors, body, &apf.diffusion);
+      SetJointAngleDiffusion(methods.apf_noise_scale, priors, body, &apf.diffusion);
       tracker = std::make_unique<AnnealedParticleFilter>(apf, dims, priors.dynamics);
       break;
     }
@@ -95,7 +95,7 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
       }
       decoder = std::make_unique<GplvmDecoder>(model.gplvm);
       ParticleFilterOptions pf = methods.gplvm_pf;
-      pf.diffusion.pose_step_sd = methods.latent_noise_scale * GplvmLatentStepSd(model.gplvm);
+      pf.diffusion.pose_step_sd = methods.gplvm_pf_noise_scale * GplvmLatentStepSd(model.gplvm);
       tracker = std::make_unique<ParticleFilter>(pf, model.gplvm.LatentDims(), priors.dynamics);
       break;
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
@@ -28,6 +29,24 @@ ParticleFilterOptions TrackMethodOptions::DefaultGplvmPfOptions() {
   return options;
 }
 
+double* TrackMethodOptions::NoiseScale(TrackMethod method) {
+  return const_cast<double*>(std::as_const(*this).NoiseScale(method));
+}
+
+const double* TrackMethodOptions::NoiseScale(TrackMethod method) const {
+  switch (method) {
+    case TrackMethod::kParticleFilter:
+      return &pf_noise_scale;
+    case TrackMethod::kAnnealedParticleFilter:
+      return &apf_noise_scale;
+    case TrackMethod::kGplvmParticleFilter:
+      return &gplvm_pf_noise_scale;
+    case TrackMethod::kMht:
+      break;
+  }
+  return nullptr;
+}
+
 bool TrackMethodOptions::Check(std::string* error) const {
   const CheckFailure fail(error, "track: ");
   if (!mht.Check(error) || !redetection.Check(error)) return false;
@@ -41,8 +60,9 @@ bool TrackMethodOptions::Check(std::string* error) const {
   if (apf.layers < 1 || apf.particles < 2 || !(apf.survival_rate > 0 && apf.survival_rate < 1)) {
     return fail("apf needs layers >= 1, particles >= 2 and survival_rate in (0, 1)");
   }
-  if (!(joint_noise_scale >= 0) || !(latent_noise_scale >= 0)) {
-    return fail("noise scales must be >= 0");
+  if (!(pf_noise_scale >= 0) || !(apf_noise_scale >= 0) || !(gplvm_pf_noise_scale >= 0) ||
+      !std::isfinite(pf_noise_scale + apf_noise_scale + gplvm_pf_noise_scale)) {
+    return fail("noise scales must be finite and >= 0");
   }
   return true;
 }

@@ -545,6 +545,9 @@ TrackResult TrackVideo(const TrackOptions& given_options, const TrackingModel& m
   result.online = options.online;
   result.mht_variant =
       options.method == TrackMethod::kMht ? MhtVariantName(options.mht_variant) : std::string();
+  const double* noise_scale = options.methods.NoiseScale(options.method);
+  if (noise_scale != nullptr && *noise_scale != *TrackMethodOptions().NoiseScale(options.method))
+    result.noise_scale = *noise_scale;
   result.background = background;
   result.auto_camera = auto_camera;
   return result;

@@ -139,6 +139,7 @@ nlohmann::json TrackJson(const TrackResult& result) {
   if (result.online) json["online"] = true;
   if (!result.mht_variant.empty() && result.mht_variant != "ours")
     json["mht_variant"] = result.mht_variant;
+  if (result.noise_scale) json["noise_scale"] = *result.noise_scale;  // only when not the default
   json["fps"] = result.fps;
   const TrackResult::Background& background = result.background;
   if (background.source == "image") {

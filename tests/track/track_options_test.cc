@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 
 #include "llctrack/util/error.h"
@@ -55,7 +56,9 @@ TEST(TrackOptionsTest, CheckNamesTheFieldInEachPart) {
       {[](TrackOptions* o) { o->methods.redetection.lost_ratio = -1; }, "redetect_lost_ratio"},
       {[](TrackOptions* o) { o->methods.pf.particles = 0; }, "particles"},
       {[](TrackOptions* o) { o->methods.apf.survival_rate = 1.0; }, "survival_rate"},
-      {[](TrackOptions* o) { o->methods.joint_noise_scale = -1; }, "noise scales"},
+      {[](TrackOptions* o) { o->methods.pf_noise_scale = -1; }, "noise scales"},
+      {[](TrackOptions* o) { o->methods.apf_noise_scale = NAN; }, "noise scales"},
+      {[](TrackOptions* o) { o->methods.gplvm_pf_noise_scale = INFINITY; }, "noise scales"},
       {[](TrackOptions* o) { o->init.auto_init.headings = 0; }, "headings"},
       {[](TrackOptions* o) { o->passes.heading_guide.guided_passes = 0; }, "guided_passes"},
       {[](TrackOptions* o) { o->observation.width = 0; }, ""},

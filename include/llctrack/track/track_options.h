@@ -34,13 +34,19 @@ struct TrackMethodOptions {
   ParticleFilterOptions pf = DefaultPfOptions();
   AnnealedParticleFilterOptions apf;
   ParticleFilterOptions gplvm_pf = DefaultGplvmPfOptions();
-  // Diffusion per frame, >= 0: pf/apf's joint-angle sd is joint_noise_scale
-  // x the mocap's frame-to-frame sd (MotionPriors::pose_step_sd); gplvm-pf's
-  // latent sd is latent_noise_scale x the sd of the GPLVM training
+  // Each filter's diffusion per frame, >= 0: pf's and apf's joint-angle sd
+  // is its scale x the mocap's frame-to-frame sd (MotionPriors::pose_step_sd);
+  // gplvm-pf's latent sd is its scale x the sd of the GPLVM training
   // trajectory's frame-to-frame step. The filters' own pose_step_sd is
-  // filled from these.
-  double joint_noise_scale = 1.0;
-  double latent_noise_scale = 1.0;
+  // filled from these. Defaults: docs/decisions/track_baseline_noise.md.
+  double pf_noise_scale = 1.0;
+  double apf_noise_scale = 1.0;
+  double gplvm_pf_noise_scale = 1.0;
+
+  // The noise scale of `method` (one of the fields above); nullptr for the
+  // MHT, which is not a particle filter.
+  double* NoiseScale(TrackMethod method);
+  const double* NoiseScale(TrackMethod method) const;
 
   static ParticleFilterOptions DefaultPfOptions();       // "pf", 2000 particles (Sec. 4)
   static ParticleFilterOptions DefaultGplvmPfOptions();  // "gplvm-pf", 200 particles (Sec. 4)

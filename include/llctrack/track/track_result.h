@@ -70,8 +70,11 @@ struct TrackResult {
   std::string likelihood;   // "raster" | "analytic"
   bool online = false;      // tracked causally (TrackOptions::online)
   std::string mht_variant;  // MhtVariantName for the MHT; empty for the other methods
-  double fps = 30.0;        // the video's frame rate
-  int start_frame = 0;      // the video frame tracking started at (TrackOptions::start_frame)
+  // A particle filter's noise scale (TrackMethodOptions::NoiseScale), when
+  // it is not the default one; none for the MHT.
+  std::optional<double> noise_scale;
+  double fps = 30.0;    // the video's frame rate
+  int start_frame = 0;  // the video frame tracking started at (TrackOptions::start_frame)
   // The person region's options when the silhouette was cut to one.
   std::optional<PersonRegionOptions> person_region;
   // With a person region: the follower's and the person-box term's options.
