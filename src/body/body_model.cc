@@ -55,6 +55,7 @@ BodyModel::BodyModel(const Skeleton& skeleton, const PoseParameterization& pose,
     ThrowFileError(SkeletonLabel(skeleton_), "the pose parameterisation does not fit: " + why);
   if (!subject_.Matches(skeleton_, &why))
     ThrowFileError(SkeletonLabel(skeleton_), "the subject was made for another skeleton: " + why);
+  subject_ = WithBoneLengthsOf(subject_, skeleton_);  // a version-1 file's keys made current
   BuildPoints();
   BuildSteps();
 }

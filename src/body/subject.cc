@@ -13,7 +13,8 @@ namespace llctrack {
 
 namespace {
 constexpr const char* kFormat = "llctrack.subject";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;        // bone lengths keyed by bone (BoneLengthsMm)
+constexpr int kLegacyVersion = 1;  // keyed by joint (JointOffsetLengthsMm)
 constexpr double kMaxHeadLengthScale = 3.0;
 
 // Default radii as fractions of the skeleton's rest height (RestStatureMm),
@@ -96,7 +97,7 @@ bool Subject::Matches(const Skeleton& skeleton, std::string* why, double toleran
   if (skeleton.name != skeleton_name)
     return fail("skeleton is named '" + skeleton.name + "', the subject was made for '" +
                 skeleton_name + "'");
-  const auto actual = BoneLengthsMm(skeleton);
+  const auto actual = legacy_offset_keys ? JointOffsetLengthsMm(skeleton) : BoneLengthsMm(skeleton);
   const std::map<std::string, double> expected(bone_lengths_mm.begin(), bone_lengths_mm.end());
   if (actual.size() != expected.size())
     return fail("skeleton has " + std::to_string(actual.size()) + " bone lengths, the subject " +
@@ -113,11 +114,39 @@ bool Subject::Matches(const Skeleton& skeleton, std::string* why, double toleran
 
 std::vector<std::pair<std::string, double>> BoneLengthsMm(const Skeleton& skeleton) {
   std::vector<std::pair<std::string, double>> lengths;
+  for (size_t j = 0; j < skeleton.joints.size(); ++j) {
+    const Joint& joint = skeleton.joints[j];
+    std::vector<std::pair<std::string, Eigen::Vector3d>> ends;  // (key suffix, bone end)
+    for (const int child : skeleton.Children(static_cast<int>(j)))
+      ends.emplace_back(skeleton.joints[child].name, skeleton.joints[child].offset_mm);
+    if (joint.end_site_mm) ends.emplace_back("end", *joint.end_site_mm);
+    bool one_end = true;
+    for (const auto& end : ends)
+      one_end =
+          one_end && (end.second - ends.front().second).norm() <= 1e-9 * (1.0 + end.second.norm());
+    if (one_end) {
+      lengths.emplace_back(joint.name, ends.empty() ? 0.0 : ends.front().second.norm());
+    } else {
+      for (const auto& [suffix, end] : ends)
+        lengths.emplace_back(joint.name + "->" + suffix, end.norm());
+    }
+  }
+  return lengths;
+}
+
+std::vector<std::pair<std::string, double>> JointOffsetLengthsMm(const Skeleton& skeleton) {
+  std::vector<std::pair<std::string, double>> lengths;
   for (const Joint& joint : skeleton.joints) {
     lengths.emplace_back(joint.name, joint.offset_mm.norm());
     if (joint.end_site_mm) lengths.emplace_back(joint.name + ".end", joint.end_site_mm->norm());
   }
   return lengths;
+}
+
+Subject WithBoneLengthsOf(Subject subject, const Skeleton& skeleton) {
+  subject.bone_lengths_mm = BoneLengthsMm(skeleton);
+  subject.legacy_offset_keys = false;
+  return subject;
 }
 
 double RestStatureMm(const Skeleton& skeleton) {
@@ -159,7 +188,7 @@ nlohmann::json SubjectToJson(const Subject& subject) {
     radii[BodyPartName(static_cast<BodyPart>(i))] = {subject.radii[i].start_mm,
                                                      subject.radii[i].end_mm};
   return {{"format", kFormat},
-          {"version", kVersion},
+          {"version", subject.legacy_offset_keys ? kLegacyVersion : kVersion},
           {"skeleton", {{"name", subject.skeleton_name}, {"bone_lengths_mm", lengths}}},
           {"include_feet", subject.include_feet},
           {"head_length_scale", subject.head_length_scale},
@@ -169,9 +198,12 @@ nlohmann::json SubjectToJson(const Subject& subject) {
 Subject SubjectFromJson(const nlohmann::json& json, const std::string& source) {
   const nlohmann::json& format = RequireKey(json, "format", source);
   if (format != kFormat) ThrowFileError(source, std::string("format must be '") + kFormat + "'");
-  if (RequireNumber(json, "version", source) != kVersion)
-    ThrowFileError(source, "unsupported version (expected " + std::to_string(kVersion) + ")");
+  const double version = RequireNumber(json, "version", source);
+  if (version != kVersion && version != kLegacyVersion)
+    ThrowFileError(source, "unsupported version (expected " + std::to_string(kVersion) + " or " +
+                               std::to_string(kLegacyVersion) + ")");
   Subject subject;
+  subject.legacy_offset_keys = version == kLegacyVersion;
   const nlohmann::json& skeleton = RequireKey(json, "skeleton", source);
   const nlohmann::json& name = RequireKey(skeleton, "name", source);
   if (!name.is_string()) ThrowFileError(source, "skeleton.name must be a string");

@@ -168,12 +168,12 @@ TEST_F(StickBody, HeadLengthScaleLengthensTheHeadCylinderButNotTheHeadMarker) {
 
 TEST_F(StickBody, RejectsMismatchedSubjectAndParameterisation) {
   Skeleton longer = skeleton_;
-  longer.joints[13].offset_mm.y() = -450;  // longer thigh
+  longer.joints[13].offset_mm.y() = -450;  // ltibia starts lower: a longer thigh
   try {
     const BodyModel model(longer, pose_, DefaultSubject(skeleton_));
     FAIL() << "expected an error";
   } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("ltibia"));
+    EXPECT_THAT(e.what(), HasSubstr("bone 'lfemur' is 450"));  // the thigh's bone, by its name
   }
   EXPECT_NO_THROW({ const BodyModel model(longer, pose_, DefaultSubject(longer)); });
   const auto cmu_pose = PoseParameterization::ForSkeleton(ReadAsf(AssetPath("cmu/amc/07/07.asf")));

@@ -3,6 +3,9 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -67,6 +70,33 @@ inline Skeleton MakeStickSkeleton() {
   s.joints.back().end_site_mm = Eigen::Vector3d(0, 0, 50);
   s.Validate("stick");
   return s;
+}
+
+// Each bone's length (mm) of an ASF file by bone name, read from its text
+// alone (every `name` and `length` of :bonedata, times 25.4 / `:units length`
+// as the CMU files' lengths are in inches over that factor): an account of
+// the file independent of ReadAsf.
+inline std::map<std::string, double> AsfBoneLengthsFromText(const std::string& path) {
+  std::ifstream in(path);
+  std::map<std::string, double> lengths;
+  double unit_mm = 0.0;
+  std::string section, line, name;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string key;
+    if (!(words >> key)) continue;
+    if (key[0] == ':') section = key;
+    if (section == ":units" && key == "length") {
+      double per_inch = 0.0;
+      words >> per_inch;
+      unit_mm = 25.4 / per_inch;
+    }
+    if (section != ":bonedata") continue;
+    if (key == "name") words >> name;
+    if (key == "length") words >> lengths[name];
+  }
+  for (auto& [bone, length] : lengths) length *= unit_mm;
+  return lengths;
 }
 
 // Every bundled CMU AMC file (subjects 07 and 39).

@@ -70,14 +70,73 @@ TEST(Subject, DefaultRadiiArePlausibleForAnAdult) {
               1.1 * subject.Radii(BodyPart::kTorso).start_mm, 1e-9);
 }
 
-TEST(Subject, BoneLengthsComeFromOffsetsAndEndSites) {
+TEST(Subject, BoneLengthsRunFromEachJointToItsChildrenOrEndSite) {
   const auto lengths = BoneLengthsMm(MakeStickSkeleton());
   const std::map<std::string, double> by_name(lengths.begin(), lengths.end());
-  EXPECT_EQ(by_name.at("root"), 0.0);
-  EXPECT_DOUBLE_EQ(by_name.at("lhumerus"), std::hypot(150.0, 100.0));
-  EXPECT_EQ(by_name.at("ltibia"), 400.0);
-  EXPECT_EQ(by_name.at("head.end"), 100.0);
-  EXPECT_EQ(by_name.count("ltibia.end"), 0u);
+  EXPECT_EQ(by_name.at("lowerback"), 100.0);  // to upperback
+  EXPECT_EQ(by_name.at("lhumerus"), 250.0);   // to lradius
+  EXPECT_EQ(by_name.at("lfemur"), 400.0);     // to ltibia
+  EXPECT_EQ(by_name.at("head"), 100.0);       // to its end site
+  EXPECT_EQ(by_name.at("ltoes"), 50.0);
+  EXPECT_EQ(by_name.at("lwrist"), 0.0);  // neither children nor an end site
+  // Children that start at different points: one length per child.
+  EXPECT_EQ(by_name.count("upperback"), 0u);
+  EXPECT_EQ(by_name.at("upperback->lowerneck"), 100.0);
+  EXPECT_DOUBLE_EQ(by_name.at("upperback->lhumerus"), std::hypot(150.0, 100.0));
+  EXPECT_EQ(by_name.at("root->lowerback"), 0.0);
+  EXPECT_EQ(by_name.at("root->lfemur"), 100.0);
+  EXPECT_EQ(by_name.count("root"), 0u);
+  EXPECT_EQ(lengths.size(), 20u - 2u + 3u + 3u);
+}
+
+// subject.json's bone lengths are the ASF's, bone by bone, under the ASF's
+// own names, and the file reads back to the same body.
+TEST(Subject, WrittenBoneLengthsAreTheAsfsByName) {
+  for (const char* asf : {"cmu/amc/07/07.asf", "cmu/amc/39/39.asf"}) {
+    const Skeleton skeleton = ReadAsf(AssetPath(asf));
+    const std::string path = TempPath("asf_subject.json");
+    WriteSubjectJson(path, DefaultSubject(skeleton));
+    const nlohmann::json json = ReadJsonFile(path);
+    EXPECT_EQ(json["version"], 2);
+    const nlohmann::json& written = json["skeleton"]["bone_lengths_mm"];
+    const std::map<std::string, double> expected = testing::AsfBoneLengthsFromText(AssetPath(asf));
+    ASSERT_EQ(expected.size(), 30u) << asf;
+    for (const auto& [bone, length] : expected) {
+      ASSERT_TRUE(written.contains(bone)) << asf << " " << bone;
+      // 1e-3: the file's directions are unit vectors to 6 digits only.
+      EXPECT_NEAR(written[bone].get<double>(), length, 1e-3) << asf << " " << bone;
+    }
+    // And nothing else but the root, which is no ASF bone: its children start at it.
+    EXPECT_EQ(written.size(), expected.size() + 1) << asf;
+    EXPECT_EQ(written["root"], 0.0) << asf;
+    std::string why;
+    EXPECT_TRUE(ReadSubjectJson(path).Matches(skeleton, &why)) << asf << ": " << why;
+  }
+}
+
+// A version-1 file (each joint keyed with its parent's bone) still reads,
+// matches its skeleton and is written back as version 1.
+TEST(Subject, VersionOneFilesKeyedByJointStillMatch) {
+  const Skeleton skeleton = ReadAsf(AssetPath("cmu/amc/39/39.asf"));
+  nlohmann::json json = SubjectToJson(DefaultSubject(skeleton));
+  nlohmann::json old_lengths = nlohmann::json::object();
+  for (const auto& [name, length] : JointOffsetLengthsMm(skeleton)) old_lengths[name] = length;
+  json["version"] = 1;
+  json["skeleton"]["bone_lengths_mm"] = old_lengths;
+  const Subject old = SubjectFromJson(json, "old.json");
+  EXPECT_TRUE(old.legacy_offset_keys);
+  std::string why;
+  EXPECT_TRUE(old.Matches(skeleton, &why)) << why;
+  EXPECT_EQ(SubjectToJson(old), json);
+  // The same keys read as version 2 name other bones' lengths: no match.
+  json["version"] = 2;
+  EXPECT_FALSE(SubjectFromJson(json, "new.json").Matches(skeleton, &why));
+  EXPECT_THAT(why, HasSubstr("bone"));
+  // Made current against its skeleton, it is version 2 and matches.
+  const Subject current = WithBoneLengthsOf(old, skeleton);
+  EXPECT_FALSE(current.legacy_offset_keys);
+  EXPECT_TRUE(current.Matches(skeleton, &why)) << why;
+  EXPECT_EQ(SubjectToJson(current)["version"], 2);
 }
 
 TEST(Subject, JsonFileRoundTrip) {
@@ -177,7 +236,7 @@ TEST_F(MalformedSubject, WrongValues) {
   j["format"] = "llctrack.init";
   ExpectError(j, "format");
   j = good_;
-  j["version"] = 2;
+  j["version"] = 3;
   ExpectError(j, "version");
   j = good_;
   j["skeleton"]["bone_lengths_mm"]["ltibia"] = -1;

@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 
+#include "body/body_test_util.h"
 #include "likelihood/likelihood_test_scene.h"
 #include "llctrack/body/subject.h"
 #include "llctrack/mocap/bvh.h"
@@ -20,6 +22,7 @@ namespace llctrack {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::AssetPath;
 using testing::LikelihoodScene;
 
 std::string TempPath(const std::string& name) {
@@ -213,6 +216,36 @@ TEST(TrackWriterTest, WritesMarkersBvhAndTrackJsonTogether) {
   }
   EXPECT_EQ(written.bone_lengths_mm.size(), given.bone_lengths_mm.size());
   EXPECT_FALSE(fs::exists(out + "/skeleton.asf"));
+}
+
+// The body's subject.json holds each bone's length under the bone's own
+// name, as the ASF states it (the scene's body is 39.asf's), and read back
+// (as `track --subject` reads it) it gives the same body.
+TEST(TrackWriterTest, SubjectJsonHoldsTheAsfsBoneLengthsByName) {
+  const std::string out = TempPath("subject_out");
+  WriteTrackOutputs(HandBuilt(), Body(), out);
+  const nlohmann::json lengths = ReadJsonFile(out + "/subject.json")["skeleton"]["bone_lengths_mm"];
+  const std::map<std::string, double> asf =
+      testing::AsfBoneLengthsFromText(AssetPath("cmu/amc/39/39.asf"));
+  ASSERT_EQ(asf.size(), 30u);
+  for (const auto& [bone, length] : asf) {
+    ASSERT_TRUE(lengths.contains(bone)) << bone;
+    EXPECT_NEAR(lengths[bone].get<double>(), length, 1e-3) << bone;  // the ASF's 6 digits
+  }
+  const BodyModel back(Body().skeleton(), Body().pose_parameterization(),
+                       ReadSubjectJson(out + "/subject.json"));
+  const PoseState pose = HandBuilt().frames[1].pose;
+  BodyGeometry expected, actual;
+  Markers expected_markers, actual_markers;
+  Body().Pose(pose, &expected, &expected_markers);
+  back.Pose(pose, &actual, &actual_markers);
+  ASSERT_EQ(actual.parts.size(), expected.parts.size());
+  for (size_t i = 0; i < expected.parts.size(); ++i) {
+    EXPECT_LT((actual.parts[i].start_mm - expected.parts[i].start_mm).norm(), 1e-9) << i;
+    EXPECT_LT((actual.parts[i].end_mm - expected.parts[i].end_mm).norm(), 1e-9) << i;
+    EXPECT_NEAR(actual.parts[i].start_radius_mm, expected.parts[i].start_radius_mm, 1e-9) << i;
+    EXPECT_NEAR(actual.parts[i].end_radius_mm, expected.parts[i].end_radius_mm, 1e-9) << i;
+  }
 }
 
 }  // namespace

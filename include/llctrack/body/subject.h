@@ -32,11 +32,13 @@ inline constexpr double kMaxBoneLengthMm = 2000.0;
 
 struct Subject {
   std::string skeleton_name;
-  // Per skeleton joint, in skeleton order: the distance (mm) from its parent
-  // joint, i.e. the length of the parent's bone (root: its offset from the
-  // origin); plus "<joint>.end" for each joint with an end site: the distance
-  // to it.
+  // The skeleton's bone lengths (mm), as BoneLengthsMm gives them; from a
+  // version-1 file, JointOffsetLengthsMm's instead (legacy_offset_keys).
   std::vector<std::pair<std::string, double>> bone_lengths_mm;
+  // True when read from a version-1 subject.json, whose keys name each joint
+  // with the distance from its parent joint (the parent's bone): Matches
+  // compares them as such, and SubjectToJson writes version 1 again.
+  bool legacy_offset_keys = false;
   // Indexed by BodyPart; every entry > 0. Foot radii are kept (and checked)
   // even when include_feet is false.
   std::array<PartRadii, kNumBodyParts> radii;
@@ -55,8 +57,22 @@ struct Subject {
   bool Matches(const Skeleton& skeleton, std::string* why, double tolerance_mm = 1e-3) const;
 };
 
-// bone_lengths_mm as Subject stores them, for `skeleton`.
+// The bone lengths (mm) of `skeleton` by bone name, in skeleton order. A
+// joint's bone runs from the joint to where its children start, or to its
+// end site. Key "<joint>": that length, when its children (or its end site)
+// all start at one point, as in every ASF (the ASF bone's `length`, in mm);
+// "<joint>-><child>" for each child (and "<joint>->end" for an end site)
+// when they start at different points (BVH's branching joints); a joint with
+// neither: 0. The root's own offset is no bone and is left out.
 std::vector<std::pair<std::string, double>> BoneLengthsMm(const Skeleton& skeleton);
+
+// Version 1's keys: per joint, in skeleton order, the distance (mm) from its
+// parent joint (root: from the origin), plus "<joint>.end" for an end site.
+std::vector<std::pair<std::string, double>> JointOffsetLengthsMm(const Skeleton& skeleton);
+
+// The subject with bone_lengths_mm keyed by bone (BoneLengthsMm of
+// `skeleton`); the subject must match `skeleton`.
+Subject WithBoneLengthsOf(Subject subject, const Skeleton& skeleton);
 
 // Height (mm) of the skeleton at rest (every channel zero): the vertical
 // extent of all joints and end sites. Less than the person's stature (a CMU
