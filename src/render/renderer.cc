@@ -109,8 +109,9 @@ struct Renderer::Impl {
   // Grows (never shrinks) the layered target to hold width x height x layers,
   // so batches of varying size do not reallocate (and fault in) memory.
   void EnsureTarget(int width, int height, int layers);
-  // Copies the label layers of the last pass into `destination`, `layers`
-  // tiles of width x height stored top to bottom.
+  // Copies the top-left width x height block of the first `layers` label
+  // layers of the last pass into `destination`, `layers` tiles of width x
+  // height stored top to bottom.
   void ReadLabels(int width, int height, int layers, uchar* destination);
   void UploadInstances(const std::vector<TileRequest>& requests, size_t first, size_t last);
   // Clears the top-left width x height region of the first `layers` layers
@@ -131,7 +132,7 @@ struct Renderer::Impl {
   int target_width = 0;
   int target_height = 0;
   int target_layers = 0;
-  cv::Mat read_scratch;  // whole-target read-back when the pass is smaller than the target
+  GLuint read_framebuffer = 0;  // one label layer at a time, for a pass smaller than the target
   int max_layers = 0;
   int max_tile_size = 0;
   std::vector<Instance> instances;  // reused between calls
@@ -186,6 +187,7 @@ Renderer::Impl::Impl(GlContext& context_in, const RenderOptions& options_in)
   glBindBuffer(GL_ARRAY_BUFFER, 0);
 
   glGenFramebuffers(1, &framebuffer);
+  glGenFramebuffers(1, &read_framebuffer);
   glGenTextures(1, &label_layers);
   glGenTextures(1, &depth_layers);
 
@@ -202,6 +204,7 @@ Renderer::Impl::Impl(GlContext& context_in, const RenderOptions& options_in)
 Renderer::Impl::~Impl() {
   if (!context.IsCurrent()) context.MakeCurrent();
   glDeleteFramebuffers(1, &framebuffer);
+  glDeleteFramebuffers(1, &read_framebuffer);
   glDeleteTextures(1, &label_layers);
   glDeleteTextures(1, &depth_layers);
   glDeleteBuffers(1, &instance_buffer);
@@ -248,14 +251,19 @@ void Renderer::Impl::ReadLabels(int width, int height, int layers, uchar* destin
   if (exact) {
     glGetTexImage(GL_TEXTURE_2D_ARRAY, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, destination);
   } else {
-    // glGetTexImage reads whole layers of the whole array; take each tile's
-    // top-left width x height block (tile pixel (0,0) is window pixel (0,0)).
-    read_scratch.create(target_layers * target_height, target_width, CV_8UC1);
-    glGetTexImage(GL_TEXTURE_2D_ARRAY, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE, read_scratch.data);
+    // glGetTexImage reads whole layers of the whole array: read each layer's
+    // top-left width x height block alone (tile pixel (0,0) is window pixel
+    // (0,0); rows in window y, as glGetTexImage gives them), whatever larger
+    // pass sized the target.
+    glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, read_framebuffer);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
     for (int layer = 0; layer < layers; ++layer) {
-      cv::Mat tile(height, width, CV_8UC1, destination + std::size_t{1} * layer * width * height);
-      read_scratch(cv::Rect(0, layer * target_height, width, height)).copyTo(tile);
+      glFramebufferTextureLayer(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, label_layers, 0, layer);
+      glReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                   destination + std::size_t{1} * layer * width * height);
     }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
   }
   glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
 }
