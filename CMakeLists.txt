@@ -55,6 +55,17 @@ add_custom_command(
   DEPENDS ${LLCTRACK_SHADERS} ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
   COMMENT "Embedding GLSL shaders")
 
+# The commit the binaries are built from (util/build_info.h), looked up at
+# every build; LLCTRACK_COMMIT names it for a source tree without git.
+set(LLCTRACK_COMMIT "" CACHE STRING "the source's commit where it is not a git work tree")
+set(LLCTRACK_BUILD_INFO ${PROJECT_BINARY_DIR}/generated/build_info.cc)
+add_custom_target(llctrack_build_info
+  COMMAND ${CMAKE_COMMAND} -DOUT=${LLCTRACK_BUILD_INFO} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DVERSION=${PROJECT_VERSION} -DCOMMIT=${LLCTRACK_COMMIT}
+          -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${LLCTRACK_BUILD_INFO}
+  COMMENT "Recording the source commit")
+
 # One static library per architectural module (src/<module>/*.cc). Modules
 # list their dependencies so a test binary only needs the modules it tests.
 function(llctrack_module name)
@@ -75,7 +86,8 @@ function(llctrack_module name)
 endfunction()
 
 llctrack_module(util DEPS Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS} TBB::tbb Threads::Threads
-                EXPAT::EXPAT)
+                EXPAT::EXPAT EXTRA_SOURCES ${LLCTRACK_BUILD_INFO})
+add_dependencies(llctrack_util llctrack_build_info)
 llctrack_module(mocap DEPS llctrack_util)
 llctrack_module(camera DEPS llctrack_util yaml-cpp)
 llctrack_module(body DEPS llctrack_mocap)

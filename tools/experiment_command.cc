@@ -138,7 +138,7 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
   guard.AddFile("--plan", args.plan);
   CheckCrossSubjectPlan(options);
   options.command = args.command;
-  options.provenance = ProvenanceJson(CurrentExecutable().string());
+  options.provenance = ProvenanceJson();
   options.log = [](const std::string& line) {
     std::fprintf(stderr, "experiment: %s\n", line.c_str());
   };
@@ -179,7 +179,7 @@ void RunExperimentCommand(ExperimentArgs& args) {
     std::fprintf(stderr, "experiment: %s\n", line.c_str());
   };
   args.options.command = args.command;
-  args.options.provenance = ProvenanceJson(CurrentExecutable().string());
+  args.options.provenance = ProvenanceJson();
   if (!args.plan.empty()) return WritePlan(args, PlanExperiment(args.options, args.out));
   const ExperimentResults results = RunExperiment(args.options, args.out);
   WriteExperimentReports(results, args.out);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.h"
+#include "llctrack/util/build_info.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/signals.h"
 
@@ -36,7 +37,9 @@ int main(int argc, char** argv) {
       "Learn a latent walking model from motion capture, synthesise test videos,\n"
       "track with a multiple hypothesis tracker in the latent space, and evaluate."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "llctrack 0.1.0");
+  const llctrack::BuildInfo& build = llctrack::CurrentBuild();
+  app.set_version_flag("--version", "llctrack " + build.version + " (commit " + build.commit +
+                                        (build.dirty ? ", with uncommitted changes" : "") + ")");
   llctrack::tools::AddLearnCommand(app);
   llctrack::tools::AddEvalCommand(app);
   llctrack::tools::AddExperimentCommand(app);

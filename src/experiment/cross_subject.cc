@@ -12,6 +12,7 @@
 #include "llctrack/body/body_proportions.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/motion_io.h"
+#include "llctrack/util/build_info.h"
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
@@ -251,30 +252,12 @@ ExperimentPlan PlanCrossSubject(const CrossSubjectOptions& options, const std::s
   return plan;
 }
 
-nlohmann::json ProvenanceJson(const std::string& executable) {
+nlohmann::json ProvenanceJson() {
   nlohmann::json json;
-  const fs::path scratch =
-      fs::temp_directory_path() / ("llctrack_provenance_" + std::to_string(::getpid()));
-  auto git = [&](const std::vector<std::string>& args) -> std::string {
-    std::vector<std::string> argv = {"/usr/bin/git", "-C",
-                                     fs::path(executable).parent_path().string()};
-    argv.insert(argv.end(), args.begin(), args.end());
-    fs::remove(scratch);
-    try {
-      if (!fs::exists(argv[0]) || !RunProcess(argv, scratch).Succeeded()) return "";
-    } catch (const Error&) {
-      return "";
-    }
-    std::ifstream in(scratch);
-    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    return all;
-  };
-  std::string commit = git({"rev-parse", "HEAD"});
-  commit = commit.substr(0, commit.find('\n'));
-  json["commit"] = commit.empty() ? "unknown" : commit;
-  json["dirty"] =
-      !commit.empty() && !git({"status", "--porcelain", "--untracked-files=no"}).empty();
-  fs::remove(scratch);
+  const BuildInfo& build = CurrentBuild();
+  json["version"] = build.version;
+  json["commit"] = build.commit;
+  json["dirty"] = build.dirty;
   char host[256] = {};
   gethostname(host, sizeof(host) - 1);
   std::string cpu;

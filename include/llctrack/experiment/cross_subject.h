@@ -123,9 +123,10 @@ ExperimentPlan PlanCrossSubject(const CrossSubjectOptions& options, const std::s
 void WriteCrossSubjectReports(const CrossSubjectOptions& options,
                               const CrossSubjectResults& results, const std::string& out_dir);
 
-// {"commit", "dirty", "machine", "cores"}: the commit of the git work tree
-// holding `executable` (git rev-parse HEAD; "unknown" outside one) and the
-// host name and CPU model of this machine.
-nlohmann::json ProvenanceJson(const std::string& executable);
+// {"version", "commit", "dirty", "machine", "cores"}: what this binary was
+// built from (CurrentBuild(), util/build_info.h: fixed at build time, so the
+// same wherever the binary runs) and the host name, CPU model and cores of
+// this machine.
+nlohmann::json ProvenanceJson();
 
 }  // namespace llctrack
