@@ -128,6 +128,7 @@ numeric --frames "$INT -1" "${TRACK[@]}"
 numeric --fps "$REAL 0 -1 1001" "${TRACK[@]}"
 numeric --threads "$INT -1 1025" "${TRACK[@]}"
 numeric --guided-passes "$INT 0 11" "${TRACK[@]}"
+numeric --noise-scale "$REAL -1 11" "${TRACK[@]}" --method pf
 numeric --resolution "abc 0x0 80x 80x60x3 -80x-60 99999999999x60 7x5 5000x3750 nanxnan" "${TRACK[@]}"
 numeric --method "nope ''" "${TRACK[@]}"
 numeric --likelihood "nope" "${TRACK[@]}"
@@ -567,6 +568,7 @@ bad sweep-boxes-box-outside-the-image boxes.xml -- $(track_args) --boxes "$far_b
 bad sweep-track-fov-without-auto-camera --fov -- $(track_args) --fov 60
 bad sweep-track-person-height-with-subject --person-height -- $(track_args) --person-height 1800
 bad sweep-track-person-margin-without-a-box --person-margin -- $(track_args) --person-margin 0.5
+bad sweep-track-noise-scale-with-mht --noise-scale -- $(track_args) --noise-scale 2
 bad sweep-camera-import-person-height-without-boxes --person-height -- "${IMPORT[@]}" \
   --person-height 1800
 bad sweep-experiment-person-height-without-cross --person-height -- "${EXP[@]}" \
