@@ -37,9 +37,11 @@ TEST(BuildInfo, RecordsTheVersionAndTheSourceCommit) {
     EXPECT_FALSE(build.dirty);
     return;
   }
-  // The test binary is rebuilt, and the commit looked up again, at every build.
-  EXPECT_EQ(build.commit, FirstLine("git -C '" + source + "' rev-parse HEAD"));
+  // A commit of this repository (HEAD when built; HEAD may have moved on
+  // since, without a rebuild).
   EXPECT_TRUE(std::regex_match(build.commit, std::regex("[0-9a-f]{40}"))) << build.commit;
+  EXPECT_EQ(FirstLine("git -C '" + source + "' cat-file -t " + build.commit), "commit")
+      << build.commit;
 }
 
 }  // namespace
