@@ -114,7 +114,7 @@ Skeleton ReadSubjectSkeleton(const TrackArgs& args) {
 void PrintProgress(const FrameResult& frame, int tracked, int total, double elapsed_s) {
   const double fps = elapsed_s > 0 ? tracked / elapsed_s : 0.0;
   std::fprintf(stderr, "\rtrack%s: frame %d/%d  %.1f frames/s  cost %.3f%s   ",
-               frame.guided ? " (heading-guided pass)" : "", tracked, total, fps, frame.cost,
+               frame.guided ? " (heading-guided)" : "", tracked, total, fps, frame.cost,
                frame.person_absent ? "  (person absent)" : "");
 }
 
@@ -534,9 +534,11 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
   cmd->add_flag(
       "--online", options->online,
       "causal tracking, every method: frame t's output uses frames 0..t only (no smoothing "
-      "over the whole video, no heading-guided passes); needs --background and a calibrated "
-      "--camera, as the learned background and --camera auto use every frame; track.json "
-      "records \"online\": true");
+      "over the whole video, no heading-guided passes: the pelvis is filtered frame by frame "
+      "instead, unless --no-smooth, and the MHT's heading guide reads the trajectory filtered "
+      "so far, unless --no-heading-guide); needs --background and a calibrated --camera, as "
+      "the learned background and --camera auto use every frame; track.json records "
+      "\"online\": true");
   cmd->add_option_function<std::string>(
          "--mht-variant",
          [options](const std::string& name) {

@@ -64,6 +64,13 @@ void MhtRedetection::SetHeadingGuide(std::vector<std::optional<double>> heading_
   heading_guide_sd_rad_ = sd_rad;
 }
 
+void MhtRedetection::GuideFrame(int frame, double heading_rad, double sd_rad) {
+  LLCTRACK_CHECK(frame >= 0 && std::isfinite(heading_rad) && sd_rad > 0 && std::isfinite(sd_rad));
+  if (frame >= static_cast<int>(heading_guide_.size())) heading_guide_.resize(frame + 1);
+  heading_guide_[frame] = heading_rad;
+  heading_guide_sd_rad_ = sd_rad;
+}
+
 std::optional<MhtTracker::HeadingPrior> MhtRedetection::GuidePriorAt(int frame) const {
   if (frame < 0 || frame >= static_cast<int>(heading_guide_.size()) || !heading_guide_[frame])
     return std::nullopt;

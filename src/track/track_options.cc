@@ -79,7 +79,7 @@ bool TrackInitOptions::Check(std::string* error) const {
 }
 
 bool TrackPassOptions::Check(std::string* error) const {
-  return heading_guide.Check(error) && smoother.Check(error);
+  return heading_guide.Check(error) && smoother.Check(error) && online_filter.Check(error);
 }
 
 FrameTrackerOptions TrackOptions::DefaultFrameOptions() {
@@ -121,8 +121,9 @@ void UsePaperMht(TrackOptions* options) {
   mht.velocity_damping = 1.0;
   mht.motion_gain = 0.0;  // Sec. 4: the learned linear dynamics of the translation
   mht.mean_pelvis = false;
-  mht.pace.enabled = false;                // the learned dynamics' own pace
-  options->methods.redetection.modes = 0;  // no re-detection, turn or lost-track modes
+  mht.pace.enabled = false;                   // the learned dynamics' own pace
+  options->methods.redetection.modes = 0;     // no re-detection, turn or lost-track modes
+  options->passes.smooth_trajectory = false;  // each frame's own estimate
 }
 
 bool TrackPersonOptions::Check(std::string* error) const {

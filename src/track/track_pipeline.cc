@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
-#include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
@@ -17,6 +16,8 @@
 #include "llctrack/track/heading_guide.h"
 #include "llctrack/track/method_factory.h"
 #include "llctrack/track/mht_redetection.h"
+#include "llctrack/track/online_heading_guide.h"
+#include "llctrack/track/online_trajectory_filter.h"
 #include "llctrack/track/person_region.h"
 #include "llctrack/track/pose_decoder.h"
 #include "llctrack/track/silhouette_cache.h"
@@ -98,11 +99,12 @@ void StartAtThePreviousPace(const TrackOptions& options, const TrackResult& prev
 
 // The engine for `pass`, initialised on frame 0's `observation`: the subject
 // measured first when asked (or taken from the previous pass), then the
-// given pose or the frame-0 search.
+// given pose or the frame-0 search. *redetection: the MHT's re-detection,
+// owned by the engine (null for the other methods).
 std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const TrackingModel& model,
                                         const BodyModel& body, const std::optional<PoseState>& init,
                                         const Observation& observation, const GuidedPass* guided,
-                                        TrackPass* pass) {
+                                        TrackPass* pass, MhtRedetection** redetection) {
   TrackResult& result = pass->result;
   if (guided && guided->previous.measured_body) {
     result.calibration = guided->previous.result.calibration;
@@ -152,6 +154,7 @@ std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const Track
     });
     result.init_search = report;
   }
+  *redetection = method.mht_redetection;
   return std::move(method.engine);
 }
 
@@ -195,9 +198,20 @@ class PassTracker {
         ++result.frames_before_person;
         return;
       }
-      tracker_ = StartPass(options_, model_, body_, init_, observation, guided_, &pass_);
+      tracker_ =
+          StartPass(options_, model_, body_, init_, observation, guided_, &pass_, &redetection_);
     }
+    const std::optional<double> online_guide =
+        online_guide_ ? online_guide_->NextHeading() : std::nullopt;
+    if (online_guide)
+      redetection_->GuideFrame(f, *online_guide, options_.passes.heading_guide.sd_rad);
     FrameResult frame = tracker_->Track(f, observation);
+    if (options_.online && options_.passes.smooth_trajectory) FilterOnline(observation, &frame);
+    if (online_guide) {
+      frame.guided = true;
+      frame.guide_heading_rad = *online_guide;
+      ++pass_.result.heading_guide->guided_frames;
+    }
     frame.frame = options_.start_frame + f;  // the video's frame number
     frame.observation_ms = input.observation_ms;
     frame.person_region_px = input.region;
@@ -209,18 +223,45 @@ class PassTracker {
         BodySilhouette(last_body_, observation.camera, observation.width(), observation.height()),
         observation.silhouette);
     if (options_.keep_silhouettes) frame.silhouette = observation.silhouette;
-    if (guided_) {
-      const HeadingGuide& guide = guided_->guide;
-      frame.guided = true;
-      if (f < static_cast<int>(guide.heading_rad.size()))
-        frame.guide_heading_rad = guide.heading_rad[f];
-    }
+    if (guided_) frame.guided = true;
+    if (guided_ && f < static_cast<int>(guided_->guide.heading_rad.size()))
+      frame.guide_heading_rad = guided_->guide.heading_rad[f];
     pass_.total_ms += frame.ms + frame.observation_ms;
     if (options_.progress) options_.progress(frame, total_);
     result.frames.push_back(std::move(frame));
   }
 
  private:
+  // Online: the frame's pelvis filtered with the frames before it and posed
+  // there (track/online_trajectory_filter.h); the MHT's online heading guide
+  // told it (track/online_heading_guide.h).
+  void FilterOnline(const Observation& observation, FrameResult* frame) {
+    const TrackPassOptions& passes = options_.passes;
+    if (!filter_) {
+      const double interval_s = 1.0 / pass_.result.fps;
+      const GlobalDynamics dynamics = model_.priors.ForInterval(interval_s).dynamics;
+      filter_.emplace(passes.online_filter, observation.camera.CenterInWorld(), interval_s,
+                      WalkStart(frame->tracked_pelvis_mm, frame->pose.heading_rad, dynamics,
+                                init_.has_value()));
+      pass_.result.online_filter = passes.online_filter;
+      if (passes.guide_heading && redetection_) {
+        online_guide_.emplace(passes.heading_guide, dynamics, interval_s);
+        pass_.result.heading_guide.emplace();
+        pass_.result.heading_guide->options = passes.heading_guide;
+      }
+    }
+    frame->pose.pelvis_mm = filter_->Filter(
+        {frame->tracked_pelvis_mm, !frame->person_absent && !frame->foreground_everywhere});
+    pass_.Body(body_).Pose(frame->pose, nullptr, &frame->markers);
+    if (online_guide_) {
+      online_guide_->Add(frame->pose.pelvis_mm, frame->pose.heading_rad);
+      TrackResult::HeadingGuideRecord& record = *pass_.result.heading_guide;
+      record.triggered = online_guide_->triggered();
+      record.first_pass_max_disagreement_rad = record.last_pass_max_disagreement_rad =
+          online_guide_->max_disagreement_rad();
+    }
+  }
+
   const TrackOptions& options_;
   const TrackingModel& model_;
   const BodyModel& body_;
@@ -229,6 +270,9 @@ class PassTracker {
   int total_;
   TrackPass& pass_;
   std::unique_ptr<FrameTracker> tracker_;
+  MhtRedetection* redetection_ = nullptr;
+  std::optional<OnlineTrajectoryFilter> filter_;
+  std::optional<OnlineHeadingGuide> online_guide_;
   BodyGeometry last_body_;
 };
 
@@ -551,44 +595,6 @@ TrackResult TrackVideo(const TrackOptions& given_options, const TrackingModel& m
   result.background = background;
   result.auto_camera = auto_camera;
   return result;
-}
-
-void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,
-                      const Camera& camera, bool start_known, const BodyModel& body,
-                      TrackResult* result) {
-  if (result->frames.empty()) return;
-  std::vector<TrackedPelvis> tracked;
-  for (const FrameResult& frame : result->frames) {
-    tracked.push_back(
-        {frame.tracked_pelvis_mm, !frame.person_absent && !frame.foreground_everywhere});
-  }
-  // The walk starts at the first frame's pelvis (known to ~1 mm from
-  // init.json, otherwise left to its measurement) at the dynamics' mean
-  // speed along the first heading, give or take the speed's stationary sd.
-  const FrameResult& first = result->frames.front();
-  TrajectoryStart start;
-  start.position_mm = Eigen::Vector2d(first.tracked_pelvis_mm.x(), first.tracked_pelvis_mm.z());
-  start.position_sd_mm = start_known ? 1.0 : 1e4;
-  const Eigen::VectorXd mean = dynamics.MeanMotion();
-  const Eigen::Vector3d velocity =
-      HeadingRotation(first.pose.heading_rad) * Eigen::Vector3d(mean[0], 0, mean[2]);
-  start.velocity_mm_s = Eigen::Vector2d(velocity.x(), velocity.z());
-  start.velocity_sd_mm_s =
-      std::max(dynamics.components()[0].StationarySd(), dynamics.components()[2].StationarySd());
-  const SmoothedTrajectory smoothed =
-      SmoothPelvisTrajectory(tracked, camera.CenterInWorld(), 1.0 / result->fps, start, options);
-  for (size_t f = 0; f < smoothed.pelvis_mm.size(); ++f) {
-    FrameResult& frame = result->frames[f];
-    frame.pose.pelvis_mm = smoothed.pelvis_mm[f];
-    body.Pose(frame.pose, nullptr, &frame.markers);
-  }
-  std::optional<double> mean_pace;
-  if (!smoothed.pace_mm_s.empty()) {
-    mean_pace = std::accumulate(smoothed.pace_mm_s.begin(), smoothed.pace_mm_s.end(), 0.0) /
-                smoothed.pace_mm_s.size();
-  }
-  result->smoothing =
-      TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames, mean_pace};
 }
 
 }  // namespace llctrack

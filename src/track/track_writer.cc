@@ -188,6 +188,16 @@ nlohmann::json TrackJson(const TrackResult& result) {
   }
   json["trajectory_smoothing"] =
       result.smoothing ? SmoothingJson(*result.smoothing) : nlohmann::json(nullptr);
+  // Present only when the causal filter ran.
+  if (result.online_filter) {
+    const OnlineFilterOptions& o = *result.online_filter;
+    json["online_filter"] = {
+        {"along_ray_sd_mm", o.along_ray_sd_mm},
+        {"across_ray_sd_mm", o.across_ray_sd_mm},
+        {"acceleration_sd_mm_s2", o.acceleration_sd_mm_s2},
+        {"speed_sd_mm_s",
+         std::isinf(o.speed_sd_mm_s) ? nlohmann::json(nullptr) : nlohmann::json(o.speed_sd_mm_s)}};
+  }
   json["heading_guide"] =
       result.heading_guide ? HeadingGuideJson(*result.heading_guide) : nlohmann::json(nullptr);
   nlohmann::json list = nlohmann::json::array();

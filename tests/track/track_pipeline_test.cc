@@ -177,6 +177,19 @@ bool SameUpTo(const TrackResult& a, const TrackResult& b, int last) {
   return true;
 }
 
+// A guide that always triggers on the tiny clip: every frame's travel
+// heading counts, and any disagreement triggers.
+TrackOptions AlwaysGuidedOptions() {
+  TrackOptions options = SmallOptions();
+  HeadingGuideOptions& guide = options.passes.heading_guide;
+  guide.half_window = 1;
+  guide.trigger_window = 1;
+  guide.min_speed_mm_s = 0;
+  guide.trigger_deg = 0;
+  options.keep_silhouettes = true;
+  return options;
+}
+
 TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
   const Scene& scene = GetScene();
   constexpr int kLastKept = 4;
@@ -207,29 +220,36 @@ TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
   TrackOptions pf = mht;
   pf.method = TrackMethod::kParticleFilter;
   pf.methods.pf.particles = 50;
-  for (const TrackOptions& options : {mht, paper, pf}) {
+  TrackOptions raw = mht;  // each frame's own estimate
+  raw.passes.smooth_trajectory = false;
+  // The online heading guide triggered from frame 2 on (every travel
+  // heading counts, any disagreement triggers), frames 3.. guided.
+  TrackOptions guided = AlwaysGuidedOptions();
+  guided.online = true;
+  for (const TrackOptions& options : {mht, paper, pf, raw, guided}) {
     const TrackResult a = track(options, whole), b = track(options, cut);
     EXPECT_TRUE(a.online);
     EXPECT_FALSE(a.smoothing.has_value());
-    EXPECT_FALSE(a.heading_guide.has_value());
+    const bool filtered =
+        options.passes.smooth_trajectory && options.mht_variant != MhtVariant::kPaper;
+    EXPECT_EQ(a.online_filter.has_value(), filtered);
+    // The MHT's online guide (no guided passes), when filtered.
+    const bool mht_guide = filtered && options.method == TrackMethod::kMht;
+    ASSERT_EQ(a.heading_guide.has_value(), mht_guide);
+    if (mht_guide) {
+      EXPECT_EQ(a.heading_guide->guided_passes, 0);
+    }
+    if (mht_guide && options.passes.heading_guide.trigger_deg == 0) {
+      ASSERT_TRUE(a.heading_guide->triggered);
+      for (int f = 0; f < kFrames; ++f) EXPECT_EQ(a.frames[f].guided, f >= 3) << f;
+    }
+    // Filtered: the output pelvis is not the tracker's own (after frame 0).
+    EXPECT_EQ(a.frames[2].pose.pelvis_mm != a.frames[2].tracked_pelvis_mm, filtered);
     EXPECT_TRUE(SameUpTo(a, b, kLastKept)) << TrackMethodName(options.method);
     // The later frames are black: foreground everywhere, only predicted.
     EXPECT_FALSE(a.frames[kLastKept + 1].foreground_everywhere);
     EXPECT_TRUE(b.frames[kLastKept + 1].foreground_everywhere);
   }
-}
-
-// A guide that always triggers on the tiny clip: every frame's travel
-// heading counts, and any disagreement triggers.
-TrackOptions AlwaysGuidedOptions() {
-  TrackOptions options = SmallOptions();
-  HeadingGuideOptions& guide = options.passes.heading_guide;
-  guide.half_window = 1;
-  guide.trigger_window = 1;
-  guide.min_speed_mm_s = 0;
-  guide.trigger_deg = 0;
-  options.keep_silhouettes = true;
-  return options;
 }
 
 TEST(TrackPipelineTest, GuidedPassesScoreTheFramesTheFirstPassRead) {

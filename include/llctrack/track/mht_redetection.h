@@ -71,6 +71,10 @@ class MhtRedetection : public FrameExtension {
   // A heading prior per frame (by Track()'s frame index) of sd sd_rad > 0;
   // frames without a heading, or beyond the vector, are not guided.
   void SetHeadingGuide(std::vector<std::optional<double>> heading_rad, double sd_rad);
+  // Guides one frame (online, track/online_heading_guide.h): frame >= 0's
+  // heading prior is heading_rad with sd sd_rad > 0 (the sd of every guided
+  // frame).
+  void GuideFrame(int frame, double heading_rad, double sd_rad);
   std::optional<MhtTracker::HeadingPrior> GuidePriorAt(int frame) const;
 
   void OnInitialize(const Eigen::VectorXd& state, const PoseState& pose) override;

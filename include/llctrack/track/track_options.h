@@ -14,6 +14,7 @@
 #include "llctrack/track/heading_guide.h"
 #include "llctrack/track/mht.h"
 #include "llctrack/track/mht_redetection.h"
+#include "llctrack/track/online_trajectory_filter.h"
 #include "llctrack/track/particle_filter.h"
 #include "llctrack/track/person_follower.h"
 #include "llctrack/track/person_region.h"
@@ -84,8 +85,12 @@ struct TrackPassOptions {
   // Smooth every method's pelvis trajectory over the whole video after the
   // last frame (track/trajectory_smoother.h); false: the per-frame estimates,
   // as online tracking gives them. Default: docs/decisions/track_smoothing.md.
+  // With TrackOptions::online the smoother's causal counterpart runs
+  // instead, frame by frame (track/online_trajectory_filter.h); false there:
+  // each frame's own estimate. Default: docs/decisions/track_online_filter.md.
   bool smooth_trajectory = true;
   TrajectorySmootherOptions smoother;
+  OnlineFilterOptions online_filter;
   // MHT with smooth_trajectory: when the heading guide triggers
   // (track/heading_guide.h), track the video again with the travel heading
   // as the MHT's heading prior, heading_guide.guided_passes times, each pass
@@ -130,8 +135,10 @@ struct TrackOptions {
   // kPaper needs method kMht; TrackVideo then applies UsePaperMht.
   MhtVariant mht_variant = MhtVariant::kOurs;
   // Causal tracking: frame t's output depends on frames 0..t only, for every
-  // method. TrackVideo then neither smooths the trajectory nor runs guided
-  // passes (both read the whole video), and needs a background image (a
+  // method. TrackVideo then neither smooths the trajectory over the video nor
+  // runs guided passes (both read the whole video; with smooth_trajectory
+  // the pelvis is filtered causally instead, TrackPassOptions), and needs a
+  // background image (a
   // background learned from the video is learned from all of its frames).
   // Frame 0's subject calibration or body estimate and the frame-0 search
   // use frame 0 only, and stay. Default off: docs/decisions/track_mht_variant.md.
@@ -178,9 +185,10 @@ struct TrackOptions {
 // online, MhtOptions::centre_initial_modes, flow_blend 0 (the constant-
 // velocity predictor), velocity_damping 1, motion_gain 0 (the global
 // translation by the learned linear dynamics alone, Sec. 4), mean_pelvis
-// false, the training pace (MhtOptions::pace off), and no re-detection
-// (MhtRedetectionOptions::modes 0). Every other setting, which the paper does not state, is kept.
-// Idempotent.
+// false, the training pace (MhtOptions::pace off), no re-detection
+// (MhtRedetectionOptions::modes 0) and no causal trajectory filter
+// (smooth_trajectory false). Every other setting, which the paper does not
+// state, is kept. Idempotent.
 void UsePaperMht(TrackOptions* options);
 
 }  // namespace llctrack

@@ -17,6 +17,7 @@
 #include "llctrack/track/body_estimation.h"
 #include "llctrack/track/heading_guide.h"
 #include "llctrack/track/hypothesis_cost.h"
+#include "llctrack/track/online_trajectory_filter.h"
 #include "llctrack/track/person_follower.h"
 #include "llctrack/track/person_region.h"
 #include "llctrack/track/subject_calibration.h"
@@ -110,6 +111,8 @@ struct TrackResult {
     std::optional<double> mean_pace_mm_s;
   };
   std::optional<Smoothing> smoothing;
+  // When tracked online with the causal trajectory filter: its options.
+  std::optional<OnlineFilterOptions> online_filter;
   // When the heading guide was considered (MHT, smoothed): whether it
   // triggered, the first and the last pass's largest disagreement (radians),
   // the guided passes run (0 untriggered), the frames the last guide covered

@@ -1,0 +1,43 @@
+// SmoothTrajectory (track/track_pipeline.h): the offline pass that smooths
+// a whole track's pelvis trajectory after tracking.
+#include <numeric>
+#include <optional>
+#include <vector>
+
+#include "llctrack/track/online_trajectory_filter.h"
+#include "llctrack/track/track_pipeline.h"
+
+namespace llctrack {
+
+void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,
+                      const Camera& camera, bool start_known, const BodyModel& body,
+                      TrackResult* result) {
+  if (result->frames.empty()) return;
+  std::vector<TrackedPelvis> tracked;
+  for (const FrameResult& frame : result->frames) {
+    tracked.push_back(
+        {frame.tracked_pelvis_mm, !frame.person_absent && !frame.foreground_everywhere});
+  }
+  // The walk starts at the first frame's pelvis (known to ~1 mm from
+  // init.json, otherwise left to its measurement) at the dynamics' mean
+  // speed along the first heading, give or take the speed's stationary sd.
+  const FrameResult& first = result->frames.front();
+  const TrajectoryStart start =
+      WalkStart(first.tracked_pelvis_mm, first.pose.heading_rad, dynamics, start_known);
+  const SmoothedTrajectory smoothed =
+      SmoothPelvisTrajectory(tracked, camera.CenterInWorld(), 1.0 / result->fps, start, options);
+  for (size_t f = 0; f < smoothed.pelvis_mm.size(); ++f) {
+    FrameResult& frame = result->frames[f];
+    frame.pose.pelvis_mm = smoothed.pelvis_mm[f];
+    body.Pose(frame.pose, nullptr, &frame.markers);
+  }
+  std::optional<double> mean_pace;
+  if (!smoothed.pace_mm_s.empty()) {
+    mean_pace = std::accumulate(smoothed.pace_mm_s.begin(), smoothed.pace_mm_s.end(), 0.0) /
+                smoothed.pace_mm_s.size();
+  }
+  result->smoothing =
+      TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames, mean_pace};
+}
+
+}  // namespace llctrack
