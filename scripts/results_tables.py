@@ -77,8 +77,12 @@ def cross_subject_table(results, path):
         rows(fold["person"], fold["seed"], fold["summary"])
     rows("**pooled**", seeds, results["pooled"])
     check = results["mht_below_every_baseline"]
-    lines += ["", f"MHT below every baseline on {check['held']} of {check['videos']} videos "
-                  "(test person, seed, clip, camera)."]
+    if any(not m.startswith("mht") for m in methods):
+        lines += ["", f"MHT below every baseline on {check['held']} of {check['videos']} videos "
+                      "(test person, seed, clip, camera)."]
+    else:
+        lines += ["", "No baseline was run here, so whether the MHT is below every baseline "
+                      "is not checked."]
     return "\n".join(lines) + "\n"
 
 
