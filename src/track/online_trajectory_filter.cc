@@ -35,7 +35,7 @@ TrajectoryStart WalkStart(const Eigen::Vector3d& pelvis_mm, double heading_rad,
                           const GlobalDynamics& dynamics, bool known) {
   TrajectoryStart start;
   start.position_mm = Eigen::Vector2d(pelvis_mm.x(), pelvis_mm.z());
-  start.position_sd_mm = known ? 1.0 : 1e4;
+  start.position_sd_mm = known ? kKnownStartSdMm : kUnknownStartSdMm;
   const Eigen::VectorXd mean = dynamics.MeanMotion();
   const Eigen::Vector3d velocity =
       HeadingRotation(heading_rad) * Eigen::Vector3d(mean[0], 0, mean[2]);

@@ -18,9 +18,8 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
     tracked.push_back(
         {frame.tracked_pelvis_mm, !frame.person_absent && !frame.foreground_everywhere});
   }
-  // The walk starts at the first frame's pelvis (known to ~1 mm from
-  // init.json, otherwise left to its measurement) at the dynamics' mean
-  // speed along the first heading, give or take the speed's stationary sd.
+  // The walk starts at the first frame's pelvis, known when init.json gave
+  // it (WalkStart, track/online_trajectory_filter.h).
   const FrameResult& first = result->frames.front();
   const TrajectoryStart start =
       WalkStart(first.tracked_pelvis_mm, first.pose.heading_rad, dynamics, start_known);

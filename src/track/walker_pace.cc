@@ -10,8 +10,6 @@
 namespace llctrack {
 namespace {
 
-// Below this mean forward speed (mm/s) the model has no pace to scale.
-constexpr double kMinMeanSpeed = 1.0;
 // The horizontal velocity components of the global dynamics' motion.
 constexpr int kLateralRow = 0, kForwardRow = 2;
 
@@ -39,7 +37,7 @@ WalkerPace::WalkerPace(const WalkerPaceOptions& options, const GlobalDynamics& d
   const Eigen::Vector3d horizontal(mean[kLateralRow], 0.0, mean[kForwardRow]);
   mean_speed_ = horizontal.norm();
   dt_ = dynamics.frame_interval_s();
-  enabled_ = options_.enabled && mean_speed_ >= kMinMeanSpeed;
+  enabled_ = options_.enabled && mean_speed_ >= kMinMeanSpeedMmS;
   if (enabled_) forward_ = horizontal / mean_speed_;
   prior_weight_s_ = options_.prior_s;
 }

@@ -73,9 +73,14 @@ class OnlineTrajectoryFilter {
   Matrix5 covariance_;
 };
 
+// Position sd (mm) of a walk's start: known (a given initial pose), or left
+// to the first measurement.
+inline constexpr double kKnownStartSdMm = 1.0;
+inline constexpr double kUnknownStartSdMm = 1e4;
+
 // The start of a walk whose first frame's pelvis is `pelvis_mm` (world mm)
-// facing `heading_rad`: there, with sd 1 mm when `known` (a given initial
-// pose), else 1e4 mm (the first measurement decides), at the dynamics' mean
+// facing `heading_rad`: there, with sd kKnownStartSdMm when `known`, else
+// kUnknownStartSdMm (the first measurement decides), at the dynamics' mean
 // speed along the heading, give or take the larger horizontal stationary sd
 // (GlobalDynamics::MeanMotion, Ar1Component::StationarySd).
 TrajectoryStart WalkStart(const Eigen::Vector3d& pelvis_mm, double heading_rad,

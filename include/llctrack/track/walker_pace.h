@@ -55,9 +55,13 @@ struct WalkerPaceOptions {
 
 class WalkerPace {
  public:
+  // Below this mean forward speed (mm/s) the dynamics model standing, and
+  // the factor stays 1.
+  static constexpr double kMinMeanSpeedMmS = 1.0;
+
   WalkerPace() = default;
-  // `dynamics` gives mu and the forward direction; with a mean forward speed
-  // under 1 mm/s (a model of standing) the factor stays 1. Throws
+  // `dynamics` gives mu and the forward direction; with mu under
+  // kMinMeanSpeedMmS the factor stays 1. Throws
   // llctrack::Error when the options fail Check().
   WalkerPace(const WalkerPaceOptions& options, const GlobalDynamics& dynamics);
 
