@@ -107,12 +107,17 @@ void WriteCrossSubjectReports(const CrossSubjectOptions& options,
   }
   int held = 0, compared = 0;
   for (const auto& [video, means] : videos) {
-    if (!means.count("mht") || means.size() < 2) continue;
-    ++compared;
-    bool below = true;
+    if (!means.count("mht")) continue;
     // The baselines: the other track methods (not mht-online or mht-paper).
-    for (const auto& [method, mean] : means)
-      if (ExperimentTrackMethod(method) != "mht" && !(means.at("mht") < mean)) below = false;
+    int baselines = 0;
+    bool below = true;
+    for (const auto& [method, mean] : means) {
+      if (ExperimentTrackMethod(method) == "mht") continue;
+      ++baselines;
+      if (!(means.at("mht") < mean)) below = false;
+    }
+    if (baselines == 0) continue;
+    ++compared;
     held += below ? 1 : 0;
   }
   nlohmann::json json = {{"protocol", ProtocolJson(options)},
@@ -151,8 +156,9 @@ void WriteCrossSubjectReports(const CrossSubjectOptions& options,
     add_rows(fold.at("person").get<std::string>(), std::to_string(fold.at("seed").get<int>()),
              fold.at("summary"));
   add_rows("pooled", "all", json.at("pooled"));
-  md += "\nMHT below every baseline on " + std::to_string(held) + " of " +
-        std::to_string(compared) + " videos (fold, seed, clip, camera).\n";
+  md += compared == 0 ? std::string("\nNo baseline was run: the MHT is not compared.\n")
+                      : "\nMHT below every baseline on " + std::to_string(held) + " of " +
+                            std::to_string(compared) + " videos (fold, seed, clip, camera).\n";
   std::string failed_runs;
   for (const CrossSubjectFold& fold : results.folds) {
     for (const ExperimentRun& run : fold.results.runs) {

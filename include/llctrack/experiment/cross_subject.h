@@ -119,7 +119,8 @@ ExperimentPlan PlanCrossSubject(const CrossSubjectOptions& options, const std::s
 //   pooled over every frame of every successful run of every fold and seed;
 //   a "video" is one (fold, seed, clip, camera); mht_below_every_baseline
 //   counts those where the MHT's ("mht") mean is below every baseline's
-//   (the methods whose ExperimentTrackMethod is not mht).
+//   (the methods whose ExperimentTrackMethod is not mht); a video without a
+//   successful baseline run is not counted (videos 0 when none was run).
 void WriteCrossSubjectReports(const CrossSubjectOptions& options,
                               const CrossSubjectResults& results, const std::string& out_dir);
 
