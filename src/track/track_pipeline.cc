@@ -246,7 +246,7 @@ class PassTracker {
       pass_.result.online_filter = passes.online_filter;
       if (passes.guide_heading && redetection_) {
         online_guide_.emplace(passes.heading_guide, dynamics, interval_s);
-        pass_.result.heading_guide.emplace();
+        pass_.result.heading_guide = TrackResult::HeadingGuideRecord{};
         pass_.result.heading_guide->options = passes.heading_guide;
       }
     }
