@@ -527,6 +527,11 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "with that direction as a prior on the heading, --guided-passes times, each pass "
       "guided by the one before");
   cmd->add_flag_callback(
+      "--no-mean-pose", [options] { options->frame.mean_mode_pose = false; },
+      "mht: write the heaviest mode's joint angles; by default each frame's joint angles are "
+      "the modes' posterior-weighted mean (track.json \"pose_estimate\"; "
+      "docs/decisions/track_pose_error.md)");
+  cmd->add_flag_callback(
       "--no-walker-pace", [options] { options->methods.mht.pace.enabled = false; },
       "mht: predict at the training persons' mean walking pace; by default the prediction "
       "follows the walker's own pace, estimated from the track so far (causal; "

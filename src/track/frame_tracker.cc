@@ -1,7 +1,10 @@
 #include "llctrack/track/frame_tracker.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
+#include <variant>
 #include <vector>
 
 #include "llctrack/util/check_failure.h"
@@ -29,6 +32,24 @@ bool FrameTrackerOptions::Check(std::string* error) const {
   }
   if (ground_y_mm && !std::isfinite(*ground_y_mm)) return fail("ground_y_mm must be finite");
   return true;
+}
+
+std::optional<Eigen::VectorXd> ModesMeanPose(const TrackerSummary& summary,
+                                             const PoseDecoder& decoder) {
+  const auto* mht = std::get_if<MhtSummary>(&summary);
+  if (mht == nullptr || mht->modes.size() < 2) return std::nullopt;
+  const int n = static_cast<int>(mht->modes.size());
+  Eigen::MatrixXd latent(decoder.coordinate_dims(), n);
+  Eigen::VectorXd weights(n);
+  for (int i = 0; i < n; ++i) {
+    const MhtModeSummary& mode = mht->modes[i];
+    LLCTRACK_CHECK(mode.latent.size() == latent.rows()) << "mode latent dims";
+    latent.col(i) = mode.latent;
+    weights[i] = std::max(0.0, mode.weight);
+  }
+  const double total = weights.sum();
+  if (!(total > 0) || !std::isfinite(total)) return std::nullopt;
+  return Eigen::VectorXd(decoder.Decode(latent) * (weights / total));
 }
 
 FrameTracker::FrameTracker(const FrameTrackerOptions& options, const BodyModel& body,
@@ -120,6 +141,11 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   LLCTRACK_CHECK(estimate.state.allFinite()) << "tracker produced a non-finite state";
   result.pose = cost_->ToPoseState(estimate.state);
   if (extension_) extension_->AfterEstimate(result.pose, &estimate);
+  if (options_.mean_mode_pose) {
+    if (std::optional<Eigen::VectorXd> mean = ModesMeanPose(estimate.summary, *decoder_)) {
+      result.pose.y = std::move(*mean);
+    }
+  }
   result.ms = MillisecondsSince(start);
   LLCTRACK_CHECK(result.pose.y.allFinite()) << "decoder produced a non-finite pose";
   result.tracked_pelvis_mm = result.pose.pelvis_mm;

@@ -121,6 +121,7 @@ void UsePaperMht(TrackOptions* options) {
   mht.velocity_damping = 1.0;
   mht.motion_gain = 0.0;  // Sec. 4: the learned linear dynamics of the translation
   mht.mean_pelvis = false;
+  options->frame.mean_mode_pose = false;      // the heaviest mode's maximum, as published
   mht.pace.enabled = false;                   // the learned dynamics' own pace
   options->methods.redetection.modes = 0;     // no re-detection, turn or lost-track modes
   options->passes.smooth_trajectory = false;  // each frame's own estimate

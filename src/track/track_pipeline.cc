@@ -279,6 +279,7 @@ class PassTracker {
 void StartResult(const TrackOptions& options, double fps, TrackResult* result) {
   result->method = TrackMethodName(options.method);
   result->likelihood = options.frame.likelihood;
+  result->mean_mode_pose = options.method == TrackMethod::kMht && options.frame.mean_mode_pose;
   result->fps = fps;
   if (options.frame.ground_contact) result->calibrated_ground_y_mm = options.frame.ground_y_mm;
   result->start_frame = options.start_frame;
@@ -587,8 +588,7 @@ TrackResult TrackVideo(const TrackOptions& given_options, const TrackingModel& m
     }
   }
   result.online = options.online;
-  result.mht_variant =
-      options.method == TrackMethod::kMht ? MhtVariantName(options.mht_variant) : std::string();
+  if (options.method == TrackMethod::kMht) result.mht_variant = MhtVariantName(options.mht_variant);
   const double* noise_scale = options.methods.NoiseScale(options.method);
   if (noise_scale != nullptr && *noise_scale != *TrackMethodOptions().NoiseScale(options.method))
     result.noise_scale = *noise_scale;

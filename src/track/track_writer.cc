@@ -139,6 +139,9 @@ nlohmann::json TrackJson(const TrackResult& result) {
   if (result.online) json["online"] = true;
   if (!result.mht_variant.empty() && result.mht_variant != "ours")
     json["mht_variant"] = result.mht_variant;
+  // The MHT's pose estimate: the modes' mean, or the heaviest mode's.
+  if (!result.mht_variant.empty())
+    json["pose_estimate"] = result.mean_mode_pose ? "modes_mean" : "heaviest_mode";
   if (result.noise_scale) json["noise_scale"] = *result.noise_scale;  // only when not the default
   json["fps"] = result.fps;
   const TrackResult::Background& background = result.background;

@@ -75,6 +75,30 @@ class ScriptedTracker : public Tracker {
   Eigen::VectorXd state_;
 };
 
+// Holds its state and reports two modes: the held state (weight 0.75, the
+// estimate) and one whose pose coordinates are moved by `offset` (0.25).
+class TwoModeTracker : public ScriptedTracker {
+ public:
+  TwoModeTracker(int pose_dims, Eigen::VectorXd offset, Script* script)
+      : ScriptedTracker(pose_dims, Eigen::VectorXd::Zero(StateDims(pose_dims)), script),
+        offset_(std::move(offset)) {}
+  FrameEstimate Update(const BatchCost& cost, std::mt19937_64& rng) override {
+    FrameEstimate estimate = ScriptedTracker::Update(cost, rng);
+    MhtSummary summary;
+    summary.modes.resize(2);
+    summary.modes[0].weight = 0.75;
+    summary.modes[0].latent = estimate.state.tail(pose_dims());
+    summary.modes[1].id = 1;
+    summary.modes[1].weight = 0.25;
+    summary.modes[1].latent = summary.modes[0].latent + offset_;
+    estimate.summary = summary;
+    return estimate;
+  }
+
+ private:
+  Eigen::VectorXd offset_;
+};
+
 class RecordingExtension : public FrameExtension {
  public:
   explicit RecordingExtension(Script* script) : script_(script) {}
@@ -181,6 +205,56 @@ TEST_F(FrameTrackerTest, AMeasuredFrameRunsTheTrackerBetweenTheExtensionsCalls) 
   EXPECT_NEAR(second.cost, first.cost, 1e-12);
   ASSERT_TRUE(std::holds_alternative<ParticleStats>(second.summary));
   EXPECT_EQ(std::get<ParticleStats>(second.summary).particles, 2);
+}
+
+TEST_F(FrameTrackerTest, AnMhtsPoseIsItsModesWeightedMeanUnlessTurnedOff) {
+  // The second mode's left knee bent 0.4 rad more: the mean bends it 0.1.
+  const int knee = body().pose_parameterization().ComponentIndex("ltibia.rx");
+  ASSERT_GE(knee, 0);
+  Eigen::VectorXd offset = Eigen::VectorXd::Zero(dims());
+  offset[knee] = 0.4;
+  for (const bool mean : {true, false}) {
+    SCOPED_TRACE(mean ? "mean" : "heaviest");
+    options_.mean_mode_pose = mean;
+    auto engine = std::make_unique<FrameTracker>(
+        options_, body(), std::make_unique<JointAngleDecoder>(dims()),
+        std::make_unique<TwoModeTracker>(dims(), offset, &script_), nullptr);
+    engine->Initialize(pose_);
+    const FrameResult first = engine->Track(0, observation_);
+    const FrameResult second = engine->Track(1, observation_);
+    const Eigen::VectorXd expected = pose_.y + (mean ? 0.25 : 0.0) * offset;
+    EXPECT_LT((second.pose.y - expected).cwiseAbs().maxCoeff(), 1e-12);
+    // The pelvis, the heading and the cost stay the heaviest mode's.
+    EXPECT_EQ(second.pose.pelvis_mm, pose_.pelvis_mm);
+    EXPECT_EQ(second.pose.heading_rad, pose_.heading_rad);
+    EXPECT_NEAR(second.cost, first.cost, 1e-12);
+    // The markers are those of the reported pose.
+    Markers markers;
+    body().Pose(second.pose, nullptr, &markers);
+    EXPECT_LT((markers[MarkerId::kLeftAnkle] - second.markers[MarkerId::kLeftAnkle]).norm(), 1e-9);
+  }
+}
+
+TEST(ModesMeanPose, NeedsAnMhtSummaryWithTwoWeightedModes) {
+  const JointAngleDecoder decoder(2);
+  EXPECT_FALSE(ModesMeanPose(TrackerSummary(), decoder));
+  EXPECT_FALSE(ModesMeanPose(TrackerSummary(ParticleStats()), decoder));
+  MhtSummary summary;
+  summary.modes.resize(1);
+  summary.modes[0].weight = 1;
+  summary.modes[0].latent = Eigen::Vector2d(1, 2);
+  EXPECT_FALSE(ModesMeanPose(summary, decoder));
+  summary.modes.push_back(summary.modes[0]);
+  summary.modes[1].latent = Eigen::Vector2d(3, -2);
+  summary.modes[0].weight = summary.modes[1].weight = 0;
+  EXPECT_FALSE(ModesMeanPose(summary, decoder));
+  // Weights need not sum to one: 1 and 3 weigh 0.25 and 0.75.
+  summary.modes[0].weight = 1;
+  summary.modes[1].weight = 3;
+  const std::optional<Eigen::VectorXd> mean = ModesMeanPose(summary, decoder);
+  ASSERT_TRUE(mean);
+  EXPECT_NEAR((*mean)[0], 2.5, 1e-12);
+  EXPECT_NEAR((*mean)[1], -1.0, 1e-12);
 }
 
 TEST_F(FrameTrackerTest, FramesWithoutAPersonAreOnlyPredicted) {

@@ -107,6 +107,8 @@ TEST(TrackOptionsTest, ThePapersMhtPresetSetsAlgorithmTwo) {
     EXPECT_EQ(o->methods.mht.velocity_damping, 1.0);
     EXPECT_EQ(o->methods.mht.motion_gain, 0.0);
     EXPECT_FALSE(o->methods.mht.mean_pelvis);
+    EXPECT_FALSE(o->frame.mean_mode_pose);
+    EXPECT_TRUE(TrackOptions().frame.mean_mode_pose);
     EXPECT_EQ(o->methods.redetection.modes, 0);
     EXPECT_EQ(o->methods.mht.modes, TrackOptions().methods.mht.modes);  // unstated: kept
   }

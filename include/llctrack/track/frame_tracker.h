@@ -47,10 +47,26 @@ struct FrameTrackerOptions {
   // Scores the pelvis against the frame's followed person box, when the
   // observation has one (HypothesisCost::SetPersonBoxTerm).
   PersonBoxTermOptions person_box;
+  // With an MHT (a summary of two or more modes): the estimate's joint
+  // angles y are the mixture's mean, sum_i w_i E[y | g_i] / sum_i w_i over
+  // the modes' posterior weights w_i and latent points g_i (ModesMeanPose),
+  // which minimises the expected squared pose error as
+  // MhtOptions::mean_pelvis does for the pelvis. The heading, the pelvis
+  // and FrameResult::cost stay the estimate's (the heaviest mode's), and the
+  // tracker and the extension never see the mean: only the reported pose
+  // changes. Default: docs/decisions/track_pose_error.md.
+  bool mean_mode_pose = true;
   std::uint64_t seed = 1;  // the engine's generator, the run's only randomness
 
   bool Check(std::string* error) const;
 };
+
+// The weighted mean of the modes' decoded poses (D joint angles, radians),
+// weights normalised; none when `summary` is not an MhtSummary with two or
+// more modes of positive total weight. Every mode's latent point must have
+// decoder.coordinate_dims() values (checked).
+std::optional<Eigen::VectorXd> ModesMeanPose(const TrackerSummary& summary,
+                                             const PoseDecoder& decoder);
 
 // What a FrameExtension sees of the frame being tracked.
 struct FrameContext {

@@ -71,6 +71,8 @@ struct TrackResult {
   std::string likelihood;   // "raster" | "analytic"
   bool online = false;      // tracked causally (TrackOptions::online)
   std::string mht_variant;  // MhtVariantName for the MHT; empty for the other methods
+  // The MHT's poses were the modes' mean (FrameTrackerOptions::mean_mode_pose).
+  bool mean_mode_pose = false;
   // A particle filter's noise scale (TrackMethodOptions::NoiseScale), when
   // it is not the default one; none for the MHT.
   std::optional<double> noise_scale;
