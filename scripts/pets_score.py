@@ -16,15 +16,20 @@ in which the person has a box:
                   the calibrated ground (track.json's ground.y_mm; world +Y up).
 The acceptance (issue 22): pelvis_in_box >= 0.9 and |ankle_median_mm| <= 100.
 Frames the box file has no box for (the person out of view) are counted apart.
+  follower_in_box fraction of those frames whose followed box (person_box_px) has
+                  its centre inside the person's box.
 With --frames-out, one CSV row per tracked frame (person, frame, person_present,
-pelvis_in_box: 1/0/empty without a box, silhouette_iou: empty when none), for
-scripts/plot_pets_iou.py.
+pelvis_in_box: 1/0/empty without a box, silhouette_iou: empty when none,
+follower_in_box: 1/0/empty, person_found: the follower found the person,
+follower_nearest_person: the annotated person whose box centre is nearest the
+followed box's centre), for scripts/plot_pets_iou.py.
 Prints a table and, with --out, writes the results as JSON (with the commit of
 the working tree, the command and the machine), atomically.
 """
 import argparse
 import csv
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -37,18 +42,30 @@ ANKLE_MEDIAN_MM_NEEDED = 100.0
 ANKLES = ("lankle", "rankle")
 
 
-def read_boxes(path, person):
-    """{frame: (x0, y0, x1, y1)} of `person` in a PETS box file."""
+def read_all_boxes(path):
+    """{frame: {person: (x0, y0, x1, y1)}} of every person in a PETS box file."""
     boxes = {}
     for frame in ET.parse(path).getroot().iter("frame"):
         for obj in frame.iter("object"):
-            if int(obj.get("id")) != person:
-                continue
             box = obj.find("box")
             xc, yc = float(box.get("xc")), float(box.get("yc"))
             w, h = float(box.get("w")), float(box.get("h"))
-            boxes[int(frame.get("number"))] = (xc - w / 2, yc - h / 2, xc + w / 2, yc + h / 2)
+            boxes.setdefault(int(frame.get("number")), {})[int(obj.get("id"))] = (
+                xc - w / 2, yc - h / 2, xc + w / 2, yc + h / 2)
     return boxes
+
+
+def inside(point, box):
+    x0, y0, x1, y1 = box
+    return x0 <= point[0] <= x1 and y0 <= point[1] <= y1
+
+
+def nearest_person(point, frame_boxes):
+    """The person whose annotated box centre is nearest `point` (pixels)."""
+    def distance(item):
+        x0, y0, x1, y1 = item[1]
+        return math.hypot(point[0] - (x0 + x1) / 2, point[1] - (y0 + y1) / 2)
+    return min(frame_boxes.items(), key=distance)[0] if frame_boxes else None
 
 
 def read_ankles(path):
@@ -67,28 +84,35 @@ def score_run(person, folder, boxes_path):
     if track.get("ground", {}).get("source") != "camera":
         raise SystemExit(f"{folder}/track.json: no calibrated ground (camera ground_plane) was used")
     ground_y = track["ground"]["y_mm"]
-    boxes = read_boxes(boxes_path, person)
+    all_boxes = read_all_boxes(boxes_path)
+    boxes = {n: b[person] for n, b in all_boxes.items() if person in b}
     ankles = read_ankles(os.path.join(folder, "markers.csv"))
-    inside = scored = unboxed = 0
+    hits = follower_hits = scored = unboxed = 0
     heights = []
     rows = []
     for frame in track["frames"]:
         n = frame["frame"]
         iou = frame.get("silhouette_iou")
+        followed = frame.get("person_box_px")
+        centre = None if followed is None else (followed[0] + followed[2] / 2,
+                                                 followed[1] + followed[3] / 2)
         row = [person, n, int(bool(frame.get("person_present"))), "",
-               "" if iou is None else f"{iou:.4f}"]
+               "" if iou is None else f"{iou:.4f}", "",
+               "" if "person_found" not in frame else int(bool(frame["person_found"])),
+               "" if centre is None else nearest_person(centre, all_boxes.get(n, {}))]
         rows.append(row)
         if n not in boxes:
             unboxed += 1
             continue
         scored += 1
         px = frame.get("pelvis_px")
-        hit = False
-        if px is not None:
-            x0, y0, x1, y1 = boxes[n]
-            hit = x0 <= px[0] <= x1 and y0 <= px[1] <= y1
-        inside += hit
+        hit = px is not None and inside(px, boxes[n])
+        hits += hit
         row[3] = int(hit)
+        if centre is not None:
+            follower_hit = inside(centre, boxes[n])
+            follower_hits += follower_hit
+            row[5] = int(follower_hit)
         heights.append(ankles[n] - ground_y)
     frames = track["frames"]
     result = {
@@ -100,7 +124,8 @@ def score_run(person, folder, boxes_path):
         "frames_scored": scored,
         "frames_without_box": unboxed,
         "frames_person_present": sum(1 for f in frames if f.get("person_present")),
-        "pelvis_in_box": inside / scored if scored else None,
+        "pelvis_in_box": hits / scored if scored else None,
+        "follower_in_box": follower_hits / scored if scored else None,
         "ankle_median_mm": statistics.median(heights) if heights else None,
         "mean_silhouette_iou": statistics.mean(
             f["silhouette_iou"] for f in frames if f.get("silhouette_iou") is not None)
@@ -115,7 +140,8 @@ def score_run(person, folder, boxes_path):
 
 def write_frames(f, rows):
     writer = csv.writer(f, lineterminator="\n")
-    writer.writerow(["person", "frame", "person_present", "pelvis_in_box", "silhouette_iou"])
+    writer.writerow(["person", "frame", "person_present", "pelvis_in_box", "silhouette_iou",
+                     "follower_in_box", "person_found", "follower_nearest_person"])
     writer.writerows(rows)
 
 

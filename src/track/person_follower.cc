@@ -94,6 +94,9 @@ bool PersonFollowerOptions::Check(std::string* error) const {
   if (!(others_memory >= 0 && others_memory < 1)) {
     return fail("person follower others_memory must be in [0, 1) (got ", others_memory, ")");
   }
+  if (!(min_purity_ratio >= 0 && min_purity_ratio < 1)) {
+    return fail("person follower min_purity_ratio must be in [0, 1) (got ", min_purity_ratio, ")");
+  }
   if (max_coast_frames < 0) {
     return fail("person follower max_coast_frames must be >= 0 (got ", max_coast_frames, ")");
   }
@@ -234,7 +237,7 @@ bool PersonFollower::Update(const cv::Mat& frame_bgr, const cv::Mat& foreground)
     cv::Point2d centre(centroid.x - centroid_offset_.x * box.width,
                        centroid.y - centroid_offset_.y * box.height);
     const cv::Point2d shift = centre - Centre(predicted);
-    const double limit = options_.max_shift * predicted.height;
+    const double limit = options_.max_shift * predicted.height * (1 + coasted_);
     if (cv::norm(shift) > limit) centre = Centre(predicted) + shift * (limit / cv::norm(shift));
     const cv::Rect2d moved = Centred(centre, box.size());
     const cv::Rect2d next = BoxAt(BottomCentre(moved));
@@ -246,8 +249,16 @@ bool PersonFollower::Update(const cv::Mat& frame_bgr, const cv::Mat& foreground)
   count = window.area() > 0 ? Centroid(weights, Kernel(box), window, &unused) : 0;
   // The ellipse covers pi / 4 of the box.
   fill_ = box.area() > 0 ? std::min(1.0, count / (0.25 * M_PI * box.area())) : 0.0;
-  const bool found = fill_ >= options_.min_fill;
+  double pixels = 0;
+  ForEllipse(Kernel(box), window, [&](int x, int y) { pixels += foreground.at<uchar>(y, x) != 0; });
+  purity_ = pixels > 0 ? std::min(1.0, count / pixels) : 0.0;
+  bool found = fill_ >= options_.min_fill;
+  if (found && usual_purity_ && purity_ < options_.min_purity_ratio * *usual_purity_) {
+    found = false;
+  }
   if (found) {
+    usual_purity_ =
+        usual_purity_ ? kPurityMemory * *usual_purity_ + (1 - kPurityMemory) * purity_ : purity_;
     const cv::Point2d step = BottomCentre(box) - BottomCentre(box_);
     velocity_ = options_.velocity_gain * step + (1 - options_.velocity_gain) * velocity_;
     box_ = box;

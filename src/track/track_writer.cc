@@ -163,11 +163,15 @@ nlohmann::json TrackJson(const TrackResult& result) {
   }
   if (result.person_follower) {
     const PersonFollowerOptions& f = *result.person_follower;
-    json["person_follower"] = {
-        {"search_margin", f.search_margin}, {"iterations", f.iterations},
-        {"max_shift", f.max_shift},         {"velocity_gain", f.velocity_gain},
-        {"min_fill", f.min_fill},           {"colour_model", f.colour_model},
-        {"others_memory", f.others_memory}, {"max_coast_frames", f.max_coast_frames}};
+    json["person_follower"] = {{"search_margin", f.search_margin},
+                               {"iterations", f.iterations},
+                               {"max_shift", f.max_shift},
+                               {"velocity_gain", f.velocity_gain},
+                               {"min_fill", f.min_fill},
+                               {"colour_model", f.colour_model},
+                               {"others_memory", f.others_memory},
+                               {"min_purity_ratio", f.min_purity_ratio},
+                               {"max_coast_frames", f.max_coast_frames}};
   }
   if (result.person_box_term) {
     const PersonBoxTermOptions& b = *result.person_box_term;

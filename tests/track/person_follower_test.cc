@@ -1,6 +1,7 @@
 // The person follower (track/person_follower.h): a box followed on drawn
 // foreground through a walk, a turn, another person passing close by, a
-// crossing told apart by colour, and a few frames behind an occluder; resized by perspective
+// crossing told apart by colour (behind the person, and in front of it), and a
+// few frames behind an occluder; resized by perspective
 // against a person's box projected by the camera itself; bad options refused.
 #include "llctrack/track/person_follower.h"
 
@@ -11,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "llctrack/util/error.h"
 
@@ -154,6 +156,50 @@ TEST(PersonFollowerTest, KeepsItsPersonThroughACrossingByColour) {
   EXPECT_LT(run(), 4.0);
 }
 
+// A person in a red jacket and blue trousers walks right; on frames 11-13
+// someone in a green jacket and the same trousers stands where it would be,
+// hiding it. Returns whether the person was found on each of frames 1-16.
+std::vector<bool> FoundBehindSomeoneInGreen(const PersonFollowerOptions& options) {
+  const cv::Scalar red(0, 0, 200), green(0, 160, 0), trousers(160, 90, 40);
+  cv::Rect2d person(100, 120, 20, 60);
+  const auto draw = [&](const cv::Scalar& jacket, cv::Mat* bgr, cv::Mat* mask) {
+    *bgr = cv::Mat::zeros(kHeight, kWidth, CV_8UC3);
+    *mask = Frame();
+    // An ellipse, so that no part of the person lies outside the follower's
+    // ellipse, where it would count as someone else's colours.
+    cv::ellipse(*mask,
+                cv::Point(std::lround(person.x + person.width / 2),
+                          std::lround(person.y + person.height / 2)),
+                cv::Size(std::lround(person.width / 2), std::lround(person.height / 2)), 0, 0, 360,
+                cv::Scalar(255), cv::FILLED);
+    bgr->setTo(trousers, *mask);
+    cv::Mat top = cv::Mat::zeros(mask->size(), CV_8UC1);
+    (*mask)(cv::Rect(0, 0, kWidth, std::lround(person.y + person.height / 2)))
+        .copyTo(top(cv::Rect(0, 0, kWidth, std::lround(person.y + person.height / 2))));
+    bgr->setTo(jacket, top);
+  };
+  cv::Mat bgr, mask;
+  draw(red, &bgr, &mask);
+  PersonFollower follower(options, person, PinholeCamera(), std::nullopt, bgr, mask);
+  std::vector<bool> found;
+  for (int f = 1; f <= 16; ++f) {
+    person.x += 4;
+    draw(f >= 11 && f <= 13 ? green : red, &bgr, &mask);
+    found.push_back(follower.Update(bgr, mask));
+  }
+  return found;
+}
+
+TEST(PersonFollowerTest, CoastsWhileSomeoneOfOtherColoursHidesThePerson) {
+  const std::vector<bool> found = FoundBehindSomeoneInGreen(PersonFollowerOptions());
+  for (int f = 1; f <= 16; ++f) EXPECT_EQ(found[f - 1], f < 11 || f > 13) << "frame " << f;
+  // Without the purity test the shared trousers fill the box well enough for
+  // the other person to be taken for the person.
+  PersonFollowerOptions off;
+  off.min_purity_ratio = 0;
+  for (bool f : FoundBehindSomeoneInGreen(off)) EXPECT_TRUE(f);
+}
+
 // The image box of a 1700 x 500 mm upright rectangle standing on the ground
 // at (x, z), by the camera's own projection.
 cv::Rect2d ProjectedPerson(const Camera& camera, double ground_y, double x, double z) {
@@ -219,6 +265,10 @@ TEST(PersonFollowerTest, RefusesBadOptionsAndAnEmptyBox) {
   bad = PersonFollowerOptions();
   bad.search_margin = -1;
   EXPECT_FALSE(bad.Check(&error));
+  bad = PersonFollowerOptions();
+  bad.min_purity_ratio = 1;
+  EXPECT_FALSE(bad.Check(&error));
+  EXPECT_NE(error.find("min_purity_ratio"), std::string::npos);
   EXPECT_THROW(PersonFollower(PersonFollowerOptions(), cv::Rect2d(10, 10, 0, 20), PinholeCamera(),
                               {}, cv::Mat(), cv::Mat()),
                Error);

@@ -13,7 +13,8 @@
 // centred where the first frame's foreground centroid lay in the start box
 // (a silhouette's centroid is not its box's centre: the legs' stride and the
 // feet's shadow pull it down). Below a fill fraction the person is not found and
-// the box coasts on its prediction.
+// the box coasts on its prediction; so it does when the colours under it are
+// markedly less the person's than usual (someone else in front of it).
 #pragma once
 
 #include <array>
@@ -33,9 +34,10 @@ struct PersonFollowerOptions {
   // Mean-shift steps per frame, >= 1; it stops earlier once a step is below
   // a quarter of a pixel.
   int iterations = 10;
-  // The found box's centre lies within max_shift x the box's height of the
-  // prediction's, > 0: how far a walker departs from a steady walk in one
-  // frame, so the box does not slide onto a person it touches.
+  // The found box's centre lies within max_shift x the box's height x (1 +
+  // the frames coasted since the person was last found) of the prediction's,
+  // > 0: how far a walker departs from a steady walk in one frame (so the box
+  // does not slide onto a person it touches), and per frame of coasting more.
   double max_shift = 0.15;
   // The velocity's update, in (0, 1]: velocity = gain x the last step +
   // (1 - gain) x the velocity before (frame pixels per frame).
@@ -54,6 +56,14 @@ struct PersonFollowerOptions {
   // others_memory) x this frame's, in [0, 1): a person who crosses in front
   // is inside the prediction while the two overlap.
   double others_memory = 0.8;
+  // The person is found only when the foreground under the ellipse is at
+  // least min_purity_ratio x as much the person's as usual, in [0, 1); 0 is
+  // off: its purity, the mean colour weight over its foreground pixels, is
+  // compared with the running mean (memory kPurityMemory) of the purity of
+  // the frames the person was found in. Someone of other colours in front of
+  // the person then makes the box coast instead of follow them. Without the
+  // colour model every weight is 1 and the test always passes.
+  double min_purity_ratio = 0.8;
   // Frames the box may coast without the person before its velocity is
   // dropped (it then waits where it was last predicted), >= 0.
   int max_coast_frames = 7;
@@ -79,6 +89,8 @@ class PersonFollower {
                  const cv::Mat& first_frame_bgr, const cv::Mat& first_foreground);
 
   static constexpr int kColourLevels = 8;  // per BGR channel
+  // The purity's running mean keeps this fraction of its last value per found frame.
+  static constexpr double kPurityMemory = 0.8;
   static constexpr int kColourBins = kColourLevels * kColourLevels * kColourLevels;
 
   // The box expected in the next frame: the last one moved by the velocity
@@ -98,6 +110,9 @@ class PersonFollower {
   // The mean shift's ellipse's weighted foreground fraction on the last
   // Update, in [0, 1].
   double fill() const { return fill_; }
+  // The mean colour weight over the foreground under the ellipse on the last
+  // Update, in [0, 1] (1 without colours; 0 without foreground).
+  double purity() const { return purity_; }
 
  private:
   // The box of the start box's world size whose bottom centre is `foot`
@@ -134,6 +149,9 @@ class PersonFollower {
   cv::Rect2d box_;
   cv::Point2d velocity_{0, 0};
   double fill_ = 0.0;
+  double purity_ = 0.0;
+  // The running mean of the purity over the frames the person was found in.
+  std::optional<double> usual_purity_;
   int coasted_ = 0;
 };
 
