@@ -564,6 +564,25 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
                   "mht: how many heading-guided passes follow a missed turn (>= 1)")
       ->capture_default_str()
       ->check(InRange(1, 10));
+  cmd->add_option("--retrack-deg", options->passes.heading_guide.retrack_deg,
+                  "mht: a guided pass re-tracks only the frames where its guide changes the "
+                  "heading by more than this (degrees), with --retrack-margin frames around "
+                  "them, and keeps the pass before's elsewhere; 0: every frame")
+      ->capture_default_str()
+      ->check(InRange(0.0, 180.0));
+  cmd->add_option("--retrack-margin", options->passes.heading_guide.retrack_margin,
+                  "mht: frames re-tracked before and after each frame a guide changes")
+      ->capture_default_str()
+      ->check(InRange(0, 100000));
+  cmd->add_option("--mht-modes", options->methods.mht.modes,
+                  "mht: modes kept per frame (the paper's 10)")
+      ->capture_default_str()
+      ->check(InRange(1, 1000));
+  cmd->add_option("--mht-seeds", options->methods.mht.seeds_per_mode,
+                  "mht: seeds sampled around each predicted mode per frame, before the local "
+                  "search's rounds")
+      ->capture_default_str()
+      ->check(InRange(1, 10000));
 }
 
 }  // namespace

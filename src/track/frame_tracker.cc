@@ -104,6 +104,33 @@ PoseState FrameTracker::InitializeBySearch(const InitialSearch& search) {
   return pose;
 }
 
+FrameTrackerState FrameTracker::SaveState() const {
+  LLCTRACK_CHECK(initialized_) << "Initialize() first";
+  FrameTrackerState state;
+  state.rng = rng_;
+  state.tracker = tracker_->SaveState();
+  LLCTRACK_CHECK(state.tracker.has_value()) << tracker_->method() << " does not save its state";
+  if (extension_) state.extension = extension_->SaveState();
+  state.ground_y_mm = cost_->ground_y_mm();
+  state.initial_state = initial_state_;
+  state.initial_frame_pending = initial_frame_pending_;
+  return state;
+}
+
+void FrameTracker::RestoreState(const FrameTrackerState& state) {
+  rng_ = state.rng;
+  tracker_->RestoreState(state.tracker);
+  if (extension_) extension_->RestoreState(state.extension);
+  if (state.ground_y_mm) {
+    cost_->SetGround(*state.ground_y_mm);
+  } else {
+    cost_->ClearGround();
+  }
+  initial_state_ = state.initial_state;
+  initial_frame_pending_ = state.initial_frame_pending;
+  initialized_ = true;
+}
+
 FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   LLCTRACK_CHECK(initialized_) << "Initialize() first";
   FrameResult result;

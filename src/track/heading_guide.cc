@@ -65,7 +65,31 @@ bool HeadingGuideOptions::Check(std::string* error) const {
   }
   if (!(sd_rad > 0) || !std::isfinite(sd_rad)) return fail("heading guide: sd_rad must be > 0");
   if (guided_passes < 1) return fail("heading guide: guided_passes must be >= 1");
+  if (!(retrack_deg >= 0 && retrack_deg <= 180)) {
+    return fail("heading guide: retrack_deg must be in [0, 180]");
+  }
+  if (retrack_margin < 0) return fail("heading guide: retrack_margin must be >= 0");
   return true;
+}
+
+std::vector<bool> RetrackFrames(const std::vector<std::optional<double>>& previous_guide,
+                                const std::vector<std::optional<double>>& guide,
+                                const std::vector<double>& previous_heading_rad, double retrack_deg,
+                                int margin) {
+  const int n = static_cast<int>(previous_heading_rad.size());
+  if (retrack_deg <= 0) return std::vector<bool>(n, true);
+  auto steered = [&](const std::vector<std::optional<double>>& headings, int t) {
+    return t < static_cast<int>(headings.size()) && headings[t] ? *headings[t]
+                                                                : previous_heading_rad[t];
+  };
+  const double threshold_rad = retrack_deg * M_PI / 180.0;
+  std::vector<bool> retrack(n, false);
+  for (int t = 0; t < n; ++t) {
+    if (std::abs(WrapAngle(steered(guide, t) - steered(previous_guide, t))) <= threshold_rad)
+      continue;
+    for (int u = std::max(0, t - margin); u <= std::min(n - 1, t + margin); ++u) retrack[u] = true;
+  }
+  return retrack;
 }
 
 HeadingGuide MakeHeadingGuide(const std::vector<Eigen::Vector3d>& smoothed_pelvis_mm,

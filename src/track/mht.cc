@@ -507,6 +507,22 @@ FrameEstimate MhtTracker::Update(const BatchCost& cost, std::mt19937_64& rng) {
   return estimate;
 }
 
+std::any MhtTracker::SaveState() const {
+  LLCTRACK_CHECK(redetections_.empty()) << "between two frames only";
+  return State{modes_, heading_prior_, next_id_, pace_, paced_dynamics_};
+}
+
+void MhtTracker::RestoreState(const std::any& state) {
+  const State* saved = std::any_cast<State>(&state);
+  LLCTRACK_CHECK(saved != nullptr && !saved->modes.empty()) << "not an MHT's saved state";
+  modes_ = saved->modes;
+  heading_prior_ = saved->heading_prior;
+  next_id_ = saved->next_id;
+  pace_ = saved->pace;
+  paced_dynamics_ = saved->paced_dynamics;
+  redetections_.clear();
+}
+
 FrameEstimate MhtTracker::Predict(std::mt19937_64& rng) {
   LLCTRACK_CHECK(!modes_.empty()) << "Initialize() first";
   PredictModes(rng);

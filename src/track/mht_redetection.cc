@@ -102,6 +102,21 @@ void MhtRedetection::AfterEstimate(const PoseState& pose, FrameEstimate* estimat
   }
 }
 
+std::any MhtRedetection::SaveState() const {
+  return State{last_state_, last_pose_, recent_pelvis_, recent_costs_, frames_since_search_};
+}
+
+void MhtRedetection::RestoreState(const std::any& state) {
+  const State* saved = std::any_cast<State>(&state);
+  LLCTRACK_CHECK(saved != nullptr) << "not an MHT re-detection's saved state";
+  last_state_ = saved->last_state;
+  last_pose_ = saved->last_pose;
+  recent_pelvis_ = saved->recent_pelvis;
+  recent_costs_ = saved->recent_costs;
+  frames_since_search_ = saved->frames_since_search;
+  searched_ = false;
+}
+
 // The last estimate's pose placed where the silhouette is, at the last
 // heading (turned both ways for more than one mode) and, at a turn, at the
 // heading of travel; first, on a lost track, the frame-0 search's result.

@@ -16,8 +16,6 @@
 #include "llctrack/track/heading_guide.h"
 #include "llctrack/track/method_factory.h"
 #include "llctrack/track/mht_redetection.h"
-#include "llctrack/track/online_heading_guide.h"
-#include "llctrack/track/online_trajectory_filter.h"
 #include "llctrack/track/person_region.h"
 #include "llctrack/track/pose_decoder.h"
 #include "llctrack/track/silhouette_cache.h"
@@ -26,9 +24,16 @@
 #include "llctrack/util/prefetcher.h"
 #include "llctrack/util/signals.h"
 #include "llctrack/util/video_io.h"
+#include "track/track_pass.h"
 
 namespace llctrack {
 namespace {
+
+using track_internal::GuidedPass;
+using track_internal::kStateInterval;
+using track_internal::ObservedFrame;
+using track_internal::PassTracker;
+using track_internal::TrackPass;
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -49,232 +54,6 @@ Camera CameraForFrames(const Camera& camera, cv::Size size, const std::string& v
   }
   return ScaleCamera(camera, size.width, size.height);
 }
-
-// Whether the search may start on `observation`: a person there by the
-// engine's tests, clear of the image's left and right borders.
-bool ShowsWholePerson(const Observation& observation, const TrackOptions& options) {
-  const double image_area = static_cast<double>(observation.width()) * observation.height();
-  const int area = observation.silhouette_area_px;
-  if (area == 0 || area < options.frame.min_person_area_fraction * image_area ||
-      area > options.frame.max_foreground_fraction * image_area) {
-    return false;
-  }
-  const cv::Rect box = cv::boundingRect(observation.silhouette);
-  const int margin = options.init.search_border_margin_px;
-  return box.x >= margin && box.x + box.width <= observation.width() - margin;
-}
-
-// One pass over the video. The shape measured on frame 0 (when asked) is
-// kept in `measured_body` for the smoothing and the outputs.
-struct TrackPass {
-  TrackResult result;
-  Camera camera;  // the video's frames' calibration
-  std::optional<BodyModel> measured_body;
-  double total_ms = 0;   // every frame's tracking and observation time
-  int total_frames = 0;  // the frames the progress callback announces
-
-  const BodyModel& Body(const BodyModel& given) const {
-    return measured_body ? *measured_body : given;
-  }
-};
-
-// What a guided pass takes from the one before: the guide, and the shape
-// measured on frame 0 (the same frame and pose give the same shape).
-struct GuidedPass {
-  const HeadingGuide& guide;
-  const TrackPass& previous;
-};
-
-// A guided pass's MHT starts from the pace the previous pass's smoothed
-// trajectory kept (WalkerPaceOptions::guided_prior_s).
-void StartAtThePreviousPace(const TrackOptions& options, const TrackResult& previous,
-                            MhtTracker* mht) {
-  const double weight_s = options.methods.mht.pace.guided_prior_s;
-  if (weight_s <= 0 || !mht->pace().enabled() || !previous.smoothing ||
-      !previous.smoothing->mean_pace_mm_s) {
-    return;
-  }
-  mht->SetPacePrior(*previous.smoothing->mean_pace_mm_s / mht->pace().mean_speed_mm_s(), weight_s);
-}
-
-// The engine for `pass`, initialised on frame 0's `observation`: the subject
-// measured first when asked (or taken from the previous pass), then the
-// given pose or the frame-0 search. *redetection: the MHT's re-detection,
-// owned by the engine (null for the other methods).
-std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const TrackingModel& model,
-                                        const BodyModel& body, const std::optional<PoseState>& init,
-                                        const Observation& observation, const GuidedPass* guided,
-                                        TrackPass* pass, MhtRedetection** redetection) {
-  TrackResult& result = pass->result;
-  if (guided && guided->previous.measured_body) {
-    result.calibration = guided->previous.result.calibration;
-    result.body_estimate = guided->previous.result.body_estimate;
-    pass->measured_body = guided->previous.measured_body;
-  } else if (init && options.init.calibrate_subject) {
-    const auto likelihood =
-        MakeLikelihood(options.frame.likelihood, options.frame.likelihood_options);
-    result.calibration =
-        CalibrateSubject(observation, body, *init, likelihood.get(), options.init.calibration);
-    pass->measured_body.emplace(body.skeleton(), body.pose_parameterization(),
-                                result.calibration->subject);
-  } else if (init && options.init.estimate_body) {
-    const auto likelihood =
-        MakeLikelihood(options.frame.likelihood, options.frame.likelihood_options);
-    result.body_estimate = EstimateBody(observation, body.skeleton(), body.pose_parameterization(),
-                                        *init, likelihood.get(), options.init.body_estimation);
-    pass->measured_body.emplace(result.body_estimate->skeleton, body.pose_parameterization(),
-                                result.body_estimate->subject);
-  }
-  const BodyModel& tracked_body = pass->Body(body);
-  MethodEngine method = MakeMethodEngine(options, model, tracked_body, 1.0 / result.fps);
-  if (guided && method.mht_redetection) {
-    method.mht_redetection->SetHeadingGuide(guided->guide.heading_rad,
-                                            options.passes.heading_guide.sd_rad);
-  }
-  if (guided && method.mht) StartAtThePreviousPace(options, guided->previous.result, method.mht);
-  if (init) {
-    method.engine->Initialize(*init);
-    // A body measured on frame 0 (its radii fitted a little wider than the
-    // person) places the silhouette's depth farther than the person is.
-    if (options.init.calibrate_subject || options.init.estimate_body) {
-      result.placement_depth_scale = PlacementDepthScale(observation, tracked_body, *init);
-      if (method.mht_redetection) {
-        method.mht_redetection->SetPlacementDepthScale(result.placement_depth_scale);
-      }
-    }
-  } else {
-    AutoInitReport report;
-    method.engine->InitializeBySearch([&](Likelihood* likelihood, std::mt19937_64& rng) {
-      // The search runs in the LLC latent space for every method; the
-      // engine then expresses its pose in the method's own coordinates.
-      LlcDecoder llc(model.latent);
-      HypothesisCost llc_cost(tracked_body, llc, likelihood);
-      return AutoInitialize(observation, tracked_body, model.latent, &llc_cost,
-                            options.init.auto_init, options.methods.mht, rng, &report);
-    });
-    result.init_search = report;
-  }
-  *redetection = method.mht_redetection;
-  return std::move(method.engine);
-}
-
-// One frame as a pass tracks it.
-struct ObservedFrame {
-  Observation observation;
-  double observation_ms = 0;       // the silhouette and the observation
-  std::optional<cv::Rect> region;  // the person's region, when cut to it
-  bool present = true;             // whether the region shows the person
-  // The followed person's box (frame pixels) and whether the follower found
-  // the person in it (PersonFollower::Update), with a person region.
-  std::optional<cv::Rect2d> person_box;
-  bool person_found = false;
-};
-
-// The pass's engine, started on the first frame that may start it, and its
-// per-frame results.
-class PassTracker {
- public:
-  PassTracker(const TrackOptions& options, const TrackingModel& model, const BodyModel& body,
-              const std::optional<PoseState>& init, const GuidedPass* guided, int total,
-              TrackPass* pass)
-      : options_(options),
-        model_(model),
-        body_(body),
-        init_(init),
-        guided_(guided),
-        total_(total),
-        pass_(*pass) {}
-
-  bool started() const { return tracker_ != nullptr; }
-  // The last estimate's body, for the next frame's person region.
-  const BodyGeometry& last_body() const { return last_body_; }
-
-  // Frame f (the engine's and the guide's index) of the tracked frames.
-  void Track(int f, const ObservedFrame& input) {
-    TrackResult& result = pass_.result;
-    const Observation& observation = input.observation;
-    if (!tracker_) {
-      if (!init_ && !ShowsWholePerson(observation, options_)) {
-        ++result.frames_before_person;
-        return;
-      }
-      tracker_ =
-          StartPass(options_, model_, body_, init_, observation, guided_, &pass_, &redetection_);
-    }
-    const std::optional<double> online_guide =
-        online_guide_ ? online_guide_->NextHeading() : std::nullopt;
-    if (online_guide)
-      redetection_->GuideFrame(f, *online_guide, options_.passes.heading_guide.sd_rad);
-    FrameResult frame = tracker_->Track(f, observation);
-    if (options_.online && options_.passes.smooth_trajectory) FilterOnline(observation, &frame);
-    if (online_guide) {
-      frame.guided = true;
-      frame.guide_heading_rad = *online_guide;
-      ++pass_.result.heading_guide->guided_frames;
-    }
-    frame.frame = options_.start_frame + f;  // the video's frame number
-    frame.observation_ms = input.observation_ms;
-    frame.person_region_px = input.region;
-    frame.person_box_px = input.person_box;
-    frame.person_found = input.person_found;
-    frame.person_present = input.region ? input.present : !frame.person_absent;
-    pass_.Body(body_).Pose(frame.pose, &last_body_, nullptr);
-    frame.silhouette_iou = SilhouetteIou(
-        BodySilhouette(last_body_, observation.camera, observation.width(), observation.height()),
-        observation.silhouette);
-    if (options_.keep_silhouettes) frame.silhouette = observation.silhouette;
-    if (guided_) frame.guided = true;
-    if (guided_ && f < static_cast<int>(guided_->guide.heading_rad.size()))
-      frame.guide_heading_rad = guided_->guide.heading_rad[f];
-    pass_.total_ms += frame.ms + frame.observation_ms;
-    if (options_.progress) options_.progress(frame, total_);
-    result.frames.push_back(std::move(frame));
-  }
-
- private:
-  // Online: the frame's pelvis filtered with the frames before it and posed
-  // there (track/online_trajectory_filter.h); the MHT's online heading guide
-  // told it (track/online_heading_guide.h).
-  void FilterOnline(const Observation& observation, FrameResult* frame) {
-    const TrackPassOptions& passes = options_.passes;
-    if (!filter_) {
-      const double interval_s = 1.0 / pass_.result.fps;
-      const GlobalDynamics dynamics = model_.priors.ForInterval(interval_s).dynamics;
-      filter_.emplace(passes.online_filter, observation.camera.CenterInWorld(), interval_s,
-                      WalkStart(frame->tracked_pelvis_mm, frame->pose.heading_rad, dynamics,
-                                init_.has_value()));
-      pass_.result.online_filter = passes.online_filter;
-      if (passes.guide_heading && redetection_) {
-        online_guide_.emplace(passes.heading_guide, dynamics, interval_s);
-        pass_.result.heading_guide = TrackResult::HeadingGuideRecord{};
-        pass_.result.heading_guide->options = passes.heading_guide;
-      }
-    }
-    frame->pose.pelvis_mm = filter_->Filter(
-        {frame->tracked_pelvis_mm, !frame->person_absent && !frame->foreground_everywhere});
-    pass_.Body(body_).Pose(frame->pose, nullptr, &frame->markers);
-    if (online_guide_) {
-      online_guide_->Add(frame->pose.pelvis_mm, frame->pose.heading_rad);
-      TrackResult::HeadingGuideRecord& record = *pass_.result.heading_guide;
-      record.triggered = online_guide_->triggered();
-      record.first_pass_max_disagreement_rad = record.last_pass_max_disagreement_rad =
-          online_guide_->max_disagreement_rad();
-    }
-  }
-
-  const TrackOptions& options_;
-  const TrackingModel& model_;
-  const BodyModel& body_;
-  const std::optional<PoseState>& init_;
-  const GuidedPass* guided_;
-  int total_;
-  TrackPass& pass_;
-  std::unique_ptr<FrameTracker> tracker_;
-  MhtRedetection* redetection_ = nullptr;
-  std::optional<OnlineTrajectoryFilter> filter_;
-  std::optional<OnlineHeadingGuide> online_guide_;
-  BodyGeometry last_body_;
-};
 
 void StartResult(const TrackOptions& options, double fps, TrackResult* result) {
   result->method = TrackMethodName(options.method);
@@ -315,11 +94,12 @@ bool PrefetchFrames(const TrackOptions& options) {
 // or a model learned from the video and then frozen, so the silhouettes are
 // the same each time. When `cache` is given, every tracked frame's
 // likelihood silhouette is added to it (not with a person region: those
-// silhouettes follow the pass's own track).
+// silhouettes follow the pass's own track); with keep_states, the engine's
+// states for the guided passes (TrackPass::states).
 TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
                        const BodyModel& body, const VideoInput& input,
                        const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
-                       const GuidedPass* guided, SilhouetteCache* cache) {
+                       const GuidedPass* guided, SilhouetteCache* cache, bool keep_states = false) {
   LLCTRACK_CHECK(!(cache && options.person.start_box_px));
   VideoReader video(input.video_path);  // a video cut short is an error naming the frame
   double fps = options.fps > 0 ? options.fps : video.fps();
@@ -330,6 +110,8 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
 
   TrackPass pass;
   pass.total_frames = total;
+  pass.keep_states = keep_states;
+  if (guided) pass.guide = guided->guide.heading_rad;
   StartResult(options, fps, &pass.result);
   cv::Mat frame_bgr;
   for (int f = 0; f < options.start_frame; ++f) {
@@ -423,6 +205,8 @@ TrackPass ReplayTrackPass(const TrackOptions& options, const TrackingModel& mode
   pass.total_frames = first.total_frames;
   pass.camera = first.camera;
   StartResult(options, first.result.fps, &pass.result);
+  pass.guide = guided.guide.heading_rad;
+  pass.keep_states = first.keep_states;
   PassTracker tracker(options, model, body, init, &guided, first.total_frames, &pass);
   for (int f = 0; f < cache.size(); ++f) {
     ThrowIfStopRequested();
@@ -435,6 +219,85 @@ TrackPass ReplayTrackPass(const TrackOptions& options, const TrackingModel& mode
   }
   CheckPassTracked(pass.result, input.video_path);
   return pass;
+}
+
+// The windows a guided pass re-tracks: `retrack`'s runs of frames, each
+// begun earlier at the last kept state (a multiple of kStateInterval),
+// overlapping ones joined; [begin, end) pairs in order.
+std::vector<std::pair<int, int>> RetrackWindows(const std::vector<bool>& retrack) {
+  std::vector<std::pair<int, int>> windows;
+  const int n = static_cast<int>(retrack.size());
+  for (int t = 0; t < n; ++t) {
+    if (!retrack[t] || (t > 0 && retrack[t - 1])) continue;
+    int end = t;
+    while (end < n && retrack[end]) ++end;
+    const int begin = t / kStateInterval * kStateInterval;
+    if (!windows.empty() && begin <= windows.back().second) {
+      windows.back().second = end;
+    } else {
+      windows.emplace_back(begin, end);
+    }
+  }
+  return windows;
+}
+
+// A guided pass over the frames `cache` kept from the first pass that
+// re-tracks only the frames `retrack` flags (RetrackFrames), each window
+// from the pass before's state at its start, and keeps the pass before's
+// frames elsewhere (their tracking time 0: it was that pass's).
+TrackPass RetrackChangedFrames(const TrackOptions& options, const TrackingModel& model,
+                               const BodyModel& body, const VideoInput& input,
+                               const std::optional<PoseState>& init, const SilhouetteCache& cache,
+                               const GuidedPass& guided, const std::vector<bool>& retrack) {
+  const TrackPass& previous = guided.previous;
+  TrackPass pass;
+  pass.total_frames = previous.total_frames;
+  pass.camera = previous.camera;
+  pass.guide = guided.guide.heading_rad;
+  pass.keep_states = true;
+  pass.states = previous.states;
+  StartResult(options, previous.result.fps, &pass.result);
+  pass.result.calibration = previous.result.calibration;
+  pass.result.body_estimate = previous.result.body_estimate;
+  pass.result.init_search = previous.result.init_search;
+  pass.result.placement_depth_scale = previous.result.placement_depth_scale;
+  pass.measured_body = previous.measured_body;
+  pass.result.frames = previous.result.frames;
+  for (size_t r = 0; r < pass.result.frames.size(); ++r) {
+    FrameResult& frame = pass.result.frames[r];
+    frame.ms = frame.observation_ms = 0;
+    frame.guided = true;
+    frame.guide_heading_rad.reset();
+    if (r < pass.guide.size()) frame.guide_heading_rad = pass.guide[r];
+  }
+  for (const auto& [begin, end] : RetrackWindows(retrack)) {
+    PassTracker tracker(options, model, body, init, &guided, previous.total_frames, &pass);
+    if (begin > 0) tracker.Resume(*previous.states.at(begin / kStateInterval - 1));
+    for (int f = begin; f < end; ++f) {
+      ThrowIfStopRequested();
+      const auto start = std::chrono::steady_clock::now();
+      ObservedFrame frame;
+      frame.observation =
+          ObservationFromSilhouette(cache.Silhouette(f), pass.camera, options.observation);
+      frame.observation_ms = MillisecondsSince(start);
+      std::optional<FrameResult> tracked = tracker.TrackFrame(f, frame);
+      LLCTRACK_CHECK(tracked.has_value()) << "a person on every frame of a windowed pass";
+      pass.result.frames[f] = std::move(*tracked);
+    }
+  }
+  CheckPassTracked(pass.result, input.video_path);
+  return pass;
+}
+
+// Whether the guided pass after `previous` may re-track only the frames its
+// guide changes: with its frames replayed and states kept, and every frame
+// of the video tracked (none before the person, so that the guide's and the
+// engine's frame indices agree).
+bool RetracksChangedFrames(const HeadingGuideOptions& options, const SilhouetteCache* cache,
+                           const TrackPass& previous) {
+  return cache && options.retrack_deg > 0 && previous.keep_states &&
+         previous.result.frames_before_person == 0 &&
+         static_cast<int>(previous.result.frames.size()) == cache->size();
 }
 
 HeadingGuide GuideFromTrack(const TrackResult& result, const GlobalDynamics& dynamics,
@@ -465,9 +328,21 @@ TrackResult RunGuidedPasses(const TrackOptions& options, const TrackingModel& mo
   for (int pass = 0; pass < guide_options.guided_passes; ++pass) {
     if (pass > 0) last_guide = GuideFromTrack(previous.result, dynamics, guide_options);
     const GuidedPass guided{last_guide, previous};
-    TrackPass next =
-        cache ? ReplayTrackPass(options, model, body, input, init, *cache, guided)
-              : RunTrackPass(options, model, body, input, init, extractor, &guided, nullptr);
+    TrackPass next;
+    if (RetracksChangedFrames(guide_options, cache, previous)) {
+      std::vector<double> headings;
+      for (const FrameResult& frame : previous.result.frames)
+        headings.push_back(frame.pose.heading_rad);
+      const std::vector<bool> retrack =
+          RetrackFrames(previous.guide, last_guide.heading_rad, headings, guide_options.retrack_deg,
+                        guide_options.retrack_margin);
+      next = RetrackChangedFrames(options, model, body, input, init, *cache, guided, retrack);
+    } else if (cache) {
+      next = ReplayTrackPass(options, model, body, input, init, *cache, guided);
+    } else {
+      next = RunTrackPass(options, model, body, input, init, extractor, &guided, nullptr);
+    }
+    record.tracked_frames.push_back(next.tracked_frames);
     SmoothTrajectory(options.passes.smoother, dynamics, next.camera, init.has_value(),
                      next.Body(body), &next.result);
     record.earlier_passes_ms += previous.total_ms;
@@ -521,8 +396,9 @@ TrackResult TrackPasses(const TrackOptions& options, const TrackingModel& model,
                          options.method == TrackMethod::kMht && passes.guide_heading;
   std::optional<SilhouetteCache> cache;
   if (may_guide && !options.person.start_box_px) cache.emplace();
-  TrackPass first = RunTrackPass(options, model, body, input, init, extractor, nullptr,
-                                 cache ? &*cache : nullptr);
+  TrackPass first =
+      RunTrackPass(options, model, body, input, init, extractor, nullptr, cache ? &*cache : nullptr,
+                   cache && passes.heading_guide.retrack_deg > 0);
   *camera = first.camera;
   // Both passes after the first read the whole video.
   if (!passes.smooth_trajectory || options.online) return std::move(first.result);

@@ -115,16 +115,23 @@ nlohmann::json SmoothingJson(const TrackResult::Smoothing& smoothing) {
 nlohmann::json HeadingGuideJson(const TrackResult::HeadingGuideRecord& g) {
   // x * 180 / pi, in this order (track.json's figures stay bit-identical).
   auto degrees = [](double rad) { return rad * 180.0 / M_PI; };
-  return {{"triggered", g.triggered},
-          {"trigger_deg", g.options.trigger_deg},
-          {"sd_rad", g.options.sd_rad},
-          {"first_pass_max_disagreement_deg", degrees(g.first_pass_max_disagreement_rad)},
-          {"last_pass_max_disagreement_deg",
-           g.triggered ? nlohmann::json(degrees(g.last_pass_max_disagreement_rad))
-                       : nlohmann::json(nullptr)},
-          {"guided_passes", g.guided_passes},
-          {"guided_frames", g.guided_frames},
-          {"earlier_passes_ms", g.earlier_passes_ms}};
+  nlohmann::json json = {
+      {"triggered", g.triggered},
+      {"trigger_deg", g.options.trigger_deg},
+      {"sd_rad", g.options.sd_rad},
+      {"first_pass_max_disagreement_deg", degrees(g.first_pass_max_disagreement_rad)},
+      {"last_pass_max_disagreement_deg",
+       g.triggered ? nlohmann::json(degrees(g.last_pass_max_disagreement_rad))
+                   : nlohmann::json(nullptr)},
+      {"guided_passes", g.guided_passes},
+      {"guided_frames", g.guided_frames},
+      {"earlier_passes_ms", g.earlier_passes_ms}};
+  if (g.triggered) {
+    json["retrack_deg"] = g.options.retrack_deg;
+    json["retrack_margin"] = g.options.retrack_margin;
+    json["tracked_frames"] = g.tracked_frames;
+  }
+  return json;
 }
 
 }  // namespace

@@ -17,4 +17,8 @@ Eigen::VectorXd EvaluateBatch(const BatchCost& cost, const Eigen::MatrixXd& stat
   return costs;
 }
 
+void Tracker::RestoreState(const std::any& /*state*/) {
+  LLCTRACK_CHECK(false) << method() << " does not restore a saved state";
+}
+
 }  // namespace llctrack

@@ -123,6 +123,42 @@ TEST(HeadingGuideTest, TurnHeadingPrefersTheGuideAndNeedsATurn) {
   EXPECT_FALSE(TurnHeading(input, dynamics).has_value());
 }
 
+// A first guided pass re-tracks the frames where its guide and the first
+// pass's heading part by more than the threshold (wrapped: 2 pi apart is
+// no change), with the margin around them; a second pass compares guides
+// where both have one, and a guide given up counts as a change of heading.
+TEST(HeadingGuideTest, RetrackFramesAreThoseTheGuideChangesAndTheirMargins) {
+  const double deg = M_PI / 180.0;
+  const std::vector<double> tracked(20, 1.0);
+  std::vector<std::optional<double>> guide(20);
+  guide[3] = 1.0 + 5 * deg;              // within 10 degrees: kept
+  guide[8] = 1.0 + 30 * deg;             // changed
+  guide[12] = 1.0 + 2 * M_PI + 3 * deg;  // the same heading, wrapped
+  guide[17] = 1.0 - 11 * deg;            // changed
+  const std::vector<bool> first = RetrackFrames({}, guide, tracked, 10.0, 2);
+  std::vector<bool> expected(20, false);
+  for (int t : {6, 7, 8, 9, 10, 15, 16, 17, 18, 19}) expected[t] = true;
+  EXPECT_EQ(first, expected);
+  EXPECT_EQ(RetrackFrames({}, guide, tracked, 10.0, 0), [] {
+    std::vector<bool> v(20, false);
+    v[8] = v[17] = true;
+    return v;
+  }());
+  // The next pass: frame 8's guide moves by 5 degrees (kept), frame 17's
+  // is given up (its old guide was 11 degrees off the heading: changed),
+  // frame 3's by 20 degrees (changed); a guide shorter than the video.
+  std::vector<std::optional<double>> next = guide;
+  next[8] = *guide[8] + 5 * deg;
+  next[17].reset();
+  next[3] = *guide[3] + 20 * deg;
+  next.resize(18);
+  std::vector<bool> second(20, false);
+  for (int t : {2, 3, 4, 16, 17, 18}) second[t] = true;
+  EXPECT_EQ(RetrackFrames(guide, next, tracked, 10.0, 1), second);
+  // Threshold 0: every frame.
+  EXPECT_EQ(RetrackFrames(guide, guide, tracked, 0.0, 3), std::vector<bool>(20, true));
+}
+
 TEST(HeadingGuideTest, BadOptionsAndInputsAreErrors) {
   const std::vector<Eigen::Vector3d> pelvis(5, Eigen::Vector3d::Zero());
   const GlobalDynamics dynamics = testing::ToyWalkerDynamics(kDt);
@@ -132,6 +168,16 @@ TEST(HeadingGuideTest, BadOptionsAndInputsAreErrors) {
                Error);
   options = {};
   options.guided_passes = 0;
+  EXPECT_THROW(MakeHeadingGuide(pelvis, std::vector<double>(5, 0.0), kDt, dynamics, options),
+               Error);
+  for (const double retrack_deg : {-1.0, 181.0, std::nan("")}) {
+    options = {};
+    options.retrack_deg = retrack_deg;
+    EXPECT_THROW(MakeHeadingGuide(pelvis, std::vector<double>(5, 0.0), kDt, dynamics, options),
+                 Error);
+  }
+  options = {};
+  options.retrack_margin = -1;
   EXPECT_THROW(MakeHeadingGuide(pelvis, std::vector<double>(5, 0.0), kDt, dynamics, options),
                Error);
   options = {};

@@ -4,7 +4,9 @@
 // progress reported, the same seed giving the same track, --no-smooth's
 // per-frame pelvis, the frame-0 search without a pose, online tracking's
 // causality (frames after t changed, frames up to t the same), guided
-// passes replaying the first pass's frames, the estimated body's placement
+// passes replaying the first pass's frames and re-tracking only the frames
+// their guide changes, an engine restored from a saved state tracking on
+// as the original, the estimated body's placement
 // depth scale, and bad inputs as errors.
 #include "llctrack/track/track_pipeline.h"
 
@@ -21,6 +23,7 @@
 #include "llctrack/learn/model_file.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/synth/synthesize.h"
+#include "llctrack/track/method_factory.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/video_io.h"
 #include "test_paths.h"
@@ -280,6 +283,78 @@ TEST(TrackPipelineTest, GuidedPassesScoreTheFramesTheFirstPassRead) {
     EXPECT_EQ(frame.cost, prefetched.frames[f].cost) << f;
     EXPECT_EQ(read.frames[f].markers.ToVector(), read_ahead.frames[f].markers.ToVector()) << f;
   }
+}
+
+// Guided passes that re-track only the frames their guide changes: with a
+// threshold no change exceeds they keep the first pass's frames (the same
+// markers as one pass, no frame tracked twice); with every frame flagged
+// they are the passes that re-track everything.
+TEST(TrackPipelineTest, GuidedPassesRetrackOnlyTheFramesTheirGuideChanges) {
+  const Scene& scene = GetScene();
+  auto track = [&](const TrackOptions& options) {
+    return TrackVideo(options, scene.model, *scene.body, scene.input, scene.init);
+  };
+  TrackOptions once = AlwaysGuidedOptions();
+  once.passes.guide_heading = false;
+  TrackOptions every = AlwaysGuidedOptions(), none = every, flagged = every;
+  every.passes.heading_guide.retrack_deg = 0;
+  none.passes.heading_guide.retrack_deg = 180;
+  flagged.passes.heading_guide.retrack_deg = 1e-9;
+  flagged.passes.heading_guide.retrack_margin = kFrames;
+  const TrackResult one = track(once), all = track(every), kept = track(none),
+                    windowed = track(flagged);
+  ASSERT_TRUE(kept.heading_guide && kept.heading_guide->triggered);
+  EXPECT_EQ(all.heading_guide->tracked_frames, std::vector<int>({kFrames, kFrames}));
+  EXPECT_EQ(kept.heading_guide->tracked_frames, std::vector<int>({0, 0}));
+  EXPECT_EQ(windowed.heading_guide->tracked_frames, std::vector<int>({kFrames, kFrames}));
+  ASSERT_EQ(kept.frames.size(), one.frames.size());
+  ASSERT_EQ(windowed.frames.size(), all.frames.size());
+  for (size_t f = 0; f < one.frames.size(); ++f) {
+    EXPECT_EQ(kept.frames[f].markers.ToVector(), one.frames[f].markers.ToVector()) << f;
+    EXPECT_TRUE(kept.frames[f].guided) << f;
+    EXPECT_EQ(kept.frames[f].ms, 0.0) << f;  // the first pass's time, counted there
+    EXPECT_EQ(windowed.frames[f].markers.ToVector(), all.frames[f].markers.ToVector()) << f;
+    EXPECT_EQ(windowed.frames[f].cost, all.frames[f].cost) << f;
+  }
+  // Every pass's time counted once: the kept frames' in the first pass.
+  EXPECT_NEAR(kept.MeanMsPerFrame() * kFrames, kept.heading_guide->earlier_passes_ms, 1e-9);
+}
+
+// The engine's state saved after frame 3 and put into a new engine: frames
+// 4 on are tracked bit for bit as by the engine that tracked them all.
+TEST(TrackPipelineTest, AnMhtEngineRestoredFromASavedStateTracksOnAsTheOriginal) {
+  const Scene& scene = GetScene();
+  TrackOptions options = SmallOptions();
+  options.keep_silhouettes = true;
+  options.passes.smooth_trajectory = false;
+  const TrackResult read = TrackVideo(options, scene.model, *scene.body, scene.input, scene.init);
+  ASSERT_EQ(read.frames.size(), static_cast<size_t>(kFrames));
+  std::vector<Observation> observations;
+  for (const FrameResult& frame : read.frames) {
+    observations.push_back(
+        ObservationFromSilhouette(frame.silhouette, scene.input.camera, options.observation));
+  }
+  auto engine = [&] { return MakeMethodEngine(options, scene.model, *scene.body, 1.0 / 30); };
+  MethodEngine whole = engine(), first = engine(), rest = engine();
+  whole.engine->Initialize(scene.init);
+  first.engine->Initialize(scene.init);
+  std::vector<FrameResult> expected;
+  for (int f = 0; f < kFrames; ++f) expected.push_back(whole.engine->Track(f, observations[f]));
+  constexpr int kSaved = 4;
+  for (int f = 0; f < kSaved; ++f) first.engine->Track(f, observations[f]);
+  rest.engine->RestoreState(first.engine->SaveState());
+  for (int f = kSaved; f < kFrames; ++f) {
+    const FrameResult frame = rest.engine->Track(f, observations[f]);
+    EXPECT_EQ(frame.markers.ToVector(), expected[f].markers.ToVector()) << f;
+    EXPECT_EQ(frame.cost, expected[f].cost) << f;
+    EXPECT_EQ(frame.evaluations, expected[f].evaluations) << f;
+    EXPECT_EQ(std::get<MhtSummary>(frame.summary).best_mode,
+              std::get<MhtSummary>(expected[f].summary).best_mode)
+        << f;
+  }
+  // The first engine, had it gone on, agrees too: saving changed nothing.
+  EXPECT_EQ(first.engine->Track(kSaved, observations[kSaved]).markers.ToVector(),
+            expected[kSaved].markers.ToVector());
 }
 
 TEST(TrackPipelineTest, ThePapersMhtIsOnlineAndRecordsItsVariant) {

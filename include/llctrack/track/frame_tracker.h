@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <any>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -87,6 +88,22 @@ class FrameExtension {
   // After every frame's estimate (initial, measured or predicted), with its
   // pose; may add to the estimate's summary.
   virtual void AfterEstimate(const PoseState& /*pose*/, FrameEstimate* /*estimate*/) {}
+  // Its state between two frames, as Tracker::SaveState; empty: none to keep.
+  virtual std::any SaveState() const { return {}; }
+  // A state of SaveState; an empty one leaves the extension as it is.
+  virtual void RestoreState(const std::any& /*state*/) {}
+};
+
+// The engine's state between two frames (FrameTracker::SaveState): its
+// generator, the tracker's and the extension's states, the ground and
+// whether the initial frame is still to be reported.
+struct FrameTrackerState {
+  std::mt19937_64 rng;
+  std::any tracker;
+  std::any extension;
+  std::optional<double> ground_y_mm;
+  Eigen::VectorXd initial_state;
+  bool initial_frame_pending = false;
 };
 
 class FrameTracker {
@@ -112,6 +129,15 @@ class FrameTracker {
 
   // One frame (Initialize* first); `frame` is passed to the extension.
   FrameResult Track(int frame, const Observation& observation);
+
+  // The state after the last Track() (or Initialize*), for RestoreState on
+  // an engine built with the same options, body, decoder and method: the
+  // frames after it are then tracked bit for bit as this engine would track
+  // them, whatever each extension is told from outside (a heading guide).
+  // Initialize* first; the tracker must save its state (the MHT does).
+  FrameTrackerState SaveState() const;
+  // Puts `state` in place; the engine counts as initialised.
+  void RestoreState(const FrameTrackerState& state);
 
   const Tracker& tracker() const { return *tracker_; }
   HypothesisCost& cost() { return *cost_; }

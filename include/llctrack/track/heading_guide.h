@@ -35,6 +35,14 @@ struct HeadingGuideOptions {
   // Guided passes once triggered, >= 1, each guided by the previous pass's
   // smoothed trajectory.
   int guided_passes = 2;
+  // A guided pass re-tracks only the frames its guide changes
+  // (RetrackFrames): those where the heading it is steered to differs from
+  // the one the pass before it was steered to by more than retrack_deg,
+  // with retrack_margin frames before and after each; elsewhere it keeps
+  // the pass before's frames. Degrees, in [0, 180]; 0: every frame.
+  // Frames, >= 0. Default: docs/decisions/track_guided_retracking.md.
+  double retrack_deg = 20.0;
+  int retrack_margin = 15;
 
   bool Check(std::string* error) const;
 };
@@ -52,6 +60,19 @@ HeadingGuide MakeHeadingGuide(const std::vector<Eigen::Vector3d>& smoothed_pelvi
                               const std::vector<double>& tracked_heading_rad,
                               double frame_interval_s, const GlobalDynamics& dynamics,
                               const HeadingGuideOptions& options);
+
+// Which frames a guided pass re-tracks (HeadingGuideOptions::retrack_deg),
+// one flag per frame of `previous_heading_rad`, the pass before's tracked
+// headings. A pass is steered on frame t to its guide's heading there, or
+// where it has none to previous_heading_rad[t]; frame t is re-tracked when
+// `guide` (this pass's) and `previous_guide` (the pass before's; empty for
+// an unguided one) steer more than retrack_deg apart there (wrapped), or
+// within `margin` frames of such a frame. Guides shorter than the headings
+// leave the frames beyond them unguided. retrack_deg 0: every frame.
+std::vector<bool> RetrackFrames(const std::vector<std::optional<double>>& previous_guide,
+                                const std::vector<std::optional<double>>& guide,
+                                const std::vector<double>& previous_heading_rad, double retrack_deg,
+                                int margin);
 
 // The heading at which a re-detection should catch a turn
 // (MhtRedetection, MhtRedetectionOptions::turn_rad): the guide's heading on a guided frame

@@ -60,6 +60,8 @@ class HypothesisCost {
   void SetGround(double ground_y_mm) { ground_y_mm_ = ground_y_mm; }
   // The person-box term's options (off until set; their Check() must pass).
   void SetPersonBoxTerm(const PersonBoxTermOptions& options) { person_box_ = options; }
+  void ClearGround() { ground_y_mm_.reset(); }  // no ground contact
+  const std::optional<double>& ground_y_mm() const { return ground_y_mm_; }
   // The lowest point of a posed body (world Y, mm): each cylinder's cap
   // circles' lowest points.
   static double LowestPoint(const BodyGeometry& geometry);

@@ -29,6 +29,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <any>
 #include <optional>
 #include <random>
 #include <string>
@@ -174,6 +175,11 @@ class MhtTracker : public Tracker {
   };
   void SetHeadingPrior(std::optional<HeadingPrior> prior);
 
+  // The modes, their ids, the heading prior and the walker's pace
+  // (MhtTracker::State).
+  std::any SaveState() const override;
+  void RestoreState(const std::any& state) override;
+
   const std::vector<MhtMode>& modes() const { return modes_; }
   // The cluster most responsible for latent point g (max P(s) N(g; kappa_s, Sigma_s)).
   int MostLikelyCluster(const Eigen::VectorXd& g) const;
@@ -227,6 +233,15 @@ class MhtTracker : public Tracker {
   std::vector<Eigen::VectorXd> redetections_;  // for the next Update
   std::optional<HeadingPrior> heading_prior_;
   int next_id_ = 0;
+
+  // What persists from one frame to the next (the rest is an Update's own).
+  struct State {
+    std::vector<MhtMode> modes;
+    std::optional<HeadingPrior> heading_prior;
+    int next_id = 0;
+    WalkerPace pace;
+    GlobalDynamics paced_dynamics;
+  };
 };
 
 }  // namespace llctrack

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <any>
 #include <deque>
 #include <optional>
 #include <string>
@@ -80,6 +81,10 @@ class MhtRedetection : public FrameExtension {
   void OnInitialize(const Eigen::VectorXd& state, const PoseState& pose) override;
   void BeforeUpdate(const FrameContext& context) override;
   void AfterEstimate(const PoseState& pose, FrameEstimate* estimate) override;
+  // The last estimate and the recent pelvis positions and costs; not the
+  // heading guide or the depth scale, which are the engine's settings.
+  std::any SaveState() const override;
+  void RestoreState(const std::any& state) override;
 
   // The last measured frame cost more than lost_ratio x the median of the
   // ones before it (at least 10 of them).
@@ -112,6 +117,14 @@ class MhtRedetection : public FrameExtension {
   std::deque<double> recent_costs_;
   int frames_since_search_ = 0;
   bool searched_ = false;  // on the frame being tracked
+
+  struct State {
+    Eigen::VectorXd last_state;
+    PoseState last_pose;
+    std::deque<Eigen::Vector3d> recent_pelvis;
+    std::deque<double> recent_costs;
+    int frames_since_search = 0;
+  };
 };
 
 }  // namespace llctrack

@@ -117,8 +117,10 @@ struct TrackResult {
   std::optional<OnlineFilterOptions> online_filter;
   // When the heading guide was considered (MHT, smoothed): whether it
   // triggered, the first and the last pass's largest disagreement (radians),
-  // the guided passes run (0 untriggered), the frames the last guide covered
-  // and the tracking time of every pass before the last (milliseconds).
+  // the guided passes run (0 untriggered), the frames the last guide covered,
+  // the frames each guided pass tracked itself (all of them, unless
+  // HeadingGuideOptions::retrack_deg > 0) and the tracking time of every
+  // pass before the last (milliseconds).
   struct HeadingGuideRecord {
     HeadingGuideOptions options;
     bool triggered = false;
@@ -126,6 +128,7 @@ struct TrackResult {
     double last_pass_max_disagreement_rad = 0.0;
     int guided_passes = 0;
     int guided_frames = 0;
+    std::vector<int> tracked_frames;
     double earlier_passes_ms = 0.0;
   };
   std::optional<HeadingGuideRecord> heading_guide;

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <any>
 #include <functional>
 #include <random>
 #include <string>
@@ -69,6 +70,15 @@ class Tracker {
   // One frame without a measurement (the person is absent): the prediction
   // only; the posterior is held, not updated.
   virtual FrameEstimate Predict(std::mt19937_64& rng) = 0;
+
+  // The tracker's state between two frames (after Initialize, Update or
+  // Predict), for RestoreState on a tracker built with the same options and
+  // model: the frames after it are then tracked as they would have been
+  // from that point. Empty: the method does not save its state.
+  virtual std::any SaveState() const { return {}; }
+  // A state of SaveState (of a tracker of this method); the tracker then
+  // counts as initialised.
+  virtual void RestoreState(const std::any& state);
 };
 
 }  // namespace llctrack
