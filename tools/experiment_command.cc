@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -54,6 +55,7 @@ struct ExperimentArgs {
   bool person_height_given = false;
   std::string seeds;       // comma-separated; empty: 1,2,3 (quick: 1)
   std::string learn_args;  // space-separated, passed to every learn
+  std::string track_args;  // space-separated, passed to every track
   std::string command;
   std::string plan;  // --plan: write the runs to this file instead of running them
 };
@@ -87,6 +89,39 @@ std::string CommandLine() {
   for (char c : all.substr(first)) line += c == '\0' ? ' ' : c;
   while (!line.empty() && line.back() == ' ') line.pop_back();
   return line;
+}
+
+// Checks `words` as options that --track-args (named `flag`) adds to every
+// run's track: track's own flags, none of those the experiment sets per run
+// (inputs, outputs, method, seed, body, threads, likelihood, resolution,
+// frames, smoothing, online). Throws llctrack::Error "FLAG: ..." otherwise.
+void CheckExperimentTrackArguments(const std::vector<std::string>& words, const std::string& flag) {
+  static const std::set<std::string> per_run = {
+      "--model",         "--video",       "--camera",     "--background",  "--subject",
+      "--init",          "--out",         "--method",     "--seed",        "--skeleton",
+      "--person-height", "--threads",     "--likelihood", "--resolution",  "--no-smooth",
+      "--online",        "--mht-variant", "--frames",     "--start-frame", "--gplvm"};
+  for (const std::string& word : words) {
+    const std::string name = word.substr(0, word.find('='));
+    if (per_run.count(name)) {
+      throw Error(flag + ": " + name +
+                  " is not an option here (the experiment sets it for each run, or has a flag "
+                  "of its own)");
+    }
+  }
+  std::vector<std::string> argv = words;
+  argv.insert(argv.end(), {"--model", "x.json", "--video", "x.mp4", "--camera", "x.yaml", "--init",
+                           "x.json", "--out", "x"});
+  CheckTrackArguments(argv, flag);
+}
+
+// --track-args's words, checked (CheckExperimentTrackArguments).
+std::vector<std::string> TrackArgumentWords(const std::string& text) {
+  std::vector<std::string> words;
+  std::istringstream in(text);
+  for (std::string word; in >> word;) words.push_back(word);
+  CheckExperimentTrackArguments(words, "--track-args");
+  return words;
 }
 
 std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
@@ -130,6 +165,7 @@ void RunCrossSubjectCommand(ExperimentArgs& args) {
   std::istringstream words(args.learn_args);
   for (std::string word; words >> word;) options.learn_args.push_back(word);
   CheckLearnArguments(options.learn_args, "--learn-args");
+  options.track_args = TrackArgumentWords(args.track_args);
   std::vector<GuardedInput> inputs;
   for (const std::string& clip : options.clips) AddMocapInput("--mocap", clip, &inputs);
   OutputGuard guard("experiment", inputs);
@@ -169,6 +205,7 @@ void RunExperimentCommand(ExperimentArgs& args) {
   }
   args.options.methods = SplitCommas(args.methods, "--methods");
   args.options.smooth = !args.no_smooth;
+  args.options.extra_track_args = TrackArgumentWords(args.track_args);
   std::vector<GuardedInput> inputs = {{"--model", args.options.model}};
   for (const std::string& clip : args.options.clips) AddMocapInput("--mocap", clip, &inputs);
   OutputGuard guard("experiment", inputs);
@@ -245,6 +282,10 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option(
       "--learn-args", args->learn_args,
       "with --cross-subject: options for every learn, e.g. --learn-args=\"--factors 5\"");
+  cmd->add_option("--track-args", args->track_args,
+                  "options for every run's track, e.g. --track-args=\"--mht-modes 5\" (not "
+                  "those the experiment sets per run: inputs, --out, --method, --seed, the body, "
+                  "--threads, --likelihood, --resolution, --frames, smoothing, online)");
   cmd->add_option("--plan", args->plan,
                   "do everything up to the runs, then write FILE: one shell command per run still "
                   "to do (for GNU parallel, a Slurm array); rerun without --plan to collect")

@@ -209,6 +209,8 @@ void VisitFoldExperiments(const CrossSubjectOptions& options, const std::string&
       experiment.executable = executable;
       experiment.known_body = options.known_body;
       experiment.extra_track_args = track_args;
+      experiment.extra_track_args.insert(experiment.extra_track_args.end(),
+                                         options.track_args.begin(), options.track_args.end());
       experiment.log = options.log;
       const std::string seed_dir = (dir / ("seed" + std::to_string(seed))).string();
       CrossSubjectFold fold;

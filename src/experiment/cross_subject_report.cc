@@ -73,6 +73,7 @@ nlohmann::json ProtocolJson(const CrossSubjectOptions& options) {
           {"clips_per_person", options.clips_per_person},
           {"frames", options.frames},
           {"learn_args", options.learn_args},
+          {"track_args", options.track_args},
           {"known_body", options.known_body},
           {"person_height_mm", options.known_body ? 0.0 : options.person_height_mm},
           {"likelihood", options.likelihood},

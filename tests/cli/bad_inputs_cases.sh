@@ -129,6 +129,8 @@ numeric --fps "$REAL 0 -1 1001" "${TRACK[@]}"
 numeric --threads "$INT -1 1025" "${TRACK[@]}"
 numeric --guided-passes "$INT 0 11" "${TRACK[@]}"
 numeric --noise-scale "$REAL -1 11" "${TRACK[@]}" --method pf
+numeric --mht-modes "$INT 0 1001" "${TRACK[@]}"
+numeric --mht-seeds "$INT 0 10001" "${TRACK[@]}"
 numeric --resolution "abc 0x0 80x 80x60x3 -80x-60 99999999999x60 7x5 5000x3750 nanxnan" "${TRACK[@]}"
 numeric --method "nope ''" "${TRACK[@]}"
 numeric --likelihood "nope" "${TRACK[@]}"
@@ -151,6 +153,10 @@ numeric --methods "nope mht,x" "${CROSS[@]}"
 for v in --factors=0 --fps=nan --no-such --out=x --mocap=y --latent-dim=abc; do
   bad "number-cross-learn-args=$v" --learn-args -- "${CROSS[@]}" "--learn-args=$v"
 done
+for v in --mht-modes=0 --mht-seeds=abc --no-such --out=x --model=y --seed=3 --online; do
+  bad "number-cross-track-args=$v" --track-args -- "${CROSS[@]}" "--track-args=$v"
+done
+bad "number-exp-track-args" --track-args -- "${EXP[@]}" --out "$OUT" "--track-args=--mht-modes 0"
 OVERLAY=(overlay --video "$V" --camera "$C" --track "$FIX/track" --subject "$S" --out "$OUT.mp4")
 numeric --contact-sheet "$INT -1 101" "${OVERLAY[@]}"
 COMPARE=(likelihood-compare --clip "$CLIP" --camera cam0 --report "$OUT.json" --frames 1

@@ -85,6 +85,38 @@ TEST_F(ExperimentCliTest, OnlineAndPaperVariantsRunAsMethods) {
   EXPECT_TRUE(results["provenance"].contains("commit"));
 }
 
+// --track-args reach every run's track: 2 modes of 3 seeds each (the
+// track.json of every run lists at most 2 modes, and a measured frame scores
+// at most 2 x (3 seeds + the local search's 3 x 8) hypotheses, the
+// re-detections replacing modes; 10 x 40 at the defaults); the experiment
+// records them, and a resume with other track arguments is refused.
+TEST_F(ExperimentCliTest, TrackArgsReachEveryRunsTrack) {
+  const fs::path model = LearnTinyModel();
+  const fs::path out = scratch_ / "exp";
+  const std::string args =
+      Args(model, out, "mht") + " --track-args=\"--mht-modes 2 --mht-seeds 3\"";
+  const testing::CliResult run = RunCli(args, scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json results = Results(out);
+  ASSERT_EQ(results["runs"].size(), 2u);
+  for (const nlohmann::json& r : results["runs"]) {
+    const nlohmann::json track = nlohmann::json::parse(ReadText(
+        out / "runs" / r["clip"].get<std::string>() / "cam0" / "mht" / "track" / "track.json"));
+    ASSERT_EQ(track["frames"].size(), 4u);
+    for (const nlohmann::json& frame : track["frames"]) {
+      EXPECT_LE(frame["modes"].size(), 2u) << frame.dump();
+      if (!frame.value("initial", false)) {
+        EXPECT_LE(frame["evaluations"].get<int>(), 2 * (3 + 3 * 8)) << frame.dump();
+      }
+    }
+  }
+  EXPECT_NE(ReadText(out / "experiment.json").find("--mht-seeds"), std::string::npos);
+  const testing::CliResult other =
+      RunCli(Args(model, out, "mht") + " --track-args=\"--mht-modes 3\"", scratch_);
+  EXPECT_EQ(other.exit_code, 2) << other.err;
+  EXPECT_NE(other.err.find("extra_track_args"), std::string::npos) << other.err;
+}
+
 // Each run's error decomposition is the one `llctrack eval --camera` gives
 // for the same files.
 TEST_F(ExperimentCliTest, RunsCarryTheErrorDecompositionOfEval) {

@@ -50,6 +50,8 @@ struct CrossSubjectOptions {
   std::string resolution;          // empty: track's default
   // Appended to every `llctrack learn` command line (e.g. "--factors", "5").
   std::vector<std::string> learn_args;
+  // Appended to every `llctrack track` command line (e.g. "--mht-modes", "5").
+  std::vector<std::string> track_args;
   std::string executable;  // the llctrack binary; empty: this process's
   // Recorded in results.json as given: the command line, the source commit
   // and the machine (see ProvenanceJson).
