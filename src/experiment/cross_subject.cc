@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "llctrack/body/body_proportions.h"
+#include "llctrack/experiment/folder_identity.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/mocap/motion_io.h"
 #include "llctrack/util/build_info.h"
@@ -47,23 +48,14 @@ nlohmann::json FoldIdentity(const CrossSubjectOptions& options, const std::strin
           {"test_clips", test},
           {"known_body", options.known_body},
           {"person_height_mm", options.known_body ? 0.0 : options.person_height_mm},
-          {"learn_gplvm", NeedsGplvm(options.methods)}};
+          {"learn_gplvm", NeedsGplvm(options.methods)},
+          {"learn_args", options.learn_args}};
 }
 
 void CheckOrWriteFold(const nlohmann::json& identity, const fs::path& dir) {
-  const fs::path file = dir / "fold.json";
-  if (fs::exists(file)) {
-    const nlohmann::json previous = ReadJsonFile(file.string());
-    for (const auto& [key, value] : identity.items()) {
-      if (previous.value(key, nlohmann::json()) != value) {
-        ThrowFileError(file.string(), "this fold was run with another '" + key +
-                                          "'; resume it with the same options or use another "
-                                          "--out");
-      }
-    }
-    return;
-  }
-  WriteJsonFile(file.string(), identity);
+  // A fold of an older llctrack, without learn_args, learned without any.
+  CheckOrWriteFolderIdentity(dir / "fold.json", identity,
+                             {{"learn_args", nlohmann::json::array()}});
 }
 
 }  // namespace

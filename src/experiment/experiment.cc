@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "llctrack/experiment/experiment_run.h"
+#include "llctrack/experiment/folder_identity.h"
 #include "llctrack/likelihood/likelihood.h"
 #include "llctrack/likelihood/observation.h"
 #include "llctrack/mocap/motion_io.h"
@@ -123,24 +124,14 @@ nlohmann::json ExperimentIdentity(const ExperimentOptions& options) {
 }
 
 void CheckOrWriteIdentity(const ExperimentOptions& options, const fs::path& out) {
-  const fs::path file = out / "experiment.json";
   nlohmann::json identity = ExperimentIdentity(options);
-  // The body options only when not the defaults, so older folders resume.
-  if (!options.known_body) identity["known_body"] = false;
-  if (!options.extra_track_args.empty()) identity["extra_track_args"] = options.extra_track_args;
-  if (fs::exists(file)) {
-    const nlohmann::json previous = ReadJsonFile(file.string());
-    for (const auto& [key, value] : identity.items()) {
-      if (previous.value(key, nlohmann::json()) != value) {
-        ThrowFileError(file.string(),
-                       "this folder holds an experiment with another '" + key + "' (" +
-                           previous.value(key, nlohmann::json()).dump() + ", now " + value.dump() +
-                           "); resume it with the same options or use another --out");
-      }
-    }
-    return;
-  }
-  WriteJsonFile(file.string(), identity);
+  identity["known_body"] = options.known_body;
+  identity["extra_track_args"] = options.extra_track_args;
+  // What a folder of an older llctrack, which wrote these two only when not
+  // the defaults, ran with where it lacks them.
+  const nlohmann::json defaults = {{"known_body", true},
+                                   {"extra_track_args", nlohmann::json::array()}};
+  CheckOrWriteFolderIdentity(out / "experiment.json", identity, defaults);
 }
 
 // The clip's camera folders (its manifest's cameras), sorted.
@@ -158,20 +149,6 @@ fs::path VideoIn(const fs::path& clip_dir, const std::string& folder) {
   for (const ClipCamera& camera : ReadClipManifest(manifest_path).cameras)
     if (camera.folder == folder) return clip_dir / camera.video;
   ThrowFileError(manifest_path, "names no camera folder '" + folder + "'");
-}
-
-// The spec with the files its track arguments name as absolute paths
-// (extra_track_args may name one relative to this folder), for a plan line.
-ExperimentRunSpec WithAbsolutePaths(ExperimentRunSpec spec) {
-  static const std::set<std::string> file_flags = {
-      "--model", "--video", "--camera", "--background", "--subject", "--init", "--skeleton"};
-  for (size_t i = 0; i + 1 < spec.track_args.size(); ++i) {
-    if (file_flags.count(spec.track_args[i])) {
-      std::string& path = spec.track_args[i + 1];
-      path = fs::absolute(path).lexically_normal().string();
-    }
-  }
-  return spec;
 }
 
 class Experiment {

@@ -1,11 +1,13 @@
 #include "llctrack/experiment/experiment_run.h"
 
 #include <filesystem>
+#include <set>
 
 #include "llctrack/camera/camera.h"
 #include "llctrack/eval/error_decomposition.h"
 #include "llctrack/eval/marker_error.h"
 #include "llctrack/eval/marker_table.h"
+#include "llctrack/experiment/folder_identity.h"
 #include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/json_io.h"
@@ -71,11 +73,32 @@ void Score(const ExperimentRunSpec& spec, const fs::path& dir, ExperimentRun* ru
   run->fps = track_json.value("timing", nlohmann::json::object()).value("frames_per_second", 0.0);
 }
 
+// The run's identity (run.json): the track arguments it ran with, the
+// files as absolute paths (a plan line's and the experiment's agree).
+nlohmann::json RunIdentity(const ExperimentRunSpec& spec) {
+  return {{"track_args", WithAbsolutePaths(spec).track_args}};
+}
+
 }  // namespace
+
+ExperimentRunSpec WithAbsolutePaths(ExperimentRunSpec spec) {
+  static const std::set<std::string> file_flags = {
+      "--model", "--video", "--camera", "--background", "--subject", "--init", "--skeleton"};
+  for (size_t i = 0; i + 1 < spec.track_args.size(); ++i) {
+    if (file_flags.count(spec.track_args[i])) {
+      std::string& path = spec.track_args[i + 1];
+      path = fs::absolute(path).lexically_normal().string();
+    }
+  }
+  return spec;
+}
 
 bool ReadFinishedRun(const ExperimentRunSpec& spec, ExperimentRun* run) {
   const fs::path record = spec.RunDir() / "eval.json";
   if (!fs::exists(record)) return false;
+  // A run folder of an older llctrack has no run.json: it resumes as it is.
+  const fs::path identity = spec.RunDir() / kRunIdentityFile;
+  if (fs::exists(identity)) CheckOrWriteFolderIdentity(identity, RunIdentity(spec));
   *run = RunFromJson(ReadJsonFile(record.string()), record);
   run->resumed = true;
   return true;
@@ -87,6 +110,7 @@ bool TrackAndScoreRun(const ExperimentRunSpec& spec, ExperimentRun* run) {
   run->method = spec.method;
   if (ReadFinishedRun(spec, run)) return true;
   StagedDirectory staged(spec.RunDir());
+  WriteJsonFile((staged.path() / kRunIdentityFile).string(), RunIdentity(spec));
   std::vector<std::string> argv = {spec.executable, "track"};
   argv.insert(argv.end(), spec.track_args.begin(), spec.track_args.end());
   argv.insert(argv.end(), {"--threads", std::to_string(spec.threads), "--out",

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "llctrack/util/error.h"
+#include "llctrack/util/json_io.h"
 #include "test_paths.h"
 
 namespace llctrack {
@@ -88,6 +89,59 @@ TEST(PlanLineTest, RefusesAWordWithALineBreak) {
   spec.track_args = {};
   spec.experiment = "/data/e\rxp";
   EXPECT_THROW(PlanLine(spec), Error);
+}
+
+// A finished run resumes with the track arguments it ran with (run.json; a
+// file named relative to the working folder or absolute is the same file);
+// with others it stops with one line naming run.json and both values. A
+// run folder without run.json (an older llctrack's) resumes as it is.
+TEST(ReadFinishedRunTest, ResumesOnlyWithTheTrackArgumentsItRanWith) {
+  ExperimentRunSpec spec;
+  spec.experiment = TempPath("resumed");
+  spec.clip = "39_01";
+  spec.camera = "cam0";
+  spec.method = "mht";
+  spec.track_args = {"--video", "clips/v.mp4", "--mht-modes", "5"};
+  fs::create_directories(spec.RunDir());
+  ExperimentRun record;
+  record.clip = spec.clip;
+  record.camera = spec.camera;
+  record.method = spec.method;
+  record.ok = true;
+  record.frames = 2;
+  record.mean_mm = 1.5;
+  record.per_frame_mm = {1.0, 2.0};
+  WriteJsonFile((spec.RunDir() / "eval.json").string(), record.ToJson());
+  ExperimentRun run;
+  ASSERT_TRUE(ReadFinishedRun(spec, &run));  // no run.json
+  EXPECT_EQ(run.mean_mm, 1.5);
+  const std::string video = (fs::current_path() / "clips" / "v.mp4").string();
+  const std::string identity = (spec.RunDir() / kRunIdentityFile).string();
+  WriteJsonFile(identity, {{"track_args", {"--video", video, "--mht-modes", "5"}}});
+  run = ExperimentRun();
+  ASSERT_TRUE(ReadFinishedRun(spec, &run));
+  EXPECT_TRUE(run.resumed);
+  EXPECT_EQ(run.frames, 2);
+  ExperimentRunSpec absolute = spec;
+  absolute.track_args[1] = video;
+  EXPECT_TRUE(ReadFinishedRun(absolute, &run));
+  for (const std::vector<std::string>& other :
+       {std::vector<std::string>{"--video", "clips/v.mp4", "--mht-modes", "10"},
+        std::vector<std::string>{"--video", "clips/v.mp4"},
+        std::vector<std::string>{"--video", "clips/w.mp4", "--mht-modes", "5"}}) {
+    ExperimentRunSpec changed = spec;
+    changed.track_args = other;
+    try {
+      ReadFinishedRun(changed, &run);
+      FAIL() << "resumed with other track arguments";
+    } catch (const Error& error) {
+      const std::string what = error.what();
+      EXPECT_NE(what.find(identity), std::string::npos) << what;
+      EXPECT_NE(what.find("'track_args'"), std::string::npos) << what;
+      EXPECT_NE(what.find("\"5\""), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
 }
 
 }  // namespace

@@ -94,6 +94,22 @@ TEST_F(CrossSubjectCliTest, OneFoldPerPersonPooledAndResumable) {
   EXPECT_EQ(again.err.find("experiment: track"), std::string::npos) << again.err;
   const nlohmann::json resumed = nlohmann::json::parse(ReadText(out / "results.json"));
   EXPECT_EQ(resumed["pooled"], results["pooled"]);
+
+  // A resume with other learn arguments would reuse models learned with the
+  // first ones: refused, naming the fold and the option; so are other track
+  // arguments, named by the fold's seed folder.
+  std::string learn = Args(out);
+  learn.replace(learn.find("--em-iterations 20"), 18, "--em-iterations 30");
+  const testing::CliResult relearn = RunCli(learn, scratch_);
+  EXPECT_EQ(relearn.exit_code, 2) << relearn.err;
+  EXPECT_NE(relearn.err.find("fold.json"), std::string::npos) << relearn.err;
+  EXPECT_NE(relearn.err.find("'learn_args'"), std::string::npos) << relearn.err;
+  const testing::CliResult retrack =
+      RunCli(Args(out) + " --track-args=\"--mht-modes 5\"", scratch_);
+  EXPECT_EQ(retrack.exit_code, 2) << retrack.err;
+  EXPECT_NE(retrack.err.find("experiment.json"), std::string::npos) << retrack.err;
+  EXPECT_NE(retrack.err.find("'extra_track_args'"), std::string::npos) << retrack.err;
+  EXPECT_EQ(fs::last_write_time(out / "folds" / "39" / "model.json"), stamp);
 }
 
 // gplvm-pf with models learned without a GPLVM: its run of each fold fails,

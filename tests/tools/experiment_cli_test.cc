@@ -2,6 +2,7 @@
 // run recorded while the others go on, and kill-and-resume.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -115,6 +116,14 @@ TEST_F(ExperimentCliTest, TrackArgsReachEveryRunsTrack) {
       RunCli(Args(model, out, "mht") + " --track-args=\"--mht-modes 3\"", scratch_);
   EXPECT_EQ(other.exit_code, 2) << other.err;
   EXPECT_NE(other.err.find("extra_track_args"), std::string::npos) << other.err;
+  // Nor without them (none is other arguments too), and each run records its own.
+  const testing::CliResult none = RunCli(Args(model, out, "mht"), scratch_);
+  EXPECT_EQ(none.exit_code, 2) << none.err;
+  EXPECT_NE(none.err.find("extra_track_args"), std::string::npos) << none.err;
+  const nlohmann::json run_identity =
+      nlohmann::json::parse(ReadText(out / "runs" / "39_01" / "cam0" / "mht" / "run.json"));
+  const std::vector<std::string> words = run_identity.at("track_args");
+  EXPECT_NE(std::find(words.begin(), words.end(), "--mht-seeds"), words.end());
 }
 
 // Each run's error decomposition is the one `llctrack eval --camera` gives

@@ -6,6 +6,7 @@
 //       log.txt     the track's stdout and stderr
 //       eval.json   the run's record (ExperimentRun::ToJson) when it succeeded,
 //       failed.json or the same with "ok": false and the error when it failed.
+//       run.json    the track arguments it ran with ({"track_args": [...]})
 // The folder is filled under a temporary name beside it and renamed into
 // place at the end (util/atomic_file.h, StagedDirectory): a run folder is
 // complete or absent, whoever writes it. `llctrack experiment` runs these on
@@ -35,9 +36,18 @@ struct ExperimentRunSpec {
   std::string Name() const { return clip + "/" + camera + "/" + method; }
 };
 
+// The spec with the files its track arguments name (--model, --video,
+// --camera, --background, --subject, --init, --skeleton) as absolute paths
+// (extra_track_args may name one relative to the working folder).
+ExperimentRunSpec WithAbsolutePaths(ExperimentRunSpec spec);
+
+// The run's identity file in its folder (see above).
+inline constexpr const char* kRunIdentityFile = "run.json";
+
 // The record of a finished run (its eval.json), resumed = true; false when
 // the run has no eval.json. Throws llctrack::Error naming the file when it is
-// malformed.
+// malformed, or run.json when the run ran with other track arguments than
+// the spec's (a folder without run.json, of an older llctrack, resumes).
 bool ReadFinishedRun(const ExperimentRunSpec& spec, ExperimentRun* run);
 
 // Tracks and scores the run into its folder (see above) unless it is
