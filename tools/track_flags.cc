@@ -1,0 +1,182 @@
+// track's flags (llctrack track --help), each bound to a TrackArgs field.
+#include <string>
+
+#include "flags.h"
+#include "track_args.h"
+
+namespace llctrack::tools {
+
+void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
+  TrackOptions* options = &args->options;
+  cmd->add_option("--model", args->model, "model file from llctrack learn")->required();
+  cmd->add_option("--video", args->video, "the video to track")->required();
+  cmd->add_option("--camera", args->camera,
+                  "its calibration (camera.yaml), or 'auto': a camera of the image size and "
+                  "--fov, its height and tilt estimated from the walker's silhouettes on a flat "
+                  "ground and --person-height (needs --init auto; written to OUT/camera.yaml)")
+      ->required();
+  cmd->add_option("--fov", args->auto_camera.horizontal_fov_deg,
+                  "with --camera auto: the horizontal field of view, degrees (a phone's main "
+                  "lens)")
+      ->capture_default_str()
+      ->check(InRange(10.0, 150.0));
+  cmd->add_option("--subject", args->subject,
+                  "the subject's body shape (subject.json); without it the body is estimated "
+                  "from --person-height and --skeleton's proportions, measured on frame 0");
+  cmd->add_option("--person-height", options->init.body_estimation.person_height_mm,
+                  "without --subject (and with --camera auto): the person's height, mm "
+                  "(default 1700)");
+  cmd->add_option("--init", args->init,
+                  "the frame-0 pose (init.json), or 'auto' to search for it on the first frame "
+                  "showing the whole person (earlier frames are left out)")
+      ->required();
+  cmd->add_option_function<std::string>(
+      "--method",
+      [options](const std::string& name) { options->method = ParseTrackMethod(name, "--method"); },
+      "mht (default), pf, apf or gplvm-pf");
+  cmd->add_option("--likelihood", options->frame.likelihood,
+                  "raster (batched OSMesa rendering) or analytic (projected outlines)")
+      ->capture_default_str();
+  cmd->add_option("--background", args->background,
+                  "image of the empty scene; default: the temporal median of 63 frames spread "
+                  "over the video (as llctrack background)");
+  cmd->add_option("--seed", options->frame.seed, "random seed (default 1): same seed, same track")
+      ->check(SeedValue());
+  cmd->add_option("--frames", options->max_frames, "track only the first N frames")
+      ->check(InRange(0, 10000000));
+  cmd->add_option("--start-frame", args->start_frame,
+                  "the video frame (0-based) to start tracking at; --init is that frame's pose, "
+                  "and every output keeps the video's frame numbers (default 0, or with --boxes "
+                  "the person's first annotated frame)")
+      ->check(InRange(0, 10000000));
+  cmd->add_option("--person-box", args->person_box,
+                  "x,y,w,h: the tracked person's box in the start frame, pixels; the silhouette "
+                  "is then cut to that person's region, followed on the foreground frame to frame "
+                  "(by its motion and colours)");
+  cmd->add_option("--boxes", args->boxes,
+                  "a PETS 2009 box file (XML): with --person, the person's box in the start "
+                  "frame is the start region (later frames' boxes are not read)");
+  cmd->add_option("--person", args->person, "with --boxes: the tracked person's object id")
+      ->check(InRange(0, 100000000));
+  cmd->add_option("--person-margin", options->person.region.margin,
+                  "with a person box: each frame's region is the followed person's box grown by "
+                  "this x its height on every side")
+      ->capture_default_str()
+      ->check(InRange(0.0, 10.0));
+  cmd->add_option("--person-box-weight", options->frame.person_box.weight,
+                  "with a person box: the cost of a pelvis that projects outside the followed "
+                  "box's central ellipse (weight x the squared excess, in its radii); 0 is off")
+      ->capture_default_str()
+      ->check(InRange(0.0, 1000.0));
+  cmd->add_option("--write-masks", args->write_masks,
+                  "also write the silhouette the tracker used for each frame, at the likelihood "
+                  "resolution, as DIR/NNNNNN.png (the video's frame number)");
+  cmd->add_option("--fps", options->fps,
+                  "the video's frame rate, frames/s, when the container's is wrong (default: "
+                  "the container's)")
+      ->check(InRange(0.001, 1000.0));
+  cmd->add_option_function<std::string>(
+         "--resolution",
+         [options](const std::string& text) {
+           const cv::Size size = ParseResolution(text, "--resolution");
+           options->SetResolution(size.width, size.height);
+         },
+         "likelihood resolution")
+      ->default_str(std::to_string(options->observation.width) + "x" +
+                    std::to_string(options->observation.height));
+  cmd->add_option("--out", args->out, "output folder (replaced atomically)")->required();
+  cmd->add_option("--skeleton", args->skeleton,
+                  "the subject's skeleton: .asf, or a mocap file on it (default: the one the "
+                  "clip's manifest.json names)");
+  cmd->add_option("--gplvm", args->gplvm, "GPLVM file for gplvm-pf (default: the model's section)");
+  cmd->add_option("--priors", args->priors,
+                  "motion priors JSON (default: the model's 'priors' section)");
+  cmd->add_option("--threads", args->threads,
+                  "worker threads (default: all cores); with 2 or more the raster likelihood "
+                  "draws on 2 threads")
+      ->check(InRange(0, 1024));
+  cmd->add_flag(
+      "--calibrate-subject", options->init.calibrate_subject,
+      "with --init FILE: first measure the body's radii and head length on frame 0 at the "
+      "given pose, and the silhouette placement's depth scale (written to OUT/subject.json "
+      "and track.json)");
+  cmd->add_flag("--suppress-shadows", options->silhouette.suppress_shadows,
+                "drop cast shadows from the silhouette (darker pixels of the background's "
+                "colour); off by default, as it also drops the person's own dark grey parts, "
+                "e.g. shoes on a grey floor");
+  cmd->add_flag_callback(
+      "--no-ground-contact", [options] { options->frame.ground_contact = false; },
+      "let hypotheses float: by default every pose stands on the camera file's ground_plane, "
+      "or without one on the ground of the initial pose (its lowest point); use for stairs, "
+      "slopes or running");
+  cmd->add_flag_callback(
+      "--no-smooth", [options] { options->passes.smooth_trajectory = false; },
+      "write the tracker's own per-frame pelvis: by default the pelvis trajectory is "
+      "smoothed over the whole video (its depth along the viewing ray follows the walk's "
+      "bearings); also turns the heading guide off");
+  cmd->add_flag_callback(
+      "--no-heading-guide", [options] { options->passes.guide_heading = false; },
+      "mht: track once; by default, when the smoothed trajectory's direction of travel "
+      "and the tracked heading disagree (a missed turn), the video is tracked again "
+      "with that direction as a prior on the heading, --guided-passes times, each pass "
+      "guided by the one before");
+  cmd->add_flag_callback(
+      "--no-mean-pose", [options] { options->frame.mean_mode_pose = false; },
+      "mht: write the heaviest mode's joint angles; by default each frame's joint angles are "
+      "the modes' posterior-weighted mean (track.json \"pose_estimate\"; "
+      "docs/decisions/track_pose_error.md)");
+  cmd->add_flag_callback(
+      "--no-walker-pace", [options] { options->methods.mht.pace.enabled = false; },
+      "mht: predict at the training persons' mean walking pace; by default the prediction "
+      "follows the walker's own pace, estimated from the track so far (causal; "
+      "docs/decisions/track_walker_pace.md)");
+  cmd->add_flag(
+      "--online", options->online,
+      "causal tracking, every method: frame t's output uses frames 0..t only (no smoothing "
+      "over the whole video, no heading-guided passes: the pelvis is filtered frame by frame "
+      "instead, unless --no-smooth, and the MHT's heading guide reads the trajectory filtered "
+      "so far, unless --no-heading-guide); needs --background and a calibrated --camera, as "
+      "the learned background and --camera auto use every frame; track.json records "
+      "\"online\": true");
+  cmd->add_option_function<std::string>(
+         "--mht-variant",
+         [options](const std::string& name) {
+           options->mht_variant = ParseMhtVariant(name, "--mht-variant");
+         },
+         "ours (default): the MHT as tuned here (latent-flow predictor, re-detection, mean "
+         "pelvis, and offline unless --online); paper: Algorithm 2 as published (every "
+         "initial mode at a cluster centre, constant-velocity latent predictor, the learned "
+         "global dynamics alone, the heaviest mode as the estimate, no re-detection), always "
+         "online (docs/decisions/track_mht_variant.md)")
+      ->default_str("ours");
+  cmd->add_option("--noise-scale", args->noise_scale,
+                  "pf, apf, gplvm-pf: the diffusion per frame as a multiple of the mocap's "
+                  "frame-to-frame sd (gplvm-pf: of the GPLVM trajectory's latent step sd); "
+                  "default: docs/decisions/track_baseline_noise.md")
+      ->check(InRange(0.0, 10.0));
+  cmd->add_option("--guided-passes", options->passes.heading_guide.guided_passes,
+                  "mht: how many heading-guided passes follow a missed turn (>= 1)")
+      ->capture_default_str()
+      ->check(InRange(1, 10));
+  cmd->add_option("--retrack-deg", options->passes.heading_guide.retrack_deg,
+                  "mht: a guided pass re-tracks only the frames where its guide changes the "
+                  "heading by more than this (degrees), with --retrack-margin frames around "
+                  "them, and keeps the pass before's elsewhere; 0: every frame")
+      ->capture_default_str()
+      ->check(InRange(0.0, 180.0));
+  cmd->add_option("--retrack-margin", options->passes.heading_guide.retrack_margin,
+                  "mht: frames re-tracked before and after each frame a guide changes")
+      ->capture_default_str()
+      ->check(InRange(0, 100000));
+  cmd->add_option("--mht-modes", options->methods.mht.modes,
+                  "mht: modes kept per frame (the paper's 10)")
+      ->capture_default_str()
+      ->check(InRange(1, 1000));
+  cmd->add_option("--mht-seeds", options->methods.mht.seeds_per_mode,
+                  "mht: seeds sampled around each predicted mode per frame, before the local "
+                  "search's rounds")
+      ->capture_default_str()
+      ->check(InRange(1, 10000));
+}
+
+}  // namespace llctrack::tools
