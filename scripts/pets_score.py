@@ -32,10 +32,10 @@ import json
 import math
 import os
 import statistics
-import subprocess
 import sys
-import tempfile
 import xml.etree.ElementTree as ET
+
+from results_io import commit, write_atomic
 
 PELVIS_IN_BOX_NEEDED = 0.9
 ANKLE_MEDIAN_MM_NEEDED = 100.0
@@ -143,27 +143,6 @@ def write_frames(f, rows):
     writer.writerow(["person", "frame", "person_present", "pelvis_in_box", "silhouette_iou",
                      "follower_in_box", "person_found", "follower_nearest_person"])
     writer.writerows(rows)
-
-
-def write_atomic(path, write):
-    """Writes `path` through write(file) into a temporary file renamed over it."""
-    folder = os.path.dirname(os.path.abspath(path))
-    with tempfile.NamedTemporaryFile("w", dir=folder, delete=False, suffix=".tmp",
-                                     newline="") as f:
-        write(f)
-    os.replace(f.name, path)
-
-
-def commit():
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    try:
-        head = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        return head + ("-dirty" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return None
 
 
 def main():

@@ -43,9 +43,9 @@ import math
 import os
 import re
 import statistics
-import subprocess
 import sys
-import tempfile
+
+from results_io import commit, write_atomic
 
 IOU_NEEDED = 0.6
 WHOLE_MARGIN = 0.1  # of the marker box's height, on every side
@@ -214,27 +214,6 @@ def score_run(name, clip, folder, camera, acceptance):
     result["passes"] = (completed and unmarked_not_in_view == 0 and whole_ious != [] and
                         result["mean_silhouette_iou_whole"] >= IOU_NEEDED) if acceptance else None
     return result
-
-
-def write_atomic(path, write):
-    """Writes `path` through write(file) into a temporary file renamed over it."""
-    folder = os.path.dirname(os.path.abspath(path))
-    with tempfile.NamedTemporaryFile("w", dir=folder, delete=False, suffix=".tmp",
-                                     newline="") as f:
-        write(f)
-    os.replace(f.name, path)
-
-
-def commit():
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    try:
-        head = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        return head + ("-dirty" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return None
 
 
 def score(args):

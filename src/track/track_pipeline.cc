@@ -194,6 +194,16 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
   return pass;
 }
 
+// Cached frame f's observation through `camera`, timed like a decoded one.
+ObservedFrame ObserveCachedFrame(const SilhouetteCache& cache, int f, const Camera& camera,
+                                 const ObservationOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  ObservedFrame frame;
+  frame.observation = ObservationFromSilhouette(cache.Silhouette(f), camera, options);
+  frame.observation_ms = MillisecondsSince(start);
+  return frame;
+}
+
 // A guided pass over the frames `cache` kept from the first pass (the same
 // observations, without the video).
 TrackPass ReplayTrackPass(const TrackOptions& options, const TrackingModel& model,
@@ -210,12 +220,7 @@ TrackPass ReplayTrackPass(const TrackOptions& options, const TrackingModel& mode
   PassTracker tracker(options, model, body, init, &guided, first.total_frames, &pass);
   for (int f = 0; f < cache.size(); ++f) {
     ThrowIfStopRequested();
-    const auto start = std::chrono::steady_clock::now();
-    ObservedFrame frame;
-    frame.observation =
-        ObservationFromSilhouette(cache.Silhouette(f), pass.camera, options.observation);
-    frame.observation_ms = MillisecondsSince(start);
-    tracker.Track(f, frame);
+    tracker.Track(f, ObserveCachedFrame(cache, f, pass.camera, options.observation));
   }
   CheckPassTracked(pass.result, input.video_path);
   return pass;
@@ -275,12 +280,8 @@ TrackPass RetrackChangedFrames(const TrackOptions& options, const TrackingModel&
     if (begin > 0) tracker.Resume(*previous.states.at(begin / kStateInterval - 1));
     for (int f = begin; f < end; ++f) {
       ThrowIfStopRequested();
-      const auto start = std::chrono::steady_clock::now();
-      ObservedFrame frame;
-      frame.observation =
-          ObservationFromSilhouette(cache.Silhouette(f), pass.camera, options.observation);
-      frame.observation_ms = MillisecondsSince(start);
-      std::optional<FrameResult> tracked = tracker.TrackFrame(f, frame);
+      std::optional<FrameResult> tracked =
+          tracker.TrackFrame(f, ObserveCachedFrame(cache, f, pass.camera, options.observation));
       LLCTRACK_CHECK(tracked.has_value()) << "a person on every frame of a windowed pass";
       pass.result.frames[f] = std::move(*tracked);
     }
