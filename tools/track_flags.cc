@@ -130,6 +130,15 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "mht: predict at the training persons' mean walking pace; by default the prediction "
       "follows the walker's own pace, estimated from the track so far (causal; "
       "docs/decisions/track_walker_pace.md)");
+  cmd->add_flag_callback(
+      "--placement-pace", [options] { options->methods.mht.pace.from_placement = true; },
+      "mht: measure the walker's pace from the silhouette placements' forward motion, which "
+      "does not follow the prediction, instead of the track's own forward steps (causal; "
+      "docs/decisions/track_depth_prior.md)");
+  cmd->add_flag_callback(
+      "--depth-prior", [options] { options->methods.redetection.depth_prior.enabled = true; },
+      "mht: a causal prior on the pelvis's distance from the camera, fitted to the silhouette "
+      "placements of the last 2 s (docs/decisions/track_depth_prior.md)");
   cmd->add_flag(
       "--online", options->online,
       "causal tracking, every method: frame t's output uses frames 0..t only (no smoothing "

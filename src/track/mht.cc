@@ -136,6 +136,14 @@ void MhtTracker::SetHeadingPrior(std::optional<HeadingPrior> prior) {
   heading_prior_ = prior;
 }
 
+void MhtTracker::SetDepthPrior(std::optional<DepthPrior> prior) {
+  if (prior) {
+    LLCTRACK_CHECK(prior->sd_mm > 0 && std::isfinite(prior->sd_mm) &&
+                   std::isfinite(prior->distance_mm) && prior->camera_center_mm.allFinite());
+  }
+  depth_prior_ = prior;
+}
+
 int MhtTracker::MostLikelyCluster(const Eigen::VectorXd& g) const {
   int best = 0;
   double best_log = -std::numeric_limits<double>::infinity();
@@ -285,6 +293,15 @@ Eigen::VectorXd MhtTracker::Energies(int mode_index, const Eigen::MatrixXd& stat
     const double inverse_variance = 1.0 / (heading_prior_->sd_rad * heading_prior_->sd_rad);
     for (Eigen::Index k = 0; k < states.cols(); ++k) {
       const double off = WrapAngle(states(kStateHeadingRow, k) - heading_prior_->heading_rad);
+      energies[k] += 0.5 * off * off * inverse_variance;
+    }
+  }
+  if (depth_prior_) {
+    const double inverse_variance = 1.0 / (depth_prior_->sd_mm * depth_prior_->sd_mm);
+    for (Eigen::Index k = 0; k < states.cols(); ++k) {
+      const double off =
+          (states.col(k).segment<3>(kStatePelvisRow) - depth_prior_->camera_center_mm).norm() -
+          depth_prior_->distance_mm;
       energies[k] += 0.5 * off * off * inverse_variance;
     }
   }
@@ -551,6 +568,7 @@ FrameEstimate MhtTracker::Report(int evaluations, bool measured) const {
   estimate.measured = measured;
   MhtSummary summary = Summary();
   summary.best_mode = heaviest->id;
+  if (!measured) summary.depth_prior_mm.reset();  // no energies on a predicted frame
   estimate.summary = std::move(summary);
   return estimate;
 }
@@ -568,6 +586,13 @@ MhtSummary MhtTracker::Summary() const {
     m.pelvis_mm = mode.state.head<3>();
     m.heading_rad = mode.state[kStateHeadingRow];
     summary.modes.push_back(std::move(m));
+  }
+  if (pace_.uses_placements()) {
+    summary.pace_factor = pace_.factor();
+    summary.pace_from_placement = pace_.measured_from_placement();
+  }
+  if (depth_prior_) {
+    summary.depth_prior_mm = Eigen::Vector2d(depth_prior_->distance_mm, depth_prior_->sd_mm);
   }
   return summary;
 }

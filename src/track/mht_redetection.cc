@@ -29,7 +29,7 @@ bool MhtRedetectionOptions::Check(std::string* error) const {
         "mht: redetect_modes, redetect_heading_rad, redetect_turn_rad and "
         "redetect_lost_ratio must be >= 0");
   }
-  return true;
+  return depth_prior.Check(error);
 }
 
 double PlacementDepthScale(const Observation& first, const BodyModel& body, const PoseState& pose) {
@@ -51,7 +51,8 @@ MhtRedetection::MhtRedetection(const MhtRedetectionOptions& options, MhtTracker*
       latent_(latent),
       search_(search),
       search_mht_(search_mht),
-      dynamics_(std::move(dynamics)) {
+      dynamics_(std::move(dynamics)),
+      depth_prior_(options.depth_prior, dynamics_.frame_interval_s()) {
   std::string error;
   if (!options_.Check(&error)) throw Error(error);
   LLCTRACK_CHECK(mht_ != nullptr);
@@ -77,14 +78,23 @@ std::optional<MhtTracker::HeadingPrior> MhtRedetection::GuidePriorAt(int frame) 
   return MhtTracker::HeadingPrior{*heading_guide_[frame], heading_guide_sd_rad_};
 }
 
-void MhtRedetection::OnInitialize(const Eigen::VectorXd& /*state*/, const PoseState& /*pose*/) {
+void MhtRedetection::OnInitialize(const Eigen::VectorXd& /*state*/, const PoseState& pose) {
   recent_pelvis_.clear();
   recent_costs_.clear();
+  initial_pelvis_ = pose.pelvis_mm;
+  mht_->SetDepthPrior(std::nullopt);
 }
 
 void MhtRedetection::BeforeUpdate(const FrameContext& context) {
+  if (initial_pelvis_) {
+    depth_prior_.Reset(context.frame - 1, *initial_pelvis_);
+    initial_pelvis_.reset();
+  }
   searched_ = Redetect(context);
   mht_->SetHeadingPrior(GuidePriorAt(context.frame));
+  if (options_.modes > 0 && depth_prior_.enabled()) {
+    mht_->SetDepthPrior(depth_prior_.At(context.frame, context.observation.camera.CenterInWorld()));
+  }
 }
 
 void MhtRedetection::AfterEstimate(const PoseState& pose, FrameEstimate* estimate) {
@@ -131,6 +141,8 @@ bool MhtRedetection::Redetect(const FrameContext& context) {
   const Eigen::Vector3d pelvis =
       center +
       placement_depth_scale_ * (PelvisFromSilhouette(observation, body_, last_pose_) - center);
+  mht_->SetPacePlacement(pelvis);
+  if (depth_prior_.enabled()) depth_prior_.Add(context.frame, pelvis);
   auto placed = [&](double heading_rad) {
     Eigen::VectorXd state = last_state_;
     state.segment<3>(kStatePelvisRow) = pelvis;

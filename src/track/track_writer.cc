@@ -50,6 +50,13 @@ void AddSummary(const TrackerSummary& summary, nlohmann::json* json) {
     (*json)["best_mode"] = mht->best_mode;
     (*json)["modes"] = modes;
     if (mht->lost_search) (*json)["lost_search"] = true;
+    if (mht->pace_factor) {
+      (*json)["pace_factor"] = *mht->pace_factor;
+      (*json)["pace_source"] = mht->pace_from_placement ? "placement" : "steps";
+    }
+    if (mht->depth_prior_mm) {
+      (*json)["depth_prior_mm"] = {mht->depth_prior_mm->x(), mht->depth_prior_mm->y()};
+    }
   } else if (const auto* particles = std::get_if<ParticleStats>(&summary)) {
     (*json)["particles"] = particles->particles;
     (*json)["effective_sample_size"] = particles->effective_sample_size;

@@ -26,6 +26,8 @@ bool WalkerPaceOptions::Check(std::string* error) const {
     return fail("walker pace: latent_exponent must be in [0, 1]");
   if (!(guided_prior_s >= 0) || !std::isfinite(guided_prior_s))
     return fail("walker pace: guided_prior_s must be >= 0");
+  if (!(placement_min_span_s > 0 && placement_min_span_s <= window_s))
+    return fail("walker pace: placement_min_span_s must be in (0, window_s]");
   return true;
 }
 
@@ -51,9 +53,17 @@ void WalkerPace::SetPrior(double factor, double weight_s) {
 
 void WalkerPace::Reset(const Eigen::Vector3d& pelvis_mm) {
   steps_.clear();
+  placements_.clear();
+  pending_placement_.reset();
+  if (options_.from_placement) placements_.emplace_back(0, pelvis_mm);
   elapsed_frames_ = 0;
   last_pelvis_ = pelvis_mm;
   factor_ = enabled_ ? prior_factor_ : 1.0;
+  factor_from_placement_ = false;
+}
+
+void WalkerPace::ObservePlacement(const Eigen::Vector3d& placed_mm) {
+  if (enabled_ && options_.from_placement && placed_mm.allFinite()) pending_placement_ = placed_mm;
 }
 
 void WalkerPace::Observe(const Eigen::Vector3d& pelvis_mm, double heading_rad) {
@@ -65,13 +75,46 @@ void WalkerPace::Observe(const Eigen::Vector3d& pelvis_mm, double heading_rad) {
       std::max<size_t>(1, static_cast<size_t>(std::lround(options_.window_s / dt_)));
   while (steps_.size() > window) steps_.pop_front();
   ++elapsed_frames_;
-  UpdateFactor();
+  if (pending_placement_) {
+    placements_.emplace_back(elapsed_frames_, *pending_placement_);
+    pending_placement_.reset();
+  }
+  // The window's steps span frames elapsed - window .. elapsed.
+  const int first_frame = elapsed_frames_ - static_cast<int>(window);
+  while (!placements_.empty() && placements_.front().first < first_frame) placements_.pop_front();
+  UpdateFactor(heading_rad);
 }
 
-void WalkerPace::UpdateFactor() {
+std::optional<double> WalkerPace::PlacementSpeed(double heading_rad) const {
+  if (placements_.size() < 2 || (placements_.back().first - placements_.front().first) * dt_ <
+                                    options_.placement_min_span_s - 1e-9) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3d forward = HeadingRotation(heading_rad) * forward_;
+  double mean_t = 0, mean_x = 0;
+  for (const auto& [frame, placed] : placements_) {
+    mean_t += frame * dt_;
+    mean_x += placed.dot(forward);
+  }
+  const double n = static_cast<double>(placements_.size());
+  mean_t /= n;
+  mean_x /= n;
+  double stt = 0, stx = 0;
+  for (const auto& [frame, placed] : placements_) {
+    const double dt = frame * dt_ - mean_t;
+    stt += dt * dt;
+    stx += dt * (placed.dot(forward) - mean_x);
+  }
+  return stx / stt;  // stt > 0: two placements are on distinct frames
+}
+
+void WalkerPace::UpdateFactor(double heading_rad) {
   const double window_s = steps_.size() * dt_;
-  const double ratio =
-      std::accumulate(steps_.begin(), steps_.end(), 0.0) / (window_s * mean_speed_);
+  const std::optional<double> placement_speed = PlacementSpeed(heading_rad);
+  factor_from_placement_ = placement_speed.has_value();
+  const double ratio = placement_speed ? *placement_speed / mean_speed_
+                                       : std::accumulate(steps_.begin(), steps_.end(), 0.0) /
+                                             (window_s * mean_speed_);
   const double elapsed_s = elapsed_frames_ * dt_;
   const double blended =
       (prior_weight_s_ * prior_factor_ + elapsed_s * ratio) / (prior_weight_s_ + elapsed_s);

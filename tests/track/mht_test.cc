@@ -326,6 +326,38 @@ TEST(MhtTest, HeadingPriorDecidesBetweenEquallyGoodHeadings) {
   EXPECT_NEAR(free.state[kStateHeadingRow], problem.targets[1][kStateHeadingRow], 0.05);
 }
 
+// Two equally good depths along a viewing ray, a mode on each: a depth
+// prior at the farther one makes its mode the heaviest and the estimate sit
+// there; without one both keep their share, and the estimate (their mean
+// pelvis) sits half-way.
+TEST(MhtTest, DepthPriorDecidesBetweenEquallyGoodDepths) {
+  std::vector<Eigen::VectorXd> poses(2, Eigen::Vector2d(0.0, 0.0));
+  ToyProblem problem = MakeProblem(poses);
+  const Eigen::Vector3d near = problem.targets[1].segment<3>(kStatePelvisRow);
+  const Eigen::Vector3d camera = near - Eigen::Vector3d(1500, 0, 4000);
+  const Eigen::Vector3d ray = (near - camera).normalized();
+  ToyProblem farther = problem;
+  farther.targets[1].segment<3>(kStatePelvisRow) += 300 * ray;
+  const BatchCost either = [&](const Eigen::MatrixXd& states) {
+    return Eigen::VectorXd(problem.CostAt(1)(states).cwiseMin(farther.CostAt(1)(states)));
+  };
+  auto run = [&](std::optional<DepthPrior> prior) {
+    MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+    Eigen::VectorXd start = problem.targets[0];
+    Eigen::VectorXd start_far = start;
+    start_far.segment<3>(kStatePelvisRow) += 300 * ray;
+    tracker.InitializeModes({start, start_far});
+    tracker.SetDepthPrior(prior);
+    std::mt19937_64 rng(5);
+    return tracker.Update(either, rng);
+  };
+  const double far_distance = (near + 300 * ray - camera).norm();
+  const FrameEstimate guided = run(DepthPrior{camera, far_distance, 100});
+  EXPECT_NEAR((guided.state.segment<3>(kStatePelvisRow) - camera).norm(), far_distance, 30);
+  const FrameEstimate free = run(std::nullopt);
+  EXPECT_NEAR((free.state.segment<3>(kStatePelvisRow) - camera).norm(), far_distance - 150, 30);
+}
+
 TEST(MhtTest, InvalidOptionsAndClustersAreErrors) {
   EXPECT_THROW(MhtTracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(0.04),
                           LatentFlow(Eigen::MatrixXd::Zero(3, 4), Eigen::MatrixXd::Zero(3, 4))),

@@ -100,6 +100,46 @@ TEST(WalkerPaceTest, BoundedOffAndScalingOnlyTheHorizontalMeans) {
   EXPECT_FALSE(WalkerPace(WalkerPaceOptions(), StraightWalker(0.0)).enabled());
 }
 
+// Estimates that walk at the prediction's pace (1 x) while the silhouette
+// placements, noisy by 100 mm per axis, walk at 1.25 x: with from_placement
+// the factor follows the placements (the least-squares slope over the 2 s
+// window: 100 mm x sqrt(12 / 60) / 2 s = 22 mm/s, under 2 % of the pace);
+// without, the estimates' 1 x.
+TEST(WalkerPaceTest, PlacementsMeasureThePaceTheEstimatesDoNotShow) {
+  auto run = [](bool from_placement, bool give_placements) {
+    WalkerPaceOptions options;
+    options.from_placement = from_placement;
+    WalkerPace pace(options, StraightWalker(1250));
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> noise(0.0, 100.0);
+    const double heading = -0.4;
+    const Eigen::Vector3d forward = HeadingRotation(heading) * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d start(300, 900, -3000);
+    pace.Reset(start);
+    for (int f = 1; f <= 150; ++f) {
+      const Eigen::Vector3d placed = start + forward * (1.25 * 1250 * kDt * f) +
+                                     Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      if (give_placements) pace.ObservePlacement(placed);
+      pace.Observe(start + forward * (1250 * kDt * f), heading);
+      // With the start's sample, the placements span 1 s at frame 30.
+      if (from_placement && give_placements)
+        EXPECT_EQ(pace.measured_from_placement(), f >= 30) << f;
+    }
+    return std::make_pair(pace.factor(), pace.measured_from_placement());
+  };
+  // After 5 s the prior (0.5 s of 1 x) is 1/11 of the blend.
+  const auto [placed, placed_source] = run(true, true);
+  EXPECT_NEAR(placed, (0.5 + 5 * 1.25) / 5.5, 0.02);
+  EXPECT_TRUE(placed_source);
+  const auto [steps, steps_source] = run(false, true);
+  EXPECT_NEAR(steps, 1.0, 1e-9);
+  EXPECT_FALSE(steps_source);
+  // No placements given (no re-detection): the steps measure it.
+  const auto [none, none_source] = run(true, false);
+  EXPECT_NEAR(none, 1.0, 1e-9);
+  EXPECT_FALSE(none_source);
+}
+
 TEST(WalkerPaceTest, InvalidOptionsAreErrors) {
   WalkerPaceOptions options;
   options.window_s = 0;

@@ -38,6 +38,7 @@
 #include "llctrack/learn/latent_model.h"  // LatentCluster: a latent Gaussian (Fig. 3)
 #include "llctrack/track/global_dynamics.h"
 #include "llctrack/track/latent_flow.h"
+#include "llctrack/track/placement_depth_prior.h"
 #include "llctrack/track/tracker.h"
 #include "llctrack/track/walker_pace.h"
 
@@ -162,6 +163,9 @@ class MhtTracker : public Tracker {
   double pace_factor() const { return pace_.factor(); }
   const WalkerPace& pace() const { return pace_; }
   void SetPacePrior(double factor, double weight_s) { pace_.SetPrior(factor, weight_s); }
+  // The silhouette placement of the frame the next Update measures
+  // (WalkerPace::ObservePlacement; the re-detection gives it).
+  void SetPacePlacement(const Eigen::Vector3d& placed_mm) { pace_.ObservePlacement(placed_mm); }
 
   // A prior on the heading from outside the tracker (beyond the paper): every
   // later Update adds 0.5 (wrap(heading - heading_rad) / sd_rad)^2 to each
@@ -174,6 +178,12 @@ class MhtTracker : public Tracker {
     double sd_rad = 0.1;  // > 0
   };
   void SetHeadingPrior(std::optional<HeadingPrior> prior);
+  // A prior on the pelvis's distance from a camera centre (beyond the
+  // paper): every later Update adds 0.5 ((|pelvis - c| - distance_mm) /
+  // sd_mm)^2 to each sample's energy, as the heading prior, until it is
+  // replaced or cleared (nullopt). E.g. the silhouette placements' causal
+  // fit (track/placement_depth_prior.h).
+  void SetDepthPrior(std::optional<DepthPrior> prior);
 
   // The modes, their ids, the heading prior and the walker's pace
   // (MhtTracker::State).
@@ -232,6 +242,7 @@ class MhtTracker : public Tracker {
   std::vector<int> predicted_clusters_;        // cluster of each predicted mode
   std::vector<Eigen::VectorXd> redetections_;  // for the next Update
   std::optional<HeadingPrior> heading_prior_;
+  std::optional<DepthPrior> depth_prior_;
   int next_id_ = 0;
 
   // What persists from one frame to the next (the rest is an Update's own).

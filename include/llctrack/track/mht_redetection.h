@@ -12,6 +12,9 @@
 //   lost    when the track looks lost (cost > lost_ratio x the median of the
 //           last 30 measured frames), the frame-0 search (track/auto_init.h)
 //           on the frame, at most every 5 frames.
+// With depth_prior, the placements also give the MHT a causal prior on the
+// pelvis's distance from the camera on every measured frame
+// (track/placement_depth_prior.h).
 // It also applies a heading guide (track/heading_guide.h) as the MHT's
 // heading prior on guided frames (MhtTracker::SetHeadingPrior).
 #pragma once
@@ -30,6 +33,7 @@
 #include "llctrack/track/frame_tracker.h"
 #include "llctrack/track/global_dynamics.h"
 #include "llctrack/track/mht.h"
+#include "llctrack/track/placement_depth_prior.h"
 
 namespace llctrack {
 
@@ -46,6 +50,9 @@ struct MhtRedetectionOptions {
   // the measured frames before it, >= 0 (0: off).
   // Default: docs/decisions/track_redetection.md.
   double lost_ratio = 1.6;
+  // The placements' causal depth prior on the MHT (needs modes > 0).
+  // Default: docs/decisions/track_depth_prior.md.
+  PlacementDepthPriorOptions depth_prior;
 
   bool Check(std::string* error) const;
 };
@@ -106,6 +113,10 @@ class MhtRedetection : public FrameExtension {
   MhtOptions search_mht_;
   GlobalDynamics dynamics_;
   double placement_depth_scale_ = 1.0;
+  PlacementDepthPrior depth_prior_;
+  // The initial pelvis, frame 0's depth sample (the frame before the first
+  // measured one), until the first BeforeUpdate.
+  std::optional<Eigen::Vector3d> initial_pelvis_;
   std::vector<std::optional<double>> heading_guide_;
   double heading_guide_sd_rad_ = 0.0;
   // The last estimate as tracker state and pose, the estimates' recent

@@ -28,6 +28,14 @@ struct MhtSummary {
   // The re-detection ran the frame-0 search on this frame because the track
   // looked lost (track/mht_redetection.h).
   bool lost_search = false;
+  // With the walker's pace measured from placements (WalkerPaceOptions::
+  // from_placement): the factor the frame's prediction used, and whether
+  // placements measured it (else the estimates' steps); none otherwise.
+  std::optional<double> pace_factor;
+  bool pace_from_placement = false;
+  // The depth prior the frame was measured with (distance from the camera
+  // centre, its sd; mm; track/placement_depth_prior.h), if any.
+  std::optional<Eigen::Vector2d> depth_prior_mm;
 };
 
 // A weighted particle set (PF, APF, GPLVM-PF).

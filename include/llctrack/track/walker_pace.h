@@ -16,6 +16,17 @@
 // Only the estimates' positions enter: the factor at frame t depends on
 // frames 0..t alone, so an online track may use it.
 //
+// Placement source (from_placement). The estimates follow the prediction
+// along the viewing ray, where the silhouette barely constrains them, so a
+// ratio measured from them confirms the pace the prediction already has.
+// With from_placement, the MHT's silhouette placements (the re-detection's
+// PelvisFromSilhouette times the depth scale, track/mht_redetection.h), which
+// do not depend on the prediction, measure it instead: with the placements
+// q_k of the frames k in the window (and the Reset position at frame 0),
+// D/T is the least-squares slope over time of q_k . f(h_t), the heading
+// being the estimate's at frame t; until the window's placements span
+// placement_min_span_s seconds the estimates' steps measure it, as above.
+//
 // What it scales (MhtTracker). The global dynamics' mean forward velocity
 // (the AR(1) means of v_x, v_z, GlobalDynamics) by s, and the latent flow's
 // step (track/latent_flow.h) by s^latent_exponent (1: the gait cycle at s
@@ -25,7 +36,9 @@
 
 #include <Eigen/Core>
 #include <deque>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "llctrack/track/global_dynamics.h"
 
@@ -49,6 +62,13 @@ struct WalkerPaceOptions {
   // mean pace / mu) as the prior, with this weight in seconds, >= 0 (0: the
   // training pace, as the first pass).
   double guided_prior_s = 0.0;
+  // Measure the ratio from the silhouette placements where the MHT has
+  // them (above); false: from the estimates' steps alone.
+  // Default: docs/decisions/track_depth_prior.md.
+  bool from_placement = false;
+  // The placements measure the ratio once they span this many seconds, in
+  // (0, window_s] (a slope over a few placements is mostly their noise).
+  double placement_min_span_s = 1.0;
 
   bool Check(std::string* error) const;
 };
@@ -68,6 +88,9 @@ class WalkerPace {
   // Forgets the track and starts at the prior factor with `pelvis_mm`
   // (world) as the first estimate.
   void Reset(const Eigen::Vector3d& pelvis_mm);
+  // The silhouette placement (world, mm) of the frame whose estimate the
+  // next Observe gives; used with from_placement only.
+  void ObservePlacement(const Eigen::Vector3d& placed_mm);
   // The next estimate, one frame interval (the dynamics') after the last.
   void Observe(const Eigen::Vector3d& pelvis_mm, double heading_rad);
   // The prior factor s0 (clamped to the bounds) and its weight in seconds
@@ -77,13 +100,20 @@ class WalkerPace {
   bool enabled() const { return enabled_; }
   double mean_speed_mm_s() const { return mean_speed_; }  // mu
   double factor() const { return factor_; }
+  // WalkerPaceOptions::from_placement (and enabled()).
+  bool uses_placements() const { return enabled_ && options_.from_placement; }
+  // The factor was measured from silhouette placements (from_placement).
+  bool measured_from_placement() const { return factor_from_placement_; }
   // The latent flow's multiplier, factor()^latent_exponent.
   double latent_factor() const;
   // The dynamics with their mean horizontal velocity scaled by factor().
   GlobalDynamics Paced(const GlobalDynamics& dynamics) const;
 
  private:
-  void UpdateFactor();
+  void UpdateFactor(double heading_rad);
+  // The placements' least-squares forward speed (mm/s) along heading_rad,
+  // or none until they span placement_min_span_s.
+  std::optional<double> PlacementSpeed(double heading_rad) const;
 
   WalkerPaceOptions options_;
   bool enabled_ = false;
@@ -95,7 +125,12 @@ class WalkerPace {
   std::deque<double> steps_;  // forward mm of each step in the window, oldest first
   int elapsed_frames_ = 0;    // steps since Reset
   Eigen::Vector3d last_pelvis_ = Eigen::Vector3d::Zero();
+  // Placements in the window (frame since Reset, position), oldest first,
+  // and the one given for the next estimate.
+  std::deque<std::pair<int, Eigen::Vector3d>> placements_;
+  std::optional<Eigen::Vector3d> pending_placement_;
   double factor_ = 1.0;
+  bool factor_from_placement_ = false;
 };
 
 }  // namespace llctrack
