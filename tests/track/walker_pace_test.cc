@@ -122,8 +122,9 @@ TEST(WalkerPaceTest, PlacementsMeasureThePaceTheEstimatesDoNotShow) {
       if (give_placements) pace.ObservePlacement(placed);
       pace.Observe(start + forward * (1250 * kDt * f), heading);
       // With the start's sample, the placements span 1 s at frame 30.
-      if (from_placement && give_placements)
+      if (from_placement && give_placements) {
         EXPECT_EQ(pace.measured_from_placement(), f >= 30) << f;
+      }
     }
     return std::make_pair(pace.factor(), pace.measured_from_placement());
   };
