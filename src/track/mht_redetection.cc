@@ -113,7 +113,8 @@ void MhtRedetection::AfterEstimate(const PoseState& pose, FrameEstimate* estimat
 }
 
 std::any MhtRedetection::SaveState() const {
-  return State{last_state_, last_pose_, recent_pelvis_, recent_costs_, frames_since_search_};
+  return State{last_state_,   last_pose_,           recent_pelvis_,
+               recent_costs_, frames_since_search_, depth_prior_};
 }
 
 void MhtRedetection::RestoreState(const std::any& state) {
@@ -124,6 +125,7 @@ void MhtRedetection::RestoreState(const std::any& state) {
   recent_pelvis_ = saved->recent_pelvis;
   recent_costs_ = saved->recent_costs;
   frames_since_search_ = saved->frames_since_search;
+  depth_prior_ = saved->depth_prior;
   searched_ = false;
 }
 

@@ -135,6 +135,7 @@ class MhtRedetection : public FrameExtension {
     std::deque<Eigen::Vector3d> recent_pelvis;
     std::deque<double> recent_costs;
     int frames_since_search = 0;
+    PlacementDepthPrior depth_prior;
   };
 };
 
