@@ -166,12 +166,15 @@ std::optional<FrameResult> PassTracker::TrackFrame(int f, const ObservedFrame& i
     tracker_ =
         StartPass(options_, model_, body_, init_, observation, guided_, &pass_, &redetection_);
   }
-  KeepState(f - result.frames_before_person);
+  // The engine, the guides and the kept states count the tracked frames
+  // (result frames), not the frames before the person.
+  const int r = f - result.frames_before_person;
+  KeepState(r);
   const std::optional<double> online_guide =
       online_guide_ ? online_guide_->NextHeading() : std::nullopt;
   if (online_guide)
-    redetection_->GuideFrame(f, *online_guide, options_.passes.heading_guide.sd_rad);
-  FrameResult frame = tracker_->Track(f, observation);
+    redetection_->GuideFrame(r, *online_guide, options_.passes.heading_guide.sd_rad);
+  FrameResult frame = tracker_->Track(r, observation);
   if (options_.online && options_.passes.smooth_trajectory) FilterOnline(observation, &frame);
   if (online_guide) {
     frame.guided = true;
@@ -192,8 +195,8 @@ std::optional<FrameResult> PassTracker::TrackFrame(int f, const ObservedFrame& i
   if (guided_) {
     const HeadingGuide& guide = guided_->guide;
     frame.guided = true;
-    if (f < static_cast<int>(guide.heading_rad.size()))
-      frame.guide_heading_rad = guide.heading_rad[f];
+    if (r < static_cast<int>(guide.heading_rad.size()))
+      frame.guide_heading_rad = guide.heading_rad[r];
   }
   pass_.total_ms += frame.ms + frame.observation_ms;
   ++pass_.tracked_frames;

@@ -5,7 +5,8 @@
 // per-frame pelvis, the frame-0 search without a pose, online tracking's
 // causality (frames after t changed, frames up to t the same), guided
 // passes replaying the first pass's frames and re-tracking only the frames
-// their guide changes, an engine restored from a saved state tracking on
+// their guide changes and following the tracked frames' guide after
+// frames without the person, an engine restored from a saved state tracking on
 // as the original, the estimated body's placement
 // depth scale, and bad inputs as errors.
 #include "llctrack/track/track_pipeline.h"
@@ -16,6 +17,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "llctrack/body/init_pose.h"
@@ -147,11 +149,14 @@ TEST(TrackPipelineTest, WithoutAPoseTheFrameZeroSearchStartsTheTrack) {
   EXPECT_FALSE(result.heading_guide.has_value());  // not the MHT
 }
 
-// The scene's video with every frame after `last_kept` black, as MJPG
-// (each frame coded alone, so the kept frames decode the same in every copy).
-std::string VideoWithLaterFramesBlack(const Scene& scene, int last_kept, const std::string& name) {
+// The scene's video as MJPG (each frame coded alone, so equal frames decode
+// the same in every copy), after `leading_empty` frames of the background
+// alone, with every clip frame after `last_kept` black.
+std::string WriteMjpgCopy(const Scene& scene, int leading_empty, int last_kept,
+                          const std::string& name) {
   VideoReader reader(scene.input.video_path);
   const std::string path = fs::path(scene.clip).parent_path() / (name + ".avi");
+  const cv::Mat background = cv::imread(scene.input.background_path, cv::IMREAD_COLOR);
   cv::Mat frame;
   cv::VideoWriter writer;
   for (int f = 0; reader.Read(&frame); ++f) {
@@ -161,11 +166,17 @@ std::string VideoWithLaterFramesBlack(const Scene& scene, int last_kept, const s
       if (!writer.isOpened()) {
         writer.open(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0, frame.size());
       }
+      EXPECT_EQ(background.size(), frame.size());
+      for (int e = 0; e < leading_empty; ++e) writer.write(background);
     }
     if (f > last_kept) frame.setTo(cv::Scalar(0, 0, 0));
     writer.write(frame);
   }
   return path;
+}
+
+std::string VideoWithLaterFramesBlack(const Scene& scene, int last_kept, const std::string& name) {
+  return WriteMjpgCopy(scene, 0, last_kept, name);
 }
 
 // True when every frame up to `last` has the same estimate in both tracks.
@@ -318,6 +329,35 @@ TEST(TrackPipelineTest, GuidedPassesRetrackOnlyTheFramesTheirGuideChanges) {
   }
   // Every pass's time counted once: the kept frames' in the first pass.
   EXPECT_NEAR(kept.MeanMsPerFrame() * kFrames, kept.heading_guide->earlier_passes_ms, 1e-9);
+}
+
+// --init auto on a video whose person appears after empty frames: the
+// guided passes follow the guide of the frames tracked, so the track is the
+// one of the same clip without the empty frames, frame for frame.
+TEST(TrackPipelineTest, GuidedPassesAfterFramesWithoutThePersonFollowTheirFramesGuide) {
+  const Scene& scene = GetScene();
+  constexpr int kEmpty = 3;
+  VideoInput at_once = scene.input, later = scene.input;
+  at_once.video_path = WriteMjpgCopy(scene, 0, kFrames, "at_once");
+  later.video_path = WriteMjpgCopy(scene, kEmpty, kFrames, "later");
+  TrackOptions options = AlwaysGuidedOptions();
+  options.passes.heading_guide.retrack_deg = 0;  // whole passes for both videos
+  const TrackResult a = TrackVideo(options, scene.model, *scene.body, at_once, std::nullopt);
+  const TrackResult b = TrackVideo(options, scene.model, *scene.body, later, std::nullopt);
+  EXPECT_EQ(a.frames_before_person, 0);
+  EXPECT_EQ(b.frames_before_person, kEmpty);
+  ASSERT_TRUE(a.heading_guide && a.heading_guide->triggered);
+  ASSERT_TRUE(b.heading_guide && b.heading_guide->triggered);
+  ASSERT_GT(b.heading_guide->guided_passes, 0);
+  ASSERT_EQ(a.frames.size(), static_cast<size_t>(kFrames));
+  ASSERT_EQ(b.frames.size(), a.frames.size());
+  for (int r = 0; r < kFrames; ++r) {
+    const FrameResult &x = a.frames[r], &y = b.frames[r];
+    EXPECT_EQ(y.frame, r + kEmpty);  // the video's own frame numbers
+    EXPECT_EQ(y.guide_heading_rad, x.guide_heading_rad) << r;
+    EXPECT_EQ(y.markers.ToVector(), x.markers.ToVector()) << r;
+    EXPECT_EQ(y.cost, x.cost) << r;
+  }
 }
 
 // The engine's state saved after frame 3 and put into a new engine: frames
