@@ -58,32 +58,38 @@ def cross_subject_table(results, path):
         f"{' (with uncommitted changes)' if provenance.get('dirty') else ''}; "
         f"machine: {provenance.get('machine', 'unknown')}, {provenance.get('cores', '?')} cores.",
         "",
-        "| test person | seed | method | mean mm | median mm | % frames > 200 mm "
-        "| worst run % > 200 mm | runs (failed) |",
-        "|---|---|---|---|---|---|---|---|",
+        "Pooled over every frame of every run:",
+        "",
+        "| method | mean mm | median mm | % frames > 200 mm | worst run % > 200 mm | runs (failed) |",
+        "|---|---|---|---|---|---|",
     ]
     methods = protocol["methods"]
-
-    def rows(label, seed, summary):
-        for method in methods:
-            row = summary.get(method)
-            if row is None:
-                continue
-            lines.append(
-                f"| {label} | {seed} | {method} | {cell(row, 'mean_mm')} | {cell(row, 'median_mm')} "
-                f"| {cell(row, 'percent_frames_over_200mm')} "
-                f"| {cell(row, 'worst_run_percent_over_200mm')} | {row['runs']} ({row['failed']}) |")
-
+    for method in methods:
+        row = results["pooled"].get(method)
+        if row is None:
+            continue
+        lines.append(
+            f"| {method_label(method)} | {cell(row, 'mean_mm')} | {cell(row, 'median_mm')} "
+            f"| {cell(row, 'percent_frames_over_200mm')} "
+            f"| {cell(row, 'worst_run_percent_over_200mm')} | {row['runs']} ({row['failed']}) |")
+    lines += ["", "Mean 15-marker error (mm) per test person and seed:", "",
+              "| test person | seed | " + " | ".join(methods) + " |",
+              "|---|---|" + "---|" * len(methods)]
     for fold in results["folds"]:
-        rows(fold["person"], fold["seed"], fold["summary"])
-    rows("**pooled**", seeds, results["pooled"])
+        summary = fold["summary"]
+        lines.append(f"| {fold['person']} | {fold['seed']} | " +
+                     " | ".join(cell(summary.get(m, {}), "mean_mm") for m in methods) + " |")
     check = results["mht_below_every_baseline"]
-    if any(not m.startswith("mht") for m in methods):
-        lines += ["", f"MHT below every baseline on {check['held']} of {check['videos']} videos "
-                      "(test person, seed, clip, camera)."]
+    if check["videos"] > 0:
+        lines += ["", f"MHT (offline) below every offline baseline on {check['held']} of "
+                      f"{check['videos']} videos (test person, seed, clip, camera)."]
     else:
-        lines += ["", "No baseline was run here, so whether the MHT is below every baseline "
-                      "is not checked."]
+        lines += ["", "No offline baseline was run here, so whether the MHT is below every "
+                      "baseline is not checked."]
+    online = results.get("mht_online_below_every_online_baseline", {"videos": 0})
+    if online["videos"] > 0:
+        lines += ["", f"MHT online below every online baseline on {online['held']} of "
+                      f"{online['videos']} videos."]
     return "\n".join(lines) + "\n"
 
 

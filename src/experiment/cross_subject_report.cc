@@ -51,6 +51,49 @@ struct Row {
 
 using Rows = std::map<std::string, Row>;  // by method
 
+// Videos (fold, seed, clip, camera) -> method -> mean, mm.
+using VideoMeans = std::map<std::string, std::map<std::string, double>>;
+
+bool IsOnlineMethod(const std::string& method) {
+  const std::string suffix = "-online";
+  return method.size() > suffix.size() &&
+         method.compare(method.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// {"videos", "held"}: the videos with a run of `mht` and of at least one
+// baseline of its mode (online baselines for "mht-online", offline ones for
+// "mht"; the MHT's variants are no baselines), and those where its mean is
+// below every such baseline's.
+nlohmann::json BelowEveryBaseline(const VideoMeans& videos, const std::string& mht) {
+  int held = 0, compared = 0;
+  for (const auto& [video, means] : videos) {
+    if (!means.count(mht)) continue;
+    int baselines = 0;
+    bool below = true;
+    for (const auto& [method, mean] : means) {
+      if (ExperimentTrackMethod(method) == "mht" || IsOnlineMethod(method) != IsOnlineMethod(mht))
+        continue;
+      ++baselines;
+      if (!(means.at(mht) < mean)) below = false;
+    }
+    if (baselines == 0) continue;
+    ++compared;
+    held += below ? 1 : 0;
+  }
+  return {{"videos", compared}, {"held", held}};
+}
+
+// summary.md's line for a BelowEveryBaseline check; `none` (may be empty)
+// when it compared no video.
+std::string BelowEveryBaselineLine(const nlohmann::json& check, const std::string& mht,
+                                   const std::string& baseline, const std::string& none) {
+  const int videos = check.at("videos").get<int>();
+  if (videos == 0) return none.empty() ? "" : "\n" + none + "\n";
+  return "\n" + mht + " below every " + baseline + " on " +
+         std::to_string(check.at("held").get<int>()) + " of " + std::to_string(videos) +
+         " videos (fold, seed, clip, camera).\n";
+}
+
 nlohmann::json RowsToJson(const Rows& rows, const std::vector<std::string>& methods) {
   nlohmann::json json = nlohmann::json::object();
   for (const std::string& method : methods)
@@ -86,8 +129,7 @@ void WriteCrossSubjectReports(const CrossSubjectOptions& options,
                               const CrossSubjectResults& results, const std::string& out_dir) {
   Rows pooled;
   nlohmann::json folds = nlohmann::json::array();
-  // Videos (fold, seed, clip, camera) -> method -> mean, for the MHT check.
-  std::map<std::string, std::map<std::string, double>> videos;
+  VideoMeans videos;
   for (const CrossSubjectFold& fold : results.folds) {
     Rows rows;
     nlohmann::json runs = nlohmann::json::array();
@@ -106,27 +148,14 @@ void WriteCrossSubjectReports(const CrossSubjectOptions& options,
                      {"summary", RowsToJson(rows, results.methods)},
                      {"runs", runs}});
   }
-  int held = 0, compared = 0;
-  for (const auto& [video, means] : videos) {
-    if (!means.count("mht")) continue;
-    // The baselines: the other track methods (not mht-online or mht-paper).
-    int baselines = 0;
-    bool below = true;
-    for (const auto& [method, mean] : means) {
-      if (ExperimentTrackMethod(method) == "mht") continue;
-      ++baselines;
-      if (!(means.at("mht") < mean)) below = false;
-    }
-    if (baselines == 0) continue;
-    ++compared;
-    held += below ? 1 : 0;
-  }
-  nlohmann::json json = {{"protocol", ProtocolJson(options)},
-                         {"command", options.command},
-                         {"provenance", options.provenance},
-                         {"folds", folds},
-                         {"pooled", RowsToJson(pooled, results.methods)},
-                         {"mht_below_every_baseline", {{"videos", compared}, {"held", held}}}};
+  nlohmann::json json = {
+      {"protocol", ProtocolJson(options)},
+      {"command", options.command},
+      {"provenance", options.provenance},
+      {"folds", folds},
+      {"pooled", RowsToJson(pooled, results.methods)},
+      {"mht_below_every_baseline", BelowEveryBaseline(videos, "mht")},
+      {"mht_online_below_every_online_baseline", BelowEveryBaseline(videos, "mht-online")}};
   const fs::path out(out_dir);
   WriteJsonFile((out / "results.json").string(), json);
 
@@ -157,9 +186,10 @@ void WriteCrossSubjectReports(const CrossSubjectOptions& options,
     add_rows(fold.at("person").get<std::string>(), std::to_string(fold.at("seed").get<int>()),
              fold.at("summary"));
   add_rows("pooled", "all", json.at("pooled"));
-  md += compared == 0 ? std::string("\nNo baseline was run: the MHT is not compared.\n")
-                      : "\nMHT below every baseline on " + std::to_string(held) + " of " +
-                            std::to_string(compared) + " videos (fold, seed, clip, camera).\n";
+  md += BelowEveryBaselineLine(json.at("mht_below_every_baseline"), "MHT", "baseline",
+                               "No baseline was run: the MHT is not compared.");
+  md += BelowEveryBaselineLine(json.at("mht_online_below_every_online_baseline"), "Online MHT",
+                               "online baseline", "");
   std::string failed_runs;
   for (const CrossSubjectFold& fold : results.folds) {
     for (const ExperimentRun& run : fold.results.runs) {

@@ -1,5 +1,6 @@
 // WriteCrossSubjectReports (experiment/cross_subject.h): the check that the
-// MHT is below every baseline, on hand-made runs.
+// MHT (offline, and online against the online baselines) is below every
+// baseline, on hand-made runs.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -27,7 +28,8 @@ ExperimentRun MakeRun(const std::string& camera, const std::string& method, doub
 }
 
 nlohmann::json BaselineCheck(const std::vector<ExperimentRun>& runs,
-                             const std::vector<std::string>& methods, std::string* summary) {
+                             const std::vector<std::string>& methods, std::string* summary,
+                             const std::string& check = "mht_below_every_baseline") {
   CrossSubjectResults results;
   results.methods = methods;
   CrossSubjectFold fold;
@@ -50,7 +52,7 @@ nlohmann::json BaselineCheck(const std::vector<ExperimentRun>& runs,
   md << md_file.rdbuf();
   *summary = md.str();
   fs::remove_all(out);
-  return json.at("mht_below_every_baseline");
+  return json.at(check);
 }
 
 // The MHT's other variants are no baselines: without one nothing is compared.
@@ -65,17 +67,40 @@ TEST(CrossSubjectReport, NoBaselineComparesNothing) {
 }
 
 // With a baseline, each video counts once, and holds only where the MHT is
-// below it (the online variant, above the baseline on cam0, does not matter).
+// below it (the online variant, above the baseline on cam0, does not matter;
+// nor does an online baseline, pf-online, below the offline MHT on cam0).
 TEST(CrossSubjectReport, CountsVideosWhereTheMhtIsBelowTheBaselines) {
   std::string summary;
   const nlohmann::json check = BaselineCheck(
       {MakeRun("cam0", "mht", 80), MakeRun("cam0", "mht-online", 200), MakeRun("cam0", "pf", 150),
-       MakeRun("cam1", "mht", 160), MakeRun("cam1", "mht-online", 90), MakeRun("cam1", "pf", 120)},
-      {"mht", "mht-online", "pf"}, &summary);
+       MakeRun("cam0", "pf-online", 70), MakeRun("cam1", "mht", 160),
+       MakeRun("cam1", "mht-online", 90), MakeRun("cam1", "pf", 120)},
+      {"mht", "mht-online", "pf", "pf-online"}, &summary);
   EXPECT_EQ(check.at("videos"), 2);
   EXPECT_EQ(check.at("held"), 1);
   EXPECT_NE(summary.find("MHT below every baseline on 1 of 2 videos"), std::string::npos)
       << summary;
+}
+
+// The online MHT against the online baselines only: cam0 has one, and the
+// online MHT is above it; cam1 has none (its offline pf is not compared).
+TEST(CrossSubjectReport, ComparesTheOnlineMhtWithTheOnlineBaselines) {
+  std::string summary;
+  const std::vector<ExperimentRun> runs = {
+      MakeRun("cam0", "mht", 80),        MakeRun("cam0", "mht-online", 200),
+      MakeRun("cam0", "pf-online", 150), MakeRun("cam0", "pf", 300),
+      MakeRun("cam1", "mht-online", 90), MakeRun("cam1", "pf", 120)};
+  const std::vector<std::string> methods = {"mht", "mht-online", "pf", "pf-online"};
+  const nlohmann::json online =
+      BaselineCheck(runs, methods, &summary, "mht_online_below_every_online_baseline");
+  EXPECT_EQ(online.at("videos"), 1);
+  EXPECT_EQ(online.at("held"), 0);
+  EXPECT_NE(summary.find("Online MHT below every online baseline on 0 of 1 videos"),
+            std::string::npos)
+      << summary;
+  const nlohmann::json offline = BaselineCheck(runs, methods, &summary);
+  EXPECT_EQ(offline.at("videos"), 1);
+  EXPECT_EQ(offline.at("held"), 1);
 }
 
 }  // namespace

@@ -115,14 +115,18 @@ ExperimentPlan PlanCrossSubject(const CrossSubjectOptions& options, const std::s
 //     "folds": [{"person", "training_persons", "seed",
 //                "summary": {method: MethodRow}, "runs": [ExperimentRun]}],
 //     "pooled": {method: MethodRow},
-//     "mht_below_every_baseline": {"videos", "held"}}
+//     "mht_below_every_baseline": {"videos", "held"},
+//     "mht_online_below_every_online_baseline": {"videos", "held"}}
 //   MethodRow: {"mean_mm", "median_mm", "frames", "runs", "failed",
 //     "percent_frames_over_200mm", "worst_run_percent_over_200mm"}
 //   pooled over every frame of every successful run of every fold and seed;
 //   a "video" is one (fold, seed, clip, camera); mht_below_every_baseline
-//   counts those where the MHT's ("mht") mean is below every baseline's
-//   (the methods whose ExperimentTrackMethod is not mht); a video without a
-//   successful baseline run is not counted (videos 0 when none was run).
+//   counts those where the offline MHT's ("mht") mean is below every offline
+//   baseline's (the methods whose ExperimentTrackMethod is not mht and that
+//   do not end in "-online"), mht_online_below_every_online_baseline those
+//   where "mht-online"'s is below every online baseline's ("pf-online", ...);
+//   a video without a successful run of both is not counted (videos 0 when
+//   none was run).
 void WriteCrossSubjectReports(const CrossSubjectOptions& options,
                               const CrossSubjectResults& results, const std::string& out_dir);
 
