@@ -40,8 +40,13 @@ class CommandFailed : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A command that draws a progress line ("\r..." without a newline) marks it
-// open, so that an error ends that line before its own.
-void SetProgressLineOpen(bool open);
+// Progress on stderr. On a terminal `text` (one line, no newline) redraws the
+// progress line in place; otherwise (a log file, a pipe) it is written as a
+// line of its own, at most one every few seconds, and always when `last`, so
+// that logs stay readable.
+void ShowProgress(const std::string& text, bool last = false);
+// Ends a progress line drawn in place, if one is open (before other output,
+// an error's included).
+void EndProgress();
 
 }  // namespace llctrack::tools

@@ -127,21 +127,21 @@ void RunLearn(LearnArgs& args) {
   args.options.learn.mfa.min_noise_variance = min_noise_rad * min_noise_rad;
   args.options.gplvm_options.seed = args.options.learn.mfa.seed;
   args.options.learn.mfa.progress = [](int iteration, double loglik) {
-    std::fprintf(stderr, "\rlearn: EM iteration %d, log-likelihood %.4f per frame", iteration,
-                 loglik);
-    SetProgressLineOpen(true);
+    char text[96];
+    std::snprintf(text, sizeof(text), "learn: EM iteration %d, log-likelihood %.4f per frame",
+                  iteration, loglik);
+    ShowProgress(text);
   };
   args.options.log = [](const std::string& line) {
-    std::fprintf(stderr, "\nlearn: %s\n", line.c_str());
-    SetProgressLineOpen(false);
+    EndProgress();
+    std::fprintf(stderr, "learn: %s\n", line.c_str());
   };
   std::string why;
   if (!args.options.learn.Check(&why)) throw Error("learn: " + why);
 
   LearnTrackingModelReport report;
   const ModelFile file = LearnTrackingModel(args.mocap, args.validate, args.options, &report);
-  std::fputc('\n', stderr);
-  SetProgressLineOpen(false);
+  EndProgress();
   PrintRoundTrip("train", report.train, report.train_eq6);
   PrintRoundTrip("validate", report.validate, report.validate_eq6);
 

@@ -9,13 +9,6 @@
 #include "llctrack/util/error.h"
 #include "llctrack/util/signals.h"
 
-namespace llctrack::tools {
-namespace {
-bool g_progress_line_open = false;
-}  // namespace
-void SetProgressLineOpen(bool open) { g_progress_line_open = open; }
-}  // namespace llctrack::tools
-
 namespace {
 
 // "llctrack: error: MESSAGE" on a line of its own, the message on one line.
@@ -24,7 +17,7 @@ int ReportError(const char* message) {
   for (char& c : line) {
     if (c == '\n' || c == '\r') c = ' ';
   }
-  if (llctrack::tools::g_progress_line_open) std::fputc('\n', stderr);
+  llctrack::tools::EndProgress();
   std::fprintf(stderr, "llctrack: error: %s\n", line.c_str());
   return llctrack::kUserErrorExitCode;
 }

@@ -152,11 +152,10 @@ void RunOverlay(const OverlayArgs& args) {
     cv::putText(image, "frame " + std::to_string(f), {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
                 {255, 255, 255}, 1, cv::LINE_AA);
     composed.push_back(image);
-    std::fprintf(stderr, "\roverlay: frame %d/%zu", f + 1, frames.size());
-    SetProgressLineOpen(true);
+    ShowProgress("overlay: frame " + std::to_string(f + 1) + "/" + std::to_string(frames.size()),
+                 f + 1 == static_cast<int>(frames.size()));
   }
-  std::fprintf(stderr, "\n");
-  SetProgressLineOpen(false);
+  EndProgress();
   WriteVideo(args.out, composed, fps);
   std::printf("overlay: wrote %s (%zu frames)\n", args.out.c_str(), composed.size());
   if (args.contact_sheet > 0) {

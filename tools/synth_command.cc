@@ -85,9 +85,9 @@ void RunSynth(const SynthArgs& args) {
   options.shadow = args.shadow;
   options.max_frames = args.frames;
   options.progress = [](int camera, int frame, int count) {
-    std::fprintf(stderr, "\rsynth: camera %d: frame %d/%d", camera, frame + 1, count);
-    if (frame + 1 == count) std::fputc('\n', stderr);
-    SetProgressLineOpen(frame + 1 != count);
+    ShowProgress("synth: camera " + std::to_string(camera) + ": frame " +
+                     std::to_string(frame + 1) + "/" + std::to_string(count),
+                 frame + 1 == count);
   };
   options.warning = [](const std::string& message) {
     std::fprintf(stderr, "synth: %s\n", message.c_str());

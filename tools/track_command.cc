@@ -100,9 +100,11 @@ Skeleton ReadSubjectSkeleton(const TrackArgs& args) {
 // `tracked` frames of `total` so far, `elapsed_s` since this pass began.
 void PrintProgress(const FrameResult& frame, int tracked, int total, double elapsed_s) {
   const double fps = elapsed_s > 0 ? tracked / elapsed_s : 0.0;
-  std::fprintf(stderr, "\rtrack%s: frame %d/%d  %.1f frames/s  cost %.3f%s   ",
-               frame.guided ? " (heading-guided)" : "", tracked, total, fps, frame.cost,
-               frame.person_absent ? "  (person absent)" : "");
+  char text[160];
+  std::snprintf(text, sizeof(text), "track%s: frame %d/%d  %.1f frames/s  cost %.3f%s   ",
+                frame.guided ? " (heading-guided)" : "", tracked, total, fps, frame.cost,
+                frame.person_absent ? "  (person absent)" : "");
+  ShowProgress(text, tracked == total);
 }
 
 // "x,y,w,h" (pixels, w and h > 0) as a box; throws llctrack::Error naming --person-box.
@@ -366,17 +368,15 @@ void TrackWithBody(const TrackArgs& args, TrackOptions options, const TrackingMo
   options.progress = [&pass_start, start_frame](const FrameResult& frame, int total) {
     const int tracked = frame.frame - start_frame + 1;
     if (frame.guided && tracked == 1) {
-      std::fputc('\n', stderr);  // the first pass's line stays
+      EndProgress();  // the first pass's line stays
       pass_start = std::chrono::steady_clock::now();
     }
     PrintProgress(
         frame, tracked, total,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - pass_start).count());
-    SetProgressLineOpen(true);
   };
   const TrackResult result = TrackVideo(options, model, body, input, init);
-  std::fputc('\n', stderr);
-  SetProgressLineOpen(false);
+  EndProgress();
   WriteTrackOutputs(result, body, args.out);
   if (result.auto_camera) {
     const AutoCameraEstimate& camera = *result.auto_camera;

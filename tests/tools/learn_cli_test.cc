@@ -32,6 +32,8 @@ TEST_F(LearnCliTest, WritesModelReportAndLatentPictures) {
              scratch_);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.err.find("EM iteration"), std::string::npos) << run.err;  // progress
+  // Not a terminal: whole lines, none redrawn in place.
+  EXPECT_EQ(run.err.find('\r'), std::string::npos) << run.err;
 
   std::ifstream in(report);
   const nlohmann::json json = nlohmann::json::parse(in);

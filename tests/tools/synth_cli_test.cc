@@ -56,7 +56,8 @@ TEST_F(SynthCliTest, RendersASmallClip) {
                  " --cameras 2 --width 160 --height 120 --frames 5 --seed 3 --shadow",
              scratch_);
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_NE(run.err.find("frame 5/5"), std::string::npos) << run.err;  // progress
+  EXPECT_NE(run.err.find("frame 5/5\n"), std::string::npos) << run.err;  // progress, last frame
+  EXPECT_EQ(run.err.find('\r'), std::string::npos) << run.err;  // not a terminal: whole lines
   for (const char* file :
        {"manifest.json", "truth_markers.csv", "truth_pose.csv", "poses.bvh", "subject.json",
         "init.json", "cam0/camera.yaml", "cam0/background.png", "cam1/camera.yaml"})
