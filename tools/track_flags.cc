@@ -147,6 +147,23 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "so far, unless --no-heading-guide); needs --background and a calibrated --camera, as "
       "the learned background and --camera auto use every frame; track.json records "
       "\"online\": true");
+  OnlineFilterOptions* online = &options->passes.online_filter;
+  cmd->add_option("--online-placement-sd", online->placement_along_ray_sd_mm,
+                  "with --online: the silhouette placements' sd along the viewing ray, mm, as a "
+                  "second measurement of the filtered pelvis ('inf': not used; "
+                  "docs/decisions/track_online_filter.md)")
+      ->capture_default_str();
+  cmd->add_option("--online-placement-across-sd", online->placement_across_ray_sd_mm,
+                  "with --online: the placements' sd across the viewing ray, mm")
+      ->capture_default_str();
+  cmd->add_option("--online-depth-drift", online->track_depth_drift_mm,
+                  "with --online and placements: the tracked pelvis's depth error as a random "
+                  "walk of this sd, mm per sqrt(s) (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--online-feedback-sd", online->feedback_floor_sd_mm,
+                  "with --online, mht: the filter's prediction of each frame's distance from "
+                  "the camera as the MHT's depth prior, its sd floor, mm ('inf': none)")
+      ->capture_default_str();
   cmd->add_option_function<std::string>(
          "--mht-variant",
          [options](const std::string& name) {

@@ -78,6 +78,11 @@ std::optional<MhtTracker::HeadingPrior> MhtRedetection::GuidePriorAt(int frame) 
   return MhtTracker::HeadingPrior{*heading_guide_[frame], heading_guide_sd_rad_};
 }
 
+std::optional<Eigen::Vector3d> MhtRedetection::PlacementAt(int frame) const {
+  if (frame < 0 || frame != placement_frame_) return std::nullopt;
+  return placement_mm_;
+}
+
 void MhtRedetection::OnInitialize(const Eigen::VectorXd& /*state*/, const PoseState& pose) {
   recent_pelvis_.clear();
   recent_costs_.clear();
@@ -127,6 +132,7 @@ void MhtRedetection::RestoreState(const std::any& state) {
   frames_since_search_ = saved->frames_since_search;
   depth_prior_ = saved->depth_prior;
   searched_ = false;
+  placement_frame_ = -1;
 }
 
 // The last estimate's pose placed where the silhouette is, at the last
@@ -144,6 +150,8 @@ bool MhtRedetection::Redetect(const FrameContext& context) {
       center +
       placement_depth_scale_ * (PelvisFromSilhouette(observation, body_, last_pose_) - center);
   mht_->SetPacePlacement(pelvis);
+  placement_frame_ = context.frame;
+  placement_mm_ = pelvis;
   if (depth_prior_.enabled()) depth_prior_.Add(context.frame, pelvis);
   auto placed = [&](double heading_rad) {
     Eigen::VectorXd state = last_state_;

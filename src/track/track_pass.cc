@@ -48,7 +48,8 @@ void StartAtThePreviousPace(const TrackOptions& options, const TrackResult& prev
 std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const TrackingModel& model,
                                         const BodyModel& body, const std::optional<PoseState>& init,
                                         const Observation& observation, const GuidedPass* guided,
-                                        TrackPass* pass, MhtRedetection** redetection) {
+                                        TrackPass* pass, MhtRedetection** redetection,
+                                        MhtTracker** mht) {
   TrackResult& result = pass->result;
   if (guided && guided->previous.measured_body) {
     result.calibration = guided->previous.result.calibration;
@@ -99,6 +100,7 @@ std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const Track
     result.init_search = report;
   }
   *redetection = method.mht_redetection;
+  *mht = method.mht;
   return std::move(method.engine);
 }
 
@@ -163,8 +165,8 @@ std::optional<FrameResult> PassTracker::TrackFrame(int f, const ObservedFrame& i
       ++result.frames_before_person;
       return std::nullopt;
     }
-    tracker_ =
-        StartPass(options_, model_, body_, init_, observation, guided_, &pass_, &redetection_);
+    tracker_ = StartPass(options_, model_, body_, init_, observation, guided_, &pass_,
+                         &redetection_, &mht_);
   }
   // The engine, the guides and the kept states count the tracked frames
   // (result frames), not the frames before the person.
@@ -174,8 +176,11 @@ std::optional<FrameResult> PassTracker::TrackFrame(int f, const ObservedFrame& i
       online_guide_ ? online_guide_->NextHeading() : std::nullopt;
   if (online_guide)
     redetection_->GuideFrame(r, *online_guide, options_.passes.heading_guide.sd_rad);
+  if (filter_ && mht_ && options_.passes.online_filter.feeds_back()) {
+    FeedBackPrediction(observation);
+  }
   FrameResult frame = tracker_->Track(r, observation);
-  if (options_.online && options_.passes.smooth_trajectory) FilterOnline(observation, &frame);
+  if (options_.online && options_.passes.smooth_trajectory) FilterOnline(r, observation, &frame);
   if (online_guide) {
     frame.guided = true;
     frame.guide_heading_rad = *online_guide;
@@ -204,7 +209,14 @@ std::optional<FrameResult> PassTracker::TrackFrame(int f, const ObservedFrame& i
   return frame;
 }
 
-void PassTracker::FilterOnline(const Observation& observation, FrameResult* frame) {
+void PassTracker::FeedBackPrediction(const Observation& observation) {
+  const OnlineFilterOptions& options = options_.passes.online_filter;
+  // At the height last tracked (the filter leaves y to the tracker).
+  mht_->SetDepthPrior(PredictedDepthPrior(filter_->Predict(), observation.camera.CenterInWorld(),
+                                          last_height_mm_, options.feedback_floor_sd_mm));
+}
+
+void PassTracker::FilterOnline(int r, const Observation& observation, FrameResult* frame) {
   const TrackPassOptions& passes = options_.passes;
   if (!filter_) {
     const double interval_s = 1.0 / pass_.result.fps;
@@ -219,8 +231,13 @@ void PassTracker::FilterOnline(const Observation& observation, FrameResult* fram
       pass_.result.heading_guide->options = passes.heading_guide;
     }
   }
+  std::optional<Eigen::Vector3d> placement;
+  if (redetection_ && passes.online_filter.uses_placements())
+    placement = redetection_->PlacementAt(r);
   frame->pose.pelvis_mm = filter_->Filter(
-      {frame->tracked_pelvis_mm, !frame->person_absent && !frame->foreground_everywhere});
+      {frame->tracked_pelvis_mm, !frame->person_absent && !frame->foreground_everywhere},
+      placement);
+  last_height_mm_ = frame->pose.pelvis_mm.y();
   pass_.Body(body_).Pose(frame->pose, nullptr, &frame->markers);
   if (online_guide_) {
     online_guide_->Add(frame->pose.pelvis_mm, frame->pose.heading_rad);

@@ -99,10 +99,14 @@ class PassTracker {
 
  private:
   void KeepState(int result_frame);
-  // Online: the frame's pelvis filtered with the frames before it and posed
-  // there (track/online_trajectory_filter.h); the MHT's online heading guide
-  // told it (track/online_heading_guide.h).
-  void FilterOnline(const Observation& observation, FrameResult* frame);
+  // Online: result frame r's pelvis filtered with the frames before it (and
+  // its silhouette placement, OnlineFilterOptions::placement_along_ray_sd_mm)
+  // and posed there (track/online_trajectory_filter.h); the MHT's online
+  // heading guide told it (track/online_heading_guide.h).
+  void FilterOnline(int r, const Observation& observation, FrameResult* frame);
+  // Online MHT with OnlineFilterOptions::feedback_floor_sd_mm: the filter's
+  // prediction of frame f as the MHT's depth prior, before it tracks f.
+  void FeedBackPrediction(const Observation& observation);
 
   const TrackOptions& options_;
   const TrackingModel& model_;
@@ -113,8 +117,10 @@ class PassTracker {
   TrackPass& pass_;
   std::unique_ptr<FrameTracker> tracker_;
   MhtRedetection* redetection_ = nullptr;  // the engine's (the MHT's), else null
+  MhtTracker* mht_ = nullptr;              // the engine's MHT, else null
   std::optional<OnlineTrajectoryFilter> filter_;
   std::optional<OnlineHeadingGuide> online_guide_;
+  double last_height_mm_ = 0;  // the last filtered frame's pelvis height, world y
   BodyGeometry last_body_;
 };
 

@@ -22,6 +22,11 @@ namespace {
 constexpr const char* kTrackFormat = "llctrack.track";
 constexpr int kTrackVersion = 1;
 
+// `x`, or null where it is infinite (an option that is off).
+nlohmann::json FiniteOrNull(double x) {
+  return std::isinf(x) ? nlohmann::json(nullptr) : nlohmann::json(x);
+}
+
 std::vector<double> ToStd(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
@@ -216,8 +221,11 @@ nlohmann::json TrackJson(const TrackResult& result) {
         {"along_ray_sd_mm", o.along_ray_sd_mm},
         {"across_ray_sd_mm", o.across_ray_sd_mm},
         {"acceleration_sd_mm_s2", o.acceleration_sd_mm_s2},
-        {"speed_sd_mm_s",
-         std::isinf(o.speed_sd_mm_s) ? nlohmann::json(nullptr) : nlohmann::json(o.speed_sd_mm_s)}};
+        {"speed_sd_mm_s", FiniteOrNull(o.speed_sd_mm_s)},
+        {"placement_along_ray_sd_mm", FiniteOrNull(o.placement_along_ray_sd_mm)},
+        {"placement_across_ray_sd_mm", o.placement_across_ray_sd_mm},
+        {"track_depth_drift_mm", o.track_depth_drift_mm},
+        {"feedback_floor_sd_mm", FiniteOrNull(o.feedback_floor_sd_mm)}};
   }
   json["heading_guide"] =
       result.heading_guide ? HeadingGuideJson(*result.heading_guide) : nlohmann::json(nullptr);

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -139,12 +140,205 @@ TEST(OnlineTrajectoryFilterTest, AnUnmeasuredFrameOnlyPredicts) {
   EXPECT_NEAR(step, velocity.norm(), 300.0);
 }
 
+// A walk towards the camera at 1,700 mm/s whose tracked pelvis lags
+// farther and farther along the ray (8 mm a frame, as a track that follows
+// a slower prediction) with 15 / 40 mm of white noise across / along, and
+// placements that do not drift, with 140 mm of noise along their ray and 40
+// across (fixed seed).
+struct DriftingWalk {
+  std::vector<TrackedPelvis> tracked;
+  std::vector<Eigen::Vector3d> placed;
+  std::vector<Eigen::Vector2d> truth;
+  Eigen::Vector2d velocity = Eigen::Vector2d(300, 1673);  // 1,700 mm/s towards the camera
+};
+
+DriftingWalk MakeDriftingWalk(int frames) {
+  DriftingWalk walk;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const Eigen::Vector2d camera(kCamera.x(), kCamera.z());
+  for (int t = 0; t < frames; ++t) {
+    const Eigen::Vector2d truth = Eigen::Vector2d(-500, -2000) + walk.velocity * kDt * t;
+    const Eigen::Vector2d ray = (truth - camera).normalized();
+    const Eigen::Vector2d across(-ray.y(), ray.x());
+    const Eigen::Vector2d tracked =
+        truth + (8.0 * t + 40 * unit(rng)) * ray + 15 * unit(rng) * across;
+    const Eigen::Vector2d placed = truth + 140 * unit(rng) * ray + 40 * unit(rng) * across;
+    walk.truth.push_back(truth);
+    walk.tracked.push_back({Eigen::Vector3d(tracked.x(), 950, tracked.y()), true});
+    walk.placed.emplace_back(placed.x(), 950, placed.y());
+  }
+  return walk;
+}
+
+TrajectoryStart TrainingPaceStart(const DriftingWalk& walk) {
+  TrajectoryStart start;
+  start.position_mm = walk.truth[0];
+  start.position_sd_mm = 1.0;
+  start.velocity_mm_s = walk.velocity.normalized() * 1300;  // the training mean, not the walker's
+  start.velocity_sd_mm_s = 250.0;
+  return start;
+}
+
+OnlineFilterOptions WithPlacements() {
+  OnlineFilterOptions options;
+  options.placement_along_ray_sd_mm = 140;
+  options.placement_across_ray_sd_mm = 40;
+  options.track_depth_drift_mm = 150;
+  return options;
+}
+
+TEST(OnlineTrajectoryFilterTest, PlacementsAnchorATrackThatDrifts) {
+  constexpr int kWalkFrames = 90;  // 3 s
+  const DriftingWalk walk = MakeDriftingWalk(kWalkFrames);
+  // Mean position error over the last second, and the filtered speed over
+  // the last two.
+  auto run = [&](const OnlineFilterOptions& options, bool placements, double* speed) {
+    OnlineTrajectoryFilter filter(options, kCamera, kDt, TrainingPaceStart(walk));
+    double error = 0;
+    Eigen::Vector3d two_s_before = Eigen::Vector3d::Zero();
+    for (int t = 0; t < kWalkFrames; ++t) {
+      const Eigen::Vector3d out = placements ? filter.Filter(walk.tracked[t], walk.placed[t])
+                                             : filter.Filter(walk.tracked[t]);
+      if (t == kWalkFrames - 61) two_s_before = out;
+      if (t >= kWalkFrames - 30) {
+        error += (Eigen::Vector2d(out.x(), out.z()) - walk.truth[t]).norm() / 30;
+        if (t == kWalkFrames - 1) *speed = (out - two_s_before).norm() / 2;
+      }
+    }
+    return error;
+  };
+  double speed_without, speed_with;
+  const double without = run({}, false, &speed_without);
+  const double with = run(WithPlacements(), true, &speed_with);
+  EXPECT_GT(without, 500);  // the track's drift (8 mm x 60-90 frames), kept
+  EXPECT_LT(with, 100);
+  // The walker's pace, 1,700 mm/s: the track without placements is slower by
+  // its drift (8 mm a frame, 240 mm/s).
+  EXPECT_NEAR(speed_with, 1700, 100);
+  EXPECT_GT(std::abs(speed_without - 1700), 150);
+}
+
+// The posterior mean of the last frame's position given the tracked pelvis
+// and the placements of frames 0..last, as one weighted least-squares
+// problem over the first state, every step's acceleration and every step of
+// the track's depth error b (b_0 = 0; the model of the header, independently
+// of the filter's recursion).
+Eigen::Vector2d BatchPosteriorWithPlacements(const DriftingWalk& walk, int last,
+                                             const TrajectoryStart& start,
+                                             const OnlineFilterOptions& o) {
+  const int unknowns = 4 + 3 * last;
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(unknowns, unknowns);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(unknowns);
+  auto add = [&](const Eigen::MatrixXd& j, const Eigen::VectorXd& value, const Eigen::MatrixXd& w) {
+    normal += j.transpose() * w * j;
+    rhs += j.transpose() * w * value;
+  };
+  Eigen::MatrixXd j0 = Eigen::MatrixXd::Zero(4, unknowns);
+  j0.leftCols(4).setIdentity();
+  Eigen::Vector4d prior;
+  prior << start.position_mm, start.velocity_mm_s;
+  Eigen::Vector4d prior_var;
+  prior_var << Eigen::Vector2d::Constant(std::pow(start.position_sd_mm, 2)),
+      Eigen::Vector2d::Constant(std::pow(start.velocity_sd_mm_s, 2));
+  add(j0, prior, prior_var.cwiseInverse().asDiagonal());
+  for (int k = 0; k < last; ++k) {
+    Eigen::MatrixXd jw = Eigen::MatrixXd::Zero(3, unknowns);
+    jw.block(0, 4 + 3 * k, 3, 3).setIdentity();
+    Eigen::Vector3d var(std::pow(o.acceleration_sd_mm_s2, 2), std::pow(o.acceleration_sd_mm_s2, 2),
+                        std::pow(o.track_depth_drift_mm, 2) * kDt);
+    add(jw, Eigen::Vector3d::Zero(), var.cwiseInverse().asDiagonal());
+  }
+  const Eigen::Vector2d camera(kCamera.x(), kCamera.z());
+  auto noise = [&](const Eigen::Vector2d& z, double along, double across) {
+    const Eigen::Vector2d ray = (z - camera).normalized();
+    const Eigen::Vector2d a(-ray.y(), ray.x());
+    return Eigen::Matrix2d(along * along * ray * ray.transpose() +
+                           across * across * a * a.transpose());
+  };
+  Eigen::MatrixXd state = Eigen::MatrixXd::Zero(4, unknowns);  // x_t
+  state.leftCols(4).setIdentity();
+  Eigen::MatrixXd depth_error = Eigen::MatrixXd::Zero(1, unknowns);  // b_t
+  Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
+  f(0, 2) = f(1, 3) = kDt;
+  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
+  g(0, 0) = g(1, 1) = 0.5 * kDt * kDt;
+  g(2, 0) = g(3, 1) = kDt;
+  for (int t = 0; t <= last; ++t) {
+    if (t > 0) {
+      state = (f * state).eval();
+      state.block(0, 4 + 3 * (t - 1), 4, 2) += g;
+      depth_error(0, 4 + 3 * (t - 1) + 2) = 1;
+    }
+    const Eigen::Vector2d z(walk.tracked[t].pelvis_mm.x(), walk.tracked[t].pelvis_mm.z());
+    const Eigen::Vector2d ray = (z - camera).normalized();
+    add(state.topRows(2) + ray * depth_error, z,
+        noise(z, o.along_ray_sd_mm, o.across_ray_sd_mm).inverse());
+    const Eigen::Vector2d q(walk.placed[t].x(), walk.placed[t].z());
+    add(state.topRows(2), q,
+        noise(q, o.placement_along_ray_sd_mm, o.placement_across_ray_sd_mm).inverse());
+  }
+  const Eigen::VectorXd solution = normal.ldlt().solve(rhs);
+  return (state * solution).head<2>();
+}
+
+TEST(OnlineTrajectoryFilterTest, WithPlacementsEachFrameIsThePosteriorGivenTheFramesUpToIt) {
+  const DriftingWalk walk = MakeDriftingWalk(30);
+  const OnlineFilterOptions options = WithPlacements();
+  const TrajectoryStart start = TrainingPaceStart(walk);
+  OnlineTrajectoryFilter filter(options, kCamera, kDt, start);
+  for (int t = 0; t < 30; ++t) {
+    const Eigen::Vector3d filtered = filter.Filter(walk.tracked[t], walk.placed[t]);
+    const Eigen::Vector2d batch = BatchPosteriorWithPlacements(walk, t, start, options);
+    EXPECT_NEAR(filtered.x(), batch.x(), 1e-6) << t;
+    EXPECT_NEAR(filtered.z(), batch.y(), 1e-6) << t;
+  }
+}
+
+TEST(OnlineTrajectoryFilterTest, PredictIsTheNextFramesPriorMean) {
+  const DriftingWalk walk = MakeDriftingWalk(12);
+  OnlineTrajectoryFilter filter(WithPlacements(), kCamera, kDt, TrainingPaceStart(walk));
+  EXPECT_EQ(filter.Predict().position_mm, walk.truth[0]);  // the start
+  for (int t = 0; t < 11; ++t) filter.Filter(walk.tracked[t], walk.placed[t]);
+  const OnlineTrajectoryFilter::Prediction prediction = filter.Predict();
+  // An unmeasured frame's estimate is the prediction alone.
+  TrackedPelvis absent = walk.tracked[11];
+  absent.measured = false;
+  const Eigen::Vector3d predicted = filter.Filter(absent, walk.placed[11]);
+  EXPECT_NEAR(prediction.position_mm.x(), predicted.x(), 1e-9);
+  EXPECT_NEAR(prediction.position_mm.y(), predicted.z(), 1e-9);
+  EXPECT_GT(prediction.covariance_mm2.determinant(), 0);
+}
+
+TEST(OnlineTrajectoryFilterTest, PredictedDepthPriorIsTheDistanceAndItsAlongRaySd) {
+  // Straight ahead of the camera (along +z), 4 m away horizontally, 500 mm
+  // below it: the distance's gradient is (0, 4000 / d) in (x, z).
+  OnlineTrajectoryFilter::Prediction prediction;
+  prediction.position_mm = Eigen::Vector2d(0, 4000);
+  prediction.covariance_mm2 = Eigen::Vector2d(90 * 90, 120 * 120).asDiagonal();
+  const Eigen::Vector3d camera(0, 1500, 0);
+  const DepthPrior prior = PredictedDepthPrior(prediction, camera, 1000, 50);
+  const double d = std::hypot(4000.0, 500.0);
+  EXPECT_NEAR(prior.distance_mm, d, 1e-9);
+  EXPECT_NEAR(prior.sd_mm, std::sqrt(std::pow(120 * 4000 / d, 2) + 50 * 50), 1e-9);
+  EXPECT_EQ(prior.camera_center_mm, camera);
+}
+
 TEST(OnlineTrajectoryFilterTest, BadOptionsThrow) {
   OnlineFilterOptions options;
   options.along_ray_sd_mm = 0;
   EXPECT_THROW(OnlineTrajectoryFilter(options, kCamera, kDt, TrajectoryStart()), Error);
   options = {};
   options.pace_drift_mm_s = -1;
+  EXPECT_THROW(OnlineTrajectoryFilter(options, kCamera, kDt, TrajectoryStart()), Error);
+  options = {};
+  options.placement_along_ray_sd_mm = 0;
+  EXPECT_THROW(OnlineTrajectoryFilter(options, kCamera, kDt, TrajectoryStart()), Error);
+  options = {};
+  options.track_depth_drift_mm = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(OnlineTrajectoryFilter(options, kCamera, kDt, TrajectoryStart()), Error);
+  options = {};
+  options.feedback_floor_sd_mm = -1;
   EXPECT_THROW(OnlineTrajectoryFilter(options, kCamera, kDt, TrajectoryStart()), Error);
 }
 

@@ -240,7 +240,16 @@ TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
   // heading counts, any disagreement triggers), frames 3.. guided.
   TrackOptions guided = AlwaysGuidedOptions();
   guided.online = true;
-  for (const TrackOptions& options : {mht, paper, pf, raw, guided}) {
+  // The filter anchored by the silhouette placements, its prediction fed
+  // back as the MHT's depth prior; at the clip's 120 rows, tall enough for
+  // placements (track/mht_redetection.h).
+  TrackOptions anchored = mht;
+  anchored.SetResolution(160, 120);
+  OnlineFilterOptions& filter = anchored.passes.online_filter;
+  filter.placement_along_ray_sd_mm = 150;
+  filter.track_depth_drift_mm = 100;
+  filter.feedback_floor_sd_mm = 50;
+  for (const TrackOptions& options : {mht, paper, pf, raw, guided, anchored}) {
     const TrackResult a = track(options, whole), b = track(options, cut);
     EXPECT_TRUE(a.online);
     EXPECT_FALSE(a.smoothing.has_value());
@@ -263,7 +272,21 @@ TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
     // The later frames are black: foreground everywhere, only predicted.
     EXPECT_FALSE(a.frames[kLastKept + 1].foreground_everywhere);
     EXPECT_TRUE(b.frames[kLastKept + 1].foreground_everywhere);
+    // Fed back: every measured frame after the first had the filter's
+    // prediction as its depth prior.
+    for (int f = 1; f < kFrames; ++f) {
+      const auto* summary = std::get_if<MhtSummary>(&a.frames[f].summary);
+      if (summary == nullptr) continue;
+      EXPECT_EQ(summary->depth_prior_mm.has_value(),
+                options.passes.online_filter.feeds_back() && !a.frames[f].foreground_everywhere)
+          << f;
+    }
   }
+  // The placements (and the feedback) move the anchored filter's output.
+  TrackOptions plain = anchored;
+  plain.passes.online_filter = OnlineFilterOptions();
+  const TrackResult with = track(anchored, cut), without = track(plain, cut);
+  EXPECT_NE(with.frames[2].pose.pelvis_mm, without.frames[2].pose.pelvis_mm);
 }
 
 TEST(TrackPipelineTest, GuidedPassesScoreTheFramesTheFirstPassRead) {

@@ -84,6 +84,11 @@ class MhtRedetection : public FrameExtension {
   // frame).
   void GuideFrame(int frame, double heading_rad, double sd_rad);
   std::optional<MhtTracker::HeadingPrior> GuidePriorAt(int frame) const;
+  // Frame `frame`'s silhouette placement (world mm; PelvisFromSilhouette
+  // times the depth scale), when the re-detection placed modes there; none
+  // on a frame it placed none (no modes, no silhouette, too few rows, a
+  // predicted frame).
+  std::optional<Eigen::Vector3d> PlacementAt(int frame) const;
 
   void OnInitialize(const Eigen::VectorXd& state, const PoseState& pose) override;
   void BeforeUpdate(const FrameContext& context) override;
@@ -128,6 +133,9 @@ class MhtRedetection : public FrameExtension {
   std::deque<double> recent_costs_;
   int frames_since_search_ = 0;
   bool searched_ = false;  // on the frame being tracked
+  // The last placement and its frame (-1: none yet).
+  int placement_frame_ = -1;
+  Eigen::Vector3d placement_mm_ = Eigen::Vector3d::Zero();
 
   struct State {
     Eigen::VectorXd last_state;
