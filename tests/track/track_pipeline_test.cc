@@ -16,6 +16,7 @@
 #include <tbb/global_control.h>
 
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -285,6 +286,7 @@ TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
   // The placements (and the feedback) move the anchored filter's output.
   TrackOptions plain = anchored;
   plain.passes.online_filter = OnlineFilterOptions();
+  plain.passes.online_filter.placement_along_ray_sd_mm = std::numeric_limits<double>::infinity();
   const TrackResult with = track(anchored, cut), without = track(plain, cut);
   EXPECT_NE(with.frames[2].pose.pelvis_mm, without.frames[2].pose.pelvis_mm);
 }

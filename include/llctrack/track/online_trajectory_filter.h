@@ -60,7 +60,7 @@ struct OnlineFilterOptions {
   double pace_min_speed_mm_s = 300.0;
   // The placements' sd along and across their horizontal viewing ray, mm, >
   // 0 (along infinite: placements are not used).
-  double placement_along_ray_sd_mm = std::numeric_limits<double>::infinity();
+  double placement_along_ray_sd_mm = 150.0;
   double placement_across_ray_sd_mm = 60.0;
   // The tracked pelvis's depth error as a random walk, mm per sqrt(s),
   // finite and >= 0 (0: no such state, the tracked pelvis's error white);
