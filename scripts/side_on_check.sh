@@ -12,13 +12,15 @@
 #
 # Usage: scripts/side_on_check.sh BUILD_DIR WORK_DIR RESULTS.json [VARIANT ...]
 #   VARIANT: plain (synth's defaults, tracked as above), shadow (the clip
-#   rendered with --shadow --motion-blur), and three diagnostics on the plain
+#   rendered with --shadow --motion-blur), three diagnostics on the plain
 #   clip that add to or replace the acceptance's flags: true-camera (--camera
 #   with the camera it was filmed with), fov55 (--fov 55, the true field of
 #   view) and 107x80 (--resolution 107x80: the walker about as tall as a PETS
-#   walker at 320x240); default all five. WORK_DIR receives the model, the
-#   camera, the clips (clip_plain, clip_shadow) and one track folder per
-#   variant (reused when present: delete them to re-run).
+#   walker at 320x240), and one on the shadow clip: shadow-kept
+#   (--keep-shadows, the cast shadow left in the silhouette); default all
+#   six. WORK_DIR receives the model, the camera, the clips (clip_plain,
+#   clip_shadow) and one track folder per variant (reused when present:
+#   delete them to re-run).
 # Environment: CLIP (default assets/cmu/amc/16/16_15.amc), DISTANCE_MM (the
 # camera's distance from the walking line, 4500), HEIGHT_MM (its height
 # above the ground, 1500), ENTER (the fraction of the walk at the image's
@@ -27,7 +29,7 @@ set -euo pipefail
 build=$1 work=$2 results=$3
 shift 3
 variants=("$@")
-[ ${#variants[@]} -gt 0 ] || variants=(plain shadow true-camera fov55 107x80)
+[ ${#variants[@]} -gt 0 ] || variants=(plain shadow true-camera fov55 107x80 shadow-kept)
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=$build/llctrack
 mocap=${CLIP:-$root/assets/cmu/amc/16/16_15.amc}
@@ -54,6 +56,7 @@ for variant in "${variants[@]}"; do
     true-camera) track_flags="--camera $work/side.yaml" ;;
     fov55) track_flags="--camera auto --fov 55" ;;
     107x80) track_flags="--camera auto --resolution 107x80" ;;
+    shadow-kept) clip=shadow track_flags="--camera auto --keep-shadows" ;;
     *) echo "side_on_check.sh: unknown variant $variant" >&2; exit 2 ;;
   esac
   synth_flags=""
@@ -71,6 +74,6 @@ for variant in "${variants[@]}"; do
 done
 
 python3 "$root/scripts/side_on_score.py" score "${runs[@]}" --camera "$work/side.yaml" \
-  --diagnostic true-camera,fov55,107x80 \
+  --diagnostic true-camera,fov55,107x80,shadow-kept \
   --out "$results" --command "scripts/side_on_check.sh; $(printf '%s; ' "${commands[@]}")" \
   --machine "$(uname -m), $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), shared with other work"

@@ -22,6 +22,9 @@ struct TrackArgs {
   // Whether these were given: each is refused where it would be ignored.
   bool fov_given = false, person_height_given = false, person_margin_given = false,
        person_box_weight_given = false;
+  // --suppress-shadows / --keep-shadows; neither: suppressed with --camera
+  // auto only (docs/decisions/likelihood_shadow_suppression.md).
+  bool suppress_shadows = false, keep_shadows = false;
   std::optional<double> noise_scale;  // --noise-scale: the chosen filter's
 };
 

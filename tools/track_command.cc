@@ -58,6 +58,9 @@ void CheckUnusedFlags(const TrackArgs& args) {
   if (args.person_box_weight_given && args.person_box.empty() && args.boxes.empty()) {
     throw Error("--person-box-weight: needs a person box (--person-box, or --boxes and --person)");
   }
+  if (args.suppress_shadows && args.keep_shadows) {
+    throw Error("--suppress-shadows and --keep-shadows: give one or neither");
+  }
   if (args.noise_scale && args.options.method == TrackMethod::kMht) {
     throw Error("--noise-scale: only for a particle filter (--method pf, apf or gplvm-pf)");
   }
@@ -289,6 +292,8 @@ void RunTrack(const TrackArgs& args) {
   if (args.noise_scale) *options.methods.NoiseScale(options.method) = *args.noise_scale;
   CheckStillImage(args, options);
   ApplyPersonFlags(args, &options);
+  options.silhouette.suppress_shadows =
+      args.suppress_shadows || (args.camera == "auto" && !args.keep_shadows);
   options.keep_silhouettes = !args.write_masks.empty();
   if (args.init == "auto" && options.init.calibrate_subject) {
     throw Error(
@@ -307,7 +312,8 @@ void RunTrack(const TrackArgs& args) {
   // The subject first: a missing subject.json is reported as such, not as
   // a skeleton that its (absent) folder's manifest does not name. Without
   // --subject, the body is the nominal one of --person-height on the
-  // proportions of --skeleton, measured on frame 0 when init.json is given.
+  // proportions of --skeleton, measured on frame 0 (at init.json's pose, or
+  // at the pose --init auto's search finds).
   const bool estimated = args.subject.empty();
   if (estimated && args.skeleton.empty()) {
     throw Error(
@@ -332,7 +338,7 @@ void RunTrack(const TrackArgs& args) {
 
   std::optional<PoseState> init;
   if (args.init != "auto") init = ReadInitJson(args.init, model.pose);
-  options.init.estimate_body = estimated && init.has_value();
+  options.init.estimate_body = estimated;
   TrackWithBody(args, options, model, body, init);
 }
 

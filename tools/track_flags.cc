@@ -100,10 +100,12 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "with --init FILE: first measure the body's radii and head length on frame 0 at the "
       "given pose, and the silhouette placement's depth scale (written to OUT/subject.json "
       "and track.json)");
-  cmd->add_flag("--suppress-shadows", options->silhouette.suppress_shadows,
+  cmd->add_flag("--suppress-shadows", args->suppress_shadows,
                 "drop cast shadows from the silhouette (darker pixels of the background's "
-                "colour); off by default, as it also drops the person's own dark grey parts, "
-                "e.g. shoes on a grey floor");
+                "colour); by default only with --camera auto (footage as filmed), as it also "
+                "drops the person's own dark grey parts, e.g. shoes on a grey floor");
+  cmd->add_flag("--keep-shadows", args->keep_shadows,
+                "keep cast shadows in the silhouette, also with --camera auto");
   cmd->add_flag_callback(
       "--no-ground-contact", [options] { options->frame.ground_contact = false; },
       "let hypotheses float: by default every pose stands on the camera file's ground_plane, "

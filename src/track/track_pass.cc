@@ -41,6 +41,19 @@ void StartAtThePreviousPace(const TrackOptions& options, const TrackResult& prev
   mht->SetPacePrior(*previous.smoothing->mean_pace_mm_s / mht->pace().mean_speed_mm_s(), weight_s);
 }
 
+// Estimates the body (track/body_estimation.h) of `body`'s proportions on
+// `observation` at `pose`, into pass->measured_body and the pass's result.
+void EstimatePassBody(const TrackOptions& options, const BodyModel& body, const PoseState& pose,
+                      const Observation& observation, TrackPass* pass) {
+  const auto likelihood =
+      MakeLikelihood(options.frame.likelihood, options.frame.likelihood_options);
+  TrackResult& result = pass->result;
+  result.body_estimate = EstimateBody(observation, body.skeleton(), body.pose_parameterization(),
+                                      pose, likelihood.get(), options.init.body_estimation);
+  pass->measured_body.emplace(result.body_estimate->skeleton, body.pose_parameterization(),
+                              result.body_estimate->subject);
+}
+
 // The engine for `pass`, initialised on frame 0's `observation`: the subject
 // measured first when asked (or taken from the previous pass), then the
 // given pose or the frame-0 search. *redetection: the MHT's re-detection,
@@ -63,12 +76,7 @@ std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const Track
     pass->measured_body.emplace(body.skeleton(), body.pose_parameterization(),
                                 result.calibration->subject);
   } else if (init && options.init.estimate_body) {
-    const auto likelihood =
-        MakeLikelihood(options.frame.likelihood, options.frame.likelihood_options);
-    result.body_estimate = EstimateBody(observation, body.skeleton(), body.pose_parameterization(),
-                                        *init, likelihood.get(), options.init.body_estimation);
-    pass->measured_body.emplace(result.body_estimate->skeleton, body.pose_parameterization(),
-                                result.body_estimate->subject);
+    EstimatePassBody(options, body, *init, observation, pass);
   }
   const BodyModel& tracked_body = pass->Body(body);
   MethodEngine method = MakeMethodEngine(options, model, tracked_body, 1.0 / result.fps);
@@ -89,15 +97,31 @@ std::unique_ptr<FrameTracker> StartPass(const TrackOptions& options, const Track
     }
   } else {
     AutoInitReport report;
-    method.engine->InitializeBySearch([&](Likelihood* likelihood, std::mt19937_64& rng) {
-      // The search runs in the LLC latent space for every method; the
-      // engine then expresses its pose in the method's own coordinates.
-      LlcDecoder llc(model.latent);
-      HypothesisCost llc_cost(tracked_body, llc, likelihood);
-      return AutoInitialize(observation, tracked_body, model.latent, &llc_cost,
-                            options.init.auto_init, options.methods.mht, rng, &report);
-    });
+    const PoseState found =
+        method.engine->InitializeBySearch([&](Likelihood* likelihood, std::mt19937_64& rng) {
+          // The search runs in the LLC latent space for every method; the
+          // engine then expresses its pose in the method's own coordinates.
+          LlcDecoder llc(model.latent);
+          HypothesisCost llc_cost(tracked_body, llc, likelihood);
+          return AutoInitialize(observation, tracked_body, model.latent, &llc_cost,
+                                options.init.auto_init, options.methods.mht, rng, &report);
+        });
     result.init_search = report;
+    if (options.init.estimate_body) {
+      if (!pass->measured_body) {
+        // The body measured at the pose the search found with the nominal
+        // body (a guided pass has the first pass's); the engine starts
+        // again there with the measured one.
+        LLCTRACK_CHECK(guided == nullptr);
+        EstimatePassBody(options, body, found, observation, pass);
+        method = MakeMethodEngine(options, model, pass->Body(body), 1.0 / result.fps);
+        method.engine->Initialize(found);
+      }
+      result.placement_depth_scale = PlacementDepthScale(observation, pass->Body(body), found);
+      if (method.mht_redetection) {
+        method.mht_redetection->SetPlacementDepthScale(result.placement_depth_scale);
+      }
+    }
   }
   *redetection = method.mht_redetection;
   *mht = method.mht;

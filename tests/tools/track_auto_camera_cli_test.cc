@@ -3,9 +3,11 @@
 // estimated camera is written to OUT/camera.yaml, and track.json says which
 // background was used. (The tiny clip's walker barely moves, so its median
 // background holds the walker: the waiting is tested with the true one.)
+// With --camera auto, cast shadows leave the silhouette unless --keep-shadows.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
@@ -128,6 +130,45 @@ TEST_F(TrackAutoCameraCli, NobodyInViewOrAGivenPoseIsOneLine) {
       Track(model, clip, empty, scratch_ / "given", "auto", (clip / "init.json").string());
   ExpectOneLineError(given, "--camera", "needs --init auto");
   EXPECT_FALSE(fs::exists(scratch_ / "given"));
+}
+
+// Footage as filmed (--camera auto) has its cast shadows dropped from the
+// silhouette unless --keep-shadows: on a clip rendered with synth's shadow,
+// the silhouettes the tracker saw have fewer pixels than with the shadow kept.
+TEST_F(TrackAutoCameraCli, ShadowsAreSuppressedByDefaultWithAnAutoCamera) {
+  const fs::path model = LearnTinyModel();
+  const fs::path clip = scratch_ / "shadow_clip";
+  const CliResult synth =
+      RunCli("synth --mocap " + AssetPath("cmu/amc/39/39_01.amc") + " --out " + clip.string() +
+                 " --cameras 1 --width 160 --height 120 --frames " + std::to_string(kFrames) +
+                 " --seed 5 --shadow",
+             scratch_);
+  ASSERT_EQ(synth.exit_code, 0) << synth.err;
+  auto masks_px = [&](const std::string& name, const std::string& flags) {
+    TrackInputs inputs = TrackInputs::ForClip(model, clip);
+    inputs.camera = "auto";
+    inputs.init = "auto";
+    inputs.frames = kFrames;
+    inputs.extra = "--no-smooth --write-masks " + (scratch_ / name).string() + " " + flags;
+    const CliResult run = RunCli(inputs.Args(scratch_ / (name + "_out")), scratch_);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    int pixels = 0, masks = 0;
+    for (const auto& entry : fs::directory_iterator(scratch_ / name)) {
+      pixels += cv::countNonZero(cv::imread(entry.path().string(), cv::IMREAD_GRAYSCALE));
+      ++masks;
+    }
+    EXPECT_GT(masks, 0) << name;
+    return pixels;
+  };
+  const int by_default = masks_px("default", "");
+  const int kept = masks_px("kept", "--keep-shadows");
+  EXPECT_GT(by_default, 0);
+  EXPECT_LT(by_default, kept);
+
+  TrackInputs both = TrackInputs::ForClip(model, clip);
+  both.extra = "--suppress-shadows --keep-shadows";
+  ExpectOneLineError(RunCli(both.Args(scratch_ / "both"), scratch_), "--keep-shadows",
+                     "give one or neither");
 }
 
 }  // namespace

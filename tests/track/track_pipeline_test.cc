@@ -8,13 +8,15 @@
 // their guide changes and following the tracked frames' guide after
 // frames without the person, an engine restored from a saved state tracking on
 // as the original, the estimated body's placement
-// depth scale, and bad inputs as errors.
+// depth scale, the body estimated at the searched pose, and bad inputs as
+// errors.
 #include "llctrack/track/track_pipeline.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -458,6 +460,45 @@ TEST(TrackPipelineTest, AnEstimatedBodyMeasuresThePlacementDepthScale) {
   EXPECT_NE(estimated.placement_depth_scale, 1.0);
   EXPECT_GE(estimated.placement_depth_scale, 0.8);
   EXPECT_LE(estimated.placement_depth_scale, 1.25);
+}
+
+// Without a given pose the body is estimated at the pose the frame-0 search
+// found, and the track is made with that body: its markers are the
+// estimated body's, not the nominal one's.
+TEST(TrackPipelineTest, WithoutAPoseTheBodyIsEstimatedAtTheSearchedPose) {
+  const Scene& scene = GetScene();
+  TrackOptions options = SmallOptions();
+  options.method = TrackMethod::kParticleFilter;
+  options.methods.pf.particles = 50;
+  options.passes.smooth_trajectory = false;
+  options.max_frames = 2;
+  const TrackResult nominal =
+      TrackVideo(options, scene.model, *scene.body, scene.input, std::nullopt);
+  EXPECT_FALSE(nominal.body_estimate.has_value());
+
+  options.init.estimate_body = true;
+  const TrackResult result =
+      TrackVideo(options, scene.model, *scene.body, scene.input, std::nullopt);
+  ASSERT_TRUE(result.init_search.has_value());
+  ASSERT_TRUE(result.body_estimate.has_value());
+  EXPECT_LE(result.body_estimate->cost_scaled, result.body_estimate->cost_nominal);
+  EXPECT_GE(result.placement_depth_scale, 0.8);
+  EXPECT_LE(result.placement_depth_scale, 1.25);
+  const BodyModel estimated(result.body_estimate->skeleton, scene.model.pose,
+                            result.body_estimate->subject);
+  ASSERT_EQ(result.frames.size(), 2u);
+  for (const FrameResult& frame : result.frames) {
+    Markers own, given;
+    estimated.Pose(frame.pose, nullptr, &own);
+    scene.body->Pose(frame.pose, nullptr, &given);
+    double own_mm = 0, given_mm = 0;
+    for (size_t m = 0; m < own.ToVector().size(); ++m) {
+      own_mm = std::max(own_mm, (frame.markers.ToVector()[m] - own.ToVector()[m]).norm());
+      given_mm = std::max(given_mm, (frame.markers.ToVector()[m] - given.ToVector()[m]).norm());
+    }
+    EXPECT_LT(own_mm, 1e-6) << frame.frame;
+    EXPECT_GT(given_mm, 1.0) << frame.frame;
+  }
 }
 
 TEST(TrackPipelineTest, BadInputsAreErrors) {

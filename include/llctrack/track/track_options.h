@@ -68,12 +68,15 @@ struct TrackInitOptions {
   // searched initial pose. Default: docs/decisions/track_subject_calibration.md.
   bool calibrate_subject = false;
   SubjectCalibrationOptions calibration;
-  // With a given initial pose, for a body that is only the nominal body of
-  // a height (track without --subject, body/body_proportions.h): measure
-  // its scale and radii on frame 0 (track/body_estimation.h), track with
-  // the estimate and scale the MHT's silhouette placements
-  // (PlacementDepthScale, docs/decisions/track_placement_depth_scale.md).
-  // Excludes calibrate_subject (the estimate measures the radii).
+  // For a body that is only the nominal body of a height (track without
+  // --subject, body/body_proportions.h): measure its scale and radii on
+  // frame 0 (track/body_estimation.h) at the given initial pose, or without
+  // one at the pose the frame-0 search found with the nominal body (the
+  // engine then starts there again with the estimate); track with the
+  // estimate and scale the MHT's silhouette placements (PlacementDepthScale,
+  // docs/decisions/track_placement_depth_scale.md; searched pose:
+  // docs/decisions/track_side_on_iou.md). Excludes calibrate_subject (the
+  // estimate measures the radii).
   bool estimate_body = false;
   BodyEstimationOptions body_estimation;
 

@@ -40,8 +40,9 @@ struct VideoInput {
 // person, the frames before it left out of the result and counted in
 // TrackResult::frames_before_person), the subject first measured on frame 0
 // when options.init.calibrate_subject and `init` is given (or the body
-// estimated, options.init.estimate_body; either also measures the MHT's
-// placement depth scale, PlacementDepthScale), each frame's
+// estimated, options.init.estimate_body, at `init` or at the searched pose;
+// either also measures the MHT's placement depth scale,
+// PlacementDepthScale), each frame's
 // silhouette cut to the person's region when options.person.start_box_px is
 // set (track/person_region.h); then smooths the trajectory and, for the MHT
 // at a turn it missed, tracks the video again guided by the heading of
