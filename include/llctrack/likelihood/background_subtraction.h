@@ -43,7 +43,7 @@ struct SilhouetteOptions {
   // (MOG2: its own shadow detection.) Off by default: the rule cannot tell a
   // shadow from the person's own dark, neutral parts
   // (docs/decisions/likelihood_shadow_suppression.md). On for footage with
-  // cast shadows.
+  // cast shadows (`track --camera auto` turns it on).
   bool suppress_shadows = false;
   double shadow_min_brightness = 0.5;
   double shadow_max_brightness = 0.95;
