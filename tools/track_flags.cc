@@ -141,6 +141,22 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "--depth-prior", [options] { options->methods.redetection.depth_prior.enabled = true; },
       "mht: a causal prior on the pelvis's distance from the camera, fitted to the silhouette "
       "placements of the last 2 s (docs/decisions/track_depth_prior.md)");
+  cmd->add_flag_callback(
+      "--ray-search", [options] { options->methods.mht.ray_search.enabled = true; },
+      "mht: a joint pelvis-depth and pose search each frame: the heaviest modes also seed at "
+      "their prediction moved along the horizontal viewing ray (standing on the ground), the "
+      "local search refines the pose there, and the prediction prior's pelvis sd along the "
+      "ray is --ray-search-sd (docs/decisions/track_ray_search.md)");
+  cmd->add_option("--ray-search-step", options->methods.mht.ray_search.step_mm,
+                  "mht --ray-search: the offsets' spacing along the ray (mm); they are "
+                  "+-1..+-2 steps")
+      ->capture_default_str()
+      ->check(InRange(1.0, 1000.0));
+  cmd->add_option("--ray-search-sd", options->methods.mht.ray_search.ray_sd_mm,
+                  "mht --ray-search: the sd of the pelvis's step from the prediction along the "
+                  "horizontal ray (mm) in every sample's prior; across it, the MHT's own 10 mm")
+      ->capture_default_str()
+      ->check(InRange(1.0, 1000.0));
   cmd->add_flag(
       "--online", options->online,
       "causal tracking, every method: frame t's output uses frames 0..t only (no smoothing "

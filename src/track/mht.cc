@@ -10,43 +10,16 @@
 #include "llctrack/util/angle.h"
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
+#include "track/mht_samples.h"
 
 namespace llctrack {
-
-// Every hypothesis scored for one mode during one Update.
-struct MhtTracker::ModeSamples {
-  Eigen::MatrixXd states;    // StateDims x n
-  Eigen::VectorXd costs;     // n, likelihood costs
-  Eigen::VectorXd energies;  // n, -log posterior up to a constant (see Energies)
-};
 
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
-
-// Indices of the `count` lowest costs, lowest first (ties by index).
-std::vector<int> LowestCosts(const Eigen::VectorXd& costs, int count) {
-  std::vector<int> order(costs.size());
-  std::iota(order.begin(), order.end(), 0);
-  count = std::min<int>(count, static_cast<int>(order.size()));
-  std::partial_sort(order.begin(), order.begin() + count, order.end(), [&](int a, int b) {
-    return costs[a] < costs[b] || (costs[a] == costs[b] && a < b);
-  });
-  order.resize(count);
-  return order;
-}
-
-void AppendColumns(const Eigen::MatrixXd& extra, Eigen::MatrixXd* matrix) {
-  const Eigen::Index old_cols = matrix->cols();
-  matrix->conservativeResize(extra.rows(), old_cols + extra.cols());
-  matrix->rightCols(extra.cols()) = extra;
-}
-
-void AppendValues(const Eigen::VectorXd& extra, Eigen::VectorXd* vector) {
-  const Eigen::Index old_size = vector->size();
-  vector->conservativeResize(old_size + extra.size());
-  vector->tail(extra.size()) = extra;
-}
+using mht_internal::AppendColumns;
+using mht_internal::AppendValues;
+using mht_internal::LowestCosts;
 
 }  // namespace
 
@@ -83,7 +56,7 @@ bool MhtOptions::Check(std::string* error) const {
   if (!(cluster_variance_floor > 0) || !std::isfinite(cluster_variance_floor)) {
     return fail("mht: cluster_variance_floor must be > 0");
   }
-  return pace.Check(error);
+  return pace.Check(error) && ray_search.Check(error);
 }
 
 MhtTracker::MhtTracker(const MhtOptions& options, std::vector<LatentCluster> clusters,
@@ -142,6 +115,13 @@ void MhtTracker::SetDepthPrior(std::optional<DepthPrior> prior) {
                    std::isfinite(prior->distance_mm) && prior->camera_center_mm.allFinite());
   }
   depth_prior_ = prior;
+}
+
+void MhtTracker::SetCameraCenter(std::optional<Eigen::Vector3d> center_mm) {
+  if (center_mm) {
+    LLCTRACK_CHECK(center_mm->allFinite());
+  }
+  camera_center_mm_ = center_mm;
 }
 
 int MhtTracker::MostLikelyCluster(const Eigen::VectorXd& g) const {
@@ -306,13 +286,12 @@ Eigen::VectorXd MhtTracker::Energies(int mode_index, const Eigen::MatrixXd& stat
     }
   }
   if (options_.prior_weight == 0) return energies;
-  const double pelvis_var = std::max(options_.pelvis_sd_mm * options_.pelvis_sd_mm, 1e-12);
   const double heading_var = std::max(options_.heading_sd_rad * options_.heading_sd_rad, 1e-12);
   const double latent_scale = 1.0 / (options_.seed_scale * options_.seed_scale);
   for (Eigen::Index k = 0; k < states.cols(); ++k) {
     const Eigen::VectorXd d = states.col(k) - mode.state;
     const Eigen::VectorXd dg = d.tail(latent_dims_);
-    const double squared = d.head<3>().squaredNorm() / pelvis_var +
+    const double squared = PelvisPriorSquared(mode_index, d.head<3>()) +
                            d[kStateHeadingRow] * d[kStateHeadingRow] / heading_var +
                            latent_scale * dg.dot(cluster.inverse * dg);
     energies[k] += options_.prior_weight * 0.5 * squared;
@@ -342,14 +321,19 @@ void MhtTracker::LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* sa
         owner.insert(owner.end(), share, m);
       }
     }
-    const Eigen::VectorXd costs = EvaluateBatch(cost, batch);
-    for (size_t k = 0; k < owner.size(); ++k) {
-      ModeSamples& s = (*samples)[owner[k]];
-      const Eigen::Index column = static_cast<Eigen::Index>(k);
-      AppendColumns(batch.col(column), &s.states);
-      AppendValues(costs.segment(column, 1), &s.costs);
-      AppendValues(Energies(owner[k], batch.col(column), costs.segment(column, 1)), &s.energies);
-    }
+    AddSamples(batch, EvaluateBatch(cost, batch), 0, owner, samples);
+  }
+}
+
+void MhtTracker::AddSamples(const Eigen::MatrixXd& batch, const Eigen::VectorXd& costs,
+                            Eigen::Index first, const std::vector<int>& owner,
+                            std::vector<ModeSamples>* samples) const {
+  for (size_t k = 0; k < owner.size(); ++k) {
+    ModeSamples& s = (*samples)[owner[k]];
+    const Eigen::Index column = first + static_cast<Eigen::Index>(k);
+    AppendColumns(batch.col(column), &s.states);
+    AppendValues(costs.segment(column, 1), &s.costs);
+    AppendValues(Energies(owner[k], batch.col(column), costs.segment(column, 1)), &s.energies);
   }
 }
 
@@ -505,6 +489,9 @@ FrameEstimate MhtTracker::Update(const BatchCost& cost, std::mt19937_64& rng) {
                     &batch);
     }
   }
+  const Eigen::Index ray_first = batch.cols();
+  std::vector<int> ray_owner;  // the ray search's seeds, after every mode's own
+  AppendRaySeeds(&batch, &ray_owner, rng);
   const Eigen::VectorXd costs = EvaluateBatch(cost, batch);
   std::vector<ModeSamples> samples(num_modes);
   for (int m = 0; m < num_modes; ++m) {
@@ -513,6 +500,7 @@ FrameEstimate MhtTracker::Update(const BatchCost& cost, std::mt19937_64& rng) {
     samples[m].costs = costs.segment(first, options_.seeds_per_mode);
     samples[m].energies = Energies(m, samples[m].states, samples[m].costs);
   }
+  AddSamples(batch, costs, ray_first, ray_owner, &samples);
   LocalSearch(cost, &samples, rng);  // step 2
   UpdatePosterior(samples);          // step 3 and Eq. (11)
   int evaluations = 0;

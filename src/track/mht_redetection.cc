@@ -95,6 +95,7 @@ void MhtRedetection::BeforeUpdate(const FrameContext& context) {
     depth_prior_.Reset(context.frame - 1, *initial_pelvis_);
     initial_pelvis_.reset();
   }
+  mht_->SetCameraCenter(context.observation.camera.CenterInWorld());
   searched_ = Redetect(context);
   mht_->SetHeadingPrior(GuidePriorAt(context.frame));
   if (options_.modes > 0 && depth_prior_.enabled()) {

@@ -123,6 +123,7 @@ void UsePaperMht(TrackOptions* options) {
   mht.mean_pelvis = false;
   options->frame.mean_mode_pose = false;      // the heaviest mode's maximum, as published
   mht.pace.enabled = false;                   // the learned dynamics' own pace
+  mht.ray_search.enabled = false;             // the dynamics' prior alone on the depth
   options->methods.redetection.modes = 0;     // no re-detection, turn or lost-track modes
   options->passes.smooth_trajectory = false;  // each frame's own estimate
 }

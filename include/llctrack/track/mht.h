@@ -38,6 +38,7 @@
 #include "llctrack/learn/latent_model.h"  // LatentCluster: a latent Gaussian (Fig. 3)
 #include "llctrack/track/global_dynamics.h"
 #include "llctrack/track/latent_flow.h"
+#include "llctrack/track/mht_ray_search.h"
 #include "llctrack/track/placement_depth_prior.h"
 #include "llctrack/track/tracker.h"
 #include "llctrack/track/walker_pace.h"
@@ -115,6 +116,10 @@ struct MhtOptions {
   // the latent flow's step scaled by it. Causal.
   // Default: docs/decisions/track_walker_pace.md.
   WalkerPaceOptions pace;
+  // The joint pelvis-depth and pose search along the viewing ray
+  // (track/mht_ray_search.h); needs SetCameraCenter. Default:
+  // docs/decisions/track_ray_search.md.
+  MhtRaySearchOptions ray_search;
 
   bool Check(std::string* error) const;
 };
@@ -184,6 +189,9 @@ class MhtTracker : public Tracker {
   // replaced or cleared (nullopt). E.g. the silhouette placements' causal
   // fit (track/placement_depth_prior.h).
   void SetDepthPrior(std::optional<DepthPrior> prior);
+  // The centre (world, mm) of the camera the next Updates measure with; the
+  // ray search (MhtOptions::ray_search) runs only while one is set.
+  void SetCameraCenter(std::optional<Eigen::Vector3d> center_mm);
 
   // The modes, their ids, the heading prior and the walker's pace
   // (MhtTracker::State).
@@ -210,6 +218,18 @@ class MhtTracker : public Tracker {
                                int count, bool sample_dynamics, std::mt19937_64& rng) const;
   Eigen::VectorXd Energies(int mode_index, const Eigen::MatrixXd& states,
                            const Eigen::VectorXd& costs) const;
+  // The pelvis term of Energies' prediction prior, squared Mahalanobis
+  // length of `step_mm` from mode `mode_index`'s prediction
+  // (src/track/mht_ray_search.cc).
+  double PelvisPriorSquared(int mode_index, const Eigen::Vector3d& step_mm) const;
+  // The ray search's seeds (track/mht_ray_search.h), appended to *batch,
+  // with the index of the mode each belongs to appended to *owner; none
+  // when the search is off or no camera centre is set.
+  void AppendRaySeeds(Eigen::MatrixXd* batch, std::vector<int>* owner, std::mt19937_64& rng) const;
+  // Appends batch columns first.. (scored `costs`, same indices) to the
+  // samples of their modes, owner[k] for column first + k.
+  void AddSamples(const Eigen::MatrixXd& batch, const Eigen::VectorXd& costs, Eigen::Index first,
+                  const std::vector<int>& owner, std::vector<ModeSamples>* samples) const;
   void LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* samples,
                    std::mt19937_64& rng) const;
   void UpdatePosterior(const std::vector<ModeSamples>& samples);
@@ -243,6 +263,7 @@ class MhtTracker : public Tracker {
   std::vector<Eigen::VectorXd> redetections_;  // for the next Update
   std::optional<HeadingPrior> heading_prior_;
   std::optional<DepthPrior> depth_prior_;
+  std::optional<Eigen::Vector3d> camera_center_mm_;
   int next_id_ = 0;
 
   // What persists from one frame to the next (the rest is an Update's own).
