@@ -13,6 +13,8 @@
 //   Likelihood 1  seeds are sampled around each predicted mode: g from the
 //                 covariance of the mode's LLC cluster (Eq. 3), pelvis and
 //                 heading from the global dynamics (sampled jointly);
+//                 optionally, seeds moved along the viewing ray
+//                 (MhtOptions::ray_search, track/mht_ray_search.h);
 //   Likelihood 2  a few rounds of local search per mode find the
 //                 likelihood's local maxima (every mode's proposals of a
 //                 round form one batch);
