@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <opencv2/imgproc.hpp>
 
 #include "llctrack/track/sampling.h"
@@ -81,18 +80,6 @@ double DepthForHeight(const Camera& camera, const BodyModel& body, PoseState pos
     }
   }
   return std::sqrt(near * far);
-}
-
-// Indices of the `count` lowest costs, lowest first.
-std::vector<int> BestIndices(const Eigen::VectorXd& costs, int count) {
-  std::vector<int> order(costs.size());
-  std::iota(order.begin(), order.end(), 0);
-  count = std::min<int>(count, static_cast<int>(order.size()));
-  std::partial_sort(order.begin(), order.begin() + count, order.end(), [&](int a, int b) {
-    return costs[a] < costs[b] || (costs[a] == costs[b] && a < b);
-  });
-  order.resize(count);
-  return order;
 }
 
 // A frame-0 search: nothing moves between the MHT's "frames".
@@ -180,7 +167,7 @@ Eigen::VectorXd AutoInitializeState(const Observation& observation, const BodyMo
   }
   const Eigen::VectorXd costs = EvaluateBatch(cost->For(observation), candidates);
   std::vector<Eigen::VectorXd> kept;
-  for (int index : BestIndices(costs, options.keep)) kept.push_back(candidates.col(index));
+  for (int index : LowestCostIndices(costs, options.keep)) kept.push_back(candidates.col(index));
   std::vector<double> rounds;
   // Step 2: MHT refinement with shrinking global spreads.
   double scale = 1.0;

@@ -19,7 +19,6 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 using mht_internal::AppendColumns;
 using mht_internal::AppendValues;
-using mht_internal::LowestCosts;
 
 }  // namespace
 
@@ -310,7 +309,7 @@ void MhtTracker::LocalSearch(const BatchCost& cost, std::vector<ModeSamples>* sa
     std::vector<int> owner;
     for (int m = 0; m < num_modes; ++m) {
       const ModeSamples& s = (*samples)[m];
-      const std::vector<int> elites = LowestCosts(s.energies, options_.elites);
+      const std::vector<int> elites = LowestCostIndices(s.energies, options_.elites);
       for (size_t e = 0; e < elites.size(); ++e) {
         // Proposals split evenly over the elites, the best taking the remainder.
         const int share =
@@ -348,7 +347,7 @@ void MhtTracker::UpdatePosterior(const std::vector<ModeSamples>& samples) {
   for (int m = 0; m < num_modes; ++m) {
     MhtMode& mode = modes_[m];
     const ModeSamples& s = samples[m];
-    const int best = LowestCosts(s.energies, 1)[0];
+    const int best = LowestCostIndices(s.energies, 1)[0];
     const Eigen::VectorXd posterior_weights = NormalizeLogWeights(-s.energies);
     const WeightedMoments moments =
         ComputeWeightedMoments(s.states, posterior_weights, options_.variance_floor);

@@ -5,7 +5,6 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <numeric>
 #include <vector>
 
 #include "llctrack/track/mht.h"
@@ -20,18 +19,6 @@ struct MhtTracker::ModeSamples {
 };
 
 namespace mht_internal {
-
-// Indices of the `count` lowest costs, lowest first (ties by index).
-inline std::vector<int> LowestCosts(const Eigen::VectorXd& costs, int count) {
-  std::vector<int> order(costs.size());
-  std::iota(order.begin(), order.end(), 0);
-  count = std::min<int>(count, static_cast<int>(order.size()));
-  std::partial_sort(order.begin(), order.begin() + count, order.end(), [&](int a, int b) {
-    return costs[a] < costs[b] || (costs[a] == costs[b] && a < b);
-  });
-  order.resize(count);
-  return order;
-}
 
 inline void AppendColumns(const Eigen::MatrixXd& extra, Eigen::MatrixXd* matrix) {
   const Eigen::Index old_cols = matrix->cols();

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include "llctrack/util/error.h"
 
@@ -149,6 +150,18 @@ ParticleSet ResampleParticles(const ParticleSet& particles, int count, std::mt19
   out.motion = GatherColumns(particles.motion, picked);
   out.weights = Eigen::VectorXd::Constant(count, 1.0 / count);
   return out;
+}
+
+std::vector<int> LowestCostIndices(const Eigen::VectorXd& costs, int count) {
+  LLCTRACK_CHECK(count >= 0) << "count " << count;
+  std::vector<int> order(costs.size());
+  std::iota(order.begin(), order.end(), 0);
+  count = std::min<int>(count, static_cast<int>(order.size()));
+  std::partial_sort(order.begin(), order.begin() + count, order.end(), [&](int a, int b) {
+    return costs[a] < costs[b] || (costs[a] == costs[b] && a < b);
+  });
+  order.resize(count);
+  return order;
 }
 
 }  // namespace llctrack

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -112,6 +113,21 @@ TEST(ComputeWeightedMomentsTest, MatchesHandComputation) {
   const WeightedMoments m = ComputeWeightedMoments(samples, w, 0.0);
   EXPECT_DOUBLE_EQ(m.mean[0], 1.5);  // (0 + 2 + 4) / 4
   EXPECT_DOUBLE_EQ(m.covariance(0, 0), (2.25 + 2 * 0.25 + 6.25) / 4);
+}
+
+// Against a full stable sort of (cost, index) pairs: the first `count`,
+// ties by index, and count past the size clamped.
+TEST(LowestCostIndicesTest, MatchesAFullSortWithTiesByIndex) {
+  Eigen::VectorXd costs(7);
+  costs << 3.0, 1.0, 2.0, 1.0, 5.0, 2.0, 0.5;
+  std::vector<std::pair<double, int>> pairs;
+  for (int i = 0; i < costs.size(); ++i) pairs.emplace_back(costs[i], i);
+  std::sort(pairs.begin(), pairs.end());
+  for (int count : {0, 1, 3, 7, 10}) {
+    const std::vector<int> lowest = LowestCostIndices(costs, count);
+    ASSERT_EQ(lowest.size(), static_cast<size_t>(std::min(count, 7))) << count;
+    for (size_t k = 0; k < lowest.size(); ++k) EXPECT_EQ(lowest[k], pairs[k].second) << count;
+  }
 }
 
 TEST(ResampleParticlesTest, StatesAndMotionStayPaired) {

@@ -68,6 +68,10 @@ struct WeightedMoments {
 WeightedMoments ComputeWeightedMoments(const Eigen::MatrixXd& samples,
                                        const Eigen::VectorXd& weights, double variance_floor);
 
+// Indices of the min(count, size) lowest costs, lowest first; equal costs
+// by index (so the order is deterministic). count >= 0.
+std::vector<int> LowestCostIndices(const Eigen::VectorXd& costs, int count);
+
 // A weighted particle set: states (one column per particle) and per-particle
 // hidden motion (e.g. velocities; may have zero rows), resampled together.
 struct ParticleSet {
