@@ -21,7 +21,8 @@
 namespace llctrack {
 
 struct MfaOptions {
-  // S, the number of factor analyzers (paper, Sec. 3.2: 10).
+  // S, the number of factor analyzers (paper, Sec. 3.2: 10;
+  // docs/decisions/learn_factors.md).
   int components = 10;
   // d, the dimension of each local coordinate z_s (paper, Sec. 3.2: 3).
   int local_dim = 3;
