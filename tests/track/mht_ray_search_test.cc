@@ -12,16 +12,6 @@ namespace {
 
 using testing::ToyProblem;
 
-std::vector<LatentCluster> TwoClusters() {
-  std::vector<LatentCluster> clusters(2);
-  for (int s = 0; s < 2; ++s) {
-    clusters[s].mean = Eigen::Vector2d(4.0 * s, 0.0);
-    clusters[s].covariance = Eigen::Matrix2d::Identity();
-    clusters[s].weight = 0.5;
-  }
-  return clusters;
-}
-
 MhtOptions ToyOptions(bool ray_search) {
   MhtOptions options;
   options.modes = 3;
@@ -85,7 +75,7 @@ RayProblem MakeRayProblem(int frames) {
 // along the ray; the last estimate's pelvis error along the ray, mm.
 double FinalAlongRayError(const MhtOptions& options, RayProblem ray, double start_off_mm,
                           bool set_camera, std::vector<FrameEstimate>* estimates = nullptr) {
-  MhtTracker tracker(options, TwoClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  MhtTracker tracker(options, testing::TwoToyClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   Eigen::VectorXd start = ray.problem.targets[0];
   start.segment<3>(kStatePelvisRow) += start_off_mm * Eigen::Vector3d::UnitX();
   std::mt19937_64 rng(11);
@@ -122,7 +112,8 @@ TEST(MhtRaySearchTest, OffLeavesTheTrackerUnchanged) {
   FinalAlongRayError(ToyOptions(false), ray, 100, true, &off_with_camera);
   FinalAlongRayError(ToyOptions(true), ray, 100, false, &on_without_camera);
   RayProblem counted = ray;
-  MhtTracker tracker(ToyOptions(true), TwoClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  MhtTracker tracker(ToyOptions(true), testing::TwoToyClusters(),
+                     testing::ToyWalkerDynamics(1.0 / 30));
   std::mt19937_64 rng(11);
   tracker.Initialize(ray.problem.targets[0], rng);
   tracker.SetCameraCenter(ray.camera_mm);

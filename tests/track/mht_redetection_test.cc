@@ -23,16 +23,6 @@ using testing::LikelihoodScene;
 
 constexpr int kFrame = 30;
 
-std::vector<LatentCluster> TwoClusters() {
-  std::vector<LatentCluster> clusters(2);
-  for (int s = 0; s < 2; ++s) {
-    clusters[s].mean = Eigen::Vector2d(4.0 * s, 0.0);
-    clusters[s].covariance = Eigen::Matrix2d::Identity();
-    clusters[s].weight = 0.5;
-  }
-  return clusters;
-}
-
 class MhtRedetectionTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -98,7 +88,7 @@ TEST_F(MhtRedetectionTest, APlacedModeCatchesAWalkerThePredictionLost) {
   problem.scale = Eigen::VectorXd(StateDims(2));
   problem.scale << 100, 100, 100, 0.1, 1.0, 1.0;
   auto error_after_update = [&](int modes) {
-    MhtTracker mht(mht_options_, TwoClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+    MhtTracker mht(mht_options_, testing::TwoToyClusters(), testing::ToyWalkerDynamics(1.0 / 30));
     std::mt19937_64 rng(4);
     mht.Initialize(StateOf(lost), rng);
     MhtRedetectionOptions options;
@@ -118,7 +108,7 @@ TEST_F(MhtRedetectionTest, APlacedModeCatchesAWalkerThePredictionLost) {
 }
 
 TEST_F(MhtRedetectionTest, TheTurnHeadingFollowsTheTravelOrTheGuide) {
-  MhtTracker mht(mht_options_, TwoClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  MhtTracker mht(mht_options_, testing::TwoToyClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   auto redetection = Redetection(&mht);
   EXPECT_FALSE(redetection->TurnHeading(0).has_value());  // nothing reported yet
   PoseState walker = pose_;
@@ -150,7 +140,7 @@ TEST_F(MhtRedetectionTest, TheTurnHeadingFollowsTheTravelOrTheGuide) {
 }
 
 TEST_F(MhtRedetectionTest, ACostJumpMarksALostTrack) {
-  MhtTracker mht(mht_options_, TwoClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+  MhtTracker mht(mht_options_, testing::TwoToyClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   for (double last : {2.0, 1.5}) {
     auto redetection = Redetection(&mht);  // lost_ratio 1.6
     redetection->OnInitialize(StateOf(pose_), pose_);
@@ -198,7 +188,7 @@ TEST_F(MhtRedetectionTest, NegativeOptionsAreErrors) {
     std::string error;
     EXPECT_FALSE(options.Check(&error)) << field;
     EXPECT_THAT(error, HasSubstr("must be >= 0"));
-    MhtTracker mht(mht_options_, TwoClusters(), testing::ToyWalkerDynamics(1.0 / 30));
+    MhtTracker mht(mht_options_, testing::TwoToyClusters(), testing::ToyWalkerDynamics(1.0 / 30));
     EXPECT_THROW(Redetection(&mht, options), Error);
   }
 }

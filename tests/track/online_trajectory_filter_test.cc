@@ -43,6 +43,56 @@ TrajectoryStart KnownStart(const Eigen::Vector2d& velocity) {
   return start;
 }
 
+// A weighted linear least-squares problem in `unknowns`, built term by term
+// (normal equations), for the batch posteriors below.
+struct LeastSquares {
+  explicit LeastSquares(int unknowns)
+      : normal(Eigen::MatrixXd::Zero(unknowns, unknowns)), rhs(Eigen::VectorXd::Zero(unknowns)) {}
+
+  // The term (j u - value)' w (j u - value).
+  void Add(const Eigen::MatrixXd& j, const Eigen::VectorXd& value, const Eigen::MatrixXd& w) {
+    normal += j.transpose() * w * j;
+    rhs += j.transpose() * w * value;
+  }
+  Eigen::VectorXd Solve() const { return normal.ldlt().solve(rhs); }
+
+  Eigen::MatrixXd normal;
+  Eigen::VectorXd rhs;
+};
+
+// The start's prior on x_0 = (position, velocity), the first 4 unknowns.
+void AddStartPrior(const TrajectoryStart& start, LeastSquares* problem) {
+  Eigen::MatrixXd j0 = Eigen::MatrixXd::Zero(4, problem->rhs.size());
+  j0.leftCols(4).setIdentity();
+  Eigen::Vector4d prior;
+  prior << start.position_mm, start.velocity_mm_s;
+  Eigen::Vector4d prior_var;
+  prior_var << Eigen::Vector2d::Constant(std::pow(start.position_sd_mm, 2)),
+      Eigen::Vector2d::Constant(std::pow(start.velocity_sd_mm_s, 2));
+  problem->Add(j0, prior, prior_var.cwiseInverse().asDiagonal());
+}
+
+// The covariance of a horizontal measurement at `z` with sd `along` along
+// the ray from the camera and `across` across it.
+Eigen::Matrix2d RayNoise(const Eigen::Vector2d& z, double along, double across) {
+  const Eigen::Vector2d ray = (z - Eigen::Vector2d(kCamera.x(), kCamera.z())).normalized();
+  const Eigen::Vector2d a(-ray.y(), ray.x());
+  return along * along * ray * ray.transpose() + across * across * a * a.transpose();
+}
+
+// Constant velocity over one frame: x_t = F x_{t-1} + G w_t.
+Eigen::Matrix4d StepF() {
+  Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
+  f(0, 2) = f(1, 3) = kDt;
+  return f;
+}
+Eigen::Matrix<double, 4, 2> StepG() {
+  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
+  g(0, 0) = g(1, 1) = 0.5 * kDt * kDt;
+  g(2, 0) = g(3, 1) = kDt;
+  return g;
+}
+
 // The posterior mean of the last frame's position given frames 0..last,
 // computed as one weighted least-squares problem over the first state and
 // every step's acceleration (the filter's model, independently of its
@@ -50,49 +100,29 @@ TrajectoryStart KnownStart(const Eigen::Vector2d& velocity) {
 Eigen::Vector2d BatchPosterior(const std::vector<TrackedPelvis>& walk, int last,
                                const TrajectoryStart& start, const OnlineFilterOptions& o) {
   const int unknowns = 4 + 2 * last;
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(unknowns, unknowns);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(unknowns);
-  auto add = [&](const Eigen::MatrixXd& j, const Eigen::VectorXd& value, const Eigen::MatrixXd& w) {
-    normal += j.transpose() * w * j;
-    rhs += j.transpose() * w * value;
-  };
+  LeastSquares problem(unknowns);
   // Prior on x_0 and on each acceleration.
-  Eigen::MatrixXd j0 = Eigen::MatrixXd::Zero(4, unknowns);
-  j0.leftCols(4).setIdentity();
-  Eigen::Vector4d prior;
-  prior << start.position_mm, start.velocity_mm_s;
-  Eigen::Vector4d prior_var;
-  prior_var << Eigen::Vector2d::Constant(std::pow(start.position_sd_mm, 2)),
-      Eigen::Vector2d::Constant(std::pow(start.velocity_sd_mm_s, 2));
-  add(j0, prior, prior_var.cwiseInverse().asDiagonal());
+  AddStartPrior(start, &problem);
   for (int k = 0; k < last; ++k) {
     Eigen::MatrixXd jw = Eigen::MatrixXd::Zero(2, unknowns);
     jw.block(0, 4 + 2 * k, 2, 2).setIdentity();
-    add(jw, Eigen::Vector2d::Zero(),
-        Eigen::Matrix2d::Identity() / std::pow(o.acceleration_sd_mm_s2, 2));
+    problem.Add(jw, Eigen::Vector2d::Zero(),
+                Eigen::Matrix2d::Identity() / std::pow(o.acceleration_sd_mm_s2, 2));
   }
   // x_t as a linear map of the unknowns.
   Eigen::MatrixXd state = Eigen::MatrixXd::Zero(4, unknowns);
   state.leftCols(4).setIdentity();
-  Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
-  f(0, 2) = f(1, 3) = kDt;
-  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
-  g(0, 0) = g(1, 1) = 0.5 * kDt * kDt;
-  g(2, 0) = g(3, 1) = kDt;
+  const Eigen::Matrix4d f = StepF();
+  const Eigen::Matrix<double, 4, 2> g = StepG();
   for (int t = 0; t <= last; ++t) {
     if (t > 0) {
       state = (f * state).eval();
       state.block(0, 4 + 2 * (t - 1), 4, 2) += g;
     }
     const Eigen::Vector2d z(walk[t].pelvis_mm.x(), walk[t].pelvis_mm.z());
-    const Eigen::Vector2d ray = (z - Eigen::Vector2d(kCamera.x(), kCamera.z())).normalized();
-    const Eigen::Vector2d across(-ray.y(), ray.x());
-    const Eigen::Matrix2d cov = std::pow(o.along_ray_sd_mm, 2) * ray * ray.transpose() +
-                                std::pow(o.across_ray_sd_mm, 2) * across * across.transpose();
-    add(state.topRows(2), z, cov.inverse());
+    problem.Add(state.topRows(2), z, RayNoise(z, o.along_ray_sd_mm, o.across_ray_sd_mm).inverse());
   }
-  const Eigen::VectorXd solution = normal.ldlt().solve(rhs);
-  return (state * solution).head<2>();
+  return (state * problem.Solve()).head<2>();
 }
 
 TEST(OnlineTrajectoryFilterTest, EachFrameIsThePosteriorGivenTheFramesUpToIt) {
@@ -228,42 +258,21 @@ Eigen::Vector2d BatchPosteriorWithPlacements(const DriftingWalk& walk, int last,
                                              const TrajectoryStart& start,
                                              const OnlineFilterOptions& o) {
   const int unknowns = 4 + 3 * last;
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(unknowns, unknowns);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(unknowns);
-  auto add = [&](const Eigen::MatrixXd& j, const Eigen::VectorXd& value, const Eigen::MatrixXd& w) {
-    normal += j.transpose() * w * j;
-    rhs += j.transpose() * w * value;
-  };
-  Eigen::MatrixXd j0 = Eigen::MatrixXd::Zero(4, unknowns);
-  j0.leftCols(4).setIdentity();
-  Eigen::Vector4d prior;
-  prior << start.position_mm, start.velocity_mm_s;
-  Eigen::Vector4d prior_var;
-  prior_var << Eigen::Vector2d::Constant(std::pow(start.position_sd_mm, 2)),
-      Eigen::Vector2d::Constant(std::pow(start.velocity_sd_mm_s, 2));
-  add(j0, prior, prior_var.cwiseInverse().asDiagonal());
+  LeastSquares problem(unknowns);
+  AddStartPrior(start, &problem);
   for (int k = 0; k < last; ++k) {
     Eigen::MatrixXd jw = Eigen::MatrixXd::Zero(3, unknowns);
     jw.block(0, 4 + 3 * k, 3, 3).setIdentity();
     Eigen::Vector3d var(std::pow(o.acceleration_sd_mm_s2, 2), std::pow(o.acceleration_sd_mm_s2, 2),
                         std::pow(o.track_depth_drift_mm, 2) * kDt);
-    add(jw, Eigen::Vector3d::Zero(), var.cwiseInverse().asDiagonal());
+    problem.Add(jw, Eigen::Vector3d::Zero(), var.cwiseInverse().asDiagonal());
   }
   const Eigen::Vector2d camera(kCamera.x(), kCamera.z());
-  auto noise = [&](const Eigen::Vector2d& z, double along, double across) {
-    const Eigen::Vector2d ray = (z - camera).normalized();
-    const Eigen::Vector2d a(-ray.y(), ray.x());
-    return Eigen::Matrix2d(along * along * ray * ray.transpose() +
-                           across * across * a * a.transpose());
-  };
   Eigen::MatrixXd state = Eigen::MatrixXd::Zero(4, unknowns);  // x_t
   state.leftCols(4).setIdentity();
   Eigen::MatrixXd depth_error = Eigen::MatrixXd::Zero(1, unknowns);  // b_t
-  Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
-  f(0, 2) = f(1, 3) = kDt;
-  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
-  g(0, 0) = g(1, 1) = 0.5 * kDt * kDt;
-  g(2, 0) = g(3, 1) = kDt;
+  const Eigen::Matrix4d f = StepF();
+  const Eigen::Matrix<double, 4, 2> g = StepG();
   for (int t = 0; t <= last; ++t) {
     if (t > 0) {
       state = (f * state).eval();
@@ -272,14 +281,13 @@ Eigen::Vector2d BatchPosteriorWithPlacements(const DriftingWalk& walk, int last,
     }
     const Eigen::Vector2d z(walk.tracked[t].pelvis_mm.x(), walk.tracked[t].pelvis_mm.z());
     const Eigen::Vector2d ray = (z - camera).normalized();
-    add(state.topRows(2) + ray * depth_error, z,
-        noise(z, o.along_ray_sd_mm, o.across_ray_sd_mm).inverse());
+    problem.Add(state.topRows(2) + ray * depth_error, z,
+                RayNoise(z, o.along_ray_sd_mm, o.across_ray_sd_mm).inverse());
     const Eigen::Vector2d q(walk.placed[t].x(), walk.placed[t].z());
-    add(state.topRows(2), q,
-        noise(q, o.placement_along_ray_sd_mm, o.placement_across_ray_sd_mm).inverse());
+    problem.Add(state.topRows(2), q,
+                RayNoise(q, o.placement_along_ray_sd_mm, o.placement_across_ray_sd_mm).inverse());
   }
-  const Eigen::VectorXd solution = normal.ldlt().solve(rhs);
-  return (state * solution).head<2>();
+  return (state * problem.Solve()).head<2>();
 }
 
 TEST(OnlineTrajectoryFilterTest, WithPlacementsEachFrameIsThePosteriorGivenTheFramesUpToIt) {

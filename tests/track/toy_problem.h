@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "llctrack/learn/latent_model.h"
 #include "llctrack/track/global_dynamics.h"
 #include "llctrack/track/tracker.h"
 
@@ -28,6 +29,18 @@ struct ToyProblem {
     };
   }
 };
+
+// Two unit-covariance latent clusters of equal weight, 4 apart on the first
+// axis (2-D latent space).
+inline std::vector<LatentCluster> TwoToyClusters() {
+  std::vector<LatentCluster> clusters(2);
+  for (int s = 0; s < 2; ++s) {
+    clusters[s].mean = Eigen::Vector2d(4.0 * s, 0.0);
+    clusters[s].covariance = Eigen::Matrix2d::Identity();
+    clusters[s].weight = 0.5;
+  }
+  return clusters;
+}
 
 // Walker dynamics: forward (+z heading frame) 1300 mm/s, a slight turn.
 inline GlobalDynamics ToyWalkerDynamics(double interval_s) {
