@@ -365,6 +365,7 @@ constexpr int kMog2TrainingFrames = 200;
 // The silhouettes' extractor for `input`, and where its background came from.
 SilhouetteExtractor MakeTrackExtractor(const VideoInput& input, const TrackOptions& options,
                                        TrackResult::Background* record) {
+  record->shadows_suppressed = options.silhouette.suppress_shadows;
   if (input.background_path.empty() && options.learned_background == BackgroundModelKind::kMedian) {
     record->source = "median";
     const cv::Mat median =

@@ -169,6 +169,8 @@ nlohmann::json TrackJson(const TrackResult& result) {
   } else if (!background.source.empty()) {
     json["background"] = {{"source", background.source}, {"frames", background.frames}};
   }
+  // Present only when shadows were dropped from the silhouettes.
+  if (background.shadows_suppressed) json["background"]["shadows_suppressed"] = true;
   if (result.auto_camera) json["camera"] = result.auto_camera->ToJson();
   if (result.calibrated_ground_y_mm) {
     json["ground"] = {{"source", "camera"}, {"y_mm", *result.calibrated_ground_y_mm}};

@@ -134,7 +134,8 @@ TEST_F(TrackAutoCameraCli, NobodyInViewOrAGivenPoseIsOneLine) {
 
 // Footage as filmed (--camera auto) has its cast shadows dropped from the
 // silhouette unless --keep-shadows: on a clip rendered with synth's shadow,
-// the silhouettes the tracker saw have fewer pixels than with the shadow kept.
+// the silhouettes the tracker saw have fewer pixels than with the shadow kept,
+// and track.json's background says which it was.
 TEST_F(TrackAutoCameraCli, ShadowsAreSuppressedByDefaultWithAnAutoCamera) {
   const fs::path model = LearnTinyModel();
   const fs::path clip = scratch_ / "shadow_clip";
@@ -160,10 +161,17 @@ TEST_F(TrackAutoCameraCli, ShadowsAreSuppressedByDefaultWithAnAutoCamera) {
     EXPECT_GT(masks, 0) << name;
     return pixels;
   };
+  auto recorded = [&](const std::string& name) {
+    const nlohmann::json track =
+        nlohmann::json::parse(ReadText(scratch_ / (name + "_out") / "track.json"));
+    return track["background"].value("shadows_suppressed", false);
+  };
   const int by_default = masks_px("default", "");
   const int kept = masks_px("kept", "--keep-shadows");
   EXPECT_GT(by_default, 0);
   EXPECT_LT(by_default, kept);
+  EXPECT_TRUE(recorded("default"));  // track.json says what the silhouettes were
+  EXPECT_FALSE(recorded("kept"));
 
   TrackInputs both = TrackInputs::ForClip(model, clip);
   both.extra = "--suppress-shadows --keep-shadows";

@@ -89,9 +89,10 @@ struct TrackResult {
   // Where the silhouettes' background came from: an image (its path), or
   // learned from the video ("median" or "mog2") over `frames` frames.
   struct Background {
-    std::string source;  // "image" | "median" | "mog2"
-    std::string path;    // the image, for "image"
-    int frames = 0;      // the frames learned from, otherwise
+    std::string source;               // "image" | "median" | "mog2"
+    std::string path;                 // the image, for "image"
+    int frames = 0;                   // the frames learned from, otherwise
+    bool shadows_suppressed = false;  // SilhouetteOptions::suppress_shadows
   };
   Background background;
   std::optional<AutoCameraEstimate> auto_camera;  // when the camera was estimated
