@@ -141,6 +141,30 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "--depth-prior", [options] { options->methods.redetection.depth_prior.enabled = true; },
       "mht: a causal prior on the pelvis's distance from the camera, fitted to the silhouette "
       "placements of the last 2 s (docs/decisions/track_depth_prior.md)");
+  SilhouettePlacementOptions* placement = &options->methods.redetection.placement;
+  cmd->add_option_function<std::string>(
+         "--placement",
+         [placement](const std::string& name) {
+           placement->source = ParsePlacementSource(name, "--placement");
+         },
+         "mht: where the re-detection places the pelvis from the silhouette: height (the "
+         "depth where the body is as tall as the silhouette, times the frame-0 depth scale), "
+         "ground (where the body's lowest sole meets the silhouette's bottom on the ground "
+         "plane; height where the feet are cut off or there is no ground) or combined (both, "
+         "by --placement-height-sd and --placement-ground-sd); "
+         "docs/decisions/track_ground_placement.md")
+      ->default_str(PlacementSourceName(placement->source));
+  cmd->add_option("--placement-height-sd", placement->height_sd_mm,
+                  "mht --placement combined: the height placement's sd along the viewing ray, mm")
+      ->capture_default_str()
+      ->check(InRange(1.0, 10000.0));
+  cmd->add_option("--placement-ground-sd", placement->ground_sd_mm,
+                  "mht --placement combined: the ground placement's sd along the viewing ray, mm")
+      ->capture_default_str()
+      ->check(InRange(1.0, 10000.0));
+  cmd->add_flag("--record-placements", placement->record,
+                "mht: write each frame's height and ground placements to track.json "
+                "(\"placements\"), for diagnosis; the tracking is the same");
   cmd->add_flag_callback(
       "--ray-search", [options] { options->methods.mht.ray_search.enabled = true; },
       "mht: a joint pelvis-depth and pose search each frame: the heaviest modes also seed at "

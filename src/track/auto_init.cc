@@ -8,55 +8,19 @@
 #include "llctrack/track/sampling.h"
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
+#include "track/projected_box.h"
 
 namespace llctrack {
 namespace {
+
+using track_internal::PixelBox;
+using track_internal::ProjectedBox;
+using track_internal::ViewingRay;
 
 constexpr double kPi = 3.14159265358979323846;
 // Depths (mm) searched along the viewing ray.
 constexpr double kNearestDepthMm = 300.0;
 constexpr double kFarthestDepthMm = 60000.0;
-
-struct PixelBox {
-  double left = 0, top = 0, right = 0, bottom = 0;
-  bool valid = false;  // false when a point falls behind the camera
-  double Height() const { return bottom - top; }
-  Eigen::Vector2d Center() const { return {0.5 * (left + right), 0.5 * (top + bottom)}; }
-};
-
-// Image extent of the cylinders: each cap centre pushed by its radius along
-// the world axes, projected.
-PixelBox ProjectedBox(const Camera& camera, const BodyGeometry& geometry) {
-  PixelBox box;
-  box.left = box.top = std::numeric_limits<double>::infinity();
-  box.right = box.bottom = -std::numeric_limits<double>::infinity();
-  const Eigen::Isometry3d cam_from_world = camera.CamFromWorld();
-  for (const TaperedCylinder& part : geometry.parts) {
-    for (int end = 0; end < 2; ++end) {
-      const Eigen::Vector3d& center = end == 0 ? part.start_mm : part.end_mm;
-      const double radius = end == 0 ? part.start_radius_mm : part.end_radius_mm;
-      for (int axis = 0; axis < 3; ++axis) {
-        for (double sign : {-1.0, 1.0}) {
-          const Eigen::Vector3d point = center + sign * radius * Eigen::Vector3d::Unit(axis);
-          if ((cam_from_world * point).z() <= 1.0) return box;
-          const Eigen::Vector2d pixel = camera.Project(point);
-          box.left = std::min(box.left, pixel.x());
-          box.right = std::max(box.right, pixel.x());
-          box.top = std::min(box.top, pixel.y());
-          box.bottom = std::max(box.bottom, pixel.y());
-        }
-      }
-    }
-  }
-  box.valid = true;
-  return box;
-}
-
-Eigen::Vector3d ViewingRay(const Camera& camera, const Eigen::Vector2d& pixel) {
-  const Eigen::Vector2d ideal = camera.HasDistortion() ? camera.Undistort(pixel) : pixel;
-  const Eigen::Vector3d in_camera = camera.K.inverse() * Eigen::Vector3d(ideal.x(), ideal.y(), 1.0);
-  return (camera.R.transpose() * in_camera).normalized();
-}
 
 // Depth along `ray` at which the body's projected height equals `height_px`.
 double DepthForHeight(const Camera& camera, const BodyModel& body, PoseState pose,

@@ -29,7 +29,7 @@ bool MhtRedetectionOptions::Check(std::string* error) const {
         "mht: redetect_modes, redetect_heading_rad, redetect_turn_rad and "
         "redetect_lost_ratio must be >= 0");
   }
-  return depth_prior.Check(error);
+  return depth_prior.Check(error) && placement.Check(error);
 }
 
 double PlacementDepthScale(const Observation& first, const BodyModel& body, const PoseState& pose) {
@@ -112,9 +112,17 @@ void MhtRedetection::AfterEstimate(const PoseState& pose, FrameEstimate* estimat
     recent_costs_.push_back(estimate->cost);
     if (recent_costs_.size() > kCostHistoryFrames + 1) recent_costs_.pop_front();
   }
+  auto* summary = std::get_if<MhtSummary>(&estimate->summary);
   if (searched_) {
-    if (auto* summary = std::get_if<MhtSummary>(&estimate->summary)) summary->lost_search = true;
+    if (summary) summary->lost_search = true;
     searched_ = false;
+  }
+  if (recorded_) {
+    if (summary) {
+      summary->placement_height_mm = recorded_->first;
+      summary->placement_ground_mm = recorded_->second;
+    }
+    recorded_.reset();
   }
 }
 
@@ -133,6 +141,7 @@ void MhtRedetection::RestoreState(const std::any& state) {
   frames_since_search_ = saved->frames_since_search;
   depth_prior_ = saved->depth_prior;
   searched_ = false;
+  recorded_.reset();
   placement_frame_ = -1;
 }
 
@@ -147,9 +156,17 @@ bool MhtRedetection::Redetect(const FrameContext& context) {
     return false;
   }
   const Eigen::Vector3d center = observation.camera.CenterInWorld();
-  const Eigen::Vector3d pelvis =
+  const Eigen::Vector3d by_height =
       center +
       placement_depth_scale_ * (PelvisFromSilhouette(observation, body_, last_pose_) - center);
+  const SilhouettePlacementOptions& placement = options_.placement;
+  std::optional<Eigen::Vector3d> by_ground;
+  if (placement.source != PlacementSource::kHeight || placement.record) {
+    by_ground = PelvisFromGroundContact(observation, body_, last_pose_, context.cost.ground_y_mm(),
+                                        placement.bottom_margin_px);
+  }
+  if (placement.record) recorded_.emplace(by_height, by_ground);
+  const Eigen::Vector3d pelvis = ChoosePlacement(placement, by_height, by_ground);
   mht_->SetPacePlacement(pelvis);
   placement_frame_ = context.frame;
   placement_mm_ = pelvis;

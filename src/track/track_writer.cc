@@ -62,6 +62,12 @@ void AddSummary(const TrackerSummary& summary, nlohmann::json* json) {
     if (mht->depth_prior_mm) {
       (*json)["depth_prior_mm"] = {mht->depth_prior_mm->x(), mht->depth_prior_mm->y()};
     }
+    if (mht->placement_height_mm) {
+      nlohmann::json placements = {{"height_mm", ToStd(*mht->placement_height_mm)},
+                                   {"ground_mm", nullptr}};
+      if (mht->placement_ground_mm) placements["ground_mm"] = ToStd(*mht->placement_ground_mm);
+      (*json)["placements"] = placements;
+    }
   } else if (const auto* particles = std::get_if<ParticleStats>(&summary)) {
     (*json)["particles"] = particles->particles;
     (*json)["effective_sample_size"] = particles->effective_sample_size;

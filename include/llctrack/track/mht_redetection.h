@@ -4,7 +4,8 @@
 // drift along the viewing ray, a turn the heading dynamics did not foresee)
 // is caught again:
 //   placed  the last estimate's pose at the silhouette's placement
-//           (PelvisFromSilhouette, times the placement depth scale), at the
+//           (PelvisFromSilhouette, times the placement depth scale, or the
+//           ground placement, by options.placement: track/ground_placement.h), at the
 //           last heading and, for more than one mode, turned by
 //           +-heading_rad, +-2 heading_rad, ...;
 //   turn    one more at the heading of travel when it differs from the last
@@ -24,6 +25,7 @@
 #include <deque>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "llctrack/body/body_model.h"
@@ -32,6 +34,7 @@
 #include "llctrack/track/auto_init.h"
 #include "llctrack/track/frame_tracker.h"
 #include "llctrack/track/global_dynamics.h"
+#include "llctrack/track/ground_placement.h"
 #include "llctrack/track/mht.h"
 #include "llctrack/track/placement_depth_prior.h"
 
@@ -53,6 +56,10 @@ struct MhtRedetectionOptions {
   // The placements' causal depth prior on the MHT (needs modes > 0).
   // Default: docs/decisions/track_depth_prior.md.
   PlacementDepthPriorOptions depth_prior;
+  // Which silhouette placement the modes, the depth prior, the placement pace
+  // and the online filter get, on the ground every hypothesis stands on
+  // (HypothesisCost::ground_y_mm).
+  SilhouettePlacementOptions placement;
 
   bool Check(std::string* error) const;
 };
@@ -84,8 +91,8 @@ class MhtRedetection : public FrameExtension {
   // frame).
   void GuideFrame(int frame, double heading_rad, double sd_rad);
   std::optional<MhtTracker::HeadingPrior> GuidePriorAt(int frame) const;
-  // Frame `frame`'s silhouette placement (world mm; PelvisFromSilhouette
-  // times the depth scale), when the re-detection placed modes there; none
+  // Frame `frame`'s silhouette placement (world mm; options.placement's
+  // choice), when the re-detection placed modes there; none
   // on a frame it placed none (no modes, no silhouette, too few rows, a
   // predicted frame).
   std::optional<Eigen::Vector3d> PlacementAt(int frame) const;
@@ -136,6 +143,9 @@ class MhtRedetection : public FrameExtension {
   // The last placement and its frame (-1: none yet).
   int placement_frame_ = -1;
   Eigen::Vector3d placement_mm_ = Eigen::Vector3d::Zero();
+  // With options.placement.record: the frame's height and ground placements,
+  // for AfterEstimate's summary.
+  std::optional<std::pair<Eigen::Vector3d, std::optional<Eigen::Vector3d>>> recorded_;
 
   struct State {
     Eigen::VectorXd last_state;

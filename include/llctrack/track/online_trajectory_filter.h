@@ -16,13 +16,12 @@
 // height (y) is left as tracked.
 //
 // Silhouette placements (beyond the smoother). A frame's placement (the
-// MHT re-detection's PelvisFromSilhouette times the depth scale,
-// track/mht_redetection.h), when given and placement_along_ray_sd_mm is
-// finite, is a second measurement of the horizontal position, with sd
-// placement_along_ray_sd_mm along its own horizontal ray and
-// placement_across_ray_sd_mm across. The tracked pelvis follows the
-// prediction along the ray, so its depth error drifts rather than being
-// white; with track_depth_drift_mm > 0 the state gains that error, b (mm,
+// MHT re-detection's placement, MhtRedetection::PlacementAt: by default PelvisFromSilhouette times
+// the depth scale, track/mht_redetection.h), when given and placement_along_ray_sd_mm is finite, is
+// a second measurement of the horizontal position, with sd placement_along_ray_sd_mm along its own
+// horizontal ray and placement_across_ray_sd_mm across. The tracked pelvis follows the prediction
+// along the ray, so its depth error drifts rather than being white; with track_depth_drift_mm > 0
+// the state gains that error, b (mm,
 // + farther from the camera; 0 at the start), a random walk of sd
 // track_depth_drift_mm per sqrt(s), and the tracked pelvis measures
 // position + b x its ray: the placements, which do not drift, tell b.

@@ -36,6 +36,12 @@ struct MhtSummary {
   // The depth prior the frame was measured with (distance from the camera
   // centre, its sd; mm; track/placement_depth_prior.h), if any.
   std::optional<Eigen::Vector2d> depth_prior_mm;
+  // With SilhouettePlacementOptions::record, on a frame the re-detection
+  // placed modes: its height placement (times the depth scale) and its
+  // ground placement (none where it gave none), world mm
+  // (track/ground_placement.h).
+  std::optional<Eigen::Vector3d> placement_height_mm;
+  std::optional<Eigen::Vector3d> placement_ground_mm;
 };
 
 // A weighted particle set (PF, APF, GPLVM-PF).
