@@ -1,5 +1,7 @@
 #include "llctrack/track/auto_init.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -117,18 +119,17 @@ Eigen::VectorXd AutoInitializeState(const Observation& observation, const BodyMo
   for (int s = 0; s < clusters; ++s) centres.row(s) = latent.clusters()[s].mean.transpose();
   const Eigen::MatrixXd centre_poses = latent.Reconstruct(centres);
   Eigen::MatrixXd candidates(StateDims(dims), clusters * options.headings);
-  for (int s = 0; s < clusters; ++s) {
-    for (int h = 0; h < options.headings; ++h) {
-      PoseState pose;
-      pose.heading_rad = -kPi + 2.0 * kPi * h / options.headings;
-      pose.y = centre_poses.row(s).transpose();
-      const int column = s * options.headings + h;
-      candidates.col(column).segment<3>(kStatePelvisRow) =
-          PelvisFromSilhouette(observation, body, pose);
-      candidates(kStateHeadingRow, column) = pose.heading_rad;
-      candidates.col(column).tail(dims) = centres.row(s).transpose();
-    }
-  }
+  // The placements are independent: each column on whichever thread.
+  tbb::parallel_for(0, clusters * options.headings, [&](int column) {
+    const int s = column / options.headings, h = column % options.headings;
+    PoseState pose;
+    pose.heading_rad = -kPi + 2.0 * kPi * h / options.headings;
+    pose.y = centre_poses.row(s).transpose();
+    candidates.col(column).segment<3>(kStatePelvisRow) =
+        PelvisFromSilhouette(observation, body, pose);
+    candidates(kStateHeadingRow, column) = pose.heading_rad;
+    candidates.col(column).tail(dims) = centres.row(s).transpose();
+  });
   const Eigen::VectorXd costs = EvaluateBatch(cost->For(observation), candidates);
   std::vector<Eigen::VectorXd> kept;
   for (int index : LowestCostIndices(costs, options.keep)) kept.push_back(candidates.col(index));
