@@ -99,7 +99,10 @@ struct LearnTrackingModelReport {
 // returns the model file with the sections "pose", "latent", "training",
 // "priors" and maybe "gplvm". Throws llctrack::Error naming the file for
 // unreadable clips, clips on another skeleton layout, or too little data for
-// the options.
+// the options. The clips of several persons are pooled: one latent model
+// (in which each person takes a region of its own) and one set of global
+// dynamics; why a second person can make tracking a third worse:
+// docs/decisions/learn_training_persons.md.
 ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
                              const std::vector<std::string>& validation_clips,
                              const LearnTrackingModelOptions& options,
