@@ -116,6 +116,15 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "write the tracker's own per-frame pelvis: by default the pelvis trajectory is "
       "smoothed over the whole video (its depth along the viewing ray follows the walk's "
       "bearings); also turns the heading guide off");
+  TrajectorySmootherOptions* smoother = &options->passes.smoother;
+  cmd->add_option("--smooth-placement-sd", smoother->placement_along_ray_sd_mm,
+                  "mht, offline: the silhouette placements' sd along the viewing ray, mm, as a "
+                  "second measurement of the smoothed pelvis ('inf': not used; "
+                  "docs/decisions/track_smoothing.md)")
+      ->capture_default_str();
+  cmd->add_option("--smooth-placement-across-sd", smoother->placement_across_ray_sd_mm,
+                  "mht, offline: the placements' sd across the viewing ray, mm")
+      ->capture_default_str();
   cmd->add_flag_callback(
       "--no-heading-guide", [options] { options->passes.guide_heading = false; },
       "mht: track once; by default, when the smoothed trajectory's direction of travel "

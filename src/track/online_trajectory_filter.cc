@@ -131,8 +131,8 @@ DepthPrior PredictedDepthPrior(const OnlineTrajectoryFilter::Prediction& predict
   return prior;
 }
 
-Eigen::Vector3d OnlineTrajectoryFilter::Filter(const TrackedPelvis& frame,
-                                               const std::optional<Eigen::Vector3d>& placement) {
+Eigen::Vector3d OnlineTrajectoryFilter::Filter(const TrackedPelvis& frame) {
+  const std::optional<Eigen::Vector3d>& placement = frame.placement_mm;
   LLCTRACK_CHECK(frame.pelvis_mm.allFinite()) << "frame " << frames_ << ": non-finite pelvis";
   if (frames_++ > 0) {
     Matrix6 transition, noise;

@@ -204,6 +204,7 @@ std::optional<FrameResult> PassTracker::TrackFrame(int f, const ObservedFrame& i
     FeedBackPrediction(observation);
   }
   FrameResult frame = tracker_->Track(r, observation);
+  if (redetection_) frame.placement_mm = redetection_->PlacementAt(r);
   if (options_.online && options_.passes.smooth_trajectory) FilterOnline(r, observation, &frame);
   if (online_guide) {
     frame.guided = true;
@@ -255,12 +256,9 @@ void PassTracker::FilterOnline(int r, const Observation& observation, FrameResul
       pass_.result.heading_guide->options = passes.heading_guide;
     }
   }
-  std::optional<Eigen::Vector3d> placement;
-  if (redetection_ && passes.online_filter.uses_placements())
-    placement = redetection_->PlacementAt(r);
-  frame->pose.pelvis_mm = filter_->Filter(
-      {frame->tracked_pelvis_mm, !frame->person_absent && !frame->foreground_everywhere},
-      placement);
+  frame->pose.pelvis_mm = filter_->Filter({frame->tracked_pelvis_mm,
+                                           !frame->person_absent && !frame->foreground_everywhere,
+                                           frame->placement_mm});
   last_height_mm_ = frame->pose.pelvis_mm.y();
   pass_.Body(body_).Pose(frame->pose, nullptr, &frame->markers);
   if (online_guide_) {

@@ -15,8 +15,8 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
   if (result->frames.empty()) return;
   std::vector<TrackedPelvis> tracked;
   for (const FrameResult& frame : result->frames) {
-    tracked.push_back(
-        {frame.tracked_pelvis_mm, !frame.person_absent && !frame.foreground_everywhere});
+    tracked.push_back({frame.tracked_pelvis_mm,
+                       !frame.person_absent && !frame.foreground_everywhere, frame.placement_mm});
   }
   // The walk starts at the first frame's pelvis, known when init.json gave
   // it (WalkStart, track/online_trajectory_filter.h).

@@ -59,11 +59,11 @@ std::optional<Eigen::Vector2d> AcrossRay(const Eigen::Vector2d& position,
 // camera through `position`, across_sd across it (isotropic along_sd at the
 // camera itself).
 Eigen::Matrix2d MeasurementNoise(const Eigen::Vector2d& position, const Eigen::Vector2d& camera,
-                                 const TrajectorySmootherOptions& options) {
-  const double along = options.along_ray_sd_mm * options.along_ray_sd_mm;
+                                 double along_sd, double across_sd) {
+  const double along = along_sd * along_sd;
   const std::optional<Eigen::Vector2d> across_ray = AcrossRay(position, camera);
   if (!across_ray) return along * Eigen::Matrix2d::Identity();
-  const double across = options.across_ray_sd_mm * options.across_ray_sd_mm;
+  const double across = across_sd * across_sd;
   // along * ray ray^T + across * a a^T, with ray ray^T = I - a a^T.
   const Eigen::Matrix2d across_projection = *across_ray * across_ray->transpose();
   return along * (Eigen::Matrix2d::Identity() - across_projection) + across * across_projection;
@@ -134,7 +134,18 @@ std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
     predicted[t] = state;
     if (frames[t].measured) {
       const Eigen::Vector2d measured = Horizontal(frames[t].pelvis_mm);
-      UpdatePosition(measured, MeasurementNoise(measured, camera, options), &state);
+      UpdatePosition(
+          measured,
+          MeasurementNoise(measured, camera, options.along_ray_sd_mm, options.across_ray_sd_mm),
+          &state);
+      const std::optional<Eigen::Vector3d>& placement = frames[t].placement_mm;
+      if (options.uses_placements() && placement && placement->allFinite()) {
+        const Eigen::Vector2d placed = Horizontal(*placement);
+        UpdatePosition(placed,
+                       MeasurementNoise(placed, camera, options.placement_along_ray_sd_mm,
+                                        options.placement_across_ray_sd_mm),
+                       &state);
+      }
     }
     if (directions[t]) UpdatePace(*directions[t], options.speed_sd_mm_s, &state);
     filtered[t] = state;
@@ -236,6 +247,11 @@ bool TrajectorySmootherOptions::Check(std::string* error) const {
         "pace_min_speed_mm_s finite and >= 0, pace_iterations >= 1");
   }
   if (max_passes < 1) return fail("trajectory smoother: max_passes must be >= 1");
+  if (!(placement_along_ray_sd_mm > 0) || !positive(placement_across_ray_sd_mm)) {
+    return fail(
+        "trajectory smoother: placement_along_ray_sd_mm must be positive or infinite, "
+        "placement_across_ray_sd_mm positive");
+  }
   return true;
 }
 

@@ -29,7 +29,7 @@ std::vector<TrackedPelvis> NoisyWalk(int frames, Eigen::Vector2d* velocity) {
     const Eigen::Vector2d ray = (truth - Eigen::Vector2d(kCamera.x(), kCamera.z())).normalized();
     const Eigen::Vector2d across(-ray.y(), ray.x());
     const Eigen::Vector2d measured = truth + 150 * unit(rng) * ray + 15 * unit(rng) * across;
-    walk.push_back({Eigen::Vector3d(measured.x(), 950 + t, measured.y()), true});
+    walk.push_back({Eigen::Vector3d(measured.x(), 950 + t, measured.y()), true, std::nullopt});
   }
   return walk;
 }
@@ -178,6 +178,12 @@ TEST(OnlineTrajectoryFilterTest, AnUnmeasuredFrameOnlyPredicts) {
 struct DriftingWalk {
   std::vector<TrackedPelvis> tracked;
   std::vector<Eigen::Vector3d> placed;
+  // Frame t's tracked pelvis with its placement.
+  TrackedPelvis Placed(int t) const {
+    TrackedPelvis frame = tracked[t];
+    frame.placement_mm = placed[t];
+    return frame;
+  }
   std::vector<Eigen::Vector2d> truth;
   Eigen::Vector2d velocity = Eigen::Vector2d(300, 1673);  // 1,700 mm/s towards the camera
 };
@@ -195,7 +201,7 @@ DriftingWalk MakeDriftingWalk(int frames) {
         truth + (8.0 * t + 40 * unit(rng)) * ray + 15 * unit(rng) * across;
     const Eigen::Vector2d placed = truth + 140 * unit(rng) * ray + 40 * unit(rng) * across;
     walk.truth.push_back(truth);
-    walk.tracked.push_back({Eigen::Vector3d(tracked.x(), 950, tracked.y()), true});
+    walk.tracked.push_back({Eigen::Vector3d(tracked.x(), 950, tracked.y()), true, std::nullopt});
     walk.placed.emplace_back(placed.x(), 950, placed.y());
   }
   return walk;
@@ -228,8 +234,7 @@ TEST(OnlineTrajectoryFilterTest, PlacementsAnchorATrackThatDrifts) {
     double error = 0;
     Eigen::Vector3d two_s_before = Eigen::Vector3d::Zero();
     for (int t = 0; t < kWalkFrames; ++t) {
-      const Eigen::Vector3d out = placements ? filter.Filter(walk.tracked[t], walk.placed[t])
-                                             : filter.Filter(walk.tracked[t]);
+      const Eigen::Vector3d out = filter.Filter(placements ? walk.Placed(t) : walk.tracked[t]);
       if (t == kWalkFrames - 61) two_s_before = out;
       if (t >= kWalkFrames - 30) {
         error += (Eigen::Vector2d(out.x(), out.z()) - walk.truth[t]).norm() / 30;
@@ -296,7 +301,7 @@ TEST(OnlineTrajectoryFilterTest, WithPlacementsEachFrameIsThePosteriorGivenTheFr
   const TrajectoryStart start = TrainingPaceStart(walk);
   OnlineTrajectoryFilter filter(options, kCamera, kDt, start);
   for (int t = 0; t < 30; ++t) {
-    const Eigen::Vector3d filtered = filter.Filter(walk.tracked[t], walk.placed[t]);
+    const Eigen::Vector3d filtered = filter.Filter(walk.Placed(t));
     const Eigen::Vector2d batch = BatchPosteriorWithPlacements(walk, t, start, options);
     EXPECT_NEAR(filtered.x(), batch.x(), 1e-6) << t;
     EXPECT_NEAR(filtered.z(), batch.y(), 1e-6) << t;
@@ -307,12 +312,12 @@ TEST(OnlineTrajectoryFilterTest, PredictIsTheNextFramesPriorMean) {
   const DriftingWalk walk = MakeDriftingWalk(12);
   OnlineTrajectoryFilter filter(WithPlacements(), kCamera, kDt, TrainingPaceStart(walk));
   EXPECT_EQ(filter.Predict().position_mm, walk.truth[0]);  // the start
-  for (int t = 0; t < 11; ++t) filter.Filter(walk.tracked[t], walk.placed[t]);
+  for (int t = 0; t < 11; ++t) filter.Filter(walk.Placed(t));
   const OnlineTrajectoryFilter::Prediction prediction = filter.Predict();
   // An unmeasured frame's estimate is the prediction alone.
-  TrackedPelvis absent = walk.tracked[11];
+  TrackedPelvis absent = walk.Placed(11);
   absent.measured = false;
-  const Eigen::Vector3d predicted = filter.Filter(absent, walk.placed[11]);
+  const Eigen::Vector3d predicted = filter.Filter(absent);
   EXPECT_NEAR(prediction.position_mm.x(), predicted.x(), 1e-9);
   EXPECT_NEAR(prediction.position_mm.y(), predicted.z(), 1e-9);
   EXPECT_GT(prediction.covariance_mm2.determinant(), 0);

@@ -77,35 +77,28 @@ TEST(TrajectorySmootherTest, RecoversDepthFromBearingsOfAStraightWalk) {
   }
 }
 
-// The smoother's result is the posterior mean of a linear-Gaussian model:
-// computed here independently by conditioning the joint Gaussian of all
-// states and measurements (no recursion).
-TEST(TrajectorySmootherTest, EqualsGaussianConditioningOnAllFrames) {
-  const int n = 9;
-  std::vector<TrackedPelvis> observed = Observe(n, 120, 20, 7);
-  observed[4].measured = false;  // an absent frame: propagated, not measured
-  TrajectorySmootherOptions options;
-  options.along_ray_sd_mm = 120;
-  options.across_ray_sd_mm = 20;
-  options.acceleration_sd_mm_s2 = 500;
-  options.max_passes = 1;  // the plain smoother: no manoeuvre detection,
-  options.speed_sd_mm_s = std::numeric_limits<double>::infinity();  // no pace
-  TrajectoryStart start = KnownStart();
-  start.position_sd_mm = 30;
-  const Eigen::Vector3d camera(-500, 1400, 200);
-  const std::vector<Eigen::Vector3d> smoothed =
-      SmoothPelvisTrajectory(observed, camera, kDt, start, options).pelvis_mm;
-
+// The posterior mean of every frame's horizontal position under the
+// smoother's linear-Gaussian model without pace or manoeuvres, computed
+// independently by conditioning the joint Gaussian of all states and
+// measurements (no recursion): the tracked pelvis of each measured frame
+// and, with `options.uses_placements()`, its placement.
+std::vector<Eigen::Vector2d> BatchPosterior(const std::vector<TrackedPelvis>& observed,
+                                            const Eigen::Vector3d& camera,
+                                            const TrajectoryStart& start,
+                                            const TrajectorySmootherOptions& options) {
+  const int n = static_cast<int>(observed.size());
   Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
   f(0, 2) = f(1, 3) = kDt;
   Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
   g(0, 0) = g(1, 1) = 0.5 * kDt * kDt;
   g(2, 0) = g(3, 1) = kDt;
-  const Eigen::Matrix4d q = 500.0 * 500.0 * g * g.transpose();
+  const double a = options.acceleration_sd_mm_s2;
+  const Eigen::Matrix4d q = a * a * g * g.transpose();
   Eigen::Vector4d m0;
   m0 << start.position_mm, start.velocity_mm_s;
   Eigen::Matrix4d p0 = Eigen::Matrix4d::Zero();
-  p0.diagonal() << 30 * 30, 30 * 30, 200 * 200, 200 * 200;
+  p0.diagonal() << Eigen::Vector2d::Constant(start.position_sd_mm).array().square(),
+      Eigen::Vector2d::Constant(start.velocity_sd_mm_s).array().square();
   // Power[t] = F^t; state covariance Cov(x_t, x_s) from x_t = F^t x_0 + sum_k F^(t-k) w_k.
   std::vector<Eigen::Matrix4d> power(n, Eigen::Matrix4d::Identity());
   for (int t = 1; t < n; ++t) power[t] = f * power[t - 1];
@@ -117,31 +110,123 @@ TEST(TrajectorySmootherTest, EqualsGaussianConditioningOnAllFrames) {
       cov.block<4, 4>(4 * t, 4 * s) = c;
     }
   }
-  std::vector<int> measured;
+  // Each measurement: the frame it measures, the point, and its sds.
+  struct Measurement {
+    int frame;
+    Eigen::Vector3d point;
+    double along, across;
+  };
+  std::vector<Measurement> measurements;
   for (int t = 0; t < n; ++t) {
-    if (observed[t].measured) measured.push_back(t);
+    if (!observed[t].measured) continue;
+    measurements.push_back(
+        {t, observed[t].pelvis_mm, options.along_ray_sd_mm, options.across_ray_sd_mm});
+    if (options.uses_placements() && observed[t].placement_mm) {
+      measurements.push_back({t, *observed[t].placement_mm, options.placement_along_ray_sd_mm,
+                              options.placement_across_ray_sd_mm});
+    }
   }
-  const int m = static_cast<int>(measured.size());
+  const int m = static_cast<int>(measurements.size());
   Eigen::MatrixXd h = Eigen::MatrixXd::Zero(2 * m, 4 * n);
   Eigen::MatrixXd r = Eigen::MatrixXd::Zero(2 * m, 2 * m);
   Eigen::VectorXd z(2 * m), mean(4 * n);
   for (int t = 0; t < n; ++t) mean.segment<4>(4 * t) = power[t] * m0;
   for (int i = 0; i < m; ++i) {
-    const Eigen::Vector3d& p = observed[measured[i]].pelvis_mm;
-    z.segment<2>(2 * i) << p.x(), p.z();
-    h(2 * i, 4 * measured[i]) = h(2 * i + 1, 4 * measured[i] + 1) = 1;
+    const Measurement& k = measurements[i];
+    z.segment<2>(2 * i) << k.point.x(), k.point.z();
+    h(2 * i, 4 * k.frame) = h(2 * i + 1, 4 * k.frame + 1) = 1;
     const Eigen::Vector2d ray =
-        Eigen::Vector2d(p.x() - camera.x(), p.z() - camera.z()).normalized();
+        Eigen::Vector2d(k.point.x() - camera.x(), k.point.z() - camera.z()).normalized();
     const Eigen::Vector2d across(-ray.y(), ray.x());
-    r.block<2, 2>(2 * i, 2 * i) =
-        120.0 * 120.0 * ray * ray.transpose() + 20.0 * 20.0 * across * across.transpose();
+    r.block<2, 2>(2 * i, 2 * i) = k.along * k.along * ray * ray.transpose() +
+                                  k.across * k.across * across * across.transpose();
   }
   const Eigen::MatrixXd szz = h * cov * h.transpose() + r;
   const Eigen::VectorXd posterior = mean + cov * h.transpose() * szz.ldlt().solve(z - h * mean);
-  for (int t = 0; t < n; ++t) {
-    EXPECT_NEAR(smoothed[t].x(), posterior[4 * t], 1e-6) << t;
-    EXPECT_NEAR(smoothed[t].z(), posterior[4 * t + 1], 1e-6) << t;
+  std::vector<Eigen::Vector2d> positions(n);
+  for (int t = 0; t < n; ++t) positions[t] = posterior.segment<2>(4 * t);
+  return positions;
+}
+
+// The plain smoother (one pass, no pace): no manoeuvre detection.
+TrajectorySmootherOptions PlainSmoother() {
+  TrajectorySmootherOptions options;
+  options.along_ray_sd_mm = 120;
+  options.across_ray_sd_mm = 20;
+  options.acceleration_sd_mm_s2 = 500;
+  options.max_passes = 1;
+  options.speed_sd_mm_s = std::numeric_limits<double>::infinity();
+  return options;
+}
+
+void ExpectSmoothedIsBatchPosterior(const std::vector<TrackedPelvis>& observed,
+                                    const TrajectorySmootherOptions& options) {
+  TrajectoryStart start = KnownStart();
+  start.position_sd_mm = 30;
+  const Eigen::Vector3d camera(-500, 1400, 200);
+  const std::vector<Eigen::Vector3d> smoothed =
+      SmoothPelvisTrajectory(observed, camera, kDt, start, options).pelvis_mm;
+  const std::vector<Eigen::Vector2d> posterior = BatchPosterior(observed, camera, start, options);
+  ASSERT_EQ(smoothed.size(), posterior.size());
+  for (size_t t = 0; t < smoothed.size(); ++t) {
+    EXPECT_NEAR(smoothed[t].x(), posterior[t].x(), 1e-6) << t;
+    EXPECT_NEAR(smoothed[t].z(), posterior[t].y(), 1e-6) << t;
   }
+}
+
+// The smoother's result is the posterior mean of a linear-Gaussian model.
+TEST(TrajectorySmootherTest, EqualsGaussianConditioningOnAllFrames) {
+  std::vector<TrackedPelvis> observed = Observe(9, 120, 20, 7);
+  observed[4].measured = false;  // an absent frame: propagated, not measured
+  ExpectSmoothedIsBatchPosterior(observed, PlainSmoother());
+}
+
+// With placements, each measured frame's placement is a second measurement
+// of its own noise; an absent frame's placement is not read.
+TEST(TrajectorySmootherTest, WithPlacementsEqualsGaussianConditioningOnAllFrames) {
+  std::vector<TrackedPelvis> observed = Observe(9, 120, 20, 7);
+  const std::vector<TrackedPelvis> placed = Observe(9, 150, 60, 8);
+  for (int t = 0; t < 9; ++t) {
+    if (t != 2) observed[t].placement_mm = placed[t].pelvis_mm;  // frame 2 has none
+  }
+  observed[4].measured = false;
+  TrajectorySmootherOptions options = PlainSmoother();
+  options.placement_along_ray_sd_mm = 150;
+  options.placement_across_ray_sd_mm = 60;
+  ExpectSmoothedIsBatchPosterior(observed, options);
+  // Off (the default sd): the placements change nothing.
+  const std::vector<Eigen::Vector3d> off =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), PlainSmoother())
+          .pelvis_mm;
+  for (TrackedPelvis& frame : observed) frame.placement_mm.reset();
+  const std::vector<Eigen::Vector3d> none =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), PlainSmoother())
+          .pelvis_mm;
+  EXPECT_EQ(off, none);
+}
+
+// A tracked pelvis whose depth drifts away from the camera is pulled back by
+// unbiased placements.
+TEST(TrajectorySmootherTest, PlacementsAnchorATrackWhoseDepthDrifts) {
+  const int n = 90;
+  std::vector<TrackedPelvis> observed = Observe(n, 20, 10, 11);
+  const std::vector<TrackedPelvis> placed = Observe(n, 150, 60, 12);
+  for (int f = 0; f < n; ++f) {
+    const Eigen::Vector3d truth = TruePelvis(f);
+    const Eigen::Vector3d ray = Eigen::Vector3d(truth.x(), 0, truth.z()).normalized();
+    observed[f].pelvis_mm += 4.0 * f * ray;  // 4 mm farther each frame: 360 mm at the end
+    observed[f].placement_mm = placed[f].pelvis_mm;
+  }
+  TrajectorySmootherOptions options;
+  const double without = MeanHorizontalError(
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options)
+          .pelvis_mm);
+  options.placement_along_ray_sd_mm = 150;
+  const double with = MeanHorizontalError(
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options)
+          .pelvis_mm);
+  EXPECT_GT(without, 100);
+  EXPECT_LT(with, 0.5 * without);
 }
 
 // A walk from `position` at `velocity` (x, z; mm and mm/s) that turns right
@@ -357,6 +442,14 @@ TEST(TrajectorySmootherTest, EmptyTrackAndBadOptions) {
   EXPECT_FALSE(options.Check(&error));
   options.maneuver_along_threshold = 0;
   EXPECT_FALSE(options.Check(&error));
+  options.maneuver_along_threshold = 2;
+  options.placement_along_ray_sd_mm = 0;
+  EXPECT_FALSE(options.Check(&error));
+  options.placement_along_ray_sd_mm = 150;
+  options.placement_across_ray_sd_mm = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(options.Check(&error));
+  options.placement_across_ray_sd_mm = 60;
+  EXPECT_TRUE(options.Check(&error));
 }
 
 }  // namespace

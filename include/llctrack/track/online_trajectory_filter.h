@@ -88,12 +88,11 @@ class OnlineTrajectoryFilter {
                          const TrajectoryStart& start);
 
   // The next frame's filtered pelvis (world mm): x and z the filter's mean
-  // given this frame and every earlier one, y as tracked. `placement`
-  // (world mm): the frame's silhouette placement, read on a measured frame
-  // with uses_placements() only. A non-finite pelvis is a bug (CHECK); a
+  // given this frame and every earlier one, y as tracked. The frame's
+  // placement (TrackedPelvis::placement_mm) is read on a measured frame with
+  // uses_placements() only. A non-finite pelvis is a bug (CHECK); a
   // non-finite placement is not read.
-  Eigen::Vector3d Filter(const TrackedPelvis& frame,
-                         const std::optional<Eigen::Vector3d>& placement = std::nullopt);
+  Eigen::Vector3d Filter(const TrackedPelvis& frame);
 
   // The next frame's horizontal position (x, z, world mm) given the frames
   // so far, and its 2 x 2 covariance, mm^2; the start before any frame.

@@ -61,6 +61,10 @@ struct FrameResult {
   // IoU of the tracker's estimate's silhouette (BodySilhouette) with the
   // observed one at the likelihood resolution; none when both are empty.
   std::optional<double> silhouette_iou;
+  // The MHT re-detection's silhouette placement of the pelvis on this frame
+  // (MhtRedetection::PlacementAt, world mm), when it placed one; the
+  // trajectory smoother's second measurement (TrackedPelvis::placement_mm).
+  std::optional<Eigen::Vector3d> placement_mm;
   // The observed silhouette at the likelihood resolution, CV_8UC1 0/255,
   // when TrackOptions::keep_silhouettes; else empty.
   cv::Mat silhouette;

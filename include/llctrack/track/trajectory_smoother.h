@@ -39,9 +39,22 @@
 // from the previous solution, so each pass runs the smoother
 // pace_iterations times (Gauss-Newton on the nonlinear |v| = pace); the
 // very first run has no direction and no pace measurement.
+//
+// Placements. A frame's silhouette placement (the MHT re-detection's
+// PelvisFromSilhouette times the depth scale, track/mht_redetection.h),
+// when given and placement_along_ray_sd_mm is finite, is a second
+// measurement of the horizontal position with sd placement_along_ray_sd_mm
+// along its own horizontal ray and placement_across_ray_sd_mm across, as
+// in the online filter (track/online_trajectory_filter.h). The tracked
+// pelvis follows the tracker's prediction along the ray, so its depth
+// error drifts; a placement's does not. Only the tracked pelvis's
+// residuals mark manoeuvres.
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -75,7 +88,13 @@ struct TrajectorySmootherOptions {
   double pace_drift_mm_s = 30.0;
   double pace_min_speed_mm_s = 300.0;
   int pace_iterations = 3;
+  // The placements' sd along and across their horizontal viewing ray, mm, >
+  // 0 (along infinite: placements are not used). Defaults:
+  // docs/decisions/track_smoothing.md.
+  double placement_along_ray_sd_mm = std::numeric_limits<double>::infinity();
+  double placement_across_ray_sd_mm = 60.0;
 
+  bool uses_placements() const { return std::isfinite(placement_along_ray_sd_mm); }
   bool Check(std::string* error) const;
 };
 
@@ -100,6 +119,9 @@ struct TrajectoryStart {
 struct TrackedPelvis {
   Eigen::Vector3d pelvis_mm = Eigen::Vector3d::Zero();
   bool measured = true;
+  // The frame's silhouette placement (world mm), read on a measured frame
+  // when the options use placements; a non-finite one is not read.
+  std::optional<Eigen::Vector3d> placement_mm;
 };
 
 struct SmoothedTrajectory {
