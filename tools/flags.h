@@ -39,6 +39,20 @@ CLI::Validator InRange(T low, T high) {
       description);
 }
 
+// "--flag: expected a number > 0 or 'inf', got 'TEXT'" unless TEXT is a
+// positive number or positive infinity (a setting that infinity turns off).
+inline CLI::Validator PositiveOrInfinite() {
+  return CLI::Validator(
+      [](std::string& input) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(input, value) || std::isnan(value) || !(value > 0)) {
+          return "expected a number > 0 or 'inf', got '" + input + "'";
+        }
+        return std::string();
+      },
+      "(0, inf]");
+}
+
 // A seed: decimal digits only, at most 2^64 - 1 (no sign, no exponent, no
 // fraction: "-1" and "1e23" are errors, not wrapped or rounded values).
 inline CLI::Validator SeedValue() {

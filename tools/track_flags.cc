@@ -121,10 +121,12 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
                   "mht, offline: the silhouette placements' sd along the viewing ray, mm, as a "
                   "second measurement of the smoothed pelvis ('inf': not used; "
                   "docs/decisions/track_smoothing.md)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(PositiveOrInfinite());
   cmd->add_option("--smooth-placement-across-sd", smoother->placement_across_ray_sd_mm,
                   "mht, offline: the placements' sd across the viewing ray, mm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(1.0, 100000.0));
   cmd->add_flag_callback(
       "--no-heading-guide", [options] { options->passes.guide_heading = false; },
       "mht: track once; by default, when the smoothed trajectory's direction of travel "
@@ -203,10 +205,12 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
                   "with --online: the silhouette placements' sd along the viewing ray, mm, as a "
                   "second measurement of the filtered pelvis ('inf': not used; "
                   "docs/decisions/track_online_filter.md)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(PositiveOrInfinite());
   cmd->add_option("--online-placement-across-sd", online->placement_across_ray_sd_mm,
                   "with --online: the placements' sd across the viewing ray, mm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(1.0, 100000.0));
   cmd->add_option("--online-depth-drift", online->track_depth_drift_mm,
                   "with --online and placements: the tracked pelvis's depth error as a random "
                   "walk of this sd, mm per sqrt(s) (0: none)")
