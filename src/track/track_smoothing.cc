@@ -35,8 +35,8 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
     mean_pace = std::accumulate(smoothed.pace_mm_s.begin(), smoothed.pace_mm_s.end(), 0.0) /
                 smoothed.pace_mm_s.size();
   }
-  result->smoothing =
-      TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames, mean_pace};
+  result->smoothing = TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames,
+                                             mean_pace, smoothed.placement_frames};
 }
 
 }  // namespace llctrack

@@ -126,6 +126,9 @@ nlohmann::json SmoothingJson(const TrackResult::Smoothing& smoothing) {
           {"speed_sd_mm_s",
            std::isinf(o.speed_sd_mm_s) ? nlohmann::json(nullptr) : nlohmann::json(o.speed_sd_mm_s)},
           {"mean_pace_mm_s", OptionalJson(smoothing.mean_pace_mm_s)},
+          {"placement_along_ray_sd_mm", FiniteOrNull(o.placement_along_ray_sd_mm)},
+          {"placement_across_ray_sd_mm", o.placement_across_ray_sd_mm},
+          {"placement_frames", smoothing.placement_frames},
           {"passes", smoothing.passes},
           {"maneuver_frames", smoothing.maneuver_frames}};
 }

@@ -106,6 +106,12 @@ void UpdatePace(const Eigen::Vector2d& direction, double speed_sd, Gaussian* sta
 
 Eigen::Vector2d Horizontal(const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), p.z()); }
 
+// Whether `frame`'s placement is a measurement (TrackedPelvis::placement_mm).
+bool UsesPlacement(const TrackedPelvis& frame, const TrajectorySmootherOptions& options) {
+  return frame.measured && options.uses_placements() && frame.placement_mm &&
+         frame.placement_mm->allFinite();
+}
+
 // One forward Kalman pass and the backward Rauch-Tung-Striebel pass under
 // the per-frame acceleration sds (acceleration_sd[t]: over the step into
 // frame t) and, on the frames with a direction of travel, the pace
@@ -138,9 +144,8 @@ std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
           measured,
           MeasurementNoise(measured, camera, options.along_ray_sd_mm, options.across_ray_sd_mm),
           &state);
-      const std::optional<Eigen::Vector3d>& placement = frames[t].placement_mm;
-      if (options.uses_placements() && placement && placement->allFinite()) {
-        const Eigen::Vector2d placed = Horizontal(*placement);
+      if (UsesPlacement(frames[t], options)) {
+        const Eigen::Vector2d placed = Horizontal(*frames[t].placement_mm);
         UpdatePosition(placed,
                        MeasurementNoise(placed, camera, options.placement_along_ray_sd_mm,
                                         options.placement_across_ray_sd_mm),
@@ -301,6 +306,10 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
     if (!std::isinf(options.speed_sd_mm_s)) result.pace_mm_s.push_back(smoothed[t][kPaceRow]);
   }
   result.maneuver_frames = static_cast<int>(std::count(maneuver.begin(), maneuver.end(), true));
+  result.placement_frames =
+      static_cast<int>(std::count_if(frames.begin(), frames.end(), [&](const TrackedPelvis& frame) {
+        return UsesPlacement(frame, options);
+      }));
   return result;
 }
 

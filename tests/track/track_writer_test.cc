@@ -95,6 +95,7 @@ TrackResult HandBuilt() {
   smoothing.options.speed_sd_mm_s = std::numeric_limits<double>::infinity();
   smoothing.passes = 3;
   smoothing.maneuver_frames = 4;
+  smoothing.placement_frames = 5;
   result.smoothing = smoothing;
   TrackResult::HeadingGuideRecord guide;
   guide.triggered = true;
@@ -125,6 +126,9 @@ TEST(TrackWriterTest, TrackJsonHoldsTheRunsRecordsAndEveryFramesSummary) {
   EXPECT_TRUE(smoothing["mean_pace_mm_s"].is_null());
   EXPECT_EQ(smoothing["passes"], 3);
   EXPECT_EQ(smoothing["maneuver_frames"], 4);
+  EXPECT_EQ(smoothing["placement_frames"], 5);
+  EXPECT_EQ(smoothing["placement_along_ray_sd_mm"],
+            TrajectorySmootherOptions().placement_along_ray_sd_mm);
   EXPECT_EQ(smoothing["along_ray_sd_mm"], TrajectorySmootherOptions().along_ray_sd_mm);
   const nlohmann::json& guide = json["heading_guide"];
   EXPECT_TRUE(guide["triggered"].get<bool>());

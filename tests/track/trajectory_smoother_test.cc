@@ -148,9 +148,11 @@ std::vector<Eigen::Vector2d> BatchPosterior(const std::vector<TrackedPelvis>& ob
   return positions;
 }
 
-// The plain smoother (one pass, no pace): no manoeuvre detection.
+// The plain smoother (one pass, no pace, no placements): no manoeuvre
+// detection.
 TrajectorySmootherOptions PlainSmoother() {
   TrajectorySmootherOptions options;
+  options.placement_along_ray_sd_mm = std::numeric_limits<double>::infinity();
   options.along_ray_sd_mm = 120;
   options.across_ray_sd_mm = 20;
   options.acceleration_sd_mm_s2 = 500;
@@ -194,7 +196,7 @@ TEST(TrajectorySmootherTest, WithPlacementsEqualsGaussianConditioningOnAllFrames
   options.placement_along_ray_sd_mm = 150;
   options.placement_across_ray_sd_mm = 60;
   ExpectSmoothedIsBatchPosterior(observed, options);
-  // Off (the default sd): the placements change nothing.
+  // Off (an infinite sd): the placements change nothing.
   const std::vector<Eigen::Vector3d> off =
       SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), PlainSmoother())
           .pelvis_mm;
@@ -217,16 +219,21 @@ TEST(TrajectorySmootherTest, PlacementsAnchorATrackWhoseDepthDrifts) {
     observed[f].pelvis_mm += 4.0 * f * ray;  // 4 mm farther each frame: 360 mm at the end
     observed[f].placement_mm = placed[f].pelvis_mm;
   }
+  observed[30].measured = false;  // its placement is not read
   TrajectorySmootherOptions options;
-  const double without = MeanHorizontalError(
-      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options)
-          .pelvis_mm);
-  options.placement_along_ray_sd_mm = 150;
-  const double with = MeanHorizontalError(
-      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options)
-          .pelvis_mm);
-  EXPECT_GT(without, 100);
-  EXPECT_LT(with, 0.5 * without);
+  options.placement_along_ray_sd_mm = std::numeric_limits<double>::infinity();
+  const SmoothedTrajectory without =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options);
+  options.placement_along_ray_sd_mm = TrajectorySmootherOptions().placement_along_ray_sd_mm;
+  const SmoothedTrajectory with =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options);
+  EXPECT_GT(MeanHorizontalError(without.pelvis_mm), 100);
+  // Inverse-variance weighting of the two depths at the default sds (200 and
+  // 250 mm) removes the placements' share of the drift, 1 / (1 + 250^2 /
+  // 200^2) = 0.39: about 0.61 of it stays.
+  EXPECT_LT(MeanHorizontalError(with.pelvis_mm), 0.7 * MeanHorizontalError(without.pelvis_mm));
+  EXPECT_EQ(without.placement_frames, 0);
+  EXPECT_EQ(with.placement_frames, n - 1);
 }
 
 // A walk from `position` at `velocity` (x, z; mm and mm/s) that turns right

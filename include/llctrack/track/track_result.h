@@ -116,6 +116,7 @@ struct TrackResult {
     int passes = 0;
     int maneuver_frames = 0;
     std::optional<double> mean_pace_mm_s;
+    int placement_frames = 0;  // frames whose silhouette placement was measured
   };
   std::optional<Smoothing> smoothing;
   // When tracked online with the causal trajectory filter: its options.

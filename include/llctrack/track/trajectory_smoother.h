@@ -91,7 +91,7 @@ struct TrajectorySmootherOptions {
   // The placements' sd along and across their horizontal viewing ray, mm, >
   // 0 (along infinite: placements are not used). Defaults:
   // docs/decisions/track_smoothing.md.
-  double placement_along_ray_sd_mm = std::numeric_limits<double>::infinity();
+  double placement_along_ray_sd_mm = 250.0;
   double placement_across_ray_sd_mm = 60.0;
 
   bool uses_placements() const { return std::isfinite(placement_along_ray_sd_mm); }
@@ -128,8 +128,9 @@ struct SmoothedTrajectory {
   // The smoothed pelvis of every frame (same order and count as the input;
   // y as tracked).
   std::vector<Eigen::Vector3d> pelvis_mm;
-  int passes = 0;           // smoother passes run
-  int maneuver_frames = 0;  // frames smoothed with the manoeuvre's acceleration
+  int passes = 0;            // smoother passes run
+  int maneuver_frames = 0;   // frames smoothed with the manoeuvre's acceleration
+  int placement_frames = 0;  // measured frames whose placement was a measurement
   // The smoothed pace (mm/s) of every frame; empty when the pace is off.
   std::vector<double> pace_mm_s;
 };
