@@ -189,6 +189,10 @@ void AddLearnOptions(CLI::App* cmd, LearnArgs* args) {
   cmd->add_flag("--person-offsets,!--no-person-offsets", args->options.person_offsets,
                 "remove each training person's posture offset when the clips are of several "
                 "persons (default: kept, the poses as given)");
+  cmd->add_flag("--person-dynamics,!--no-person-dynamics", args->options.person_dynamics,
+                "with clips of several persons, fit the global dynamics (walking speed, turning) "
+                "to each person alone and average them, each person counting once (default: "
+                "one fit to every clip pooled; docs/decisions/learn_training_persons.md)");
   cmd->add_option("--gplvm-iterations", args->options.gplvm_options.iterations,
                   "L-BFGS iterations of the GPLVM at most (default 1000)")
       ->check(InRange(1, 1000000));

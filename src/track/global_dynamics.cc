@@ -242,4 +242,25 @@ GlobalDynamics GlobalDynamics::FromJson(const nlohmann::json& json, const std::s
   return GlobalDynamics(components, interval->get<double>());
 }
 
+GlobalDynamics AverageGlobalDynamics(const std::vector<GlobalDynamics>& dynamics) {
+  LLCTRACK_CHECK(!dynamics.empty());
+  const double interval = dynamics.front().frame_interval_s();
+  std::array<Ar1Component, GlobalDynamics::kMotionDims> sum{};
+  for (const GlobalDynamics& each : dynamics) {
+    const GlobalDynamics converted = each.ForInterval(interval);
+    for (int i = 0; i < GlobalDynamics::kMotionDims; ++i) {
+      sum[i].mean += converted.components()[i].mean;
+      sum[i].coefficient += converted.components()[i].coefficient;
+      sum[i].noise_sd += converted.components()[i].noise_sd;
+    }
+  }
+  const double count = static_cast<double>(dynamics.size());
+  for (Ar1Component& c : sum) {
+    c.mean /= count;
+    c.coefficient /= count;
+    c.noise_sd /= count;
+  }
+  return GlobalDynamics(sum, interval);
+}
+
 }  // namespace llctrack

@@ -1,5 +1,6 @@
 #include "llctrack/track/tracking_model.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -151,6 +152,28 @@ void CheckGplvmCanTrain(const Eigen::MatrixXd& poses, const LearnTrackingModelOp
               " (give more clips, or --no-gplvm if gplvm-pf is not needed)");
 }
 
+// The global dynamics fitted to each person's clips alone
+// (PersonOfEachClip), averaged over the persons; the pooled fit when the
+// clips are of one person.
+GlobalDynamics PersonAveragedDynamics(const std::vector<MotionClip>& clips,
+                                      const PoseParameterization& pose, double frame_interval_s,
+                                      const LearnTrackingModelOptions& options) {
+  const std::vector<int> person = PersonOfEachClip(clips);
+  const int persons = 1 + *std::max_element(person.begin(), person.end());
+  std::vector<GlobalDynamics> each;
+  for (int p = 0; p < persons; ++p) {
+    std::vector<const Motion*> motions;
+    for (size_t c = 0; c < clips.size(); ++c) {
+      if (person[c] == p) motions.push_back(&clips[c].motion);
+    }
+    each.push_back(FitMotionPriors(motions, pose, frame_interval_s).dynamics);
+  }
+  if (persons == 1) return each.front();
+  Log(options, "learning: the global dynamics of " + std::to_string(persons) +
+                   " persons fitted apart and averaged");
+  return AverageGlobalDynamics(each);
+}
+
 }  // namespace
 
 ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
@@ -205,8 +228,12 @@ ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
   ModelFile file = ToModelFile(learned);
   std::vector<const Motion*> motions;
   for (const MotionClip& clip : train) motions.push_back(&clip.motion);
-  SetMotionPriorsSection(
-      FitMotionPriors(motions, learned.pose, 1.0 / options.fps, &learned.latent, offsets), &file);
+  MotionPriors priors =
+      FitMotionPriors(motions, learned.pose, 1.0 / options.fps, &learned.latent, offsets);
+  if (options.person_dynamics) {
+    priors.dynamics = PersonAveragedDynamics(train, learned.pose, 1.0 / options.fps, options);
+  }
+  SetMotionPriorsSection(priors, &file);
   if (options.gplvm) {
     const Gplvm gplvm = TrainGplvmOnClips(poses, train, options, report);
     file.Set({kGplvmSectionName, kGplvmJsonVersion, gplvm.ToJson()});

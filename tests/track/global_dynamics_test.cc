@@ -93,6 +93,33 @@ TEST(GlobalDynamicsTest, ForIntervalRoundTripsAndKeepsStationarySd) {
   }
 }
 
+// Two walkers of different speeds, fitted apart and averaged: each
+// component is the mean of the two fits' (one converted to the other's
+// interval first), each walker counting once however long its walk.
+TEST(GlobalDynamicsTest, AverageIsTheComponentMeanOfTheFits) {
+  std::array<Ar1Component, 4> slow = KnownDynamics(1.0 / 30).components();
+  slow[2] = {1000.0, 0.8, 30.0};
+  const GlobalDynamics fast_fit =
+      FitGlobalDynamics({SimulateWalker(KnownDynamics(1.0 / 30), 6000, 4)}, 30.0, 1.0 / 30);
+  const GlobalDynamics slow_fit =
+      FitGlobalDynamics({SimulateWalker(GlobalDynamics(slow, 1.0 / 30), 1500, 5)}, 30.0, 1.0 / 30);
+  const GlobalDynamics slow_at_60 = slow_fit.ForInterval(1.0 / 60);
+  const GlobalDynamics average = AverageGlobalDynamics({fast_fit, slow_at_60});
+  EXPECT_EQ(average.frame_interval_s(), fast_fit.frame_interval_s());
+  for (int i = 0; i < 4; ++i) {
+    const Ar1Component& a = fast_fit.components()[i];
+    const Ar1Component& b = slow_fit.components()[i];
+    const Ar1Component& m = average.components()[i];
+    EXPECT_NEAR(m.mean, 0.5 * (a.mean + b.mean), 1e-9) << i;
+    EXPECT_NEAR(m.coefficient, 0.5 * (a.coefficient + b.coefficient), 1e-9) << i;
+    EXPECT_NEAR(m.noise_sd, 0.5 * (a.noise_sd + b.noise_sd), 1e-6) << i;
+  }
+  // The forward speed lies between the walkers' (1000 and 1300 mm/s) at
+  // their midpoint, not at a frame-weighted 1240.
+  EXPECT_NEAR(average.components()[2].mean, 1150.0, 25.0);
+  EXPECT_EQ(AverageGlobalDynamics({fast_fit}).components()[2].mean, fast_fit.components()[2].mean);
+}
+
 TEST(GlobalDynamicsTest, MeasureMotionInvertsIntegrate) {
   const GlobalDynamics d = KnownDynamics(0.04);
   Eigen::MatrixXd state = Eigen::VectorXd::Zero(StateDims(2));

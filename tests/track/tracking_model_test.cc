@@ -1,5 +1,6 @@
 // LearnTrackingModel on the clips of two persons (CMU 07 and 39): each
-// person's posture offset removed (learn/person_offsets.h) or kept.
+// person's posture offset removed (learn/person_offsets.h) or kept, and the
+// global dynamics fitted pooled or per person.
 #include "llctrack/track/tracking_model.h"
 
 #include <gtest/gtest.h>
@@ -18,15 +19,26 @@ struct Learned {
   LearnTrackingModelReport report;
 };
 
-Learned LearnTwoPersons(bool person_offsets) {
+Learned Learn(const std::vector<std::string>& clips, bool person_offsets,
+              bool person_dynamics = false) {
   LearnTrackingModelOptions options;
   options.gplvm = false;
   options.person_offsets = person_offsets;
+  options.person_dynamics = person_dynamics;
   Learned learned;
-  learned.file =
-      LearnTrackingModel({AssetPath("cmu/amc/07/07_01.amc"), AssetPath("cmu/amc/39/39_01.amc")}, {},
-                         options, &learned.report);
+  learned.file = LearnTrackingModel(clips, {}, options, &learned.report);
   return learned;
+}
+
+Learned LearnTwoPersons(bool person_offsets, bool person_dynamics = false) {
+  return Learn({AssetPath("cmu/amc/07/07_01.amc"), AssetPath("cmu/amc/39/39_01.amc")},
+               person_offsets, person_dynamics);
+}
+
+MotionPriors PriorsOf(const Learned& learned) {
+  const ModelSection* section = learned.file.Find(kMotionPriorsSectionName);
+  EXPECT_NE(section, nullptr);
+  return section ? MotionPriors::FromJson(section->content, "test") : MotionPriors();
 }
 
 // Distance between the mean latent points of the first clip's frames and the
@@ -55,9 +67,7 @@ TEST(LearnTrackingModel, TwoPersonsComeTogetherInTheLatentSpaceWithoutTheirOffse
 // the report's own computation), every frame but each clip's last.
 TEST(LearnTrackingModel, LatentFlowSeesTheSameOffsetPoses) {
   const Learned removed = LearnTwoPersons(true);
-  const ModelSection* section = removed.file.Find(kMotionPriorsSectionName);
-  ASSERT_NE(section, nullptr);
-  const MotionPriors priors = MotionPriors::FromJson(section->content, "test");
+  const MotionPriors priors = PriorsOf(removed);
   const Eigen::MatrixXd& g = removed.report.training_latent;  // N x d'
   const std::vector<std::string>& clip = removed.report.training_clip;
   std::vector<Eigen::Index> rows;
@@ -70,6 +80,23 @@ TEST(LearnTrackingModel, LatentFlowSeesTheSameOffsetPoses) {
     ASSERT_LT((priors.latent_flow.points().col(static_cast<Eigen::Index>(k)) - want).norm(), 1e-9)
         << "frame " << rows[k];
   }
+}
+
+// Per-person dynamics: the average of the dynamics each person's own model
+// learns, however many frames each person has; the pooled fit differs.
+TEST(LearnTrackingModel, PersonDynamicsAverageEachPersonsOwnFit) {
+  const GlobalDynamics averaged = PriorsOf(LearnTwoPersons(false, true)).dynamics;
+  const GlobalDynamics pooled = PriorsOf(LearnTwoPersons(false, false)).dynamics;
+  const GlobalDynamics want =
+      AverageGlobalDynamics({PriorsOf(Learn({AssetPath("cmu/amc/07/07_01.amc")}, false)).dynamics,
+                             PriorsOf(Learn({AssetPath("cmu/amc/39/39_01.amc")}, false)).dynamics});
+  for (int i = 0; i < GlobalDynamics::kMotionDims; ++i) {
+    EXPECT_NEAR(averaged.components()[i].mean, want.components()[i].mean, 1e-9) << i;
+    EXPECT_NEAR(averaged.components()[i].coefficient, want.components()[i].coefficient, 1e-12) << i;
+    EXPECT_NEAR(averaged.components()[i].noise_sd, want.components()[i].noise_sd, 1e-9) << i;
+  }
+  EXPECT_GT(std::abs(pooled.components()[2].coefficient - averaged.components()[2].coefficient),
+            1e-6);
 }
 
 }  // namespace

@@ -107,6 +107,12 @@ Eigen::MatrixXd MeasureMotionSequence(const std::vector<PoseState>& states, doub
 GlobalDynamics FitGlobalDynamics(const std::vector<std::vector<PoseState>>& sequences,
                                  double mocap_fps, double frame_interval_s);
 
+// The component-wise mean of several dynamics (each component's mean,
+// coefficient and noise sd averaged, every input weighted alike), at the
+// first one's frame interval; the others are converted to it first. At least
+// one input (CHECK).
+GlobalDynamics AverageGlobalDynamics(const std::vector<GlobalDynamics>& dynamics);
+
 // Ry(heading): rotation about world +Y.
 Eigen::Matrix3d HeadingRotation(double heading_rad);
 

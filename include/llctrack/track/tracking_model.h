@@ -66,6 +66,11 @@ struct LearnTrackingModelOptions {
   // and the latent flow included, sees the offset poses). No effect on the
   // clips of one person. Why: docs/decisions/learn_person_offsets.md.
   bool person_offsets = false;
+  // With clips of several persons, true fits the global dynamics to each
+  // person's clips alone and averages them (AverageGlobalDynamics: each
+  // person counts once); false fits them to every clip pooled. No effect on
+  // the clips of one person. Why: docs/decisions/learn_training_persons.md.
+  bool person_dynamics = false;
   // Train the GPLVM of the GPLVM particle filter too (section "gplvm").
   bool gplvm = true;
   GplvmOptions gplvm_options;
