@@ -5,6 +5,29 @@
 #include "track_args.h"
 
 namespace llctrack::tools {
+namespace {
+
+// --NAME-placement-sd and --NAME-placement-across-sd: the sds (mm) along and
+// across the viewing ray of the MHT's silhouette placements, a second
+// measurement of the pelvis that a trajectory stage (`stage`, e.g. "mht,
+// offline") smooths or filters (`filtered`: "smoothed" or "filtered");
+// `decision` is the note that says why.
+void AddPlacementSdFlags(CLI::App* cmd, const std::string& name, const std::string& stage,
+                         const std::string& filtered, const std::string& decision, double* along,
+                         double* across) {
+  cmd->add_option("--" + name + "-placement-sd", *along,
+                  stage + ": the silhouette placements' sd along the viewing ray, mm, as a " +
+                      "second measurement of the " + filtered + " pelvis ('inf': not used; " +
+                      decision + ")")
+      ->capture_default_str()
+      ->check(PositiveOrInfinite());
+  cmd->add_option("--" + name + "-placement-across-sd", *across,
+                  stage + ": the placements' sd across the viewing ray, mm")
+      ->capture_default_str()
+      ->check(InRange(1.0, 100000.0));
+}
+
+}  // namespace
 
 void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
   TrackOptions* options = &args->options;
@@ -117,16 +140,9 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "smoothed over the whole video (its depth along the viewing ray follows the walk's "
       "bearings); also turns the heading guide off");
   TrajectorySmootherOptions* smoother = &options->passes.smoother;
-  cmd->add_option("--smooth-placement-sd", smoother->placement_along_ray_sd_mm,
-                  "mht, offline: the silhouette placements' sd along the viewing ray, mm, as a "
-                  "second measurement of the smoothed pelvis ('inf': not used; "
-                  "docs/decisions/track_smoothing.md)")
-      ->capture_default_str()
-      ->check(PositiveOrInfinite());
-  cmd->add_option("--smooth-placement-across-sd", smoother->placement_across_ray_sd_mm,
-                  "mht, offline: the placements' sd across the viewing ray, mm")
-      ->capture_default_str()
-      ->check(InRange(1.0, 100000.0));
+  AddPlacementSdFlags(cmd, "smooth", "mht, offline", "smoothed",
+                      "docs/decisions/track_smoothing.md", &smoother->placement_along_ray_sd_mm,
+                      &smoother->placement_across_ray_sd_mm);
   cmd->add_flag_callback(
       "--no-heading-guide", [options] { options->passes.guide_heading = false; },
       "mht: track once; by default, when the smoothed trajectory's direction of travel "
@@ -201,16 +217,9 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "the learned background and --camera auto use every frame; track.json records "
       "\"online\": true");
   OnlineFilterOptions* online = &options->passes.online_filter;
-  cmd->add_option("--online-placement-sd", online->placement_along_ray_sd_mm,
-                  "with --online: the silhouette placements' sd along the viewing ray, mm, as a "
-                  "second measurement of the filtered pelvis ('inf': not used; "
-                  "docs/decisions/track_online_filter.md)")
-      ->capture_default_str()
-      ->check(PositiveOrInfinite());
-  cmd->add_option("--online-placement-across-sd", online->placement_across_ray_sd_mm,
-                  "with --online: the placements' sd across the viewing ray, mm")
-      ->capture_default_str()
-      ->check(InRange(1.0, 100000.0));
+  AddPlacementSdFlags(cmd, "online", "with --online", "filtered",
+                      "docs/decisions/track_online_filter.md", &online->placement_along_ray_sd_mm,
+                      &online->placement_across_ray_sd_mm);
   cmd->add_option("--online-depth-drift", online->track_depth_drift_mm,
                   "with --online and placements: the tracked pelvis's depth error as a random "
                   "walk of this sd, mm per sqrt(s) (0: none)")
