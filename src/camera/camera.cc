@@ -227,18 +227,23 @@ std::optional<double> HorizontalGroundY(const Camera& camera, const std::string&
   return -plane[3];
 }
 
-std::optional<Eigen::Vector3d> GroundPointAtPixel(const Camera& camera,
-                                                  const Eigen::Vector2d& distorted_px) {
-  if (!camera.ground_plane) return std::nullopt;
+std::optional<Eigen::Vector3d> PlanePointAtPixel(const Camera& camera, const Eigen::Vector4d& plane,
+                                                 const Eigen::Vector2d& distorted_px) {
   const Eigen::Vector2d normalized = NormalizedFromPixel(camera.K, camera.Undistort(distorted_px));
   const Eigen::Vector3d direction = camera.R.transpose() * normalized.homogeneous();
   const Eigen::Vector3d center = camera.CenterInWorld();
-  const Eigen::Vector3d normal = camera.ground_plane->head<3>();
+  const Eigen::Vector3d normal = plane.head<3>();
   const double denominator = normal.dot(direction);
   if (!(std::abs(denominator) > 1e-12)) return std::nullopt;
-  const double depth = -(normal.dot(center) + (*camera.ground_plane)[3]) / denominator;
+  const double depth = -(normal.dot(center) + plane[3]) / denominator;
   if (!(depth > 0.0)) return std::nullopt;
   return Eigen::Vector3d(center + depth * direction);
+}
+
+std::optional<Eigen::Vector3d> GroundPointAtPixel(const Camera& camera,
+                                                  const Eigen::Vector2d& distorted_px) {
+  if (!camera.ground_plane) return std::nullopt;
+  return PlanePointAtPixel(camera, *camera.ground_plane, distorted_px);
 }
 
 Camera ScaleCamera(const Camera& camera, int width, int height) {

@@ -15,16 +15,11 @@ namespace {
 // remaining difference of the two ground points.
 constexpr int kRounds = 6;
 
-// Where the ray through a distorted pixel meets y = ground_y_mm in front of
-// the camera.
+// Where the ray through a distorted pixel meets the horizontal ground
+// y = ground_y_mm in front of the camera.
 std::optional<Eigen::Vector3d> GroundPoint(const Camera& camera, double ground_y_mm,
                                            const Eigen::Vector2d& pixel) {
-  const Eigen::Vector3d ray = track_internal::ViewingRay(camera, pixel);
-  const Eigen::Vector3d center = camera.CenterInWorld();
-  if (!(std::abs(ray.y()) > 1e-12)) return std::nullopt;
-  const double depth = (ground_y_mm - center.y()) / ray.y();
-  if (!(depth > 0.0) || !std::isfinite(depth)) return std::nullopt;
-  return Eigen::Vector3d(center + depth * ray);
+  return PlanePointAtPixel(camera, Eigen::Vector4d(0.0, 1.0, 0.0, -ground_y_mm), pixel);
 }
 
 }  // namespace

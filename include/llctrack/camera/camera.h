@@ -72,9 +72,14 @@ struct Camera {
 // `source` when the plane is not horizontal (normal not +Y within 1e-6).
 std::optional<double> HorizontalGroundY(const Camera& camera, const std::string& source);
 
-// The world point (mm) on the camera's ground plane seen at a distorted pixel:
-// absent when the camera has no ground plane or the pixel's ray does not meet
-// it in front of the camera.
+// The world point (mm) on the plane n . X + d = 0 (`plane` = (n, d), world
+// mm) seen at a distorted pixel: absent when the pixel's ray does not meet the
+// plane in front of the camera (parallel to it, or meeting it behind).
+std::optional<Eigen::Vector3d> PlanePointAtPixel(const Camera& camera, const Eigen::Vector4d& plane,
+                                                 const Eigen::Vector2d& distorted_px);
+
+// PlanePointAtPixel on the camera's ground plane: also absent when the
+// camera has none.
 std::optional<Eigen::Vector3d> GroundPointAtPixel(const Camera& camera,
                                                   const Eigen::Vector2d& distorted_px);
 
