@@ -424,7 +424,6 @@ json TrainingInfoToJson(const TrainingInfo& info) {
           {"loglik_per_frame", info.loglik_per_frame},
           {"em_iterations", info.em_iterations},
           {"em_converged", info.em_converged},
-          {"seconds", info.seconds},
           {"software", info.software}};
 }
 
@@ -443,7 +442,6 @@ TrainingInfo TrainingInfoFromJson(const json& content, const std::string& source
   info.loglik_per_frame = Number(content, "loglik_per_frame", where);
   info.em_iterations = static_cast<int>(Integer(content, "em_iterations", where));
   info.em_converged = Boolean(content, "em_converged", where);
-  info.seconds = Number(content, "seconds", where);
   info.software = String(content, "software", where);
   return info;
 }

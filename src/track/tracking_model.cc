@@ -208,7 +208,6 @@ ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
   info.loglik_per_frame = report->summary.loglik_per_row;
   info.em_iterations = report->summary.mfa.iterations;
   info.em_converged = report->summary.mfa.converged;
-  info.seconds = report->summary.seconds;
 
   report->frames = info.frames;
   report->dims = static_cast<int>(poses.cols());

@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "llctrack/learn/model_file.h"
 #include "llctrack/track/tracking_model.h"
 #include "tools/cli_fixture.h"
 
@@ -84,8 +83,8 @@ TEST_F(LearnCliTest, SameSeedGivesTheSameModel) {
         scratch_);
     ASSERT_EQ(run.exit_code, 0) << run.err;
   }
-  EXPECT_EQ(ReadModelFile((scratch_ / "a.json").string()).sections()[1].content,
-            ReadModelFile((scratch_ / "b.json").string()).sections()[1].content);
+  // The whole file, byte for byte: no timings, no paths of the output.
+  EXPECT_EQ(testing::ReadText(scratch_ / "a.json"), testing::ReadText(scratch_ / "b.json"));
 }
 
 TEST_F(LearnCliTest, BadInputIsOneLineExitTwoAndNoModel) {

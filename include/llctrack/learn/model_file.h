@@ -74,7 +74,8 @@ struct TrainingInfo {
   double loglik_per_frame = 0;     // LearnSummary::loglik_per_row
   int em_iterations = 0;
   bool em_converged = false;
-  double seconds = 0;
+  // No timings: the same clips, options and seed give the same file, byte for
+  // byte (a "seconds" entry of older files is read and ignored).
   std::string software;  // "llctrack <version>"
 };
 
