@@ -137,17 +137,12 @@ PersonFollower::PersonFollower(const PersonFollowerOptions& options, const cv::R
 
 std::optional<double> PersonFollower::ReferenceHeightAt(const cv::Point2d& foot) const {
   if (!ground_y_mm_) return std::nullopt;
-  const Eigen::Vector2d ideal = camera_.Undistort(Eigen::Vector2d(foot.x, foot.y));
-  const Eigen::Vector3d ray_cam = camera_.K.inverse() * Eigen::Vector3d(ideal.x(), ideal.y(), 1);
-  const Eigen::Vector3d ray = camera_.R.transpose() * ray_cam;
-  const Eigen::Vector3d centre = camera_.CenterInWorld();
-  if (std::abs(ray.y()) < 1e-12) return std::nullopt;
-  const double along = (*ground_y_mm_ - centre.y()) / ray.y();
-  if (!(along > 0)) return std::nullopt;  // the ray meets the ground behind the camera
-  const Eigen::Vector3d ground = centre + along * ray;
-  const Eigen::Vector3d top = ground + Eigen::Vector3d(0, kReferenceHeightMm, 0);
+  const std::optional<Eigen::Vector3d> ground = PlanePointAtPixel(
+      camera_, Eigen::Vector4d(0, 1, 0, -*ground_y_mm_), Eigen::Vector2d(foot.x, foot.y));
+  if (!ground) return std::nullopt;
+  const Eigen::Vector3d top = *ground + Eigen::Vector3d(0, kReferenceHeightMm, 0);
   if ((camera_.CamFromWorld() * top).z() <= 0) return std::nullopt;
-  const double height_px = (camera_.Project(ground) - camera_.Project(top)).norm();
+  const double height_px = (camera_.Project(*ground) - camera_.Project(top)).norm();
   if (!(height_px > 0) || !std::isfinite(height_px)) return std::nullopt;
   return height_px;
 }
