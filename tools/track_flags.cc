@@ -160,6 +160,12 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "follows the walker's own pace, estimated from the track so far (causal; "
       "docs/decisions/track_walker_pace.md)");
   cmd->add_flag_callback(
+      "--mht-person-region", [options] { options->methods.mht.person_region = true; },
+      "mht: with a model learned from several persons, start new modes (free slots, "
+      "re-detections) only in the latent region of the heaviest mode's training person; by "
+      "default at any cluster. No effect with one training person or a model file without "
+      "its \"persons\" section (docs/decisions/learn_training_persons.md)");
+  cmd->add_flag_callback(
       "--placement-pace", [options] { options->methods.mht.pace.from_placement = true; },
       "mht: measure the walker's pace from the silhouette placements' forward motion, which "
       "does not follow the prediction, instead of the track's own forward steps (causal; "

@@ -38,6 +38,25 @@ std::vector<int> PersonOfEachClip(const std::vector<MotionClip>& clips) {
   return person;
 }
 
+std::vector<int> ClusterPersons(const std::vector<int>& frame_cluster,
+                                const std::vector<int>& frame_person, int clusters) {
+  LLCTRACK_CHECK(frame_cluster.size() == frame_person.size() && clusters >= 0);
+  const int persons =
+      frame_person.empty() ? 1 : *std::max_element(frame_person.begin(), frame_person.end()) + 1;
+  std::vector<std::vector<int>> frames(clusters, std::vector<int>(persons, 0));
+  for (size_t n = 0; n < frame_cluster.size(); ++n) {
+    LLCTRACK_CHECK(frame_cluster[n] >= 0 && frame_cluster[n] < clusters && frame_person[n] >= 0);
+    ++frames[frame_cluster[n]][frame_person[n]];
+  }
+  std::vector<int> person(clusters, 0);
+  for (int s = 0; s < clusters; ++s) {
+    // max_element returns the first maximum: the lower person on a tie.
+    person[s] =
+        static_cast<int>(std::max_element(frames[s].begin(), frames[s].end()) - frames[s].begin());
+  }
+  return person;
+}
+
 std::vector<Eigen::VectorXd> PersonPostureOffsets(const PoseParameterization& pose,
                                                   const std::vector<MotionClip>& clips) {
   const std::vector<int> person = PersonOfEachClip(clips);

@@ -66,6 +66,7 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
       const bool paper = options.mht_variant == MhtVariant::kPaper;
       auto mht = std::make_unique<MhtTracker>(methods.mht, model.latent.clusters(), priors.dynamics,
                                               paper ? LatentFlow() : priors.latent_flow);
+      mht->SetClusterPersons(model.cluster_person);
       redetection =
           std::make_unique<MhtRedetection>(methods.redetection, mht.get(), body, model.latent,
                                            options.init.auto_init, methods.mht, priors.dynamics);

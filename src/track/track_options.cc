@@ -124,6 +124,7 @@ void UsePaperMht(TrackOptions* options) {
   options->frame.mean_mode_pose = false;      // the heaviest mode's maximum, as published
   mht.pace.enabled = false;                   // the learned dynamics' own pace
   mht.ray_search.enabled = false;             // the dynamics' prior alone on the depth
+  mht.person_region = false;                  // free slots at any cluster
   options->methods.redetection.modes = 0;     // no re-detection, turn or lost-track modes
   options->passes.smooth_trajectory = false;  // each frame's own estimate
 }

@@ -43,6 +43,35 @@ MotionPriors RefitPriors(const LearnedModel& learned, const std::string& model_p
   return FitMotionPriors(motions, learned.pose, 1.0 / tracking_fps, &learned.latent);
 }
 
+// The "persons" section's content, checked against the latent model: one
+// person per cluster, each in [0, persons).
+std::vector<int> ClusterPersonsFromJson(const nlohmann::json& content, const LatentModel& latent,
+                                        const std::string& model_path) {
+  const auto fail = [&](const std::string& what) {
+    ThrowFileError(model_path, std::string("section '") + kPersonsSectionName + "': " + what);
+  };
+  if (!content.is_object() || !content.contains("cluster_person") ||
+      !content["cluster_person"].is_array() || !content.contains("persons") ||
+      !content["persons"].is_number_integer()) {
+    fail("expected {\"cluster_person\": [...], \"persons\": P}");
+  }
+  const int persons = content["persons"].get<int>();
+  if (persons < 1) fail("persons must be >= 1");
+  const nlohmann::json& labels = content["cluster_person"];
+  if (labels.size() != latent.clusters().size()) {
+    fail("cluster_person has " + std::to_string(labels.size()) + " entries, the latent model " +
+         std::to_string(latent.clusters().size()) + " clusters");
+  }
+  std::vector<int> person;
+  for (const nlohmann::json& label : labels) {
+    if (!label.is_number_integer() || label.get<int>() < 0 || label.get<int>() >= persons) {
+      fail("every cluster_person entry must be an integer in [0, persons)");
+    }
+    person.push_back(label.get<int>());
+  }
+  return person;
+}
+
 }  // namespace
 
 void SetMotionPriorsSection(const MotionPriors& priors, ModelFile* file) {
@@ -74,6 +103,11 @@ TrackingModel LoadTrackingModel(const std::string& model_path, const TrackingMod
       *note = model_path + ": no 'priors' section; fitted the global dynamics on its " +
               std::to_string(learned.training.clips.size()) + " training clips";
     }
+  }
+
+  if (const ModelSection* section = file.Find(kPersonsSectionName)) {
+    file.Require(kPersonsSectionName, kPersonsSectionVersion, model_path);
+    model.cluster_person = ClusterPersonsFromJson(section->content, model.latent, model_path);
   }
 
   if (!sources.gplvm_path.empty()) {
@@ -111,6 +145,16 @@ RoundTripError EvaluateClips(const LatentModel& latent, const PoseParameterizati
     parts.push_back(EvaluateRoundTrip(latent, pose, clip.motion, mapping, clip.path));
   }
   return parts.empty() ? RoundTripError{} : CombineRoundTrips(parts);
+}
+
+// The person (PersonOfEachClip) of every training frame, in StackPoses' order.
+std::vector<int> PersonOfEveryFrame(const std::vector<MotionClip>& clips) {
+  const std::vector<int> person = PersonOfEachClip(clips);
+  std::vector<int> frames;
+  for (size_t c = 0; c < clips.size(); ++c) {
+    frames.insert(frames.end(), clips[c].motion.NumFrames(), person[c]);
+  }
+  return frames;
 }
 
 std::vector<std::string> ClipOfEveryFrame(const std::vector<MotionClip>& clips) {
@@ -225,6 +269,12 @@ ModelFile LearnTrackingModel(const std::vector<std::string>& training_clips,
   report->training_clip = ClipOfEveryFrame(train);
 
   ModelFile file = ToModelFile(learned);
+  const std::vector<int> frame_person = PersonOfEveryFrame(train);
+  const int persons = 1 + *std::max_element(frame_person.begin(), frame_person.end());
+  const std::vector<int> cluster_person = ClusterPersons(
+      report->training_cluster, frame_person, static_cast<int>(learned.latent.clusters().size()));
+  file.Set({kPersonsSectionName, kPersonsSectionVersion,
+            nlohmann::json{{"cluster_person", cluster_person}, {"persons", persons}}});
   std::vector<const Motion*> motions;
   for (const MotionClip& clip : train) motions.push_back(&clip.motion);
   MotionPriors priors =

@@ -91,5 +91,12 @@ TEST(PersonPostureOffsets, TheTwoWalksOverlapOnceTheOffsetsAreRemoved) {
   EXPECT_LT(after, 0.75 * before) << "before " << before << " rad, after " << after;
 }
 
+TEST(ClusterPersons, MostFramesWinTheLowerPersonOnATieAndEmptyClustersArePersonZero) {
+  //                 frames' clusters: 0  0  0  1  1  2  2
+  const std::vector<int> cluster = {0, 0, 0, 1, 1, 2, 2};
+  const std::vector<int> person = {1, 1, 0, 0, 1, 2, 2};
+  EXPECT_EQ(ClusterPersons(cluster, person, 4), (std::vector<int>{1, 0, 2, 0}));
+}
+
 }  // namespace
 }  // namespace llctrack

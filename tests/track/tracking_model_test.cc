@@ -1,18 +1,26 @@
 // LearnTrackingModel on the clips of two persons (CMU 07 and 39): each
 // person's posture offset removed (learn/person_offsets.h) or kept, and the
-// global dynamics fitted pooled or per person.
+// global dynamics fitted pooled or per person; the training person of
+// every latent cluster ("persons" section) and how it is read back.
 #include "llctrack/track/tracking_model.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <set>
 
+#include "llctrack/util/error.h"
 #include "test_paths.h"
 
 namespace llctrack {
 namespace {
 
 using testing::AssetPath;
+
+std::string TempPath(const std::string& name) {
+  static const testing::ProcessScratch scratch("llctrack_tracking_model_test");
+  return scratch.File(name);
+}
 
 struct Learned {
   ModelFile file;
@@ -97,6 +105,69 @@ TEST(LearnTrackingModel, PersonDynamicsAverageEachPersonsOwnFit) {
   }
   EXPECT_GT(std::abs(pooled.components()[2].coefficient - averaged.components()[2].coefficient),
             1e-6);
+}
+
+std::vector<int> ClusterPersonSection(const Learned& learned) {
+  const ModelSection* section = learned.file.Find(kPersonsSectionName);
+  EXPECT_NE(section, nullptr);
+  if (!section) return {};
+  EXPECT_EQ(section->version, kPersonsSectionVersion);
+  return section->content.at("cluster_person").get<std::vector<int>>();
+}
+
+// Two persons, offsets kept (the latent space falls into one region per
+// person): every cluster's person is the one with most of its training
+// frames (07_01's frames are person 0, 39_01's person 1), and each person
+// has clusters of its own.
+TEST(LearnTrackingModel, EachClusterBelongsToThePersonWithMostOfItsFrames) {
+  const Learned learned = LearnTwoPersons(false);
+  const std::vector<int> labels = ClusterPersonSection(learned);
+  const int clusters = static_cast<int>(learned.report.latent.clusters().size());
+  ASSERT_EQ(static_cast<int>(labels.size()), clusters);
+  EXPECT_EQ(learned.file.Find(kPersonsSectionName)->content.at("persons").get<int>(), 2);
+  std::vector<std::vector<int>> frames(clusters, std::vector<int>(2, 0));
+  const std::vector<std::string>& clip = learned.report.training_clip;
+  for (size_t n = 0; n < clip.size(); ++n) {
+    ++frames[learned.report.training_cluster[n]][clip[n] == "07_01" ? 0 : 1];
+  }
+  for (int s = 0; s < clusters; ++s) {
+    EXPECT_EQ(labels[s], frames[s][1] > frames[s][0] ? 1 : 0) << "cluster " << s;
+  }
+  EXPECT_EQ(std::set<int>(labels.begin(), labels.end()), (std::set<int>{0, 1}));
+}
+
+// One person: every cluster is person 0's. The model file carries the
+// section and LoadTrackingModel reads it; without the section (a file
+// written before it existed) the model has no cluster persons; a section
+// that does not fit the latent model is an error naming the file.
+TEST(LoadTrackingModel, ReadsTheClusterPersonsOrNoneFromAnOldFile) {
+  const Learned one = Learn({AssetPath("cmu/amc/07/07_01.amc")}, false);
+  const std::vector<int> labels = ClusterPersonSection(one);
+  EXPECT_EQ(labels, std::vector<int>(one.report.latent.clusters().size(), 0));
+  const std::string with = TempPath("with.model.json");
+  WriteModelFile(with, one.file);
+  EXPECT_EQ(LoadTrackingModel(with, {}).cluster_person, labels);
+
+  ModelFile old;
+  for (const ModelSection& section : one.file.sections()) {
+    if (section.name != kPersonsSectionName) old.Set(section);
+  }
+  const std::string without = TempPath("without.model.json");
+  WriteModelFile(without, old);
+  EXPECT_TRUE(LoadTrackingModel(without, {}).cluster_person.empty());
+
+  ModelFile bad = one.file;
+  bad.Set({kPersonsSectionName, kPersonsSectionVersion,
+           nlohmann::json{{"cluster_person", {0, 1}}, {"persons", 2}}});
+  const std::string malformed = TempPath("malformed.model.json");
+  WriteModelFile(malformed, bad);
+  try {
+    LoadTrackingModel(malformed, {});
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(malformed), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cluster_person"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

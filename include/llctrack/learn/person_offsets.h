@@ -27,6 +27,14 @@ namespace llctrack {
 // skeleton.
 std::vector<int> PersonOfEachClip(const std::vector<MotionClip>& clips);
 
+// The training person each latent cluster belongs to: of the frames whose
+// most responsible cluster is s (frame_cluster, values in [0, clusters)),
+// the person (frame_person, values >= 0, one per frame) with most of them,
+// the lower person number on a tie; a cluster no frame is most responsible
+// for belongs to person 0. `clusters` values, each in [0, persons).
+std::vector<int> ClusterPersons(const std::vector<int>& frame_cluster,
+                                const std::vector<int>& frame_person, int clusters);
+
 // One D-vector per clip (radians), to be added to every pose vector of that
 // clip: c - m_p, where m_p is the mean pose vector (pose.PoseMatrix rows) over
 // every frame of the clip's person p and c the mean of the persons' m_p, each

@@ -113,6 +113,15 @@ struct MhtOptions {
   // with the given state's pelvis and heading; false: the first mode at the
   // given state, the others at the centres. Default: the given pose is known.
   bool centre_initial_modes = false;
+  // Free slots and re-detections stay in the region of the heaviest mode's
+  // training person (MhtTracker::SetClusterPersons): Respawn uses only that
+  // person's clusters, and a re-detection whose g is most likely in another
+  // person's cluster takes the heaviest mode's predicted g (its pelvis and
+  // heading kept). Modes still move between regions by their own search,
+  // and the region is the heaviest mode's, whichever person that is. No
+  // effect without cluster persons or when every cluster is one person's.
+  // Default: docs/decisions/learn_training_persons.md.
+  bool person_region = false;
   // The prediction at the walker's own pace, estimated from the estimates so
   // far (track/walker_pace.h): the global dynamics' mean forward speed and
   // the latent flow's step scaled by it. Causal.
@@ -164,6 +173,10 @@ class MhtTracker : public Tracker {
   // lightest predicted modes (never the heaviest), each a new mode with the
   // spawn weight, the flow's latent step and the heaviest mode's motion.
   void SetRedetections(std::vector<Eigen::VectorXd> states) { redetections_ = std::move(states); }
+  // The training person (>= 0) of each latent cluster, one per cluster of
+  // the constructor's (TrackingModel::cluster_person), for
+  // MhtOptions::person_region; empty: unknown (no region is kept).
+  void SetClusterPersons(std::vector<int> person_of_cluster);
   FrameEstimate Predict(std::mt19937_64& rng) override;
   // The walker's pace factor (MhtOptions::pace; 1 when off) and its prior
   // (WalkerPace::SetPrior), which the next Initialize starts from.
@@ -248,6 +261,8 @@ class MhtTracker : public Tracker {
   void ObservePace(const FrameEstimate& estimate);
   MhtSummary Summary() const;  // the modes; best_mode left 0
   double LatentDistance(const MhtMode& a, const MhtMode& b) const;
+  // MhtOptions::person_region applies: it is on and the cluster persons are known.
+  bool KeepsPersonRegion() const { return options_.person_region && !cluster_person_.empty(); }
 
   MhtOptions options_;
   std::vector<LatentCluster> clusters_;
@@ -256,6 +271,7 @@ class MhtTracker : public Tracker {
   WalkerPace pace_;
   GlobalDynamics paced_dynamics_;  // dynamics_ at the walker's pace: the prediction's
   LatentFlow flow_;
+  std::vector<int> cluster_person_;  // per cluster; empty: unknown
   int latent_dims_ = 0;
   std::vector<MhtMode> modes_;
   // The state each mode had before the current prediction, for the motion

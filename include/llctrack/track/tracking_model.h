@@ -28,12 +28,21 @@ namespace llctrack {
 
 inline constexpr const char* kMotionPriorsSectionName = "priors";
 inline constexpr int kMotionPriorsSectionVersion = 1;
+// The training person of every latent cluster (docs/formats/model.md):
+// {"cluster_person": [p_1, ..., p_S], "persons": P}.
+inline constexpr const char* kPersonsSectionName = "persons";
+inline constexpr int kPersonsSectionVersion = 1;
 
 struct TrackingModel {
   PoseParameterization pose;  // y's layout; must match the subject's skeleton
   LatentModel latent;         // the LLC model: MHT and --init auto
   MotionPriors priors;        // global dynamics, joint-angle diffusion
   Gplvm gplvm;                // GPLVM-PF only; empty (LatentDims() == 0) otherwise
+  // The training person of each latent cluster (ClusterPersons,
+  // learn/person_offsets.h: persons numbered 0, 1, ... by the training
+  // clips' skeletons), one per cluster; empty when the model file has no
+  // "persons" section (written before it was recorded).
+  std::vector<int> cluster_person;
 };
 
 // Adds (or replaces) the "priors" section.
