@@ -26,6 +26,8 @@
 
 namespace llctrack {
 
+// Defaults, and where the estimated body's error is:
+// docs/decisions/track_body_estimation.md.
 struct BodyEstimationOptions {
   // The person's standing height, mm, in [500, 2500]; --person-height.
   double person_height_mm = kDefaultPersonHeightMm;
