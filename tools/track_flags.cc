@@ -138,11 +138,17 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "--no-smooth", [options] { options->passes.smooth_trajectory = false; },
       "write the tracker's own per-frame pelvis: by default the pelvis trajectory is "
       "smoothed over the whole video (its depth along the viewing ray follows the walk's "
-      "bearings); also turns the heading guide off");
+      "bearings); also turns the heading guide and the pose smoothing off");
   TrajectorySmootherOptions* smoother = &options->passes.smoother;
   AddPlacementSdFlags(cmd, "smooth", "mht, offline", "smoothed",
                       "docs/decisions/track_smoothing.md", &smoother->placement_along_ray_sd_mm,
                       &smoother->placement_across_ray_sd_mm);
+  cmd->add_option("--smooth-pose-sd", options->passes.pose_smoother.sd_s,
+                  "mht, offline: after the last pass, each frame's joint angles and heading "
+                  "are averaged with the neighbouring frames' by a Gaussian of this standard "
+                  "deviation, seconds (0: as tracked; docs/decisions/track_pose_smoothing.md)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   cmd->add_flag_callback(
       "--no-heading-guide", [options] { options->passes.guide_heading = false; },
       "mht: track once; by default, when the smoothed trajectory's direction of travel "

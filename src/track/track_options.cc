@@ -79,7 +79,8 @@ bool TrackInitOptions::Check(std::string* error) const {
 }
 
 bool TrackPassOptions::Check(std::string* error) const {
-  return heading_guide.Check(error) && smoother.Check(error) && online_filter.Check(error);
+  return heading_guide.Check(error) && smoother.Check(error) && online_filter.Check(error) &&
+         pose_smoother.Check(error);
 }
 
 FrameTrackerOptions TrackOptions::DefaultFrameOptions() {

@@ -385,6 +385,32 @@ SilhouetteExtractor MakeTrackExtractor(const VideoInput& input, const TrackOptio
   return MakeSilhouetteExtractor(input.video_path, background, options.silhouette);
 }
 
+// TrackPasses after its first pass, offline: the first pass smoothed, then
+// (MHT) the heading-guided passes when the guide triggers.
+TrackResult SmoothedPasses(const TrackOptions& options, const TrackingModel& model,
+                           const BodyModel& body, const VideoInput& input,
+                           const std::optional<PoseState>& init, SilhouetteExtractor* extractor,
+                           const SilhouetteCache* cache, TrackPass first) {
+  const TrackPassOptions& passes = options.passes;
+  const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / first.result.fps).dynamics;
+  SmoothTrajectory(passes.smoother, dynamics, first.camera, init.has_value(), first.Body(body),
+                   &first.result);
+  if (options.method != TrackMethod::kMht || !passes.guide_heading) {
+    return std::move(first.result);
+  }
+  const HeadingGuide guide = GuideFromTrack(first.result, dynamics, passes.heading_guide);
+  TrackResult::HeadingGuideRecord record;
+  record.options = passes.heading_guide;
+  record.first_pass_max_disagreement_rad = guide.max_disagreement_rad;
+  record.triggered = guide.triggered;
+  if (!guide.triggered) {
+    first.result.heading_guide = record;
+    return std::move(first.result);
+  }
+  return RunGuidedPasses(options, model, body, input, init, extractor, cache, dynamics, guide,
+                         record, std::move(first));
+}
+
 // The passes of TrackVideo with `extractor`'s silhouettes; *camera is the
 // frames' calibration.
 TrackResult TrackPasses(const TrackOptions& options, const TrackingModel& model,
@@ -404,25 +430,14 @@ TrackResult TrackPasses(const TrackOptions& options, const TrackingModel& model,
   *camera = first.camera;
   // Both passes after the first read the whole video.
   if (!passes.smooth_trajectory || options.online) return std::move(first.result);
-  const GlobalDynamics dynamics = model.priors.ForInterval(1.0 / first.result.fps).dynamics;
-  SmoothTrajectory(passes.smoother, dynamics, first.camera, init.has_value(), first.Body(body),
-                   &first.result);
-  if (options.method != TrackMethod::kMht || !passes.guide_heading) {
-    return std::move(first.result);
+  const BodyModel tracked_body = first.Body(body);
+  TrackResult result = SmoothedPasses(options, model, body, input, init, extractor,
+                                      cache ? &*cache : nullptr, std::move(first));
+  if (options.method == TrackMethod::kMht) {
+    SmoothTrackPoses(passes.pose_smoother, tracked_body, &result);
   }
-  const HeadingGuide guide = GuideFromTrack(first.result, dynamics, passes.heading_guide);
-  TrackResult::HeadingGuideRecord record;
-  record.options = passes.heading_guide;
-  record.first_pass_max_disagreement_rad = guide.max_disagreement_rad;
-  record.triggered = guide.triggered;
-  if (!guide.triggered) {
-    first.result.heading_guide = record;
-    return std::move(first.result);
-  }
-  return RunGuidedPasses(options, model, body, input, init, extractor, cache ? &*cache : nullptr,
-                         dynamics, guide, record, std::move(first));
+  return result;
 }
-
 }  // namespace
 
 TrackResult TrackVideo(const TrackOptions& given_options, const TrackingModel& model,

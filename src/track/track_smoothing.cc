@@ -1,5 +1,6 @@
 // SmoothTrajectory (track/track_pipeline.h): the offline pass that smooths
-// a whole track's pelvis trajectory after tracking.
+// a whole track's pelvis trajectory after tracking; SmoothTrackPoses, its
+// joint angles and heading.
 #include <numeric>
 #include <optional>
 #include <vector>
@@ -37,6 +38,25 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
   }
   result->smoothing = TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames,
                                              mean_pace, smoothed.placement_frames};
+}
+
+void SmoothTrackPoses(const PoseSmootherOptions& options, const BodyModel& body,
+                      TrackResult* result) {
+  if (options.sd_s <= 0 || result->frames.empty()) return;
+  std::vector<PoseState> poses;
+  std::vector<bool> measured;
+  for (const FrameResult& frame : result->frames) {
+    poses.push_back(frame.pose);
+    measured.push_back(!frame.person_absent && !frame.foreground_everywhere);
+  }
+  SmoothPoses(options, result->fps, measured, &poses);
+  for (size_t f = 0; f < poses.size(); ++f) {
+    if (!measured[f]) continue;
+    FrameResult& frame = result->frames[f];
+    frame.pose = poses[f];
+    body.Pose(frame.pose, nullptr, &frame.markers);
+  }
+  result->pose_smoothing = options;
 }
 
 }  // namespace llctrack

@@ -225,6 +225,10 @@ nlohmann::json TrackJson(const TrackResult& result) {
   }
   json["trajectory_smoothing"] =
       result.smoothing ? SmoothingJson(*result.smoothing) : nlohmann::json(nullptr);
+  json["pose_smoothing"] = result.pose_smoothing
+                               ? nlohmann::json{{"sd_s", result.pose_smoothing->sd_s},
+                                                {"heading", result.pose_smoothing->heading}}
+                               : nlohmann::json(nullptr);
   // Present only when the causal filter ran.
   if (result.online_filter) {
     const OnlineFilterOptions& o = *result.online_filter;

@@ -18,6 +18,7 @@
 #include "llctrack/track/particle_filter.h"
 #include "llctrack/track/person_follower.h"
 #include "llctrack/track/person_region.h"
+#include "llctrack/track/pose_smoother.h"
 #include "llctrack/track/subject_calibration.h"
 #include "llctrack/track/track_method.h"
 #include "llctrack/track/track_result.h"
@@ -100,6 +101,10 @@ struct TrackPassOptions {
   // guided by the one before. Default: docs/decisions/track_heading_guide.md.
   bool guide_heading = true;
   HeadingGuideOptions heading_guide;
+  // MHT with smooth_trajectory, offline: after the last pass, the estimates'
+  // joint angles and heading smoothed over time (track/pose_smoother.h;
+  // pose_smoother.sd_s = 0 turns it off).
+  PoseSmootherOptions pose_smoother;
 
   bool Check(std::string* error) const;
 };

@@ -70,4 +70,12 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
                       const Camera& camera, bool start_known, const BodyModel& body,
                       TrackResult* result);
 
+// Smooths *result's poses over time (SmoothPoses, track/pose_smoother.h;
+// frames without a person, or with the silhouette over the whole image, are
+// left as they are) and re-poses `body` for every frame's markers;
+// result->pose_smoothing records the options. Nothing changes when
+// options.sd_s is 0.
+void SmoothTrackPoses(const PoseSmootherOptions& options, const BodyModel& body,
+                      TrackResult* result);
+
 }  // namespace llctrack

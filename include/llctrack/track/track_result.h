@@ -20,6 +20,7 @@
 #include "llctrack/track/online_trajectory_filter.h"
 #include "llctrack/track/person_follower.h"
 #include "llctrack/track/person_region.h"
+#include "llctrack/track/pose_smoother.h"
 #include "llctrack/track/subject_calibration.h"
 #include "llctrack/track/tracker_summary.h"
 #include "llctrack/track/trajectory_smoother.h"
@@ -119,6 +120,8 @@ struct TrackResult {
     int placement_frames = 0;  // frames whose silhouette placement was measured
   };
   std::optional<Smoothing> smoothing;
+  // When the poses were smoothed over time (TrackPassOptions::pose_smoother).
+  std::optional<PoseSmootherOptions> pose_smoothing;
   // When tracked online with the causal trajectory filter: its options.
   std::optional<OnlineFilterOptions> online_filter;
   // When the heading guide was considered (MHT, smoothed): whether it
