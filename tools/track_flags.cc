@@ -147,8 +147,8 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
                   "mht, offline: after the last pass, each frame's joint angles and heading "
                   "are averaged with the neighbouring frames' by a Gaussian of this standard "
                   "deviation, seconds (0: as tracked; docs/decisions/track_pose_smoothing.md)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(0.0, 10.0));
   cmd->add_flag_callback(
       "--no-heading-guide", [options] { options->passes.guide_heading = false; },
       "mht: track once; by default, when the smoothed trajectory's direction of travel "

@@ -132,6 +132,7 @@ numeric --noise-scale "$REAL -1 11" "${TRACK[@]}" --method pf
 numeric --mht-modes "$INT 0 1001" "${TRACK[@]}"
 numeric --smooth-placement-sd "abc nan -inf 0 -150" "${TRACK[@]}"
 numeric --smooth-placement-across-sd "$REAL 0 100001" "${TRACK[@]}"
+numeric --smooth-pose-sd "$REAL -0.1 11" "${TRACK[@]}"
 numeric --online-placement-sd "abc nan 0" "${TRACK[@]}" --online
 numeric --mht-seeds "$INT 0 10001" "${TRACK[@]}"
 numeric --placement "nope ''" "${TRACK[@]}"

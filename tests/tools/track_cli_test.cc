@@ -119,10 +119,11 @@ TEST_F(TrackCli, MhtWritesMarkersBvhAndTrackJson) {
 
 // The trajectory smoother is a step after tracking: the tracker's own
 // estimates (--no-smooth's) are kept in track.json, only the pelvis's
-// horizontal position moves, and every marker moves with it.
+// horizontal position moves, and every marker moves with it (the poses'
+// smoothing, a step of its own, off).
 TEST_F(TrackCli, SmoothingMovesOnlyThePelvisAndKeepsTheTrackersOwn) {
   const fs::path model = LearnTinyModel();
-  const fs::path smoothed = Track(model, "mht", "smoothed");
+  const fs::path smoothed = Track(model, "mht", "smoothed", "--smooth-pose-sd 0");
   const std::string smoothed_stderr = last_stderr_;
   const fs::path raw = Track(model, "mht", "raw", "--no-smooth");
   const nlohmann::json s = nlohmann::json::parse(ReadText(smoothed / "track.json"));
@@ -155,6 +156,33 @@ TEST_F(TrackCli, SmoothingMovesOnlyThePelvisAndKeepsTheTrackersOwn) {
     }
   }
   EXPECT_GT(moved, 0.1) << "the smoother moved no frame";
+}
+
+// The poses' smoothing (the default) changes the joint angles after the
+// last pass and nothing the pelvis smoother decided: pelvis and tracked
+// pelvis are those of --smooth-pose-sd 0, markers move about the pelvis.
+TEST_F(TrackCli, PoseSmoothingChangesTheJointAnglesNotThePelvis) {
+  const fs::path model = LearnTinyModel();
+  const fs::path smoothed = Track(model, "mht", "poses");
+  const fs::path pelvis_only = Track(model, "mht", "pelvis_only", "--smooth-pose-sd 0");
+  const nlohmann::json s = nlohmann::json::parse(ReadText(smoothed / "track.json"));
+  const nlohmann::json p = nlohmann::json::parse(ReadText(pelvis_only / "track.json"));
+  ASSERT_TRUE(s["pose_smoothing"].is_object());
+  EXPECT_EQ(s["pose_smoothing"]["sd_s"].get<double>(), 0.04);
+  EXPECT_TRUE(p["pose_smoothing"].is_null());
+  const MarkerTable sm = ReadMarkerCsv((smoothed / "markers.csv").string());
+  const MarkerTable pm = ReadMarkerCsv((pelvis_only / "markers.csv").string());
+  double moved = 0;
+  for (int f = 0; f < kFrames; ++f) {
+    EXPECT_EQ(s["frames"][f]["pelvis_mm"], p["frames"][f]["pelvis_mm"]) << f;
+    EXPECT_EQ(s["frames"][f]["tracked_pelvis_mm"], p["frames"][f]["tracked_pelvis_mm"]) << f;
+    for (int m = 0; m < sm.NumMarkers(); ++m) {
+      moved = std::max(moved, (sm.positions[f][m] - pm.positions[f][m]).norm());
+    }
+  }
+  EXPECT_GT(moved, 1.0) << "the pose smoother moved no marker by a millimetre";
+  // A real smoothing, not a new pose: no marker moves by more than a limb.
+  EXPECT_LT(moved, 300.0);
 }
 
 // The heading-guided passes, through the library with the trigger at 0
