@@ -37,7 +37,10 @@ struct BodyEstimationOptions {
   double max_scale = 1.2;
   double scale_step = 0.005;
   bool refine_radii = true;  // step 3
-  SubjectCalibrationOptions radii;
+  // Step 3's options: CalibrateSubject's defaults but its radius margin 1
+  // (the fitted radii themselves; --calibrate-subject keeps 1.1). Default:
+  // docs/decisions/track_body_estimation.md.
+  SubjectCalibrationOptions radii = {.radius_margin = 1.0};
 
   bool Check(std::string* error) const;
 };
