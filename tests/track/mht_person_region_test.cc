@@ -12,15 +12,8 @@ namespace {
 
 using testing::ToyProblem;
 
-std::vector<LatentCluster> LineClusters() {
-  std::vector<LatentCluster> clusters(3);
-  for (int s = 0; s < 3; ++s) {
-    clusters[s].mean = Eigen::Vector2d(4.0 * s, 0.0);
-    clusters[s].covariance = Eigen::Matrix2d::Identity();
-    clusters[s].weight = 1.0 / 3;
-  }
-  return clusters;
-}
+// Three clusters on a line in a 2-D latent space.
+std::vector<LatentCluster> LineClusters() { return testing::ToyClustersOnALine(3); }
 
 const std::vector<int> kTwoPersons = {0, 0, 1};
 

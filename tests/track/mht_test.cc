@@ -13,15 +13,7 @@ namespace {
 using testing::ToyProblem;
 
 // Three clusters on a line in a 2-D latent space.
-std::vector<LatentCluster> LineClusters() {
-  std::vector<LatentCluster> clusters(3);
-  for (int s = 0; s < 3; ++s) {
-    clusters[s].mean = Eigen::Vector2d(4.0 * s, 0.0);
-    clusters[s].covariance = Eigen::Matrix2d::Identity();
-    clusters[s].weight = 1.0 / 3;
-  }
-  return clusters;
-}
+std::vector<LatentCluster> LineClusters() { return testing::ToyClustersOnALine(3); }
 
 MhtOptions ToyOptions() {
   MhtOptions options;

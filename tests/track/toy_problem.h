@@ -30,17 +30,19 @@ struct ToyProblem {
   }
 };
 
-// Two unit-covariance latent clusters of equal weight, 4 apart on the first
-// axis (2-D latent space).
-inline std::vector<LatentCluster> TwoToyClusters() {
-  std::vector<LatentCluster> clusters(2);
-  for (int s = 0; s < 2; ++s) {
+// `count` unit-covariance latent clusters of equal weight on the first axis
+// of a 2-D latent space, 4 apart, the first at the origin.
+inline std::vector<LatentCluster> ToyClustersOnALine(int count) {
+  std::vector<LatentCluster> clusters(count);
+  for (int s = 0; s < count; ++s) {
     clusters[s].mean = Eigen::Vector2d(4.0 * s, 0.0);
     clusters[s].covariance = Eigen::Matrix2d::Identity();
-    clusters[s].weight = 0.5;
+    clusters[s].weight = 1.0 / count;
   }
   return clusters;
 }
+
+inline std::vector<LatentCluster> TwoToyClusters() { return ToyClustersOnALine(2); }
 
 // Walker dynamics: forward (+z heading frame) 1300 mm/s, a slight turn.
 inline GlobalDynamics ToyWalkerDynamics(double interval_s) {
