@@ -37,10 +37,7 @@ struct BodyEstimationOptions {
   double max_scale = 1.2;
   double scale_step = 0.005;
   bool refine_radii = true;  // step 3
-  // Step 3's options: CalibrateSubject's defaults but its radius margin 1
-  // (the fitted radii themselves; --calibrate-subject keeps 1.1). Default:
-  // docs/decisions/track_body_estimation.md.
-  SubjectCalibrationOptions radii = {.radius_margin = 1.0};
+  SubjectCalibrationOptions radii;
 
   bool Check(std::string* error) const;
 };
