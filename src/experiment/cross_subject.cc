@@ -139,15 +139,19 @@ using FoldExperimentVisitor = std::function<void(
 
 // Checks the options, learns each fold's model (and writes its proportions)
 // unless done before, and visits every fold's experiment of every seed,
-// person-major, then seed.
-void VisitFoldExperiments(const CrossSubjectOptions& options, const std::string& out_dir,
+// person-major, then seed. `copy`: every child runs from the folder's copy of
+// the binary (CrossSubjectOptions::copy_executable), made first.
+void VisitFoldExperiments(const CrossSubjectOptions& options, const std::string& out_dir, bool copy,
                           const FoldExperimentVisitor& visit) {
   CheckCrossSubjectPlan(options);
   const auto persons = GroupClipsByPerson(options.clips, options.clips_per_person);
   fs::create_directories(out_dir);
   WriteOutputMarker(out_dir, "experiment");
-  const std::string executable =
+  std::string executable =
       options.executable.empty() ? CurrentExecutable().string() : options.executable;
+  if (copy) {
+    executable = CopyExecutable(executable, fs::absolute(out_dir) / kExperimentExecutable).string();
+  }
   const bool gplvm = NeedsGplvm(options.methods);
 
   for (const auto& [person, test_clips] : persons) {
@@ -199,6 +203,7 @@ void VisitFoldExperiments(const CrossSubjectOptions& options, const std::string&
       experiment.likelihood = options.likelihood;
       experiment.resolution = options.resolution;
       experiment.executable = executable;
+      experiment.copy_executable = false;  // runs the cross-subject folder's copy
       experiment.known_body = options.known_body;
       experiment.extra_track_args = track_args;
       experiment.extra_track_args.insert(experiment.extra_track_args.end(),
@@ -221,7 +226,7 @@ CrossSubjectResults RunCrossSubject(const CrossSubjectOptions& options,
   CrossSubjectResults results;
   results.methods = options.methods;
   VisitFoldExperiments(
-      options, out_dir,
+      options, out_dir, options.copy_executable,
       [&](const ExperimentOptions& experiment, const std::string& seed_dir, CrossSubjectFold fold) {
         fold.results = RunExperiment(experiment, seed_dir);
         WriteExperimentReports(fold.results, seed_dir);
@@ -233,7 +238,7 @@ CrossSubjectResults RunCrossSubject(const CrossSubjectOptions& options,
 ExperimentPlan PlanCrossSubject(const CrossSubjectOptions& options, const std::string& out_dir) {
   ExperimentPlan plan;
   VisitFoldExperiments(
-      options, out_dir,
+      options, out_dir, /*copy=*/false,
       [&](const ExperimentOptions& experiment, const std::string& seed_dir, CrossSubjectFold fold) {
         const ExperimentPlan part = PlanExperiment(experiment, seed_dir);
         plan.lines.insert(plan.lines.end(), part.lines.begin(), part.lines.end());

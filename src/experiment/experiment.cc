@@ -447,7 +447,13 @@ fs::path PrepareExperiment(const ExperimentOptions& options, const std::string& 
 
 ExperimentResults RunExperiment(const ExperimentOptions& options, const std::string& out_dir) {
   const fs::path out = PrepareExperiment(options, out_dir);
-  return Experiment(options, out).Run();
+  if (!options.copy_executable) return Experiment(options, out).Run();
+  ExperimentOptions pinned = options;
+  pinned.executable = CopyExecutable(options.executable.empty() ? CurrentExecutable()
+                                                                : fs::path(options.executable),
+                                     out / kExperimentExecutable)
+                          .string();
+  return Experiment(pinned, out).Run();
 }
 
 ExperimentPlan PlanExperiment(const ExperimentOptions& options, const std::string& out_dir) {

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <thread>
 
+#include "llctrack/util/atomic_file.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/signals.h"
 
@@ -106,6 +107,26 @@ ProcessResult RunProcess(const std::vector<std::string>& argv,
 
 std::filesystem::path CurrentExecutable() {
   return std::filesystem::read_symlink("/proc/self/exe");
+}
+
+std::filesystem::path CopyExecutable(const std::filesystem::path& executable,
+                                     const std::filesystem::path& destination) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(destination.parent_path(), ec);
+  if (ec) ThrowFileError(destination.parent_path().string(), "cannot create: " + ec.message());
+  WriteAtomicallyWith(destination, [&](const fs::path& tmp) {
+    std::error_code copy_error;
+    if (!fs::copy_file(executable, tmp, fs::copy_options::overwrite_existing, copy_error)) {
+      ThrowFileError(executable.string(),
+                     "cannot copy to " + destination.string() + ": " + copy_error.message());
+    }
+    fs::permissions(tmp, fs::perms(0755), copy_error);
+    if (copy_error) {
+      ThrowFileError(destination.string(), "cannot make executable: " + copy_error.message());
+    }
+  });
+  return destination;
 }
 
 }  // namespace llctrack

@@ -85,6 +85,11 @@ TEST_F(CrossSubjectCliTest, OneFoldPerPersonPooledAndResumable) {
   EXPECT_NE(results["command"].get<std::string>().find("--cross-subject"), std::string::npos);
   EXPECT_TRUE(results["provenance"].contains("commit"));
   EXPECT_NE(ReadText(out / "summary.md").find("| pooled | all | mht |"), std::string::npos);
+  // The children ran from one copy of the binary in the cross-subject folder,
+  // none in the folds' folders.
+  EXPECT_TRUE(ReadText(out / ".llctrack" / "bin" / "llctrack") == ReadText(testing::CliPath()))
+      << "no copy of the binary in the cross-subject folder";
+  EXPECT_FALSE(fs::exists(out / "folds" / "39" / "seed1" / ".llctrack"));
 
   // Rerun: nothing is learned or tracked again, the results are the same.
   const auto stamp = fs::last_write_time(out / "folds" / "39" / "model.json");

@@ -216,6 +216,51 @@ TEST_F(ExperimentCliTest, ResumesAfterAKillWithoutRedoingFinishedRuns) {
   EXPECT_EQ(resumed, uninterrupted);
 }
 
+// The children run from the experiment's own copy of the binary
+// (.llctrack/bin/llctrack, made before the first child starts): replacing the
+// binary the experiment was started from, once the copy is there, changes
+// no run. A resume copies the binary it runs from again.
+TEST_F(ExperimentCliTest, ChildrenRunFromTheExperimentsCopyOfTheBinary) {
+  const fs::path model = LearnTinyModel();
+  const fs::path bin = scratch_ / "bin", out = scratch_ / "exp";
+  fs::create_directories(bin);
+  fs::copy_file(testing::CliPath(), bin / "llctrack");
+  // What the started binary's path holds once the copy exists: a program
+  // that fails every child started from that path.
+  testing::WriteText(bin / "broken", "#!/bin/sh\nexit 3\n");
+  fs::permissions(bin / "broken", fs::perms(0755));
+  const std::string args = Args(model, out, "mht");
+  const std::string script =
+      "cd " + scratch_.string() + " && (bin/llctrack " + args +
+      " >/dev/null 2>&1 & pid=$!; "
+      "for i in $(seq 600); do [ -f exp/.llctrack/bin/llctrack ] && break; sleep 0.05; done; "
+      "mv -f bin/broken bin/llctrack; wait $pid; echo $? > status)";
+  ASSERT_EQ(std::system(("bash -c '" + script + "'").c_str()), 0);
+  EXPECT_EQ(ReadText(scratch_ / "status"), "0\n");
+  const fs::path copy = out / ".llctrack" / "bin" / "llctrack";
+  ASSERT_TRUE(fs::is_regular_file(copy));
+  EXPECT_TRUE(ReadText(copy) == ReadText(testing::CliPath())) << "the copy is not the binary";
+  EXPECT_EQ(fs::status(copy).permissions(), fs::perms(0755));
+  const nlohmann::json results = Results(out);
+  ASSERT_EQ(results["runs"].size(), 2u);
+  for (const nlohmann::json& r : results["runs"]) EXPECT_TRUE(r["ok"].get<bool>()) << r.dump();
+  EXPECT_EQ(testing::Listing(copy.parent_path()), std::set<std::string>{"llctrack"});
+
+  // Resume after removing a run: the copy is made anew (over a stale one),
+  // and the run comes back the same.
+  fs::remove_all(out / "runs" / "39_02");
+  testing::WriteText(copy, "stale");
+  ASSERT_EQ(RunCli(args, scratch_).exit_code, 0);
+  EXPECT_TRUE(ReadText(copy) == ReadText(testing::CliPath())) << "the stale copy stayed";
+  nlohmann::json resumed = Results(out), first = results;
+  for (nlohmann::json* r : {&resumed, &first}) {
+    for (nlohmann::json& run : (*r)["runs"]) run.erase("fps");
+    r->erase("summary");
+    r->erase("command");
+  }
+  EXPECT_EQ(resumed, first);
+}
+
 // --long adds the subject's clips chained into one walk of the given length.
 TEST_F(ExperimentCliTest, LongAddsTheChainedWalkOfEachSubject) {
   const fs::path model = LearnTinyModel();

@@ -53,6 +53,28 @@ TEST_F(SubprocessTest, ReportsExitCodeSignalAndOutput) {
   EXPECT_THROW(RunProcess({(dir_ / "no_such_program").string()}, log), Error);
 }
 
+// The copy runs, is 0755 whatever the source's mode, replaces a file at the
+// destination and leaves no temporary; a missing source is an error naming it.
+TEST_F(SubprocessTest, CopyExecutableMakesARunnableCopy) {
+  const fs::path source = dir_ / "program";
+  std::ofstream(source) << "#!/bin/sh\nexit 7\n";
+  fs::permissions(source, fs::perms(0700));
+  const fs::path copy = dir_ / "out" / "bin" / "program";
+  fs::create_directories(copy.parent_path());
+  std::ofstream(copy) << "stale";
+  EXPECT_EQ(CopyExecutable(source, copy), copy);
+  EXPECT_EQ(fs::status(copy).permissions(), fs::perms(0755));
+  EXPECT_EQ(RunProcess({copy.string()}, dir_ / "log.txt").exit_code, 7);
+  EXPECT_EQ(std::distance(fs::directory_iterator(copy.parent_path()), fs::directory_iterator()), 1);
+  try {
+    CopyExecutable(dir_ / "missing", dir_ / "out" / "bin" / "other");
+    ADD_FAILURE() << "no error for a missing source";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find("missing"), std::string::npos) << error.what();
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "bin" / "other"));
+}
+
 // The parent killed with SIGKILL (no chance to clean up): its child gets
 // SIGTERM from the kernel and does not live on as an orphan.
 TEST_F(SubprocessTest, AChildDoesNotOutliveItsParent) {

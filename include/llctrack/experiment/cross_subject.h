@@ -53,6 +53,11 @@ struct CrossSubjectOptions {
   // Appended to every `llctrack track` command line (e.g. "--mht-modes", "5").
   std::vector<std::string> track_args;
   std::string executable;  // the llctrack binary; empty: this process's
+  // true: RunCrossSubject first copies `executable` to <out>/
+  // kExperimentExecutable (again on every resume) and starts every learn,
+  // synth and track of every fold from the copy (ExperimentOptions::
+  // copy_executable); PlanCrossSubject never copies.
+  bool copy_executable = true;
   // Recorded in results.json as given: the command line, the source commit
   // and the machine (see ProvenanceJson).
   std::string command;

@@ -12,13 +12,15 @@
 //       failed.json             instead of eval.json when the run failed
 //       log.txt                 stdout and stderr of the child processes
 //   results.json, summary.md, error_vs_frame.png   (WriteExperimentReports)
+//   .llctrack/bin/llctrack      the copy of the llctrack binary the children run
 //
 // Every synth and track runs as a child process of `executable` (the
-// llctrack binary), so a crash is one failed run, recorded with its cause,
-// while the others go on. Restarting with the same options skips finished
-// runs (also those a plan's lines finished, PlanExperiment) and clips, and
-// retries failed ones; a stop request (SIGINT/SIGTERM, util/signals.h) stops
-// the children and leaves only finished runs behind.
+// llctrack binary; by default its copy in the folder), so a crash is one
+// failed run, recorded with its cause, while the others go on. Restarting
+// with the same options skips finished runs (also those a plan's lines
+// finished, PlanExperiment) and clips, and retries failed ones; a stop
+// request (SIGINT/SIGTERM, util/signals.h) stops the children and leaves only
+// finished runs behind.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +30,10 @@
 #include <vector>
 
 namespace llctrack {
+
+// Where an experiment's output folder holds the copy of the llctrack binary
+// its children run (ExperimentOptions::copy_executable).
+inline constexpr const char* kExperimentExecutable = ".llctrack/bin/llctrack";
 
 // Bounds of ExperimentOptions::cameras and ::jobs.
 inline constexpr int kMaxExperimentCameras = 64;
@@ -58,6 +64,13 @@ struct ExperimentOptions {
   // Appended to every track command line.
   std::vector<std::string> extra_track_args;
   std::string executable;  // the llctrack binary; empty: this process's
+  // true: RunExperiment first copies `executable` to
+  // <out>/kExperimentExecutable (again on every resume) and starts every
+  // child from the copy, so that rebuilding the binary while the experiment
+  // runs changes none of its runs; false: children start from `executable`
+  // itself (a cross-subject fold's experiment, given its folder's copy).
+  // PlanExperiment never copies: plan lines name `executable`.
+  bool copy_executable = true;
   // Recorded in results.json when not empty: the command line, and the
   // source commit and machine (ProvenanceJson, experiment/cross_subject.h).
   std::string command;

@@ -36,4 +36,13 @@ ProcessResult RunProcess(const std::vector<std::string>& argv,
 // The path of the running executable (/proc/self/exe).
 std::filesystem::path CurrentExecutable();
 
+// Copies the file `executable` to `destination` (its folders created as
+// needed) through a temporary file beside it that is renamed into place, so
+// `destination` is always absent, the previous copy or the whole new one;
+// the copy gets mode 0755. Replaces a file at `destination`. Returns
+// `destination`. Throws llctrack::Error naming the file that cannot be read
+// or written.
+std::filesystem::path CopyExecutable(const std::filesystem::path& executable,
+                                     const std::filesystem::path& destination);
+
 }  // namespace llctrack
