@@ -11,6 +11,7 @@ namespace llctrack {
 namespace {
 
 using testing::ToyProblem;
+using testing::ToyWalkerProblem;
 
 // Three clusters on a line in a 2-D latent space.
 std::vector<LatentCluster> LineClusters() { return testing::ToyClustersOnALine(3); }
@@ -23,14 +24,6 @@ MhtOptions ToyOptions(bool person_region) {
   options.temperature = 1.0;  // the toy cost is an exact negative log-likelihood
   options.person_region = person_region;
   return options;
-}
-
-ToyProblem MakeProblem(const std::vector<Eigen::VectorXd>& poses) {
-  ToyProblem problem;
-  problem.targets = testing::WalkerTargets(testing::ToyWalkerDynamics(1.0 / 30), poses);
-  problem.scale = Eigen::VectorXd(StateDims(2));
-  problem.scale << 15, 15, 15, 0.04, 0.1, 0.1;
-  return problem;
 }
 
 MhtTracker MakeTracker(bool person_region, const std::vector<int>& persons) {
@@ -47,7 +40,7 @@ int PersonOfMode(const MhtMode& mode) { return kTwoPersons[mode.cluster]; }
 TEST(MhtPersonRegionTest, NewModesStayInTheHeaviestModesPersonsRegion) {
   std::vector<Eigen::VectorXd> poses(20, Eigen::Vector2d(0.2, 0.1));
   for (bool person_region : {false, true}) {
-    ToyProblem problem = MakeProblem(poses);
+    ToyProblem problem = ToyWalkerProblem(poses);
     MhtTracker tracker = MakeTracker(person_region, kTwoPersons);
     std::mt19937_64 rng(5);
     tracker.Initialize(problem.targets[0], rng);
@@ -69,7 +62,7 @@ TEST(MhtPersonRegionTest, NewModesStayInTheHeaviestModesPersonsRegion) {
 // the heaviest mode's g: it still catches a walker the prediction lost.
 TEST(MhtPersonRegionTest, ARedetectionOutsideTheRegionStillPlacesThePelvis) {
   std::vector<Eigen::VectorXd> poses(30, Eigen::Vector2d(0.0, 0.0));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   for (size_t f = 10; f < problem.targets.size(); ++f) problem.targets[f][0] += 600.0;
   MhtTracker tracker = MakeTracker(true, kTwoPersons);
   std::mt19937_64 rng(4);
@@ -91,7 +84,7 @@ TEST(MhtPersonRegionTest, AJumpToTheOtherPersonsClusterIsNotCaughtAtOnce) {
   std::vector<Eigen::VectorXd> poses;
   for (int f = 0; f < 12; ++f) poses.push_back(Eigen::Vector2d(f < 10 ? 0.2 : 8.3, 0.1));
   auto error_after_jump = [&](bool person_region) {
-    ToyProblem problem = MakeProblem(poses);
+    ToyProblem problem = ToyWalkerProblem(poses);
     MhtTracker tracker = MakeTracker(person_region, kTwoPersons);
     std::mt19937_64 rng(3);
     tracker.Initialize(problem.targets[0], rng);
@@ -108,7 +101,7 @@ TEST(MhtPersonRegionTest, OnePersonOrUnknownPersonsTrackExactlyAsWithout) {
   std::vector<Eigen::VectorXd> poses;
   for (int f = 0; f < 40; ++f) poses.push_back(Eigen::Vector2d(0.25 * f, 0.3 * std::sin(0.3 * f)));
   auto run = [&](bool person_region, const std::vector<int>& persons) {
-    ToyProblem problem = MakeProblem(poses);
+    ToyProblem problem = ToyWalkerProblem(poses);
     MhtTracker tracker = MakeTracker(person_region, persons);
     std::mt19937_64 rng(11);
     tracker.Initialize(problem.targets[0], rng);

@@ -11,6 +11,7 @@ namespace llctrack {
 namespace {
 
 using testing::ToyProblem;
+using testing::ToyWalkerProblem;
 
 // Three clusters on a line in a 2-D latent space.
 std::vector<LatentCluster> LineClusters() { return testing::ToyClustersOnALine(3); }
@@ -20,14 +21,6 @@ MhtOptions ToyOptions() {
   options.modes = 3;
   options.temperature = 1.0;  // the toy cost is an exact negative log-likelihood
   return options;
-}
-
-ToyProblem MakeProblem(const std::vector<Eigen::VectorXd>& poses) {
-  ToyProblem problem;
-  problem.targets = testing::WalkerTargets(testing::ToyWalkerDynamics(1.0 / 30), poses);
-  problem.scale = Eigen::VectorXd(StateDims(2));
-  problem.scale << 15, 15, 15, 0.04, 0.1, 0.1;
-  return problem;
 }
 
 struct RunResult {
@@ -52,7 +45,7 @@ RunResult RunTracker(MhtTracker& tracker, ToyProblem& problem, std::uint64_t see
 TEST(MhtTest, FollowsTargetMovingAcrossClusters) {
   std::vector<Eigen::VectorXd> poses;
   for (int f = 0; f < 60; ++f) poses.push_back(Eigen::Vector2d(0.13 * f, 0.5 * std::sin(0.2 * f)));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   const RunResult run = RunTracker(tracker, problem, 7);
   double latent_error = 0, pelvis_error = 0, heading_error = 0;
@@ -74,7 +67,7 @@ TEST(MhtTest, FollowsTargetMovingAcrossClusters) {
 TEST(MhtTest, CatchesAJumpToAnotherCluster) {
   std::vector<Eigen::VectorXd> poses;
   for (int f = 0; f < 20; ++f) poses.push_back(Eigen::Vector2d(f < 10 ? 0.2 : 8.3, 0.1));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   const RunResult run = RunTracker(tracker, problem, 3);
   EXPECT_LT((run.estimates[9].state.tail(2) - poses[9]).norm(), 0.15);
@@ -88,7 +81,7 @@ TEST(MhtTest, CatchesAJumpToAnotherCluster) {
 TEST(MhtTest, SameSeedSameTrackDifferentSeedDifferentTrack) {
   std::vector<Eigen::VectorXd> poses;
   for (int f = 0; f < 15; ++f) poses.push_back(Eigen::Vector2d(0.1 * f, 0.0));
-  ToyProblem a = MakeProblem(poses), b = MakeProblem(poses), c = MakeProblem(poses);
+  ToyProblem a = ToyWalkerProblem(poses), b = ToyWalkerProblem(poses), c = ToyWalkerProblem(poses);
   MhtTracker ta(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   MhtTracker tb(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   MhtTracker tc(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
@@ -117,7 +110,7 @@ TEST(MhtTest, SameSeedSameTrackDifferentSeedDifferentTrack) {
 TEST(MhtTest, KeepsModeCountWeightsAndDistinctModes) {
   std::vector<Eigen::VectorXd> poses;
   for (int f = 0; f < 10; ++f) poses.push_back(Eigen::Vector2d(0.0, 0.0));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   std::mt19937_64 rng(1);
   tracker.Initialize(problem.targets[0], rng);
@@ -153,7 +146,7 @@ TEST(MhtTest, KeepsModeCountWeightsAndDistinctModes) {
 
 TEST(MhtTest, PredictHoldsWithoutEvaluating) {
   std::vector<Eigen::VectorXd> poses(5, Eigen::Vector2d(0.0, 0.0));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
   std::mt19937_64 rng(1);
   tracker.Initialize(problem.targets[0], rng);
@@ -184,7 +177,7 @@ LatentFlow GrowingFlow() {
 
 TEST(MhtTest, PredictionFollowsTheLatentFlow) {
   std::vector<Eigen::VectorXd> poses(2, Eigen::Vector2d(0.0, 0.0));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   auto two_predictions = [&](double flow_blend) {
     MhtOptions options = ToyOptions();
     options.flow_blend = flow_blend;
@@ -212,7 +205,7 @@ TEST(MhtTest, PredictionFollowsTheLatentFlow) {
 // creep after it, a re-detected mode placed at the new position takes over.
 TEST(MhtTest, RedetectionsCatchAWalkerThePredictionLost) {
   std::vector<Eigen::VectorXd> poses(30, Eigen::Vector2d(0.0, 0.0));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   for (size_t f = 10; f < problem.targets.size(); ++f) problem.targets[f][0] += 600.0;
   auto final_pelvis_error = [&](bool redetect) {
     MhtTracker tracker(ToyOptions(), LineClusters(), testing::ToyWalkerDynamics(1.0 / 30));
@@ -239,7 +232,7 @@ TEST(MhtTest, RedetectionsCatchAWalkerThePredictionLost) {
 // mean, between the two, while the pose stays the heaviest mode's.
 TEST(MhtTest, EstimatePelvisIsTheModesWeightedMean) {
   std::vector<Eigen::VectorXd> poses(2, Eigen::Vector2d(0.0, 0.0));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   Eigen::VectorXd other = problem.targets[1];
   other[0] += 200.0;
   ToyProblem second = problem;
@@ -286,7 +279,7 @@ TEST(MhtTest, EstimatePelvisIsTheModesWeightedMean) {
 // its own prediction's, keeps its share.
 TEST(MhtTest, HeadingPriorDecidesBetweenEquallyGoodHeadings) {
   std::vector<Eigen::VectorXd> poses(2, Eigen::Vector2d(0.0, 0.0));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   ToyProblem turned = problem;
   turned.targets[1][kStateHeadingRow] += 0.6;
   const BatchCost either = [&](const Eigen::MatrixXd& states) {
@@ -324,7 +317,7 @@ TEST(MhtTest, HeadingPriorDecidesBetweenEquallyGoodHeadings) {
 // pelvis) sits half-way.
 TEST(MhtTest, DepthPriorDecidesBetweenEquallyGoodDepths) {
   std::vector<Eigen::VectorXd> poses(2, Eigen::Vector2d(0.0, 0.0));
-  ToyProblem problem = MakeProblem(poses);
+  ToyProblem problem = ToyWalkerProblem(poses);
   const Eigen::Vector3d near = problem.targets[1].segment<3>(kStatePelvisRow);
   const Eigen::Vector3d camera = near - Eigen::Vector3d(1500, 0, 4000);
   const Eigen::Vector3d ray = (near - camera).normalized();

@@ -71,4 +71,14 @@ inline std::vector<Eigen::VectorXd> WalkerTargets(const GlobalDynamics& dynamics
   return targets;
 }
 
+// The toy problem of a walker with ToyWalkerDynamics at 30 frames/s whose
+// pose follows `poses` (2-D), the state's scale that of the MHT tests.
+inline ToyProblem ToyWalkerProblem(const std::vector<Eigen::VectorXd>& poses) {
+  ToyProblem problem;
+  problem.targets = WalkerTargets(ToyWalkerDynamics(1.0 / 30), poses);
+  problem.scale = Eigen::VectorXd(StateDims(2));
+  problem.scale << 15, 15, 15, 0.04, 0.1, 0.1;
+  return problem;
+}
+
 }  // namespace llctrack::testing
