@@ -49,6 +49,11 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
   cmd->add_option("--person-height", options->init.body_estimation.person_height_mm,
                   "without --subject (and with --camera auto): the person's height, mm "
                   "(default 1700)");
+  cmd->add_option("--body-radius-margin", options->init.body_estimation.radii.radius_margin,
+                  "without --subject: the estimated body's radii are the ones fitted on frame 0 "
+                  "times this (docs/decisions/track_body_estimation.md)")
+      ->capture_default_str()
+      ->check(InRange(0.5, 2.0));
   cmd->add_option("--init", args->init,
                   "the frame-0 pose (init.json), or 'auto' to search for it on the first frame "
                   "showing the whole person (earlier frames are left out)")

@@ -143,6 +143,7 @@ numeric --method "nope ''" "${TRACK[@]}"
 numeric --likelihood "nope" "${TRACK[@]}"
 NOSUBJECT=($(tS=- track_args | sed 's/--subject -//') --skeleton "$FIX/39/39.asf")
 numeric --person-height "$REAL 0 -1700 100 1e6" "${NOSUBJECT[@]}"
+numeric --body-radius-margin "$REAL 0 0.49 2.01" "${NOSUBJECT[@]}"
 numeric --cameras "$INT 0 65" "${EXP[@]}" --out "$OUT"
 numeric --frames "$INT -1" "${EXP[@]}" --out "$OUT"
 numeric --long "$INT -1" "${EXP[@]}" --out "$OUT"

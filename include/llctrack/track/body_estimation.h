@@ -37,6 +37,8 @@ struct BodyEstimationOptions {
   double max_scale = 1.2;
   double scale_step = 0.005;
   bool refine_radii = true;  // step 3
+  // Step 3's fit; its radius_margin (--body-radius-margin) multiplies the
+  // fitted radii.
   SubjectCalibrationOptions radii;
 
   bool Check(std::string* error) const;
