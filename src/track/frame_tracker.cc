@@ -142,7 +142,7 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   result.foreground_everywhere =
       observation.silhouette_area_px > options_.max_foreground_fraction * image_area;
   const auto start = std::chrono::steady_clock::now();
-  const bool measurable = !result.person_absent && !result.foreground_everywhere;
+  const bool measurable = result.Measured();
   // Every hypothesis scored on the frame goes through cost_: the tracker's
   // and the extension's.
   const long long evaluations_before = cost_->evaluations();

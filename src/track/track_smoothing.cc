@@ -16,8 +16,7 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
   if (result->frames.empty()) return;
   std::vector<TrackedPelvis> tracked;
   for (const FrameResult& frame : result->frames) {
-    tracked.push_back({frame.tracked_pelvis_mm,
-                       !frame.person_absent && !frame.foreground_everywhere, frame.placement_mm});
+    tracked.push_back({frame.tracked_pelvis_mm, frame.Measured(), frame.placement_mm});
   }
   // The walk starts at the first frame's pelvis, known when init.json gave
   // it (WalkStart, track/online_trajectory_filter.h).
@@ -47,7 +46,7 @@ void SmoothTrackPoses(const PoseSmootherOptions& options, const BodyModel& body,
   std::vector<bool> measured;
   for (const FrameResult& frame : result->frames) {
     poses.push_back(frame.pose);
-    measured.push_back(!frame.person_absent && !frame.foreground_everywhere);
+    measured.push_back(frame.Measured());
   }
   SmoothPoses(options, result->fps, measured, &poses);
   for (size_t f = 0; f < poses.size(); ++f) {

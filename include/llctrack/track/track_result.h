@@ -33,6 +33,9 @@ struct FrameResult {
   // Silhouette over (almost) the whole image: a lighting change or a moved
   // camera, not a person; predicted, not measured.
   bool foreground_everywhere = false;
+  // The frame's silhouette measured the person: neither absent nor the
+  // whole image.
+  bool Measured() const { return !person_absent && !foreground_everywhere; }
   bool initial = false;  // the initial pose reported as this frame's estimate, no tracker step
   PoseState pose;        // the estimate; its pelvis smoothed when the trajectory was
   Eigen::Vector3d tracked_pelvis_mm = Eigen::Vector3d::Zero();  // the tracker's own, world mm
