@@ -134,6 +134,7 @@ numeric --smooth-placement-sd "abc nan -inf 0 -150" "${TRACK[@]}"
 numeric --smooth-placement-across-sd "$REAL 0 100001" "${TRACK[@]}"
 numeric --smooth-pose-sd "$REAL -0.1 11" "${TRACK[@]}"
 numeric --online-placement-sd "abc nan 0" "${TRACK[@]}" --online
+numeric --placement-pace-min-span "$REAL 0 -1 2.5" "${TRACK[@]}"
 numeric --mht-seeds "$INT 0 10001" "${TRACK[@]}"
 numeric --placement "nope ''" "${TRACK[@]}"
 numeric --placement-height-sd "$REAL 0 -1 1e5" "${TRACK[@]}"

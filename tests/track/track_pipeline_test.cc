@@ -3,7 +3,8 @@
 // frame tracked from the given pose and re-posed after the smoothing, the
 // progress reported, the same seed giving the same track, --no-smooth's
 // per-frame pelvis, the frame-0 search without a pose, online tracking's
-// causality (frames after t changed, frames up to t the same), guided
+// causality (frames after t changed, frames up to t the same; its
+// placement pace), guided
 // passes replaying the first pass's frames and re-tracking only the frames
 // their guide changes and following the tracked frames' guide after
 // frames without the person, an engine restored from a saved state tracking on
@@ -207,6 +208,17 @@ TrackOptions AlwaysGuidedOptions() {
   return options;
 }
 
+// Whether some frame's MHT prediction had the pace measured from the
+// silhouette placements.
+bool PacedFromPlacements(const TrackResult& result) {
+  return std::any_of(result.frames.begin(), result.frames.end(), [](const FrameResult& frame) {
+    const auto* summary = std::get_if<MhtSummary>(&frame.summary);
+    return summary != nullptr && summary->pace_from_placement;
+  });
+}
+
+constexpr double kPacedMinSpanS = 0.01;
+
 TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
   const Scene& scene = GetScene();
   constexpr int kLastKept = 4;
@@ -252,7 +264,12 @@ TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
   filter.placement_along_ray_sd_mm = 150;
   filter.track_depth_drift_mm = 100;
   filter.feedback_floor_sd_mm = 50;
-  for (const TrackOptions& options : {mht, paper, pf, raw, guided, anchored}) {
+  // Online's placement pace (TrackPassOptions::online_placement_pace), the
+  // placements measuring it from the second one on.
+  TrackOptions paced = mht;
+  paced.SetResolution(160, 120);
+  paced.methods.mht.pace.placement_min_span_s = kPacedMinSpanS;
+  for (const TrackOptions& options : {mht, paper, pf, raw, guided, anchored, paced}) {
     const TrackResult a = track(options, whole), b = track(options, cut);
     EXPECT_TRUE(a.online);
     EXPECT_FALSE(a.smoothing.has_value());
@@ -284,7 +301,17 @@ TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
                 options.passes.online_filter.feeds_back() && !a.frames[f].foreground_everywhere)
           << f;
     }
+    EXPECT_EQ(PacedFromPlacements(a),
+              options.methods.mht.pace.placement_min_span_s == kPacedMinSpanS);
   }
+  // Without online_placement_pace, and offline, the track's own steps
+  // measure the pace.
+  TrackOptions steps = paced;
+  steps.passes.online_placement_pace = false;
+  EXPECT_FALSE(PacedFromPlacements(track(steps, cut)));
+  TrackOptions offline_paced = paced;
+  offline_paced.online = false;
+  EXPECT_FALSE(PacedFromPlacements(track(offline_paced, cut)));
   // The placements (and the feedback) move the anchored filter's output.
   TrackOptions plain = anchored;
   plain.passes.online_filter = OnlineFilterOptions();
