@@ -182,9 +182,9 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "does not follow the prediction, instead of the track's own forward steps (causal; "
       "docs/decisions/track_depth_prior.md)");
   cmd->add_option("--placement-pace-min-span", options->methods.mht.pace.placement_min_span_s,
-                  "mht, with the placement pace (--placement-pace, or --online): the placements "
-                  "measure the pace once they span this many seconds, in [0.01, 2]; before, the "
-                  "track's own steps do")
+                  "mht --placement-pace: the placements measure the pace once they span this many "
+                  "seconds, in [0.01, 2]; before, the track's own steps do "
+                  "(docs/decisions/track_online_filter.md)")
       ->capture_default_str()
       ->check(InRange(0.01, 2.0));
   cmd->add_flag_callback(
@@ -239,11 +239,6 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "so far, unless --no-heading-guide); needs --background and a calibrated --camera, as "
       "the learned background and --camera auto use every frame; track.json records "
       "\"online\": true");
-  cmd->add_flag_callback(
-      "--no-online-placement-pace", [options] { options->passes.online_placement_pace = false; },
-      "with --online, mht: the walker's pace as offline (the track's own steps, unless "
-      "--placement-pace); by default online the silhouette placements measure it, as "
-      "--placement-pace (docs/decisions/track_online_filter.md)");
   OnlineFilterOptions* online = &options->passes.online_filter;
   AddPlacementSdFlags(cmd, "online", "with --online", "filtered",
                       "docs/decisions/track_online_filter.md", &online->placement_along_ray_sd_mm,

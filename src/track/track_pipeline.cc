@@ -447,9 +447,6 @@ TrackResult TrackVideo(const TrackOptions& given_options, const TrackingModel& m
   if (!given_options.Check(&error)) throw Error(error);
   TrackOptions options = given_options;
   if (options.mht_variant == MhtVariant::kPaper) UsePaperMht(&options);
-  if (options.online && options.passes.online_placement_pace) {
-    options.methods.mht.pace.from_placement = true;  // no effect with the pace off (paper)
-  }
   if (options.online && given_input.background_path.empty()) {
     throw Error(
         "online tracking (--online, --mht-variant paper) needs --background, an image of the "

@@ -264,10 +264,11 @@ TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
   filter.placement_along_ray_sd_mm = 150;
   filter.track_depth_drift_mm = 100;
   filter.feedback_floor_sd_mm = 50;
-  // Online's placement pace (TrackPassOptions::online_placement_pace), the
-  // placements measuring it from the second one on.
+  // The walker pace measured from the placements (--placement-pace), from
+  // the second one on.
   TrackOptions paced = mht;
   paced.SetResolution(160, 120);
+  paced.methods.mht.pace.from_placement = true;
   paced.methods.mht.pace.placement_min_span_s = kPacedMinSpanS;
   for (const TrackOptions& options : {mht, paper, pf, raw, guided, anchored, paced}) {
     const TrackResult a = track(options, whole), b = track(options, cut);
@@ -301,17 +302,8 @@ TEST(TrackPipelineTest, OnlineFramesUpToTDoNotChangeWhenLaterFramesDo) {
                 options.passes.online_filter.feeds_back() && !a.frames[f].foreground_everywhere)
           << f;
     }
-    EXPECT_EQ(PacedFromPlacements(a),
-              options.methods.mht.pace.placement_min_span_s == kPacedMinSpanS);
+    EXPECT_EQ(PacedFromPlacements(a), options.methods.mht.pace.from_placement);
   }
-  // Without online_placement_pace, and offline, the track's own steps
-  // measure the pace.
-  TrackOptions steps = paced;
-  steps.passes.online_placement_pace = false;
-  EXPECT_FALSE(PacedFromPlacements(track(steps, cut)));
-  TrackOptions offline_paced = paced;
-  offline_paced.online = false;
-  EXPECT_FALSE(PacedFromPlacements(track(offline_paced, cut)));
   // The placements (and the feedback) move the anchored filter's output.
   TrackOptions plain = anchored;
   plain.passes.online_filter = OnlineFilterOptions();

@@ -95,12 +95,6 @@ struct TrackPassOptions {
   bool smooth_trajectory = true;
   TrajectorySmootherOptions smoother;
   OnlineFilterOptions online_filter;
-  // With TrackOptions::online, the MHT (ours) measures the walker's pace
-  // from the silhouette placements (WalkerPaceOptions::from_placement set,
-  // track/walker_pace.h; causal) whatever methods.mht.pace says; false: as
-  // methods.mht.pace says. Offline tracking ignores it. Default:
-  // docs/decisions/track_online_filter.md.
-  bool online_placement_pace = true;
   // MHT with smooth_trajectory: when the heading guide triggers
   // (track/heading_guide.h), track the video again with the travel heading
   // as the MHT's heading prior, heading_guide.guided_passes times, each pass
