@@ -54,6 +54,10 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
                   "times this (docs/decisions/track_body_estimation.md)")
       ->capture_default_str()
       ->check(InRange(0.5, 2.0));
+  cmd->add_flag("--body-fit-lengths", options->init.body_estimation.fit_lengths,
+                "without --subject: also fit the lengths of the legs, torso, neck and head, and "
+                "arms on frame 0, one factor each in [0.85, 1.15] of the average proportions "
+                "(off by default; docs/decisions/track_body_estimation.md)");
   cmd->add_option("--init", args->init,
                   "the frame-0 pose (init.json), or 'auto' to search for it on the first frame "
                   "showing the whole person (earlier frames are left out)")

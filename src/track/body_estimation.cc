@@ -3,10 +3,48 @@
 #include <cmath>
 #include <vector>
 
+#include "llctrack/body/joint_names.h"
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
+
+namespace {
+
+// The bones (canonical joint names, body/joint_names.h) of each segment.
+const std::array<std::vector<const char*>, kNumLengthSegments>& SegmentBones() {
+  static const std::array<std::vector<const char*>, kNumLengthSegments> bones = {{
+      {"lfemur", "ltibia", "rfemur", "rtibia"},
+      {"lowerback", "upperback", "thorax"},
+      {"lowerneck", "upperneck", "head"},
+      {"lhumerus", "lradius", "rhumerus", "rradius"},
+  }};
+  return bones;
+}
+
+// The grid [min, max] by step, each point from its index.
+std::vector<double> Grid(double min, double max, double step) {
+  std::vector<double> grid;
+  const int steps = static_cast<int>(std::floor((max - min) / step + 1e-9));
+  for (int i = 0; i <= steps; ++i) grid.push_back(min + i * step);
+  return grid;
+}
+
+}  // namespace
+
+Skeleton WithSegmentScaled(const Skeleton& skeleton, int segment, double factor) {
+  LLCTRACK_CHECK(segment >= 0 && segment < kNumLengthSegments);
+  LLCTRACK_CHECK(factor > 0 && std::isfinite(factor));
+  Skeleton scaled = skeleton;
+  for (const char* bone : SegmentBones()[segment]) {
+    const int j = FindJoint(skeleton, bone);
+    if (j < 0) continue;
+    if (scaled.joints[j].end_site_mm) *scaled.joints[j].end_site_mm *= factor;
+    for (Joint& child : scaled.joints)
+      if (child.parent == j) child.offset_mm *= factor;
+  }
+  return scaled;
+}
 
 bool BodyEstimationOptions::Check(std::string* error) const {
   const CheckFailure fail(error, "body estimation: ");
@@ -16,12 +54,30 @@ bool BodyEstimationOptions::Check(std::string* error) const {
   if (!(max_scale >= 1.0 && max_scale <= 2.0)) return fail("max_scale must be in [1, 2]");
   if (!(scale_step > 0.0 && (max_scale - min_scale) / scale_step <= 1000.0))
     return fail("scale_step must be > 0 and at least (max_scale - min_scale) / 1000");
+  if (!(length_min_scale > 0.0 && length_min_scale <= 1.0))
+    return fail("length_min_scale must be in (0, 1]");
+  if (!(length_max_scale >= 1.0 && length_max_scale <= 2.0))
+    return fail("length_max_scale must be in [1, 2]");
+  if (!(length_scale_step > 0.0 &&
+        (length_max_scale - length_min_scale) / length_scale_step <= 1000.0))
+    return fail(
+        "length_scale_step must be > 0 and at least (length_max_scale - length_min_scale) / "
+        "1000");
+  if (!(length_sweeps >= 1 && length_sweeps <= 20)) return fail("length_sweeps must be in [1, 20]");
   return radii.Check(error);
 }
 
 nlohmann::json BodyEstimate::ToJson() const {
-  return {{"height_mm", height_mm},     {"scale", scale},           {"cost_nominal", cost_nominal},
-          {"cost_scaled", cost_scaled}, {"cost_final", cost_final}, {"evaluations", evaluations}};
+  nlohmann::json json = {{"height_mm", height_mm},       {"scale", scale},
+                         {"cost_nominal", cost_nominal}, {"cost_scaled", cost_scaled},
+                         {"cost_final", cost_final},     {"evaluations", evaluations}};
+  if (lengths_fitted) {
+    json["cost_lengths"] = cost_lengths;
+    nlohmann::json named = nlohmann::json::object();
+    for (int k = 0; k < kNumLengthSegments; ++k) named[kLengthSegments[k]] = length_scales[k];
+    json["length_scales"] = named;
+  }
+  return json;
 }
 
 BodyEstimate NominalBody(const Skeleton& proportions, double person_height_mm) {
@@ -32,6 +88,56 @@ BodyEstimate NominalBody(const Skeleton& proportions, double person_height_mm) {
   return estimate;
 }
 
+namespace {
+
+// Step 3 on `estimate` (its skeleton and subject after step 2): the segments'
+// length factors by coordinate descent, the radii kept.
+void FitLengths(const Observation& observation, const PoseParameterization& pose_vector,
+                const PoseState& pose, Likelihood* likelihood, const BodyEstimationOptions& options,
+                BodyEstimate* estimate) {
+  const std::vector<double> grid =
+      Grid(options.length_min_scale, options.length_max_scale, options.length_scale_step);
+  const Skeleton scaled = estimate->skeleton;
+  const auto skeleton_for = [&](const std::array<double, kNumLengthSegments>& factors) {
+    Skeleton skeleton = scaled;
+    for (int k = 0; k < kNumLengthSegments; ++k)
+      if (factors[k] != 1.0) skeleton = WithSegmentScaled(skeleton, k, factors[k]);
+    return skeleton;
+  };
+  double cost = estimate->cost_scaled;
+  std::array<double, kNumLengthSegments>& factors = estimate->length_scales;
+  std::vector<BodyGeometry> batch(grid.size());
+  std::vector<CostTerms> costs;
+  for (int sweep = 0; sweep < options.length_sweeps; ++sweep) {
+    bool moved = false;
+    for (int k = 0; k < kNumLengthSegments; ++k) {
+      for (size_t i = 0; i < grid.size(); ++i) {
+        std::array<double, kNumLengthSegments> trial = factors;
+        trial[k] = grid[i];
+        const Skeleton skeleton = skeleton_for(trial);
+        const BodyModel body(skeleton, pose_vector, WithBoneLengthsOf(estimate->subject, skeleton));
+        body.Pose(pose, &batch[i], nullptr);
+      }
+      likelihood->Score(observation, batch, &costs);
+      estimate->evaluations += static_cast<int>(grid.size());
+      for (size_t i = 0; i < grid.size(); ++i) {
+        if (costs[i].total < cost) {
+          cost = costs[i].total;
+          factors[k] = grid[i];
+          moved = true;
+        }
+      }
+    }
+    if (!moved) break;
+  }
+  estimate->skeleton = skeleton_for(factors);
+  estimate->subject = WithBoneLengthsOf(estimate->subject, estimate->skeleton);
+  estimate->cost_lengths = cost;
+  estimate->lengths_fitted = true;
+}
+
+}  // namespace
+
 BodyEstimate EstimateBody(const Observation& observation, const Skeleton& proportions,
                           const PoseParameterization& pose_vector, const PoseState& pose,
                           Likelihood* likelihood, const BodyEstimationOptions& options) {
@@ -39,10 +145,7 @@ BodyEstimate EstimateBody(const Observation& observation, const Skeleton& propor
   if (!options.Check(&error)) throw Error(error);
   const BodyEstimate nominal = NominalBody(proportions, options.person_height_mm);
   // Grid points from their index, so the scale reads as the grid's value.
-  std::vector<double> grid;
-  const int steps = static_cast<int>(
-      std::floor((options.max_scale - options.min_scale) / options.scale_step + 1e-9));
-  for (int i = 0; i <= steps; ++i) grid.push_back(options.min_scale + i * options.scale_step);
+  std::vector<double> grid = Grid(options.min_scale, options.max_scale, options.scale_step);
   grid.push_back(1.0);  // the nominal body itself, scored last
 
   std::vector<BodyGeometry> batch(grid.size());
@@ -65,7 +168,10 @@ BodyEstimate EstimateBody(const Observation& observation, const Skeleton& propor
   estimate.height_mm = options.person_height_mm * estimate.scale;
   estimate.skeleton = ScaledSkeleton(nominal.skeleton, estimate.scale);
   estimate.subject = ScaledSubject(nominal.subject, nominal.skeleton, estimate.scale);
-  estimate.cost_final = estimate.cost_scaled;
+  estimate.cost_lengths = estimate.cost_scaled;
+  if (options.fit_lengths)
+    FitLengths(observation, pose_vector, pose, likelihood, options, &estimate);
+  estimate.cost_final = estimate.cost_lengths;
   if (options.refine_radii) {
     const BodyModel scaled(estimate.skeleton, pose_vector, estimate.subject);
     const SubjectCalibration shape =

@@ -455,6 +455,28 @@ TEST_F(TrackCli, WithoutASubjectTheBodyIsEstimated) {
     EXPECT_NEAR(widened.radii[part].end_mm, 1.1 * fitted.radii[part].end_mm, 0.01) << part;
   }
 
+  // --body-fit-lengths fits one length factor per segment, recorded in
+  // track.json, and writes the skeleton it tracked with.
+  inputs.extra = "--method pf --person-height 1600 --body-fit-lengths";
+  const fs::path lengths_out = scratch_ / "lengths";
+  const CliResult lengths_run = RunCli(inputs.Args(lengths_out), scratch_);
+  ASSERT_EQ(lengths_run.exit_code, 0) << lengths_run.err;
+  const nlohmann::json lengths_track =
+      nlohmann::json::parse(ReadText(lengths_out / "track.json"))["body_estimate"];
+  ASSERT_TRUE(lengths_track.contains("length_scales"));
+  EXPECT_EQ(lengths_track["length_scales"].size(), 4u);
+  for (const auto& [segment, factor] : lengths_track["length_scales"].items()) {
+    EXPECT_GE(factor.get<double>(), 0.85 - 1e-9) << segment;
+    EXPECT_LE(factor.get<double>(), 1.15 + 1e-9) << segment;
+  }
+  EXPECT_LE(lengths_track["cost_lengths"].get<double>(),
+            lengths_track["cost_scaled"].get<double>());
+  EXPECT_FALSE(track["body_estimate"].contains("length_scales"));  // off by default
+  const Skeleton fitted_lengths = ReadAsf((lengths_out / "skeleton.asf").string());
+  EXPECT_TRUE(
+      ReadSubjectJson((lengths_out / "subject.json").string()).Matches(fitted_lengths, &why))
+      << why;
+
   inputs.skeleton.clear();
   const CliResult no_skeleton = RunCli(inputs.Args(scratch_ / "none"), scratch_);
   EXPECT_EQ(no_skeleton.exit_code, 2);

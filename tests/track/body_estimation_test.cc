@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "likelihood/likelihood_test_scene.h"
 #include "llctrack/util/error.h"
 
@@ -13,15 +17,10 @@ using testing::LikelihoodScene;
 constexpr int kFrame = 30;
 constexpr double kHeightMm = 1700.0;
 
-// A person `true_scale` times the nominal body of a 1.7 m person (bone
-// lengths and radii), rendered at 640 x 480 and seen at 320 x 240 at the
+// The person of `truth`, rendered at 640 x 480 and seen at 320 x 240 at the
 // frame's true pose and pelvis.
-Observation PersonScaledBy(double true_scale, const PoseParameterization& pose_vector,
-                           const PoseState& pose) {
+Observation PersonOf(const BodyModel& truth, const PoseState& pose) {
   const LikelihoodScene& scene = LikelihoodScene::Get();
-  const BodyEstimate nominal = NominalBody(scene.motion.skeleton, kHeightMm);
-  const BodyModel truth(ScaledSkeleton(nominal.skeleton, true_scale), pose_vector,
-                        ScaledSubject(nominal.subject, nominal.skeleton, true_scale));
   BodyGeometry geometry;
   truth.Pose(pose, &geometry, nullptr);
   const Camera camera = scene.CameraFor(kFrame);
@@ -32,6 +31,24 @@ Observation PersonScaledBy(double true_scale, const PoseParameterization& pose_v
   options.width = 320;
   options.height = 240;
   return MakeObservation(view.silhouette, camera, options);
+}
+
+// A person `true_scale` times the nominal body of a 1.7 m person (bone
+// lengths and radii).
+Observation PersonScaledBy(double true_scale, const PoseParameterization& pose_vector,
+                           const PoseState& pose) {
+  const BodyEstimate nominal = NominalBody(LikelihoodScene::Get().motion.skeleton, kHeightMm);
+  const BodyModel truth(ScaledSkeleton(nominal.skeleton, true_scale), pose_vector,
+                        ScaledSubject(nominal.subject, nominal.skeleton, true_scale));
+  return PersonOf(truth, pose);
+}
+
+// The summed length (mm) of the bones named `bones` in `skeleton`.
+double LengthOf(const Skeleton& skeleton, const std::vector<std::string>& bones) {
+  double sum = 0;
+  for (const auto& [name, length] : BoneLengthsMm(skeleton))
+    if (std::find(bones.begin(), bones.end(), name) != bones.end()) sum += length;
+  return sum;
 }
 
 TEST(BodyEstimation, NominalBodyHasTheRequestedStature) {
@@ -96,6 +113,55 @@ TEST(BodyEstimation, RefiningTheRadiiNeverRaisesTheFitCost) {
   std::string why;
   EXPECT_TRUE(estimate.subject.Matches(estimate.skeleton, &why)) << why;
   options.person_height_mm = 3000;
+  EXPECT_THROW(EstimateBody(observation, scene.motion.skeleton, pose_vector, pose, likelihood.get(),
+                            options),
+               Error);
+}
+
+TEST(BodyEstimation, ScalingASegmentScalesItsBonesOnly) {
+  const Skeleton& skeleton = LikelihoodScene::Get().motion.skeleton;
+  const std::vector<std::string> legs = {"lfemur", "ltibia", "rfemur", "rtibia"};
+  const std::vector<std::string> arms = {"lhumerus", "lradius", "rhumerus", "rradius"};
+  const Skeleton longer = WithSegmentScaled(skeleton, 0, 1.1);  // "legs"
+  EXPECT_STREQ(kLengthSegments[0], "legs");
+  EXPECT_NEAR(LengthOf(longer, legs), 1.1 * LengthOf(skeleton, legs), 1e-9);
+  EXPECT_NEAR(LengthOf(longer, arms), LengthOf(skeleton, arms), 1e-9);
+  EXPECT_NEAR(LengthOf(longer, {"lfoot"}), LengthOf(skeleton, {"lfoot"}), 1e-9);
+}
+
+// A person whose torso and arms are not the average proportions' (torso
+// 10 % longer, arms 10 % shorter, at the nominal height): the fitted
+// lengths are the person's to within 3 %, and the fit lowers the cost.
+TEST(BodyEstimation, FittingTheLengthsRecoversKnownSegmentLengths) {
+  const LikelihoodScene& scene = LikelihoodScene::Get();
+  const PoseParameterization& pose_vector = scene.model->pose_parameterization();
+  const PoseState pose = pose_vector.FromChannels(scene.Channels(kFrame));
+  std::unique_ptr<Likelihood> likelihood = MakeLikelihood("raster", {});
+  const BodyEstimate nominal = NominalBody(scene.motion.skeleton, kHeightMm);
+  const Skeleton true_skeleton =
+      WithSegmentScaled(WithSegmentScaled(nominal.skeleton, 1, 1.1), 3, 0.9);
+  const BodyModel truth(true_skeleton, pose_vector,
+                        WithBoneLengthsOf(nominal.subject, true_skeleton));
+  const Observation observation = PersonOf(truth, pose);
+  BodyEstimationOptions options;
+  options.refine_radii = false;
+  options.fit_lengths = true;
+  const BodyEstimate estimate = EstimateBody(observation, scene.motion.skeleton, pose_vector, pose,
+                                             likelihood.get(), options);
+  ASSERT_TRUE(estimate.lengths_fitted);
+  EXPECT_LT(estimate.cost_lengths, estimate.cost_scaled);
+  const std::vector<std::vector<std::string>> segments = {
+      {"lfemur", "ltibia", "rfemur", "rtibia"},
+      {"lowerback", "upperback", "thorax"},
+      {"lhumerus", "lradius", "rhumerus", "rradius"}};
+  for (const auto& bones : segments) {
+    EXPECT_NEAR(LengthOf(estimate.skeleton, bones) / LengthOf(true_skeleton, bones), 1.0, 0.03)
+        << bones.front();
+  }
+  std::string why;
+  EXPECT_TRUE(estimate.subject.Matches(estimate.skeleton, &why)) << why;
+  EXPECT_TRUE(estimate.ToJson().contains("length_scales"));
+  options.length_sweeps = 0;
   EXPECT_THROW(EstimateBody(observation, scene.motion.skeleton, pose_vector, pose, likelihood.get(),
                             options),
                Error);

@@ -10,11 +10,19 @@
 //      likelihood batch, keeping the lowest cost at `pose` (its pelvis and
 //      heading included; with the pelvis's depth given, the image size of the
 //      body fixes its scale);
-//   3. shape (refine_radii): CalibrateSubject's per-part radii and head
+//   3. lengths (fit_lengths): one length factor per segment (kLengthSegments:
+//      the legs' thigh and shin bones, the spine's three bones, the neck's
+//      two and the head bone, the arms' upper and lower bones), each scaling
+//      its bones' vectors (their directions kept), by coordinate descent on
+//      the grid [length_min_scale, length_max_scale] (the range is the prior
+//      on how far a person's proportions are from the average ones);
+//      a factor moves only when that lowers the cost;
+//   4. shape (refine_radii): CalibrateSubject's per-part radii and head
 //      length (track/subject_calibration.h) on the scaled body.
 // Deterministic.
 #pragma once
 
+#include <array>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -26,6 +34,13 @@
 
 namespace llctrack {
 
+// Step 3's segments by name (track.json's "length_scales"): the thighs and
+// shins; the spine's three bones; the neck's two and the head bone; the
+// upper and lower arms.
+inline constexpr int kNumLengthSegments = 4;
+inline constexpr std::array<const char*, kNumLengthSegments> kLengthSegments = {
+    "legs", "torso", "neck_head", "arms"};
+
 // Defaults, and where the estimated body's error is:
 // docs/decisions/track_body_estimation.md.
 struct BodyEstimationOptions {
@@ -36,8 +51,16 @@ struct BodyEstimationOptions {
   double min_scale = 0.8;
   double max_scale = 1.2;
   double scale_step = 0.005;
-  bool refine_radii = true;  // step 3
-  // Step 3's fit; its radius_margin (--body-radius-margin) multiplies the
+  // Step 3, off by default; its grid as factors of the scaled body's bone
+  // lengths: length_min_scale in (0, 1], length_max_scale in [1, 2], at
+  // most 1000 steps; length_sweeps in [1, 20] passes over the segments.
+  bool fit_lengths = false;
+  double length_min_scale = 0.85;
+  double length_max_scale = 1.15;
+  double length_scale_step = 0.01;
+  int length_sweeps = 2;
+  bool refine_radii = true;  // step 4
+  // Step 4's fit; its radius_margin (--body-radius-margin) multiplies the
   // fitted radii.
   SubjectCalibrationOptions radii;
 
@@ -51,11 +74,17 @@ struct BodyEstimate {
   double height_mm = 0.0;     // person_height_mm x scale
   double cost_nominal = 0.0;  // the frame's cost with the nominal body
   double cost_scaled = 0.0;   // ... after step 2 (<= cost_nominal)
-  double cost_final = 0.0;    // ... with `subject` (after step 3)
-  int evaluations = 0;        // hypotheses scored
+  // Step 3's factor per segment (kLengthSegments; all 1 when not fitted,
+  // and for a segment whose bones the skeleton lacks).
+  std::array<double, kNumLengthSegments> length_scales{1.0, 1.0, 1.0, 1.0};
+  bool lengths_fitted = false;  // whether step 3 ran
+  double cost_lengths = 0.0;    // ... after step 3 (<= cost_scaled)
+  double cost_final = 0.0;      // ... with `subject` (after step 4)
+  int evaluations = 0;          // hypotheses scored
 
   // {"height_mm", "scale", "cost_nominal", "cost_scaled", "cost_final",
-  //  "evaluations"}.
+  //  "evaluations"}, and with step 3 "cost_lengths" and "length_scales":
+  //  {segment: factor}.
   nlohmann::json ToJson() const;
 };
 
@@ -64,7 +93,12 @@ struct BodyEstimate {
 // height or proportions of zero height.
 BodyEstimate NominalBody(const Skeleton& proportions, double person_height_mm);
 
-// Steps 1-3 on `observation` at `pose` (a pose vector `pose_vector` made for
+// `skeleton` with the bones of segment `segment` (index into
+// kLengthSegments) scaled by `factor` (> 0): every offset of the bones'
+// child joints and their end sites; bones the skeleton lacks are skipped.
+Skeleton WithSegmentScaled(const Skeleton& skeleton, int segment, double factor);
+
+// Steps 1-4 on `observation` at `pose` (a pose vector `pose_vector` made for
 // the layout of `proportions`). Throws llctrack::Error when the options fail
 // Check() or the pose vector does not fit `proportions`.
 BodyEstimate EstimateBody(const Observation& observation, const Skeleton& proportions,
