@@ -58,6 +58,10 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
                 "without --subject: also fit the lengths of the legs, torso, neck and head, and "
                 "arms on frame 0, one factor each in [0.85, 1.15] of the average proportions "
                 "(off by default; docs/decisions/track_body_estimation.md)");
+  cmd->add_flag("--body-fit-hips", options->init.body_estimation.fit_hip_directions,
+                "without --subject: also fit the rest direction of the hip joints (pelvis to "
+                "hip) on frame 0, one mirrored angle in [-15, 15] degrees (off by default; "
+                "docs/decisions/track_body_estimation.md)");
   cmd->add_option("--init", args->init,
                   "the frame-0 pose (init.json), or 'auto' to search for it on the first frame "
                   "showing the whole person (earlier frames are left out)")

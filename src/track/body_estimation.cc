@@ -1,5 +1,6 @@
 #include "llctrack/track/body_estimation.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <vector>
 
@@ -46,6 +47,24 @@ Skeleton WithSegmentScaled(const Skeleton& skeleton, int segment, double factor)
   return scaled;
 }
 
+Skeleton WithHipJointsTurned(const Skeleton& skeleton, double angle_rad) {
+  LLCTRACK_CHECK(std::isfinite(angle_rad));
+  Skeleton turned = skeleton;
+  for (const char* bone : {"lhipjoint", "rhipjoint"}) {
+    const int j = FindJoint(skeleton, bone);
+    if (j < 0) continue;
+    const auto turn = [angle_rad](Eigen::Vector3d* v) {
+      // Left of the body (x > 0) turns clockwise about z, the right counter-clockwise.
+      const double angle = v->x() >= 0 ? -angle_rad : angle_rad;
+      *v = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()) * *v;
+    };
+    if (turned.joints[j].end_site_mm) turn(&*turned.joints[j].end_site_mm);
+    for (Joint& child : turned.joints)
+      if (child.parent == j) turn(&child.offset_mm);
+  }
+  return turned;
+}
+
 bool BodyEstimationOptions::Check(std::string* error) const {
   const CheckFailure fail(error, "body estimation: ");
   if (!(person_height_mm >= 500 && person_height_mm <= 2500))
@@ -64,6 +83,10 @@ bool BodyEstimationOptions::Check(std::string* error) const {
         "length_scale_step must be > 0 and at least (length_max_scale - length_min_scale) / "
         "1000");
   if (!(length_sweeps >= 1 && length_sweeps <= 20)) return fail("length_sweeps must be in [1, 20]");
+  if (!(hip_max_angle_deg >= 0 && hip_max_angle_deg <= 45))
+    return fail("hip_max_angle_deg must be in [0, 45]");
+  if (!(hip_angle_step_deg > 0 && 2 * hip_max_angle_deg / hip_angle_step_deg <= 1000))
+    return fail("hip_angle_step_deg must be > 0 and at least hip_max_angle_deg / 500");
   return radii.Check(error);
 }
 
@@ -76,6 +99,10 @@ nlohmann::json BodyEstimate::ToJson() const {
     nlohmann::json named = nlohmann::json::object();
     for (int k = 0; k < kNumLengthSegments; ++k) named[kLengthSegments[k]] = length_scales[k];
     json["length_scales"] = named;
+  }
+  if (hips_fitted) {
+    json["cost_hips"] = cost_hips;
+    json["hip_angle_deg"] = hip_angle_deg;
   }
   return json;
 }
@@ -136,6 +163,36 @@ void FitLengths(const Observation& observation, const PoseParameterization& pose
   estimate->lengths_fitted = true;
 }
 
+// Step 3b on `estimate` (after step 3): the hip joints' angle, the radii
+// kept.
+void FitHipDirections(const Observation& observation, const PoseParameterization& pose_vector,
+                      const PoseState& pose, Likelihood* likelihood,
+                      const BodyEstimationOptions& options, BodyEstimate* estimate) {
+  const std::vector<double> grid =
+      Grid(-options.hip_max_angle_deg, options.hip_max_angle_deg, options.hip_angle_step_deg);
+  const Skeleton fitted = estimate->skeleton;
+  std::vector<BodyGeometry> batch(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) {
+    const Skeleton skeleton = WithHipJointsTurned(fitted, grid[i] * M_PI / 180.0);
+    const BodyModel body(skeleton, pose_vector, WithBoneLengthsOf(estimate->subject, skeleton));
+    body.Pose(pose, &batch[i], nullptr);
+  }
+  std::vector<CostTerms> costs;
+  likelihood->Score(observation, batch, &costs);
+  estimate->evaluations += static_cast<int>(grid.size());
+  double cost = estimate->cost_lengths;
+  for (size_t i = 0; i < grid.size(); ++i) {
+    if (costs[i].total < cost) {
+      cost = costs[i].total;
+      estimate->hip_angle_deg = grid[i];
+    }
+  }
+  estimate->skeleton = WithHipJointsTurned(fitted, estimate->hip_angle_deg * M_PI / 180.0);
+  estimate->subject = WithBoneLengthsOf(estimate->subject, estimate->skeleton);
+  estimate->cost_hips = cost;
+  estimate->hips_fitted = true;
+}
+
 }  // namespace
 
 BodyEstimate EstimateBody(const Observation& observation, const Skeleton& proportions,
@@ -171,7 +228,10 @@ BodyEstimate EstimateBody(const Observation& observation, const Skeleton& propor
   estimate.cost_lengths = estimate.cost_scaled;
   if (options.fit_lengths)
     FitLengths(observation, pose_vector, pose, likelihood, options, &estimate);
-  estimate.cost_final = estimate.cost_lengths;
+  estimate.cost_hips = estimate.cost_lengths;
+  if (options.fit_hip_directions)
+    FitHipDirections(observation, pose_vector, pose, likelihood, options, &estimate);
+  estimate.cost_final = estimate.cost_hips;
   if (options.refine_radii) {
     const BodyModel scaled(estimate.skeleton, pose_vector, estimate.subject);
     const SubjectCalibration shape =

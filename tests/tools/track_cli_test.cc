@@ -455,9 +455,10 @@ TEST_F(TrackCli, WithoutASubjectTheBodyIsEstimated) {
     EXPECT_NEAR(widened.radii[part].end_mm, 1.1 * fitted.radii[part].end_mm, 0.01) << part;
   }
 
-  // --body-fit-lengths fits one length factor per segment, recorded in
-  // track.json, and writes the skeleton it tracked with.
-  inputs.extra = "--method pf --person-height 1600 --body-fit-lengths";
+  // --body-fit-lengths fits one length factor per segment and --body-fit-hips
+  // the hip joints' angle, recorded in track.json; the skeleton it tracked
+  // with is written.
+  inputs.extra = "--method pf --person-height 1600 --body-fit-lengths --body-fit-hips";
   const fs::path lengths_out = scratch_ / "lengths";
   const CliResult lengths_run = RunCli(inputs.Args(lengths_out), scratch_);
   ASSERT_EQ(lengths_run.exit_code, 0) << lengths_run.err;
@@ -471,6 +472,8 @@ TEST_F(TrackCli, WithoutASubjectTheBodyIsEstimated) {
   }
   EXPECT_LE(lengths_track["cost_lengths"].get<double>(),
             lengths_track["cost_scaled"].get<double>());
+  EXPECT_LE(std::abs(lengths_track["hip_angle_deg"].get<double>()), 15.0);
+  EXPECT_LE(lengths_track["cost_hips"].get<double>(), lengths_track["cost_lengths"].get<double>());
   EXPECT_FALSE(track["body_estimate"].contains("length_scales"));  // off by default
   const Skeleton fitted_lengths = ReadAsf((lengths_out / "skeleton.asf").string());
   EXPECT_TRUE(

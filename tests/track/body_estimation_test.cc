@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include "likelihood/likelihood_test_scene.h"
+#include "llctrack/body/joint_names.h"
 #include "llctrack/util/error.h"
 
 namespace llctrack {
@@ -162,6 +164,48 @@ TEST(BodyEstimation, FittingTheLengthsRecoversKnownSegmentLengths) {
   EXPECT_TRUE(estimate.subject.Matches(estimate.skeleton, &why)) << why;
   EXPECT_TRUE(estimate.ToJson().contains("length_scales"));
   options.length_sweeps = 0;
+  EXPECT_THROW(EstimateBody(observation, scene.motion.skeleton, pose_vector, pose, likelihood.get(),
+                            options),
+               Error);
+}
+
+TEST(BodyEstimation, TurningTheHipJointsMirrorsLeftAndRight) {
+  const Skeleton& skeleton = LikelihoodScene::Get().motion.skeleton;
+  const Skeleton turned = WithHipJointsTurned(skeleton, 0.1);
+  const int left = FindJoint(skeleton, "lfemur"), right = FindJoint(skeleton, "rfemur");
+  ASSERT_GE(left, 0);
+  ASSERT_GE(right, 0);
+  // Both hips lower, by the same amount, and keep their bone lengths.
+  EXPECT_LT(turned.joints[left].offset_mm.y(), skeleton.joints[left].offset_mm.y());
+  EXPECT_LT(turned.joints[right].offset_mm.y(), skeleton.joints[right].offset_mm.y());
+  EXPECT_NEAR(turned.joints[left].offset_mm.norm(), skeleton.joints[left].offset_mm.norm(), 1e-9);
+  EXPECT_NEAR(turned.joints[left].offset_mm.y() - skeleton.joints[left].offset_mm.y(),
+              turned.joints[right].offset_mm.y() - skeleton.joints[right].offset_mm.y(),
+              0.05 * std::abs(skeleton.joints[left].offset_mm.y()));
+}
+
+// A person whose hip joints point 6 degrees lower than the average
+// proportions': the fitted angle is within 3 degrees of it.
+TEST(BodyEstimation, FittingTheHipsRecoversAKnownAngle) {
+  const LikelihoodScene& scene = LikelihoodScene::Get();
+  const PoseParameterization& pose_vector = scene.model->pose_parameterization();
+  const PoseState pose = pose_vector.FromChannels(scene.Channels(kFrame));
+  std::unique_ptr<Likelihood> likelihood = MakeLikelihood("raster", {});
+  const BodyEstimate nominal = NominalBody(scene.motion.skeleton, kHeightMm);
+  const Skeleton true_skeleton = WithHipJointsTurned(nominal.skeleton, 6.0 * M_PI / 180.0);
+  const BodyModel truth(true_skeleton, pose_vector,
+                        WithBoneLengthsOf(nominal.subject, true_skeleton));
+  const Observation observation = PersonOf(truth, pose);
+  BodyEstimationOptions options;
+  options.refine_radii = false;
+  options.fit_hip_directions = true;
+  const BodyEstimate estimate = EstimateBody(observation, scene.motion.skeleton, pose_vector, pose,
+                                             likelihood.get(), options);
+  ASSERT_TRUE(estimate.hips_fitted);
+  EXPECT_NEAR(estimate.hip_angle_deg, 6.0, 3.0);
+  EXPECT_LT(estimate.cost_hips, estimate.cost_scaled);
+  EXPECT_TRUE(estimate.ToJson().contains("hip_angle_deg"));
+  options.hip_angle_step_deg = 0;
   EXPECT_THROW(EstimateBody(observation, scene.motion.skeleton, pose_vector, pose, likelihood.get(),
                             options),
                Error);

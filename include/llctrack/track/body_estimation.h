@@ -17,6 +17,10 @@
 //      the grid [length_min_scale, length_max_scale] (the range is the prior
 //      on how far a person's proportions are from the average ones);
 //      a factor moves only when that lowers the cost;
+//   3b. hip joints (fit_hip_directions): the rest direction of both hip-joint
+//      bones (pelvis to hip), turned about the body's forward (z) axis by one
+//      angle, mirrored left and right (positive: the hips lower and closer
+//      together), on the grid [-hip_max_angle_deg, hip_max_angle_deg];
 //   4. shape (refine_radii): CalibrateSubject's per-part radii and head
 //      length (track/subject_calibration.h) on the scaled body.
 // Deterministic.
@@ -59,6 +63,11 @@ struct BodyEstimationOptions {
   double length_max_scale = 1.15;
   double length_scale_step = 0.01;
   int length_sweeps = 2;
+  // Step 3b, off by default; its grid, degrees: hip_max_angle_deg in
+  // [0, 45], hip_angle_step_deg > 0, at most 1000 steps.
+  bool fit_hip_directions = false;
+  double hip_max_angle_deg = 15.0;
+  double hip_angle_step_deg = 1.5;
   bool refine_radii = true;  // step 4
   // Step 4's fit; its radius_margin (--body-radius-margin) multiplies the
   // fitted radii.
@@ -79,12 +88,15 @@ struct BodyEstimate {
   std::array<double, kNumLengthSegments> length_scales{1.0, 1.0, 1.0, 1.0};
   bool lengths_fitted = false;  // whether step 3 ran
   double cost_lengths = 0.0;    // ... after step 3 (<= cost_scaled)
+  bool hips_fitted = false;     // whether step 3b ran
+  double hip_angle_deg = 0.0;   // step 3b's angle (0 when not fitted)
+  double cost_hips = 0.0;       // ... after step 3b (<= cost_lengths)
   double cost_final = 0.0;      // ... with `subject` (after step 4)
   int evaluations = 0;          // hypotheses scored
 
   // {"height_mm", "scale", "cost_nominal", "cost_scaled", "cost_final",
   //  "evaluations"}, and with step 3 "cost_lengths" and "length_scales":
-  //  {segment: factor}.
+  //  {segment: factor}, and with step 3b "cost_hips" and "hip_angle_deg".
   nlohmann::json ToJson() const;
 };
 
@@ -97,6 +109,12 @@ BodyEstimate NominalBody(const Skeleton& proportions, double person_height_mm);
 // kLengthSegments) scaled by `factor` (> 0): every offset of the bones'
 // child joints and their end sites; bones the skeleton lacks are skipped.
 Skeleton WithSegmentScaled(const Skeleton& skeleton, int segment, double factor);
+
+// `skeleton` with both hip-joint bones (canonical lhipjoint, rhipjoint)
+// turned about the z axis by angle_rad, mirrored: the left one (x > 0) by
+// -angle_rad, the right one by +angle_rad, so a positive angle lowers both
+// hip joints. Bones the skeleton lacks are skipped.
+Skeleton WithHipJointsTurned(const Skeleton& skeleton, double angle_rad);
 
 // Steps 1-4 on `observation` at `pose` (a pose vector `pose_vector` made for
 // the layout of `proportions`). Throws llctrack::Error when the options fail
