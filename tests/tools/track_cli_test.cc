@@ -442,14 +442,14 @@ TEST_F(TrackCli, WithoutASubjectTheBodyIsEstimated) {
   EXPECT_TRUE(ReadSubjectJson((out / "subject.json").string()).Matches(estimated, &why)) << why;
   EXPECT_GT(MeanError(out), 0.0);
 
-  // --body-radius-margin multiplies the radii fitted on frame 0 (the
-  // default 1.1 against 1).
-  inputs.extra = "--method pf --person-height 1600 --body-radius-margin 1";
-  const fs::path fitted_out = scratch_ / "margin1";
-  const CliResult fitted_run = RunCli(inputs.Args(fitted_out), scratch_);
-  ASSERT_EQ(fitted_run.exit_code, 0) << fitted_run.err;
-  const Subject fitted = ReadSubjectJson((fitted_out / "subject.json").string());
-  const Subject widened = ReadSubjectJson((out / "subject.json").string());
+  // --body-radius-margin multiplies the radii fitted on frame 0 (1.1
+  // against the default 1, the fit itself).
+  inputs.extra = "--method pf --person-height 1600 --body-radius-margin 1.1";
+  const fs::path widened_out = scratch_ / "margin1.1";
+  const CliResult widened_run = RunCli(inputs.Args(widened_out), scratch_);
+  ASSERT_EQ(widened_run.exit_code, 0) << widened_run.err;
+  const Subject fitted = ReadSubjectJson((out / "subject.json").string());
+  const Subject widened = ReadSubjectJson((widened_out / "subject.json").string());
   for (int part = 0; part < kNumBodyParts; ++part) {
     EXPECT_NEAR(widened.radii[part].start_mm, 1.1 * fitted.radii[part].start_mm, 0.01) << part;
     EXPECT_NEAR(widened.radii[part].end_mm, 1.1 * fitted.radii[part].end_mm, 0.01) << part;

@@ -107,8 +107,7 @@ TEST(BodyEstimation, RefiningTheRadiiNeverRaisesTheFitCost) {
   const PoseState pose = pose_vector.FromChannels(scene.Channels(kFrame));
   std::unique_ptr<Likelihood> likelihood = MakeLikelihood("raster", {});
   const Observation observation = PersonScaledBy(1.04, pose_vector, pose);
-  BodyEstimationOptions options;
-  options.radii.radius_margin = 1.0;  // the fit itself, without the margin
+  BodyEstimationOptions options;  // the default radius margin, 1: the fit itself
   const BodyEstimate estimate = EstimateBody(observation, scene.motion.skeleton, pose_vector, pose,
                                              likelihood.get(), options);
   EXPECT_LE(estimate.cost_final, estimate.cost_scaled);

@@ -69,9 +69,10 @@ struct BodyEstimationOptions {
   double hip_max_angle_deg = 15.0;
   double hip_angle_step_deg = 1.5;
   bool refine_radii = true;  // step 4
-  // Step 4's fit; its radius_margin (--body-radius-margin) multiplies the
-  // fitted radii.
-  SubjectCalibrationOptions radii;
+  // Step 4's fit: CalibrateSubject's defaults but its radius_margin 1 (the
+  // fitted radii themselves; --calibrate-subject keeps 1.1). The margin
+  // (--body-radius-margin) multiplies the fitted radii.
+  SubjectCalibrationOptions radii = {.radius_margin = 1.0};
 
   bool Check(std::string* error) const;
 };
