@@ -45,6 +45,15 @@ Observation PersonScaledBy(double true_scale, const PoseParameterization& pose_v
   return PersonOf(truth, pose);
 }
 
+// A person of `skeleton` (the nominal 1.7 m body's skeleton, edited) with the
+// nominal body's radii.
+Observation PersonWithSkeleton(const Skeleton& skeleton, const PoseParameterization& pose_vector,
+                               const PoseState& pose) {
+  const BodyEstimate nominal = NominalBody(LikelihoodScene::Get().motion.skeleton, kHeightMm);
+  const BodyModel truth(skeleton, pose_vector, WithBoneLengthsOf(nominal.subject, skeleton));
+  return PersonOf(truth, pose);
+}
+
 // The summed length (mm) of the bones named `bones` in `skeleton`.
 double LengthOf(const Skeleton& skeleton, const std::vector<std::string>& bones) {
   double sum = 0;
@@ -141,9 +150,7 @@ TEST(BodyEstimation, FittingTheLengthsRecoversKnownSegmentLengths) {
   const BodyEstimate nominal = NominalBody(scene.motion.skeleton, kHeightMm);
   const Skeleton true_skeleton =
       WithSegmentScaled(WithSegmentScaled(nominal.skeleton, 1, 1.1), 3, 0.9);
-  const BodyModel truth(true_skeleton, pose_vector,
-                        WithBoneLengthsOf(nominal.subject, true_skeleton));
-  const Observation observation = PersonOf(truth, pose);
+  const Observation observation = PersonWithSkeleton(true_skeleton, pose_vector, pose);
   BodyEstimationOptions options;
   options.refine_radii = false;
   options.fit_lengths = true;
@@ -192,9 +199,7 @@ TEST(BodyEstimation, FittingTheHipsRecoversAKnownAngle) {
   std::unique_ptr<Likelihood> likelihood = MakeLikelihood("raster", {});
   const BodyEstimate nominal = NominalBody(scene.motion.skeleton, kHeightMm);
   const Skeleton true_skeleton = WithHipJointsTurned(nominal.skeleton, 6.0 * M_PI / 180.0);
-  const BodyModel truth(true_skeleton, pose_vector,
-                        WithBoneLengthsOf(nominal.subject, true_skeleton));
-  const Observation observation = PersonOf(truth, pose);
+  const Observation observation = PersonWithSkeleton(true_skeleton, pose_vector, pose);
   BodyEstimationOptions options;
   options.refine_radii = false;
   options.fit_hip_directions = true;

@@ -72,7 +72,11 @@ struct BodyEstimationOptions {
   // Step 4's fit: CalibrateSubject's defaults but its radius_margin 1 (the
   // fitted radii themselves; --calibrate-subject keeps 1.1). The margin
   // (--body-radius-margin) multiplies the fitted radii.
-  SubjectCalibrationOptions radii = {.radius_margin = 1.0};
+  SubjectCalibrationOptions radii = [] {
+    SubjectCalibrationOptions fitted;
+    fitted.radius_margin = 1.0;
+    return fitted;
+  }();
 
   bool Check(std::string* error) const;
 };
