@@ -22,6 +22,9 @@ struct TrackArgs {
   // Whether these were given: each is refused where it would be ignored.
   bool fov_given = false, person_height_given = false, person_margin_given = false,
        person_box_weight_given = false;
+  // The first body-estimation flag given (--body-radius-margin,
+  // --body-fit-lengths, --body-fit-hips); "" for none.
+  std::string body_estimation_flag;
   // --suppress-shadows / --keep-shadows; neither: suppressed with --camera
   // auto only (docs/decisions/likelihood_shadow_suppression.md).
   bool suppress_shadows = false, keep_shadows = false;

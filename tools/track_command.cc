@@ -52,6 +52,11 @@ void CheckUnusedFlags(const TrackArgs& args) {
         "is the subject's; the height starts the body estimate without --subject, and "
         "scales the camera estimate of --camera auto)");
   }
+  if (!args.body_estimation_flag.empty() && !args.subject.empty()) {
+    throw Error(args.body_estimation_flag +
+                ": not used with --subject (it shapes the body estimated without one; the "
+                "subject's body is tracked as given)");
+  }
   if (args.person_margin_given && args.person_box.empty() && args.boxes.empty()) {
     throw Error("--person-margin: needs a person box (--person-box, or --boxes and --person)");
   }
@@ -427,6 +432,10 @@ void AddTrackCommand(CLI::App& app) {
     args->person_height_given = cmd->count("--person-height") > 0;
     args->person_margin_given = cmd->count("--person-margin") > 0;
     args->person_box_weight_given = cmd->count("--person-box-weight") > 0;
+    for (const char* flag : {"--body-radius-margin", "--body-fit-lengths", "--body-fit-hips"}) {
+      if (args->body_estimation_flag.empty() && cmd->count(flag) > 0)
+        args->body_estimation_flag = flag;
+    }
     RunTrack(*args);
   });
 }

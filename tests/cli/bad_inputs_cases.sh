@@ -583,6 +583,10 @@ bad sweep-boxes-box-outside-the-image boxes.xml -- $(track_args) --boxes "$far_b
 bad sweep-track-fov-without-auto-camera --fov -- $(track_args) --fov 60
 bad sweep-track-person-height-with-subject --person-height -- $(track_args) --person-height 1800
 bad sweep-track-person-margin-without-a-box --person-margin -- $(track_args) --person-margin 0.5
+bad sweep-track-body-radius-margin-with-subject --body-radius-margin -- $(track_args) \
+  --body-radius-margin 1.1
+bad sweep-track-body-fit-hips-with-subject --body-fit-hips -- $(track_args) --body-fit-hips
+bad sweep-track-body-fit-lengths-with-subject --body-fit-lengths -- $(track_args) --body-fit-lengths
 bad sweep-track-noise-scale-with-mht --noise-scale -- $(track_args) --noise-scale 2
 bad sweep-camera-import-person-height-without-boxes --person-height -- "${IMPORT[@]}" \
   --person-height 1800
