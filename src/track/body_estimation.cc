@@ -7,6 +7,7 @@
 #include "llctrack/body/joint_names.h"
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
+#include "track/value_grid.h"
 
 namespace llctrack {
 
@@ -21,14 +22,6 @@ const std::array<std::vector<const char*>, kNumLengthSegments>& SegmentBones() {
       {"lhumerus", "lradius", "rhumerus", "rradius"},
   }};
   return bones;
-}
-
-// The grid [min, max] by step, each point from its index.
-std::vector<double> Grid(double min, double max, double step) {
-  std::vector<double> grid;
-  const int steps = static_cast<int>(std::floor((max - min) / step + 1e-9));
-  for (int i = 0; i <= steps; ++i) grid.push_back(min + i * step);
-  return grid;
 }
 
 }  // namespace
@@ -123,7 +116,7 @@ void FitLengths(const Observation& observation, const PoseParameterization& pose
                 const PoseState& pose, Likelihood* likelihood, const BodyEstimationOptions& options,
                 BodyEstimate* estimate) {
   const std::vector<double> grid =
-      Grid(options.length_min_scale, options.length_max_scale, options.length_scale_step);
+      ValueGrid(options.length_min_scale, options.length_max_scale, options.length_scale_step);
   const Skeleton scaled = estimate->skeleton;
   const auto skeleton_for = [&](const std::array<double, kNumLengthSegments>& factors) {
     Skeleton skeleton = scaled;
@@ -169,7 +162,7 @@ void FitHipDirections(const Observation& observation, const PoseParameterization
                       const PoseState& pose, Likelihood* likelihood,
                       const BodyEstimationOptions& options, BodyEstimate* estimate) {
   const std::vector<double> grid =
-      Grid(-options.hip_max_angle_deg, options.hip_max_angle_deg, options.hip_angle_step_deg);
+      ValueGrid(-options.hip_max_angle_deg, options.hip_max_angle_deg, options.hip_angle_step_deg);
   const Skeleton fitted = estimate->skeleton;
   std::vector<BodyGeometry> batch(grid.size());
   for (size_t i = 0; i < grid.size(); ++i) {
@@ -201,8 +194,7 @@ BodyEstimate EstimateBody(const Observation& observation, const Skeleton& propor
   std::string error;
   if (!options.Check(&error)) throw Error(error);
   const BodyEstimate nominal = NominalBody(proportions, options.person_height_mm);
-  // Grid points from their index, so the scale reads as the grid's value.
-  std::vector<double> grid = Grid(options.min_scale, options.max_scale, options.scale_step);
+  std::vector<double> grid = ValueGrid(options.min_scale, options.max_scale, options.scale_step);
   grid.push_back(1.0);  // the nominal body itself, scored last
 
   std::vector<BodyGeometry> batch(grid.size());

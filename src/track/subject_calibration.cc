@@ -5,6 +5,7 @@
 
 #include "llctrack/util/check_failure.h"
 #include "llctrack/util/error.h"
+#include "track/value_grid.h"
 
 namespace llctrack {
 namespace {
@@ -93,12 +94,8 @@ SubjectCalibration CalibrateSubject(const Observation& observation, const BodyMo
   std::string error;
   if (!options.Check(&error)) throw Error(error);
   const Subject& given = body.subject();
-  // Each point from its index, so the scales read as the grid's own values
-  // (0.85, not a sum of steps).
-  std::vector<double> grid;
-  const int steps = static_cast<int>(
-      std::floor((options.max_scale - options.min_scale) / options.scale_step + 1e-9));
-  for (int i = 0; i <= steps; ++i) grid.push_back(options.min_scale + i * options.scale_step);
+  const std::vector<double> grid =
+      ValueGrid(options.min_scale, options.max_scale, options.scale_step);
 
   SubjectCalibration result;
   result.scales.fill(1.0);
