@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -173,7 +174,7 @@ double RasterLikelihood::DrawPass(Renderer& renderer, internal::ShaderChamfer* c
   if (pass->requests.empty()) return 0.0;
   const auto start = std::chrono::steady_clock::now();
   if (chamfer == nullptr) {
-    pass->atlas = renderer.RenderTiles(pass->requests);
+    renderer.RenderTiles(pass->requests, &pass->atlas);
   } else {
     chamfer->SetObservation(observation, observation_id_);
     pass->sums.clear();
@@ -237,12 +238,73 @@ void RasterLikelihood::ScoreRange(const Observation& observation,
   ScorePass(observation, passes[current], costs);
 }
 
+void RasterLikelihood::DrawAndScoreShared(const Observation& observation,
+                                          const std::vector<BodyGeometry>& batch,
+                                          std::vector<CostTerms>* costs) {
+  // About 4 passes per drawing thread, so that the threads finish close
+  // together; each thread takes the next pass when it is done with one.
+  const size_t threads = lanes_.size() + 1;
+  const size_t max_tiles = static_cast<size_t>(options_.max_tiles_per_pass);
+  const size_t pass_size = std::clamp<size_t>((batch.size() + 4 * threads - 1) / (4 * threads),
+                                              kMinTilesPerPass, max_tiles);
+  std::atomic<size_t> next{0};
+  // Runs on each drawing thread with its own renderer; the seconds drawing
+  // and scoring took. Every hypothesis is scored by one thread into its own
+  // slot of *costs.
+  thread_passes_.resize(threads);
+  auto work = [&](Renderer& renderer, Pass& pass, StageSeconds* seconds) {
+    TileChamferWorkspace& workspace = workspaces_->local();
+    for (size_t begin = next.fetch_add(pass_size); begin < batch.size();
+         begin = next.fetch_add(pass_size)) {
+      PreparePass(observation, batch, begin, std::min(batch.size(), begin + pass_size), costs,
+                  &pass);
+      seconds->render_and_read_back += DrawPass(renderer, nullptr, observation, &pass);
+      const auto start = std::chrono::steady_clock::now();
+      for (size_t r = 0; r < pass.requests.size(); ++r) {
+        (*costs)[pass.hypothesis[r]] =
+            ScoreMaskTile(observation, pass.atlas.Tile(static_cast<int>(r)),
+                          pass.requests[r].roi.tl(), options_, &workspace);
+      }
+      seconds->chamfer += SecondsSince(start);
+    }
+  };
+  std::vector<StageSeconds> lane_seconds(lanes_.size());
+  size_t started = 0;
+  try {
+    for (size_t l = 0; l < lanes_.size(); ++l) {
+      lanes_[l]->Start(
+          [&work, pass = &thread_passes_[l + 1], seconds = &lane_seconds[l]](
+              Renderer& renderer, internal::ShaderChamfer*) { work(renderer, *pass, seconds); });
+      ++started;
+    }
+    work(*renderer_, thread_passes_[0], &stage_seconds_);
+  } catch (...) {
+    next = batch.size();  // the lanes take no further pass
+    WaitForLanes(started);
+    throw;
+  }
+  const std::exception_ptr error = WaitForLanes(lanes_.size());
+  for (const StageSeconds& seconds : lane_seconds) {
+    stage_seconds_.render_and_read_back += seconds.render_and_read_back;
+    stage_seconds_.chamfer += seconds.chamfer;
+  }
+  if (error) std::rethrow_exception(error);
+}
+
 void RasterLikelihood::Score(const Observation& observation, const std::vector<BodyGeometry>& batch,
                              std::vector<CostTerms>* costs) {
   EnsureRenderer();
   ++observation_id_;
   costs->assign(batch.size(), CostTerms());
   if (batch.empty()) return;
+  // Each drawing thread scores its own tiles when the pool has no thread to
+  // spare beside them (kCpu): a pool worker would only share their cores.
+  if (!chamfer_ && !lanes_.empty() &&
+      static_cast<size_t>(parallel_->num_threads()) <= lanes_.size() + 1 &&
+      batch.size() >= (lanes_.size() + 1) * kMinTilesPerPass) {
+    DrawAndScoreShared(observation, batch, costs);
+    return;
+  }
   // Contiguous shares, one per drawing thread; a batch too small to give
   // every thread a pass's worth stays on this one.
   const size_t threads = lanes_.size() + 1;

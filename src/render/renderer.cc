@@ -390,23 +390,39 @@ void Renderer::DrawTiles(const std::vector<TileRequest>& requests,
 }
 
 TileAtlas Renderer::RenderTiles(const std::vector<TileRequest>& requests) {
+  TileAtlas atlas;
+  RenderTiles(requests, &atlas);
+  return atlas;
+}
+
+void Renderer::RenderTiles(const std::vector<TileRequest>& requests, TileAtlas* atlas) {
   const cv::Size tile_size = CheckRequests(requests, impl_->max_tile_size);
   const int width = tile_size.width, height = tile_size.height;
-  TileAtlas atlas;
-  atlas.labels = cv::Mat::zeros(height * static_cast<int>(requests.size()), width, CV_8UC1);
+  const int rows = height * static_cast<int>(requests.size());
+  const size_t bytes = static_cast<size_t>(rows) * static_cast<size_t>(width);
+  if (atlas->storage.empty() || atlas->storage.total() < bytes) {
+    atlas->storage.create(1, static_cast<int>(std::max<size_t>(bytes, 1)), CV_8UC1);
+  }
+  // Every byte of the atlas is read back below (each pass's layers are whole
+  // width x height tiles), so the storage needs no clearing first.
+  // A view that shares the storage's reference count, so that it outlives
+  // the atlas when copied out (Render).
+  atlas->labels = bytes == 0 ? cv::Mat(rows, width, CV_8UC1)
+                             : atlas->storage.colRange(0, static_cast<int>(bytes)).reshape(1, rows);
+  atlas->tiles.clear();
+  atlas->passes = 0;
   // One read-back for all layers of a pass, into the atlas rows.
   DrawTiles(requests, [&](const LabelLayers& layers) {
     impl_->ReadLabels(width, height, static_cast<int>(layers.count),
-                      atlas.labels.ptr(static_cast<int>(layers.first) * height));
-    ++atlas.passes;
+                      atlas->labels.ptr(static_cast<int>(layers.first) * height));
+    ++atlas->passes;
   });
   for (size_t r = 0; r < requests.size(); ++r) {
     const cv::Rect tile(0, static_cast<int>(r) * height, requests[r].roi.width,
                         requests[r].roi.height);
-    BlankOutside(tile, cv::Rect(0, tile.y, width, height), atlas.labels);
-    atlas.tiles.push_back(tile);
+    BlankOutside(tile, cv::Rect(0, tile.y, width, height), atlas->labels);
+    atlas->tiles.push_back(tile);
   }
-  return atlas;
 }
 
 cv::Mat SilhouetteFromLabels(const cv::Mat& labels) {

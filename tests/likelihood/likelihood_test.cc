@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 #include <thread>
+#include <utility>
 
 #include "likelihood_test_scene.h"
 #include "llctrack/likelihood/analytic_likelihood.h"
@@ -141,7 +142,9 @@ TEST(Likelihood, ResultsDoNotDependOnTheThreadCount) {
 // The raster path's drawing threads share a batch out; the costs are those of
 // one drawing thread, bit for bit, whatever the count, the batch size (one
 // too small to split, one with hypotheses off the image in every share, one
-// split over several passes per share) and call after call.
+// split over several passes per share) and call after call, both when the
+// drawing threads score their own tiles (no pool thread beside them) and when
+// the pool scores them.
 TEST(Likelihood, RasterCostsDoNotDependOnTheDrawingThreads) {
   const LikelihoodScene& scene = LikelihoodScene::Get();
   const StudyFrame frame = StudyFrames({40}).front();
@@ -161,8 +164,10 @@ TEST(Likelihood, RasterCostsDoNotDependOnTheDrawingThreads) {
   std::vector<CostTerms> expected, expected_small;
   reference.Score(frame.observation, batch, &expected);
   reference.Score(frame.observation, small, &expected_small);
-  for (int threads : {2, 3}) {
+  for (const auto& [threads, pool_threads] :
+       std::initializer_list<std::pair<int, int>>{{2, 2}, {3, 3}, {2, 4}, {3, 0}}) {
     options.render_threads = threads;
+    options.num_threads = pool_threads;
     RasterLikelihood likelihood(options);
     for (int call = 0; call < 2; ++call) {
       std::vector<CostTerms> costs, costs_small;
@@ -170,7 +175,8 @@ TEST(Likelihood, RasterCostsDoNotDependOnTheDrawingThreads) {
       likelihood.Score(frame.observation, small, &costs_small);
       ASSERT_EQ(costs.size(), expected.size());
       for (size_t i = 0; i < costs.size(); ++i) {
-        EXPECT_EQ(costs[i].total, expected[i].total) << threads << " threads, hypothesis " << i;
+        EXPECT_EQ(costs[i].total, expected[i].total)
+            << threads << " threads, pool " << pool_threads << ", hypothesis " << i;
         EXPECT_EQ(costs[i].silhouette, expected[i].silhouette) << threads << " " << i;
         EXPECT_EQ(costs[i].model_edge_points, expected[i].model_edge_points) << threads << " " << i;
       }

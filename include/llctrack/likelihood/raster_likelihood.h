@@ -27,9 +27,11 @@
 // with its own context. With render_threads > 1 the first call also starts
 // render_threads - 1 drawing threads, each with a context of its own, which
 // draw the later parts of every batch while the calling thread draws the
-// first (steps 1 and 3 stay with the caller and the pool). The CPU stages
-// use num_threads threads; results do not depend on the thread counts, the
-// batch size or the pass split.
+// first (steps 1 and 3 stay with the caller and the pool). When the pool
+// has no more threads than the drawing threads (kCpu), each drawing thread
+// instead takes passes of the batch in turn and runs steps 1 to 3 on them
+// itself. The CPU stages use num_threads threads; results do not depend on
+// the thread counts, the batch size or the pass split.
 #pragma once
 
 #include <cstdint>
@@ -89,6 +91,12 @@ class RasterLikelihood : public Likelihood {
   // pool alongside the drawing of the next pass.
   void ScoreRange(const Observation& observation, const std::vector<BodyGeometry>& batch,
                   size_t begin, size_t end, std::vector<CostTerms>* costs);
+  // The whole batch drawn and scored by the drawing threads (this one and
+  // the lanes), each taking the next pass of the batch when done with one
+  // and scoring its tiles itself: used when the pool has no threads beside
+  // the drawing threads, with kCpu.
+  void DrawAndScoreShared(const Observation& observation, const std::vector<BodyGeometry>& batch,
+                          std::vector<CostTerms>* costs);
   int RenderThreads() const;
   // Waits for lanes_[0, count) to finish their jobs; the first error, if any.
   std::exception_ptr WaitForLanes(size_t count);
@@ -103,6 +111,7 @@ class RasterLikelihood : public Likelihood {
   std::thread::id render_thread_;
   std::uint64_t observation_id_ = 0;  // counts Score calls: each may bring another observation
   StageSeconds stage_seconds_;
+  std::vector<Pass> thread_passes_;  // DrawAndScoreShared: each drawing thread's pass, reused
 };
 
 // Step 1: the hypothesis's region of interest in `camera`'s image, grown by

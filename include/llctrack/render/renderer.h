@@ -82,6 +82,7 @@ struct TileAtlas {
   cv::Mat labels;               // CV_8UC1; pixels outside every tile are 0
   std::vector<cv::Rect> tiles;  // tiles[i]: where request i lies in `labels`
   int passes = 0;               // draw + read-back passes used
+  cv::Mat storage;  // the bytes `labels` lies in (RenderTiles into an atlas reuses them)
 
   // Request i's label tile (a view into `labels`, no copy).
   cv::Mat Tile(int i) const { return labels(tiles.at(static_cast<size_t>(i))); }
@@ -128,6 +129,10 @@ class Renderer {
   // roi, one larger than the GL limits, or a cylinder with a non-finite
   // endpoint or a negative or non-finite radius.
   TileAtlas RenderTiles(const std::vector<TileRequest>& requests);
+  // The same into *atlas, whose storage it reuses when large enough (no
+  // allocation batch after batch); earlier views of atlas->labels see the
+  // new labels.
+  void RenderTiles(const std::vector<TileRequest>& requests, TileAtlas* atlas);
 
   // The drawing of RenderTiles without the read-back: after each GL pass
   // (every pass has the same layer region, at most the renderer's layer
