@@ -298,6 +298,14 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
                   "search's rounds")
       ->capture_default_str()
       ->check(InRange(1, 10000));
+  cmd->add_option("--mht-search-rounds", options->methods.mht.search_rounds,
+                  "mht: rounds of local search per mode after the seeds")
+      ->capture_default_str()
+      ->check(InRange(0, 100));
+  cmd->add_option("--mht-round-samples", options->methods.mht.samples_per_round,
+                  "mht: proposals per mode in each local search round")
+      ->capture_default_str()
+      ->check(InRange(1, 10000));
 }
 
 }  // namespace llctrack::tools

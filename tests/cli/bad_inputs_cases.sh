@@ -136,6 +136,8 @@ numeric --smooth-pose-sd "$REAL -0.1 11" "${TRACK[@]}"
 numeric --online-placement-sd "abc nan 0" "${TRACK[@]}" --online
 numeric --placement-pace-min-span "$REAL 0 -1 2.5" "${TRACK[@]}"
 numeric --mht-seeds "$INT 0 10001" "${TRACK[@]}"
+numeric --mht-search-rounds "$INT -1 101" "${TRACK[@]}"
+numeric --mht-round-samples "$INT 0 10001" "${TRACK[@]}"
 numeric --placement "nope ''" "${TRACK[@]}"
 numeric --placement-height-sd "$REAL 0 -1 1e5" "${TRACK[@]}"
 numeric --placement-ground-sd "$REAL 0 -1 1e5" "${TRACK[@]}"

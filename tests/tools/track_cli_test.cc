@@ -379,6 +379,30 @@ TEST_F(TrackCli, MhtRedetectionPathsAreDeterministic) {
   EXPECT_EQ(outputs[0], outputs[1]);
 }
 
+// --mht-modes, --mht-seeds, --mht-search-rounds and --mht-round-samples set
+// the MHT's budget: modes x (seeds + rounds x samples) likelihoods a frame
+// (more on a frame the lost-track search ran).
+TEST_F(TrackCli, MhtBudgetFlagsSetTheEvaluationsPerFrame) {
+  const fs::path model = LearnTinyModel();
+  const fs::path clip = SynthTinyClip(14, "clip14");
+  TrackInputs inputs = TrackInputs::ForClip(model, clip);
+  inputs.frames = 6;
+  inputs.resolution = "160x120";
+  inputs.extra =
+      "--method mht --mht-modes 2 --mht-seeds 3 --mht-search-rounds 1 --mht-round-samples 5";
+  const fs::path out = scratch_ / "budget";
+  const CliResult run = RunCli(inputs.Args(out), scratch_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json track = nlohmann::json::parse(ReadText(out / "track.json"));
+  int measured = 0;
+  for (const nlohmann::json& frame : track["frames"]) {
+    if (frame.value("initial", false) || frame.value("lost_search", false)) continue;
+    EXPECT_EQ(frame["evaluations"].get<int>(), 2 * (3 + 1 * 5));
+    ++measured;
+  }
+  EXPECT_GT(measured, 0);
+}
+
 // --calibrate-subject measures the body on frame 0 (track/subject_calibration.h):
 // the measured subject.json is written beside the track, reads back, and fits
 // frame 0 at least as well as the given one; by default, and with --init
