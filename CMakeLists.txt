@@ -95,6 +95,10 @@ llctrack_module(render DEPS llctrack_body llctrack_camera PkgConfig::OSMESA glm:
                 EXTRA_SOURCES ${LLCTRACK_EMBEDDED_SHADERS})
 llctrack_module(learn DEPS llctrack_body nanoflann::nanoflann)
 llctrack_module(likelihood DEPS llctrack_render)
+# Lets the fast analytic model's clamps and minima vectorise (select on
+# compares); no result depends on floating-point traps.
+set_source_files_properties(src/likelihood/analytic_fast.cc PROPERTIES COMPILE_OPTIONS
+                            -fno-trapping-math)
 llctrack_module(synth DEPS llctrack_render llctrack_eval)
 llctrack_module(track DEPS llctrack_likelihood llctrack_learn)
 llctrack_module(eval DEPS llctrack_camera)

@@ -233,7 +233,8 @@ struct BodytrackStyleTerm {
 // analytic path's reference implementation (tests/likelihood/
 // analytic_reference.h, the code the fast path replaced; same costs),
 // 5 raster with raster_scoring kShader (the chamfer in the GL pipeline; the
-// costs of variant 2).
+// costs of variant 2), 6 analytic with analytic_model kFast (projected
+// trapezoids; other costs than variant 0's).
 void BM_SideBySide(benchmark::State& state) {
   const BenchScene& scene = SceneFor(static_cast<int>(state.range(0)));
   const std::vector<BodyGeometry> batch = Batch(scene, static_cast<int>(state.range(1)));
@@ -255,14 +256,18 @@ void BM_SideBySide(benchmark::State& state) {
           }
         });
       });
-    } else if (variant == 3) {
-      static std::map<int, std::unique_ptr<Likelihood>> sparse;
-      auto& likelihood = sparse[threads];
+    } else if (variant == 3 || variant == 6) {
+      static std::map<std::pair<int, int>, std::unique_ptr<Likelihood>> other;
+      auto& likelihood = other[{variant, threads}];
       if (!likelihood) {
         LikelihoodOptions options;
         options.num_threads = threads;
-        options.sample_spacing_px = 3.0;
-        options.cap_circle_samples = 8;
+        if (variant == 3) {
+          options.sample_spacing_px = 3.0;
+          options.cap_circle_samples = 8;
+        } else {
+          options.analytic_model = AnalyticModel::kFast;
+        }
         likelihood = MakeLikelihood("analytic", options);
       }
       likelihood->Score(scene.observation, batch, &costs);
@@ -284,11 +289,12 @@ void BM_SideBySide(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(batch.size()));
   SetCpuRate(state, batch.size(), cpu_start);
   const char* labels[] = {"analytic",        "bodytrack-style",    "raster",
-                          "analytic-sparse", "analytic-reference", "raster-shader"};
+                          "analytic-sparse", "analytic-reference", "raster-shader",
+                          "analytic-fast"};
   state.SetLabel(labels[variant]);
 }
 BENCHMARK(BM_SideBySide)
-    ->ArgsProduct({{160, 320}, {256}, {1, 2}, {0, 1, 2, 3, 4, 5}})
+    ->ArgsProduct({{160, 320}, {256}, {1, 2}, {0, 1, 2, 3, 4, 5, 6}})
     ->ArgNames({"width", "batch", "threads", "variant"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()

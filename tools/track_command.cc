@@ -66,6 +66,10 @@ void CheckUnusedFlags(const TrackArgs& args) {
   if (args.suppress_shadows && args.keep_shadows) {
     throw Error("--suppress-shadows and --keep-shadows: give one or neither");
   }
+  if (args.options.frame.likelihood_options.analytic_model != AnalyticModel::kExact &&
+      args.options.frame.likelihood != "analytic") {
+    throw Error("--analytic-model: only with --likelihood analytic");
+  }
   if (args.noise_scale && args.options.method == TrackMethod::kMht) {
     throw Error("--noise-scale: only for a particle filter (--method pf, apf or gplvm-pf)");
   }

@@ -73,6 +73,15 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
   cmd->add_option("--likelihood", options->frame.likelihood,
                   "raster (batched OSMesa rendering) or analytic (projected outlines)")
       ->capture_default_str();
+  cmd->add_option_function<std::string>(
+      "--analytic-model",
+      [options](const std::string& name) {
+        options->frame.likelihood_options.analytic_model =
+            ParseAnalyticModel(name, "--analytic-model");
+      },
+      "with --likelihood analytic: exact (default: projected cylinder outlines, exact "
+      "visibility) or fast (projected trapezoids, cheap visibility, every 4th observed edge "
+      "pixel; other costs, docs/decisions/likelihood_speed.md)");
   cmd->add_option("--background", args->background,
                   "image of the empty scene; default: the temporal median of 63 frames spread "
                   "over the video (as llctrack background)");

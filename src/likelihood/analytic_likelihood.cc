@@ -6,6 +6,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "likelihood/analytic_fast.h"
 #include "likelihood/analytic_segments.h"
 #include "likelihood/analytic_visibility.h"
 #include "likelihood/parallel_for.h"
@@ -36,6 +37,7 @@ struct AnalyticWorkspace {
   cv::Mat silhouette_mask;
   cv::Mat silhouette_both;
   std::vector<cv::Point> polygon;
+  analytic_fast::FastWorkspace fast;  // LikelihoodOptions::analytic_model kFast
 };
 
 }  // namespace analytic_internal
@@ -234,6 +236,7 @@ AnalyticLikelihood::AnalyticLikelihood(const LikelihoodOptions& options) : optio
   if (!options.Check(&error)) throw Error("likelihood options: " + error);
   parallel_ = std::make_unique<internal::BatchParallelFor>(options.num_threads);
   workspaces_ = std::make_unique<Workspaces>();
+  edges_ = std::make_unique<analytic_fast::EdgeSubsample>();
 }
 
 AnalyticLikelihood::~AnalyticLikelihood() = default;
@@ -242,10 +245,13 @@ void AnalyticLikelihood::Score(const Observation& observation,
                                const std::vector<BodyGeometry>& batch,
                                std::vector<CostTerms>* costs) {
   costs->assign(batch.size(), CostTerms());
+  const bool fast = options_.analytic_model == AnalyticModel::kFast;
+  if (fast) analytic_fast::SubsampleEdges(observation, options_.fast_edge_stride, edges_.get());
   parallel_->Run(batch.size(), /*grain=*/4, [&](size_t begin, size_t end) {
     AnalyticWorkspace& ws = workspaces_->local();
     for (size_t i = begin; i != end; ++i) {
-      (*costs)[i] = ScoreWithWorkspace(observation, batch[i], options_, &ws);
+      (*costs)[i] = fast ? analytic_fast::Score(observation, *edges_, batch[i], options_, &ws.fast)
+                         : ScoreWithWorkspace(observation, batch[i], options_, &ws);
     }
   });
 }
@@ -253,12 +259,20 @@ void AnalyticLikelihood::Score(const Observation& observation,
 CostTerms ScoreAnalytic(const Observation& observation, const BodyGeometry& geometry,
                         const LikelihoodOptions& options) {
   AnalyticWorkspace ws;
+  if (options.analytic_model == AnalyticModel::kFast) {
+    analytic_fast::EdgeSubsample edges;
+    analytic_fast::SubsampleEdges(observation, options.fast_edge_stride, &edges);
+    return analytic_fast::Score(observation, edges, geometry, options, &ws.fast);
+  }
   return ScoreWithWorkspace(observation, geometry, options, &ws);
 }
 
 std::vector<Eigen::Vector2d> VisibleOutlineSamples(const Observation& observation,
                                                    const BodyGeometry& geometry,
                                                    const LikelihoodOptions& options) {
+  if (options.analytic_model == AnalyticModel::kFast) {
+    return analytic_fast::VisibleSamples(observation, geometry, options);
+  }
   AnalyticWorkspace ws;
   ProjectOutlines(observation, geometry, options, &ws);
   SampleOutlines(observation.camera, options.sample_spacing_px, &ws);

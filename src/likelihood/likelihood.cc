@@ -24,6 +24,17 @@ bool LikelihoodOptions::Check(std::string* error) const {
   if (cap_circle_samples < 8 || cap_circle_samples > 256) {
     return fail("cap_circle_samples must be in [8, 256]");
   }
+  if (analytic_model != AnalyticModel::kExact && analytic_model != AnalyticModel::kFast) {
+    return fail("analytic_model must be exact or fast");
+  }
+  if (!(fast_side_step_px >= 0.25 && fast_side_step_px <= 10.0)) {
+    return fail("fast_side_step_px must be in [0.25, 10]");
+  }
+  if (fast_edge_stride < 1 || fast_edge_stride > 64)
+    return fail("fast_edge_stride must be in [1, 64]");
+  if (fast_silhouette_grid_px < 1 || fast_silhouette_grid_px > 8) {
+    return fail("fast_silhouette_grid_px must be in [1, 8]");
+  }
   if (render_slices < 3 || render_slices > 256) return fail("render_slices must be in [3, 256]");
   if (render_threads < 0 || render_threads > 8) return fail("render_threads must be in [0, 8]");
   if (raster_scoring != RasterScoring::kCpu && raster_scoring != RasterScoring::kShader) {
@@ -43,6 +54,16 @@ RasterScoring ParseRasterScoring(const std::string& text, const std::string& sou
 
 std::string RasterScoringName(RasterScoring scoring) {
   return scoring == RasterScoring::kShader ? "shader" : "cpu";
+}
+
+AnalyticModel ParseAnalyticModel(const std::string& text, const std::string& source) {
+  if (text == "exact") return AnalyticModel::kExact;
+  if (text == "fast") return AnalyticModel::kFast;
+  throw Error(source + ": unknown analytic model '" + text + "' (expected exact or fast)");
+}
+
+std::string AnalyticModelName(AnalyticModel model) {
+  return model == AnalyticModel::kFast ? "fast" : "exact";
 }
 
 double TotalCost(const CostTerms& terms, const LikelihoodOptions& options) {

@@ -12,6 +12,11 @@ namespace {
 
 // Outline samples about as many per hypothesis as 1 pixel apart at 160 x 120.
 double SampleSpacingForWidth(int width_px) { return std::max(1.0, width_px / 160.0); }
+// The fast analytic model's side step scaled the same way from its
+// LikelihoodOptions default (at 160 pixels wide).
+double FastSideStepForWidth(int width_px) {
+  return std::min(10.0, LikelihoodOptions().fast_side_step_px * SampleSpacingForWidth(width_px));
+}
 
 }  // namespace
 
@@ -86,6 +91,7 @@ bool TrackPassOptions::Check(std::string* error) const {
 FrameTrackerOptions TrackOptions::DefaultFrameOptions() {
   FrameTrackerOptions options;
   options.likelihood_options.sample_spacing_px = SampleSpacingForWidth(DefaultObservation().width);
+  options.likelihood_options.fast_side_step_px = FastSideStepForWidth(DefaultObservation().width);
   return options;
 }
 
@@ -100,6 +106,7 @@ void TrackOptions::SetResolution(int width_px, int height_px) {
   observation.width = width_px;
   observation.height = height_px;
   frame.likelihood_options.sample_spacing_px = SampleSpacingForWidth(width_px);
+  frame.likelihood_options.fast_side_step_px = FastSideStepForWidth(width_px);
 }
 
 const char* MhtVariantName(MhtVariant variant) {

@@ -590,6 +590,10 @@ bad sweep-track-body-radius-margin-with-subject --body-radius-margin -- $(track_
 bad sweep-track-body-fit-hips-with-subject --body-fit-hips -- $(track_args) --body-fit-hips
 bad sweep-track-body-fit-lengths-with-subject --body-fit-lengths -- $(track_args) --body-fit-lengths
 bad sweep-track-noise-scale-with-mht --noise-scale -- $(track_args) --noise-scale 2
+bad sweep-track-analytic-model-without-analytic --analytic-model -- $(track_args) \
+  --analytic-model fast
+bad sweep-track-analytic-model-unknown --analytic-model -- $(track_args) --likelihood analytic \
+  --analytic-model quick
 bad sweep-camera-import-person-height-without-boxes --person-height -- "${IMPORT[@]}" \
   --person-height 1800
 bad sweep-experiment-person-height-without-cross --person-height -- "${EXP[@]}" \

@@ -39,6 +39,15 @@
 // The costs are bit for bit those of the plain loops that steps 1-5
 // describe (kept as tests/likelihood/analytic_reference.h): the fast path
 // only reorders exact decisions and skips work that cannot change a result.
+//
+// With LikelihoodOptions::analytic_model = kFast the same contract is met
+// with a coarser model (src/likelihood/analytic_fast.h): each part a
+// projected trapezoid (no caps, no hull), its sides sampled every
+// fast_side_step_px, a sample hidden when half a pixel inside another part's
+// trapezoid pushed out at its ends by their radii (4 signed distances),
+// model_to_obs by one nearest-pixel look-up per sample, and obs_to_model over
+// every fast_edge_stride-th observed edge pixel; the silhouette term counted
+// on a grid. Its costs differ from kExact's.
 // Speed against a bodytrack-style term: docs/decisions/likelihood_speed.md.
 #pragma once
 
@@ -51,6 +60,9 @@
 namespace llctrack {
 namespace internal {
 class BatchParallelFor;
+}
+namespace analytic_fast {
+struct EdgeSubsample;
 }
 
 class AnalyticLikelihood : public Likelihood {
@@ -69,14 +81,16 @@ class AnalyticLikelihood : public Likelihood {
   LikelihoodOptions options_;
   std::unique_ptr<internal::BatchParallelFor> parallel_;
   std::unique_ptr<Workspaces> workspaces_;
+  std::unique_ptr<analytic_fast::EdgeSubsample> edges_;  // kFast: this batch's observed edges
 };
 
-// One hypothesis, single-threaded (what Score runs per batch entry).
+// One hypothesis, single-threaded (what Score runs per batch entry), with
+// either analytic model.
 CostTerms ScoreAnalytic(const Observation& observation, const BodyGeometry& geometry,
                         const LikelihoodOptions& options);
 
-// The visible outline samples of a hypothesis (steps 1-3 above), in
-// likelihood pixels, for diagnostics and overlays.
+// The visible outline samples of a hypothesis (steps 1-3 above, or of the
+// fast model), in likelihood pixels, for diagnostics and overlays.
 std::vector<Eigen::Vector2d> VisibleOutlineSamples(const Observation& observation,
                                                    const BodyGeometry& geometry,
                                                    const LikelihoodOptions& options);

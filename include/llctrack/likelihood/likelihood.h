@@ -58,6 +58,16 @@ enum class RasterScoring {
 RasterScoring ParseRasterScoring(const std::string& text, const std::string& source);
 std::string RasterScoringName(RasterScoring scoring);
 
+// How the analytic path models a hypothesis (LikelihoodOptions::analytic_model).
+enum class AnalyticModel {
+  kExact,  // projected cylinder outlines, exact visibility (analytic_likelihood.h)
+  kFast,   // projected trapezoids, cheap visibility, subsampled edges (analytic_likelihood.h)
+};
+
+// "exact" | "fast"; throws llctrack::Error naming `source` for anything else.
+AnalyticModel ParseAnalyticModel(const std::string& text, const std::string& source);
+std::string AnalyticModelName(AnalyticModel model);
+
 struct LikelihoodOptions {
   double model_to_obs_weight = 0.5;
   double obs_to_model_weight = 0.5;
@@ -71,6 +81,20 @@ struct LikelihoodOptions {
   // outlines (likelihood pixels) and samples per cap circle.
   double sample_spacing_px = 1.0;
   int cap_circle_samples = 24;
+  // Analytic path: the model of a hypothesis. kFast has other costs than
+  // kExact (same contract, coarser geometry); it is off by default until
+  // measured on tracking (docs/decisions/likelihood_speed.md).
+  AnalyticModel analytic_model = AnalyticModel::kExact;
+  // kFast only: spacing of the samples along each trapezoid side
+  // (likelihood pixels), in [0.25, 10].
+  double fast_side_step_px = 2.0;
+  // kFast only: the observed-to-model term averages over every k-th observed
+  // edge pixel (row-major order), k in [1, 64].
+  int fast_edge_stride = 4;
+  // kFast only, with silhouette_weight > 0: spacing of the grid (likelihood
+  // pixels) on which the model's area and its overlap with the silhouette are
+  // counted, in [1, 8].
+  int fast_silhouette_grid_px = 2;
 
   // Raster path: at most this many hypotheses per GL pass (one atlas, one
   // read-back). A batch is split into about 4 passes (at least 16 tiles

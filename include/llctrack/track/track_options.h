@@ -180,7 +180,8 @@ struct TrackOptions {
 
   // The likelihood resolution, pixels, and the outline sample spacing that
   // keeps the analytic likelihood's samples per hypothesis those of 1 pixel
-  // spacing at 160 x 120 (width / 160 pixels, at least 1).
+  // spacing at 160 x 120 (width / 160 pixels, at least 1); the fast analytic
+  // model's side step likewise (its default x that factor, at most 10).
   void SetResolution(int width_px, int height_px);
 
   static FrameTrackerOptions DefaultFrameOptions();  // sample spacing for 320 x 240
