@@ -165,6 +165,21 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
   AddPlacementSdFlags(cmd, "smooth", "mht, offline", "smoothed",
                       "docs/decisions/track_smoothing.md", &smoother->placement_along_ray_sd_mm,
                       &smoother->placement_across_ray_sd_mm);
+  cmd->add_option("--smooth-box-sd", smoother->box_along_ray_sd_mm,
+                  "offline, with --person-box: the followed box's foot point on the calibrated "
+                  "ground as a measurement of the smoothed pelvis, its sd along the viewing ray, "
+                  "mm ('inf': not used; docs/decisions/track_person_follower.md)")
+      ->capture_default_str()
+      ->check(PositiveOrInfinite());
+  cmd->add_option("--smooth-box-across-sd", smoother->box_across_ray_sd_mm,
+                  "offline: the followed box's foot point's sd across the viewing ray, mm")
+      ->capture_default_str()
+      ->check(InRange(1.0, 100000.0));
+  cmd->add_option("--smooth-box-gate", smoother->box_gate_sd,
+                  "offline: a frame whose tracked pelvis lies more than this many sds from its "
+                  "followed box's foot point is left out of the smoothing ('inf': never)")
+      ->capture_default_str()
+      ->check(PositiveOrInfinite());
   cmd->add_option("--smooth-pose-sd", options->passes.pose_smoother.sd_s,
                   "mht, offline: after the last pass, each frame's joint angles and heading "
                   "are averaged with the neighbouring frames' by a Gaussian of this standard "

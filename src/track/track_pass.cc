@@ -256,8 +256,8 @@ void PassTracker::FilterOnline(int r, const Observation& observation, FrameResul
       pass_.result.heading_guide->options = passes.heading_guide;
     }
   }
-  frame->pose.pelvis_mm =
-      filter_->Filter({frame->tracked_pelvis_mm, frame->Measured(), frame->placement_mm});
+  frame->pose.pelvis_mm = filter_->Filter(
+      {frame->tracked_pelvis_mm, frame->Measured(), frame->placement_mm, std::nullopt});
   last_height_mm_ = frame->pose.pelvis_mm.y();
   pass_.Body(body_).Pose(frame->pose, nullptr, &frame->markers);
   if (online_guide_) {

@@ -5,10 +5,27 @@
 #include <optional>
 #include <vector>
 
+#include "llctrack/camera/camera.h"
 #include "llctrack/track/online_trajectory_filter.h"
 #include "llctrack/track/track_pipeline.h"
 
 namespace llctrack {
+namespace {
+
+// The followed person box's foot point (its bottom centre) on the
+// calibrated ground, on a frame whose follower found the person and whose
+// region held it; none otherwise or without a calibrated ground.
+std::optional<Eigen::Vector3d> BoxGroundPoint(const FrameResult& frame, const Camera& camera,
+                                              const std::optional<double>& ground_y_mm) {
+  if (!ground_y_mm || !frame.person_box_px || !frame.person_found || !frame.person_present) {
+    return std::nullopt;
+  }
+  const cv::Rect2d& box = *frame.person_box_px;
+  return PlanePointAtPixel(camera, Eigen::Vector4d(0, 1, 0, -*ground_y_mm),
+                           Eigen::Vector2d(box.x + 0.5 * box.width, box.y + box.height));
+}
+
+}  // namespace
 
 void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDynamics& dynamics,
                       const Camera& camera, bool start_known, const BodyModel& body,
@@ -16,7 +33,10 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
   if (result->frames.empty()) return;
   std::vector<TrackedPelvis> tracked;
   for (const FrameResult& frame : result->frames) {
-    tracked.push_back({frame.tracked_pelvis_mm, frame.Measured(), frame.placement_mm});
+    tracked.push_back({frame.tracked_pelvis_mm, frame.Measured(), frame.placement_mm,
+                       options.uses_boxes()
+                           ? BoxGroundPoint(frame, camera, result->calibrated_ground_y_mm)
+                           : std::nullopt});
   }
   // The walk starts at the first frame's pelvis, known when init.json gave
   // it (WalkStart, track/online_trajectory_filter.h).
@@ -35,8 +55,13 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
     mean_pace = std::accumulate(smoothed.pace_mm_s.begin(), smoothed.pace_mm_s.end(), 0.0) /
                 smoothed.pace_mm_s.size();
   }
-  result->smoothing = TrackResult::Smoothing{options, smoothed.passes, smoothed.maneuver_frames,
-                                             mean_pace, smoothed.placement_frames};
+  result->smoothing = TrackResult::Smoothing{options,
+                                             smoothed.passes,
+                                             smoothed.maneuver_frames,
+                                             mean_pace,
+                                             smoothed.placement_frames,
+                                             smoothed.box_frames,
+                                             smoothed.gated_frames};
 }
 
 void SmoothTrackPoses(const PoseSmootherOptions& options, const BodyModel& body,

@@ -117,20 +117,31 @@ void AddPersonView(const FrameResult& frame, nlohmann::json* json) {
   (*json)["silhouette_iou"] = OptionalJson(frame.silhouette_iou);
 }
 
-nlohmann::json SmoothingJson(const TrackResult::Smoothing& smoothing) {
+// With `person_box` (the track followed a person box) the followed boxes'
+// sds and frames too.
+nlohmann::json SmoothingJson(const TrackResult::Smoothing& smoothing, bool person_box) {
   const TrajectorySmootherOptions& o = smoothing.options;
-  return {{"along_ray_sd_mm", o.along_ray_sd_mm},
-          {"across_ray_sd_mm", o.across_ray_sd_mm},
-          {"acceleration_sd_mm_s2", o.acceleration_sd_mm_s2},
-          {"maneuver_acceleration_sd_mm_s2", o.maneuver_acceleration_sd_mm_s2},
-          {"speed_sd_mm_s",
-           std::isinf(o.speed_sd_mm_s) ? nlohmann::json(nullptr) : nlohmann::json(o.speed_sd_mm_s)},
-          {"mean_pace_mm_s", OptionalJson(smoothing.mean_pace_mm_s)},
-          {"placement_along_ray_sd_mm", FiniteOrNull(o.placement_along_ray_sd_mm)},
-          {"placement_across_ray_sd_mm", o.placement_across_ray_sd_mm},
-          {"placement_frames", smoothing.placement_frames},
-          {"passes", smoothing.passes},
-          {"maneuver_frames", smoothing.maneuver_frames}};
+  nlohmann::json json = {
+      {"along_ray_sd_mm", o.along_ray_sd_mm},
+      {"across_ray_sd_mm", o.across_ray_sd_mm},
+      {"acceleration_sd_mm_s2", o.acceleration_sd_mm_s2},
+      {"maneuver_acceleration_sd_mm_s2", o.maneuver_acceleration_sd_mm_s2},
+      {"speed_sd_mm_s",
+       std::isinf(o.speed_sd_mm_s) ? nlohmann::json(nullptr) : nlohmann::json(o.speed_sd_mm_s)},
+      {"mean_pace_mm_s", OptionalJson(smoothing.mean_pace_mm_s)},
+      {"placement_along_ray_sd_mm", FiniteOrNull(o.placement_along_ray_sd_mm)},
+      {"placement_across_ray_sd_mm", o.placement_across_ray_sd_mm},
+      {"placement_frames", smoothing.placement_frames},
+      {"passes", smoothing.passes},
+      {"maneuver_frames", smoothing.maneuver_frames}};
+  if (person_box) {
+    json["box_along_ray_sd_mm"] = FiniteOrNull(o.box_along_ray_sd_mm);
+    json["box_across_ray_sd_mm"] = o.box_across_ray_sd_mm;
+    json["box_gate_sd"] = FiniteOrNull(o.box_gate_sd);
+    json["box_frames"] = smoothing.box_frames;
+    json["gated_frames"] = smoothing.gated_frames;
+  }
+  return json;
 }
 
 nlohmann::json HeadingGuideJson(const TrackResult::HeadingGuideRecord& g) {
@@ -224,7 +235,8 @@ nlohmann::json TrackJson(const TrackResult& result) {
     json["subject_calibration"]["placement_depth_scale"] = result.placement_depth_scale;
   }
   json["trajectory_smoothing"] =
-      result.smoothing ? SmoothingJson(*result.smoothing) : nlohmann::json(nullptr);
+      result.smoothing ? SmoothingJson(*result.smoothing, result.person_region.has_value())
+                       : nlohmann::json(nullptr);
   json["pose_smoothing"] = result.pose_smoothing
                                ? nlohmann::json{{"sd_s", result.pose_smoothing->sd_s},
                                                 {"heading", result.pose_smoothing->heading}}

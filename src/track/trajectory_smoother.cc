@@ -106,10 +106,38 @@ void UpdatePace(const Eigen::Vector2d& direction, double speed_sd, Gaussian* sta
 
 Eigen::Vector2d Horizontal(const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), p.z()); }
 
-// Whether `frame`'s placement is a measurement (TrackedPelvis::placement_mm).
+// Whether `frame`'s followed box is a measurement (TrackedPelvis::box_ground_mm).
+bool UsesBox(const TrackedPelvis& frame, const TrajectorySmootherOptions& options) {
+  return frame.measured && options.uses_boxes() && frame.box_ground_mm &&
+         frame.box_ground_mm->allFinite();
+}
+
+// Whether `frame`'s placement is a measurement (TrackedPelvis::placement_mm):
+// not where its box is one.
 bool UsesPlacement(const TrackedPelvis& frame, const TrajectorySmootherOptions& options) {
   return frame.measured && options.uses_placements() && frame.placement_mm &&
-         frame.placement_mm->allFinite();
+         frame.placement_mm->allFinite() && !UsesBox(frame, options);
+}
+
+// Whether each frame's tracked pelvis is a measurement: measured, and within
+// box_gate_sd of its box's point when the box is one.
+std::vector<bool> PelvisMeasured(const std::vector<TrackedPelvis>& frames,
+                                 const Eigen::Vector2d& camera,
+                                 const TrajectorySmootherOptions& options) {
+  std::vector<bool> used(frames.size());
+  for (size_t t = 0; t < frames.size(); ++t) {
+    used[t] = frames[t].measured;
+    if (!UsesBox(frames[t], options) || std::isinf(options.box_gate_sd)) continue;
+    const Eigen::Vector2d tracked = Horizontal(frames[t].pelvis_mm);
+    const Eigen::Vector2d boxed = Horizontal(*frames[t].box_ground_mm);
+    const Eigen::Matrix2d covariance =
+        MeasurementNoise(tracked, camera, options.along_ray_sd_mm, options.across_ray_sd_mm) +
+        MeasurementNoise(boxed, camera, options.box_along_ray_sd_mm, options.box_across_ray_sd_mm);
+    const Eigen::Vector2d residual = tracked - boxed;
+    const double squared = residual.dot(covariance.ldlt().solve(residual));
+    used[t] = squared <= options.box_gate_sd * options.box_gate_sd;
+  }
+  return used;
 }
 
 // One forward Kalman pass and the backward Rauch-Tung-Striebel pass under
@@ -121,7 +149,8 @@ std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
                                  const TrajectoryStart& start,
                                  const TrajectorySmootherOptions& options,
                                  const std::vector<double>& acceleration_sd,
-                                 const std::vector<std::optional<Eigen::Vector2d>>& directions) {
+                                 const std::vector<std::optional<Eigen::Vector2d>>& directions,
+                                 const std::vector<bool>& pelvis_used) {
   const size_t n = frames.size();
   const Matrix5 transition = Transition(dt);
   // Forward: filtered[t] given frames 0..t, predicted[t] given 0..t-1.
@@ -139,16 +168,25 @@ std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
     }
     predicted[t] = state;
     if (frames[t].measured) {
-      const Eigen::Vector2d measured = Horizontal(frames[t].pelvis_mm);
-      UpdatePosition(
-          measured,
-          MeasurementNoise(measured, camera, options.along_ray_sd_mm, options.across_ray_sd_mm),
-          &state);
+      if (pelvis_used[t]) {
+        const Eigen::Vector2d measured = Horizontal(frames[t].pelvis_mm);
+        UpdatePosition(
+            measured,
+            MeasurementNoise(measured, camera, options.along_ray_sd_mm, options.across_ray_sd_mm),
+            &state);
+      }
       if (UsesPlacement(frames[t], options)) {
         const Eigen::Vector2d placed = Horizontal(*frames[t].placement_mm);
         UpdatePosition(placed,
                        MeasurementNoise(placed, camera, options.placement_along_ray_sd_mm,
                                         options.placement_across_ray_sd_mm),
+                       &state);
+      }
+      if (UsesBox(frames[t], options)) {
+        const Eigen::Vector2d boxed = Horizontal(*frames[t].box_ground_mm);
+        UpdatePosition(boxed,
+                       MeasurementNoise(boxed, camera, options.box_along_ray_sd_mm,
+                                        options.box_across_ray_sd_mm),
                        &state);
       }
     }
@@ -181,32 +219,34 @@ std::vector<std::optional<Eigen::Vector2d>> TravelDirections(
   return directions;
 }
 
-// The RMS of `squared` over the measured frames within +-window of t (0
-// when none is measured).
-double WindowedRms(const std::vector<double>& squared, const std::vector<TrackedPelvis>& frames,
-                   int t, int window) {
-  const int n = static_cast<int>(frames.size());
+// The RMS of `squared` over the frames within +-window of t whose tracked
+// pelvis was measured (`used`; 0 when none was).
+double WindowedRms(const std::vector<double>& squared, const std::vector<bool>& used, int t,
+                   int window) {
+  const int n = static_cast<int>(used.size());
   double sum = 0;
   int count = 0;
   for (int k = std::max(0, t - window); k <= std::min(n - 1, t + window); ++k) {
-    if (!frames[k].measured) continue;
+    if (!used[k]) continue;
     sum += squared[k];
     ++count;
   }
   return count == 0 ? 0.0 : std::sqrt(sum / count);
 }
 
-// Frames inside a manoeuvre: the RMS of the measured frames' across-ray or
-// along-ray residuals over +-maneuver_window frames exceeds its threshold;
-// each such frame marks the frames within +-maneuver_spread.
+// Frames inside a manoeuvre: the RMS of the measured tracked pelvises'
+// (`used`) across-ray or along-ray residuals over +-maneuver_window frames
+// exceeds its threshold; each such frame marks the frames within
+// +-maneuver_spread.
 std::vector<bool> ManeuverFrames(const std::vector<TrackedPelvis>& frames,
+                                 const std::vector<bool>& used,
                                  const std::vector<Vector5>& smoothed,
                                  const Eigen::Vector2d& camera,
                                  const TrajectorySmootherOptions& options) {
   const int n = static_cast<int>(frames.size());
   std::vector<double> across_squared(n, 0.0), along_squared(n, 0.0);
   for (int t = 0; t < n; ++t) {
-    if (!frames[t].measured) continue;
+    if (!used[t]) continue;
     const Eigen::Vector2d measured = Horizontal(frames[t].pelvis_mm);
     const std::optional<Eigen::Vector2d> across = AcrossRay(measured, camera);
     if (!across) continue;
@@ -218,8 +258,8 @@ std::vector<bool> ManeuverFrames(const std::vector<TrackedPelvis>& frames,
   const double along_limit = options.maneuver_along_threshold * options.along_ray_sd_mm;
   std::vector<bool> marked(n, false);
   for (int t = 0; t < n; ++t) {
-    if (WindowedRms(across_squared, frames, t, options.maneuver_window) <= across_limit &&
-        WindowedRms(along_squared, frames, t, options.maneuver_window) <= along_limit) {
+    if (WindowedRms(across_squared, used, t, options.maneuver_window) <= across_limit &&
+        WindowedRms(along_squared, used, t, options.maneuver_window) <= along_limit) {
       continue;
     }
     for (int k = std::max(0, t - options.maneuver_spread);
@@ -257,6 +297,11 @@ bool TrajectorySmootherOptions::Check(std::string* error) const {
         "trajectory smoother: placement_along_ray_sd_mm must be positive or infinite, "
         "placement_across_ray_sd_mm positive");
   }
+  if (!(box_along_ray_sd_mm > 0) || !positive(box_across_ray_sd_mm) || !(box_gate_sd > 0)) {
+    return fail(
+        "trajectory smoother: box_along_ray_sd_mm and box_gate_sd must be positive or infinite, "
+        "box_across_ray_sd_mm positive");
+  }
   return true;
 }
 
@@ -273,6 +318,7 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
   }
   if (frames.empty()) return {};
   const Eigen::Vector2d camera = Horizontal(camera_center_mm);
+  const std::vector<bool> pelvis_used = PelvisMeasured(frames, camera, options);
   std::vector<bool> maneuver(frames.size(), false);
   // No direction of travel is known before the first solution: the first
   // run is the plain smoother.
@@ -288,11 +334,11 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
     const int runs = std::isinf(options.speed_sd_mm_s) ? 1 : options.pace_iterations;
     for (int run = 0; run < runs; ++run) {
       smoothed = RunSmoother(frames, camera, frame_interval_s, start, options, acceleration_sd,
-                             directions);
+                             directions, pelvis_used);
       directions = TravelDirections(smoothed, options);
     }
     ++result.passes;
-    std::vector<bool> marked = ManeuverFrames(frames, smoothed, camera, options);
+    std::vector<bool> marked = ManeuverFrames(frames, pelvis_used, smoothed, camera, options);
     // Marks only grow: a frame once in a manoeuvre stays in it.
     for (size_t t = 0; t < marked.size(); ++t) marked[t] = marked[t] || maneuver[t];
     if (marked == maneuver || pass + 1 == options.max_passes) break;
@@ -310,6 +356,11 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
       static_cast<int>(std::count_if(frames.begin(), frames.end(), [&](const TrackedPelvis& frame) {
         return UsesPlacement(frame, options);
       }));
+  for (size_t t = 0; t < frames.size(); ++t) {
+    if (!UsesBox(frames[t], options)) continue;
+    ++result.box_frames;
+    if (!pelvis_used[t]) ++result.gated_frames;
+  }
   return result;
 }
 

@@ -29,7 +29,8 @@ std::vector<TrackedPelvis> NoisyWalk(int frames, Eigen::Vector2d* velocity) {
     const Eigen::Vector2d ray = (truth - Eigen::Vector2d(kCamera.x(), kCamera.z())).normalized();
     const Eigen::Vector2d across(-ray.y(), ray.x());
     const Eigen::Vector2d measured = truth + 150 * unit(rng) * ray + 15 * unit(rng) * across;
-    walk.push_back({Eigen::Vector3d(measured.x(), 950 + t, measured.y()), true, std::nullopt});
+    walk.push_back(
+        {Eigen::Vector3d(measured.x(), 950 + t, measured.y()), true, std::nullopt, std::nullopt});
   }
   return walk;
 }
@@ -201,7 +202,8 @@ DriftingWalk MakeDriftingWalk(int frames) {
         truth + (8.0 * t + 40 * unit(rng)) * ray + 15 * unit(rng) * across;
     const Eigen::Vector2d placed = truth + 140 * unit(rng) * ray + 40 * unit(rng) * across;
     walk.truth.push_back(truth);
-    walk.tracked.push_back({Eigen::Vector3d(tracked.x(), 950, tracked.y()), true, std::nullopt});
+    walk.tracked.push_back(
+        {Eigen::Vector3d(tracked.x(), 950, tracked.y()), true, std::nullopt, std::nullopt});
     walk.placed.emplace_back(placed.x(), 950, placed.y());
   }
   return walk;

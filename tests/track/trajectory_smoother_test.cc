@@ -236,6 +236,68 @@ TEST(TrajectorySmootherTest, PlacementsAnchorATrackWhoseDepthDrifts) {
   EXPECT_EQ(with.placement_frames, n - 1);
 }
 
+// Mean horizontal error over frames [begin, end).
+double MeanHorizontalError(const std::vector<Eigen::Vector3d>& estimate, int begin, int end) {
+  double total = 0;
+  for (int f = begin; f < end; ++f) {
+    const Eigen::Vector3d d = estimate[f] - TruePelvis(f);
+    total += std::hypot(d.x(), d.z());
+  }
+  return total / (end - begin);
+}
+
+// A tracked pelvis that leaves the person for frames 30-59 (2 m along the
+// ray and 300 mm across it, as a track that slid along the viewing ray and
+// ran ahead) while the followed box stays on the person: with boxes, those
+// frames' tracked pelvises are left out by the gate and the smoothed
+// trajectory stays with the boxes.
+TEST(TrajectorySmootherTest, FollowedBoxesHoldATrackThatLeavesThePerson) {
+  const int n = 90;
+  std::vector<TrackedPelvis> observed = Observe(n, 150, 10, 21);
+  const std::vector<TrackedPelvis> boxed = Observe(n, 250, 40, 22);
+  for (int f = 0; f < n; ++f) {
+    const Eigen::Vector3d truth = TruePelvis(f);
+    const Eigen::Vector3d ray = Eigen::Vector3d(truth.x(), 0, truth.z()).normalized();
+    const Eigen::Vector3d across_ray(-ray.z(), 0, ray.x());
+    if (f >= 30 && f < 60) observed[f].pelvis_mm += 2000 * ray + 300 * across_ray;
+    observed[f].box_ground_mm = boxed[f].pelvis_mm - Eigen::Vector3d(0, 950, 0);
+  }
+  TrajectorySmootherOptions options;
+  options.placement_along_ray_sd_mm = std::numeric_limits<double>::infinity();
+  options.box_along_ray_sd_mm = std::numeric_limits<double>::infinity();
+  const SmoothedTrajectory without =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options);
+  options.box_along_ray_sd_mm = TrajectorySmootherOptions().box_along_ray_sd_mm;
+  const SmoothedTrajectory with =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options);
+  EXPECT_GT(MeanHorizontalError(without.pelvis_mm, 30, 60), 500);
+  EXPECT_LT(MeanHorizontalError(with.pelvis_mm, 30, 60), 150);
+  EXPECT_EQ(without.box_frames, 0);
+  EXPECT_EQ(with.box_frames, n);
+  // The 30 frames off the person are gated, and few others.
+  EXPECT_GE(with.gated_frames, 30);
+  EXPECT_LE(with.gated_frames, 36);
+  // Without the gate the off-person frames still measure: worse.
+  options.box_gate_sd = std::numeric_limits<double>::infinity();
+  const SmoothedTrajectory ungated =
+      SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options);
+  EXPECT_EQ(ungated.gated_frames, 0);
+  EXPECT_GT(MeanHorizontalError(ungated.pelvis_mm, 30, 60),
+            2 * MeanHorizontalError(with.pelvis_mm, 30, 60));
+  // Boxes off (an infinite sd): the boxes are not read.
+  options.box_along_ray_sd_mm = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), options)
+                .pelvis_mm,
+            without.pelvis_mm);
+  // A frame's placement is not read where its box is: the same smoothing.
+  const std::vector<TrackedPelvis> placed = Observe(n, 150, 60, 23);
+  for (int f = 0; f < n; ++f) observed[f].placement_mm = placed[f].pelvis_mm;
+  const SmoothedTrajectory with_placements = SmoothPelvisTrajectory(
+      observed, Eigen::Vector3d::Zero(), kDt, KnownStart(), TrajectorySmootherOptions());
+  EXPECT_EQ(with_placements.placement_frames, 0);
+  EXPECT_EQ(with_placements.pelvis_mm, with.pelvis_mm);
+}
+
 // A walk from `position` at `velocity` (x, z; mm and mm/s) that turns right
 // by 90 degrees in `turn` frames from frame `corner` on, and its
 // observation with sd 100 mm along the ray from the camera at the origin
@@ -456,6 +518,16 @@ TEST(TrajectorySmootherTest, EmptyTrackAndBadOptions) {
   options.placement_across_ray_sd_mm = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(options.Check(&error));
   options.placement_across_ray_sd_mm = 60;
+  EXPECT_TRUE(options.Check(&error));
+  options.box_along_ray_sd_mm = 0;
+  EXPECT_FALSE(options.Check(&error));
+  options.box_along_ray_sd_mm = 300;
+  options.box_gate_sd = 0;
+  EXPECT_FALSE(options.Check(&error));
+  options.box_gate_sd = std::numeric_limits<double>::infinity();
+  options.box_across_ray_sd_mm = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(options.Check(&error));
+  options.box_across_ray_sd_mm = 60;
   EXPECT_TRUE(options.Check(&error));
 }
 

@@ -121,6 +121,10 @@ struct TrackResult {
     int maneuver_frames = 0;
     std::optional<double> mean_pace_mm_s;
     int placement_frames = 0;  // frames whose silhouette placement was measured
+    // Frames whose followed box was measured, and of them those whose
+    // tracked pelvis was left out (SmoothedTrajectory::box_frames, gated_frames).
+    int box_frames = 0;
+    int gated_frames = 0;
   };
   std::optional<Smoothing> smoothing;
   // When the poses were smoothed over time (TrackPassOptions::pose_smoother).

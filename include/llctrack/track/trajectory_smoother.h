@@ -49,6 +49,19 @@
 // pelvis follows the tracker's prediction along the ray, so its depth
 // error drifts; a placement's does not. Only the tracked pelvis's
 // residuals mark manoeuvres.
+//
+// Followed boxes. A frame's followed person box (`track --person-box`,
+// track/person_follower.h), given as its foot point (the bottom centre) on
+// the calibrated ground, is a measurement of the horizontal position when
+// box_along_ray_sd_mm is finite: sd box_along_ray_sd_mm along its own
+// horizontal ray, box_across_ray_sd_mm across. The tracked pelvis can leave
+// the person the follower still holds (slide along the ray, or run ahead of
+// a turn); a frame whose tracked pelvis lies more than box_gate_sd from its
+// box's point (the Mahalanobis distance under the sum of the two
+// measurements' covariances) leaves its tracked pelvis out, and neither
+// measures it nor marks manoeuvres: the box places it. On a frame whose box
+// is a measurement the placement is not (both place the pelvis on the
+// person's silhouette; the box is the follower's, which holds the person).
 #pragma once
 
 #include <Eigen/Core>
@@ -94,7 +107,16 @@ struct TrajectorySmootherOptions {
   double placement_along_ray_sd_mm = 250.0;
   double placement_across_ray_sd_mm = 60.0;
 
+  // The followed boxes' foot points' sd along and across their horizontal
+  // viewing ray, mm, > 0 (along infinite: boxes are not used), and the
+  // gate (sds, > 0; infinity: the tracked pelvis is never left out).
+  // Defaults: docs/decisions/track_person_follower.md.
+  double box_along_ray_sd_mm = 300.0;
+  double box_across_ray_sd_mm = 60.0;
+  double box_gate_sd = 3.0;
+
   bool uses_placements() const { return std::isfinite(placement_along_ray_sd_mm); }
+  bool uses_boxes() const { return std::isfinite(box_along_ray_sd_mm); }
   bool Check(std::string* error) const;
 };
 
@@ -122,6 +144,10 @@ struct TrackedPelvis {
   // The frame's silhouette placement (world mm), read on a measured frame
   // when the options use placements; a non-finite one is not read.
   std::optional<Eigen::Vector3d> placement_mm;
+  // The followed person box's foot point on the ground (world mm), read on
+  // a measured frame when the options use boxes; a non-finite one is not
+  // read.
+  std::optional<Eigen::Vector3d> box_ground_mm;
 };
 
 struct SmoothedTrajectory {
@@ -131,6 +157,8 @@ struct SmoothedTrajectory {
   int passes = 0;            // smoother passes run
   int maneuver_frames = 0;   // frames smoothed with the manoeuvre's acceleration
   int placement_frames = 0;  // measured frames whose placement was a measurement
+  int box_frames = 0;        // measured frames whose box was a measurement
+  int gated_frames = 0;      // of them, frames whose tracked pelvis was left out
   // The smoothed pace (mm/s) of every frame; empty when the pace is off.
   std::vector<double> pace_mm_s;
 };
