@@ -168,7 +168,7 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
   cmd->add_option("--smooth-box-sd", smoother->box_along_ray_sd_mm,
                   "offline, with --person-box: the followed box's foot point on the calibrated "
                   "ground as a measurement of the smoothed pelvis, its sd along the viewing ray, "
-                  "mm ('inf': not used; docs/decisions/track_person_follower.md)")
+                  "mm ('inf': not used; docs/decisions/track_smoothing_person_box.md)")
       ->capture_default_str()
       ->check(PositiveOrInfinite());
   cmd->add_option("--smooth-box-across-sd", smoother->box_across_ray_sd_mm,

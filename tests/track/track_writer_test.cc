@@ -108,6 +108,21 @@ TrackResult HandBuilt() {
   return result;
 }
 
+// With a person box the smoothing records the followed boxes' sds and frames.
+TEST(TrackWriterTest, SmoothingRecordsTheFollowedBoxesWithAPersonBox) {
+  TrackResult result = HandBuilt();
+  result.person_region = PersonRegionOptions();
+  result.smoothing->box_frames = 7;
+  result.smoothing->gated_frames = 2;
+  result.smoothing->options.box_gate_sd = std::numeric_limits<double>::infinity();
+  const nlohmann::json smoothing = TrackJson(result)["trajectory_smoothing"];
+  EXPECT_EQ(smoothing["box_frames"], 7);
+  EXPECT_EQ(smoothing["gated_frames"], 2);
+  EXPECT_EQ(smoothing["box_along_ray_sd_mm"], TrajectorySmootherOptions().box_along_ray_sd_mm);
+  EXPECT_EQ(smoothing["box_across_ray_sd_mm"], TrajectorySmootherOptions().box_across_ray_sd_mm);
+  EXPECT_TRUE(smoothing["box_gate_sd"].is_null());  // infinite: never left out
+}
+
 TEST(TrackWriterTest, TrackJsonHoldsTheRunsRecordsAndEveryFramesSummary) {
   const TrackResult result = HandBuilt();
   const nlohmann::json json = TrackJson(result);
@@ -130,6 +145,9 @@ TEST(TrackWriterTest, TrackJsonHoldsTheRunsRecordsAndEveryFramesSummary) {
   EXPECT_EQ(smoothing["placement_along_ray_sd_mm"],
             TrajectorySmootherOptions().placement_along_ray_sd_mm);
   EXPECT_EQ(smoothing["along_ray_sd_mm"], TrajectorySmootherOptions().along_ray_sd_mm);
+  // No person box: no box fields (tracks without one write what they did).
+  EXPECT_FALSE(smoothing.contains("box_frames"));
+  EXPECT_FALSE(smoothing.contains("box_along_ray_sd_mm"));
   const nlohmann::json& guide = json["heading_guide"];
   EXPECT_TRUE(guide["triggered"].get<bool>());
   EXPECT_NEAR(guide["first_pass_max_disagreement_deg"].get<double>(), 30.0, 1e-12);

@@ -110,7 +110,7 @@ struct TrajectorySmootherOptions {
   // The followed boxes' foot points' sd along and across their horizontal
   // viewing ray, mm, > 0 (along infinite: boxes are not used), and the
   // gate (sds, > 0; infinity: the tracked pelvis is never left out).
-  // Defaults: docs/decisions/track_person_follower.md.
+  // Defaults: docs/decisions/track_smoothing_person_box.md.
   double box_along_ray_sd_mm = 300.0;
   double box_across_ray_sd_mm = 60.0;
   double box_gate_sd = 3.0;
