@@ -132,6 +132,9 @@ numeric --noise-scale "$REAL -1 11" "${TRACK[@]}" --method pf
 numeric --mht-modes "$INT 0 1001" "${TRACK[@]}"
 numeric --smooth-placement-sd "abc nan -inf 0 -150" "${TRACK[@]}"
 numeric --smooth-placement-across-sd "$REAL 0 100001" "${TRACK[@]}"
+numeric --smooth-box-sd "abc nan -inf 0 -300" "${TRACK[@]}"
+numeric --smooth-box-across-sd "$REAL 0 100001" "${TRACK[@]}"
+numeric --smooth-box-gate "abc nan -inf 0 -3" "${TRACK[@]}"
 numeric --smooth-pose-sd "$REAL -0.1 11" "${TRACK[@]}"
 numeric --online-placement-sd "abc nan 0" "${TRACK[@]}" --online
 numeric --placement-pace-min-span "$REAL 0 -1 2.5" "${TRACK[@]}"
