@@ -124,9 +124,10 @@ void SampleSides(int width, int height, double step_px, FastWorkspace* ws) {
       ClipRange(y0, dy, height - 1.0, &lo, &hi);
       if (lo <= hi) {
         const double n = static_cast<double>(steps[k]);
-        const int64_t s_lo = std::max<int64_t>(0, static_cast<int64_t>(std::floor(lo * n)) - 1);
-        const int64_t s_hi =
-            std::min<int64_t>(steps[k] - 1, static_cast<int64_t>(std::ceil(hi * n)) + 1);
+        // lo, hi in [0, 1]: truncation is floor; one step beyond either end
+        // (and two past hi's truncation) keeps every in-image sample.
+        const int64_t s_lo = std::max<int64_t>(0, static_cast<int64_t>(lo * n) - 1);
+        const int64_t s_hi = std::min<int64_t>(steps[k] - 1, static_cast<int64_t>(hi * n) + 2);
         const double mx = ws->line_nx[4 * p + k], my = ws->line_ny[4 * p + k];
         const double band = 0.5 * std::max(std::abs(mx), std::abs(my));
         const size_t at = ws->x.size();
@@ -269,8 +270,9 @@ double MeanObservationToModel(const Observation& observation, const EdgeSubsampl
   double* nearest = ws->nearest_d2.data();
   const double* qx = edges.x.data();
   const double* qy = edges.y.data();
+  // Clamped to [0, cells - 1] first, so truncation is floor (no libm call).
   const auto cell = [&](double v, int cells) {
-    return static_cast<int>(std::clamp(std::floor(v / edges.cell_px), 0.0, cells - 1.0));
+    return static_cast<int>(std::clamp(v / edges.cell_px, 0.0, cells - 1.0));
   };
   for (size_t g = 0; g < ws->seg_ax.size(); ++g) {
     const double ax = ws->seg_ax[g], ay = ws->seg_ay[g];

@@ -58,6 +58,8 @@ Camera CameraForFrames(const Camera& camera, cv::Size size, const std::string& v
 void StartResult(const TrackOptions& options, double fps, TrackResult* result) {
   result->method = TrackMethodName(options.method);
   result->likelihood = options.frame.likelihood;
+  result->analytic_fast = options.frame.likelihood == "analytic" &&
+                          options.frame.likelihood_options.analytic_model == AnalyticModel::kFast;
   result->mean_mode_pose = options.method == TrackMethod::kMht && options.frame.mean_mode_pose;
   result->fps = fps;
   if (options.frame.ground_contact) result->calibrated_ground_y_mm = options.frame.ground_y_mm;

@@ -174,6 +174,7 @@ nlohmann::json TrackJson(const TrackResult& result) {
   json["version"] = kTrackVersion;
   json["method"] = result.method;
   json["likelihood"] = result.likelihood;
+  if (result.analytic_fast) json["analytic_model"] = "fast";  // present only when not exact
   // Present only when online, and for another MHT variant than "ours".
   if (result.online) json["online"] = true;
   if (!result.mht_variant.empty() && result.mht_variant != "ours")

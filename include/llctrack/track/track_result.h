@@ -75,10 +75,11 @@ struct FrameResult {
 };
 
 struct TrackResult {
-  std::string method;       // TrackMethodName
-  std::string likelihood;   // "raster" | "analytic"
-  bool online = false;      // tracked causally (TrackOptions::online)
-  std::string mht_variant;  // MhtVariantName for the MHT; empty for the other methods
+  std::string method;          // TrackMethodName
+  std::string likelihood;      // "raster" | "analytic"
+  bool analytic_fast = false;  // the analytic likelihood's fast model (analytic_model kFast)
+  bool online = false;         // tracked causally (TrackOptions::online)
+  std::string mht_variant;     // MhtVariantName for the MHT; empty for the other methods
   // The MHT's poses were the modes' mean (FrameTrackerOptions::mean_mode_pose).
   bool mean_mode_pose = false;
   // A particle filter's noise scale (TrackMethodOptions::NoiseScale), when
