@@ -82,8 +82,8 @@ struct LikelihoodOptions {
   double sample_spacing_px = 1.0;
   int cap_circle_samples = 24;
   // Analytic path: the model of a hypothesis. kFast has other costs than
-  // kExact (same contract, coarser geometry); it is off by default until
-  // measured on tracking (docs/decisions/likelihood_speed.md).
+  // kExact (same contract, coarser geometry; src/likelihood/analytic_fast.h).
+  // Default and the tracking check: docs/decisions/likelihood_speed.md.
   AnalyticModel analytic_model = AnalyticModel::kExact;
   // kFast only: spacing of the samples along each trapezoid side
   // (likelihood pixels), in [0.25, 10].
