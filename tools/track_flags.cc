@@ -244,6 +244,11 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
                   "mht --placement combined: the ground placement's sd along the viewing ray, mm")
       ->capture_default_str()
       ->check(InRange(1.0, 10000.0));
+  cmd->add_flag_callback(
+      "--no-placement-frame-box", [options] { options->observation.frame_box = false; },
+      "mht: the silhouette placement (and its frame-0 depth scale) reads the silhouette's "
+      "bounding box at the likelihood's resolution; by default at the frame's, finer "
+      "(docs/decisions/track_placement_depth_scale.md)");
   cmd->add_flag("--record-placements", placement->record,
                 "mht: write each frame's height and ground placements to track.json "
                 "(\"placements\"), for diagnosis; the tracking is the same");

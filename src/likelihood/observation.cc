@@ -56,6 +56,31 @@ cv::Mat DownsampledSilhouette(const cv::Mat& frame_silhouette, const Camera& cam
   return silhouette;
 }
 
+// Throws llctrack::Error unless `frame_silhouette` is a frame of
+// `frame_camera` that `options` can observe (LikelihoodSilhouette).
+void CheckFrameSilhouette(const cv::Mat& frame_silhouette, const Camera& frame_camera,
+                          const ObservationOptions& options) {
+  std::string error;
+  if (!options.Check(&error)) throw Error("observation: " + error);
+  if (frame_silhouette.empty() || frame_silhouette.type() != CV_8UC1) {
+    throw Error("observation: the silhouette must be a non-empty 8-bit single-channel image");
+  }
+  if (frame_silhouette.cols != frame_camera.width || frame_silhouette.rows != frame_camera.height) {
+    throw Error("observation: silhouette is " + std::to_string(frame_silhouette.cols) + "x" +
+                std::to_string(frame_silhouette.rows) + " but camera '" + frame_camera.name +
+                "' is " + std::to_string(frame_camera.width) + "x" +
+                std::to_string(frame_camera.height));
+  }
+  const double frame_aspect = double(frame_camera.width) / frame_camera.height;
+  const double likelihood_aspect = double(options.width) / options.height;
+  if (std::abs(frame_aspect / likelihood_aspect - 1.0) > 0.01) {
+    throw Error("observation: likelihood resolution " + std::to_string(options.width) + "x" +
+                std::to_string(options.height) + " does not have the frame's aspect ratio (" +
+                std::to_string(frame_camera.width) + "x" + std::to_string(frame_camera.height) +
+                ")");
+  }
+}
+
 }  // namespace
 
 bool ObservationOptions::Check(std::string* error) const {
@@ -99,27 +124,22 @@ cv::Mat SilhouetteEdges(const cv::Mat& mask) {
 
 cv::Mat LikelihoodSilhouette(const cv::Mat& frame_silhouette, const Camera& frame_camera,
                              const ObservationOptions& options) {
-  std::string error;
-  if (!options.Check(&error)) throw Error("observation: " + error);
-  if (frame_silhouette.empty() || frame_silhouette.type() != CV_8UC1) {
-    throw Error("observation: the silhouette must be a non-empty 8-bit single-channel image");
-  }
-  if (frame_silhouette.cols != frame_camera.width || frame_silhouette.rows != frame_camera.height) {
-    throw Error("observation: silhouette is " + std::to_string(frame_silhouette.cols) + "x" +
-                std::to_string(frame_silhouette.rows) + " but camera '" + frame_camera.name +
-                "' is " + std::to_string(frame_camera.width) + "x" +
-                std::to_string(frame_camera.height));
-  }
-  const double frame_aspect = double(frame_camera.width) / frame_camera.height;
-  const double likelihood_aspect = double(options.width) / options.height;
-  if (std::abs(frame_aspect / likelihood_aspect - 1.0) > 0.01) {
-    throw Error("observation: likelihood resolution " + std::to_string(options.width) + "x" +
-                std::to_string(options.height) + " does not have the frame's aspect ratio (" +
-                std::to_string(frame_camera.width) + "x" + std::to_string(frame_camera.height) +
-                ")");
-  }
+  CheckFrameSilhouette(frame_silhouette, frame_camera, options);
   return DownsampledSilhouette(frame_silhouette, frame_camera,
                                cv::Size(options.width, options.height));
+}
+
+std::optional<cv::Rect2d> FrameSilhouetteBox(const cv::Mat& frame_silhouette,
+                                             const Camera& frame_camera,
+                                             const ObservationOptions& options) {
+  CheckFrameSilhouette(frame_silhouette, frame_camera, options);
+  const cv::Mat binary = UndistortedSilhouette(frame_silhouette != 0, frame_camera);
+  const cv::Rect rect = cv::boundingRect(binary);
+  if (rect.empty()) return std::nullopt;
+  // Pixel edges map onto pixel edges: frame index space times the size ratio.
+  const double sx = static_cast<double>(options.width) / frame_camera.width;
+  const double sy = static_cast<double>(options.height) / frame_camera.height;
+  return cv::Rect2d(rect.x * sx, rect.y * sy, rect.width * sx, rect.height * sy);
 }
 
 Observation ObservationFromSilhouette(const cv::Mat& silhouette, const Camera& frame_camera,

@@ -72,7 +72,11 @@ Eigen::Vector3d PelvisFromSilhouette(const Observation& observation, const BodyM
   if (observation.silhouette_area_px == 0) {
     throw Error("auto init: the first frame's silhouette is empty (no person to place)");
   }
-  const cv::Rect rect = cv::boundingRect(observation.silhouette);
+  // The frame-resolution box when measured, else the likelihood
+  // silhouette's (both in cv::Rect's convention: pixel i spans [i, i + 1]).
+  const cv::Rect2d rect = observation.frame_box_px
+                              ? *observation.frame_box_px
+                              : cv::Rect2d(cv::boundingRect(observation.silhouette));
   // Pixel centres run from rect.y to rect.y + height - 1; the pixels' area
   // spans half a pixel more on each side.
   const Eigen::Vector2d box_center(rect.x + 0.5 * (rect.width - 1),

@@ -6,7 +6,7 @@
 
 namespace llctrack {
 
-void SilhouetteCache::Add(const cv::Mat& silhouette) {
+void SilhouetteCache::Add(const cv::Mat& silhouette, std::optional<cv::Rect2d> frame_box_px) {
   if (silhouette.empty() || silhouette.type() != CV_8UC1) {
     throw Error("silhouette cache: a silhouette must be a non-empty 8-bit single-channel image");
   }
@@ -27,6 +27,12 @@ void SilhouetteCache::Add(const cv::Mat& silhouette) {
     }
   }
   frames_.push_back(std::move(bits));
+  frame_boxes_.push_back(frame_box_px);
+}
+
+const std::optional<cv::Rect2d>& SilhouetteCache::FrameBox(int index) const {
+  LLCTRACK_CHECK(index >= 0 && index < size()) << "frame " << index << " of " << size();
+  return frame_boxes_[index];
 }
 
 cv::Mat SilhouetteCache::Silhouette(int index) const {

@@ -170,8 +170,13 @@ TrackPass RunTrackPass(const TrackOptions& options, const TrackingModel& model,
       silhouette = extractor->Extract(frame_bgr);
     }
     const cv::Mat small = LikelihoodSilhouette(silhouette, frame_camera, options.observation);
-    if (cache) cache->Add(small);
+    std::optional<cv::Rect2d> frame_box;
+    if (options.observation.frame_box) {
+      frame_box = FrameSilhouetteBox(silhouette, frame_camera, options.observation);
+    }
+    if (cache) cache->Add(small, frame_box);
     frame->observation = ObservationFromSilhouette(small, frame_camera, options.observation);
+    frame->observation.frame_box_px = frame_box;
     // The person-box term (track/hypothesis_cost.h) holds the pelvis to the
     // box only where the follower found the person in it.
     if (frame->person_box && frame->person_found && frame->present) {
@@ -202,6 +207,7 @@ ObservedFrame ObserveCachedFrame(const SilhouetteCache& cache, int f, const Came
   const auto start = std::chrono::steady_clock::now();
   ObservedFrame frame;
   frame.observation = ObservationFromSilhouette(cache.Silhouette(f), camera, options);
+  frame.observation.frame_box_px = cache.FrameBox(f);
   frame.observation_ms = MillisecondsSince(start);
   return frame;
 }

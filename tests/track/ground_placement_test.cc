@@ -13,6 +13,8 @@
 
 #include "likelihood/likelihood_test_scene.h"
 #include "llctrack/body/body_proportions.h"
+#include "llctrack/camera/camera.h"
+#include "llctrack/likelihood/observation.h"
 #include "llctrack/track/auto_init.h"
 #include "llctrack/track/hypothesis_cost.h"
 #include "llctrack/track/mht_redetection.h"
@@ -220,6 +222,44 @@ TEST_F(GroundPlacementTest, TheRedetectionPlacesOnTheCostsGround) {
   EXPECT_LT((placement_with(PlacementSource::kGround, true, false) - by_ground).norm(), 1e-9);
   EXPECT_LT((placement_with(PlacementSource::kGround, false, true) - by_height).norm(), 1e-9);
   EXPECT_LT((placement_with(PlacementSource::kHeight, true, true) - by_height).norm(), 1e-9);
+}
+
+// The frame-resolution box (Observation::frame_box_px): the frame
+// silhouette's extent in likelihood pixels, finer than the likelihood
+// silhouette's; the height placement reads it when present.
+TEST(FrameSilhouetteBoxTest, MeasuresTheFrameSilhouettesExtentInLikelihoodPixels) {
+  Camera frame =
+      LookAtCamera(Eigen::Vector3d(0, 1400, -5000), Eigen::Vector3d(0, 900, 0), 640, 480, 60.0);
+  ObservationOptions options;  // 160 x 120: 4 frame pixels per likelihood pixel
+  cv::Mat mask(480, 640, CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(202, 101, 79, 199)).setTo(7);  // columns 202..280, rows 101..299
+  const std::optional<cv::Rect2d> box = FrameSilhouetteBox(mask, frame, options);
+  ASSERT_TRUE(box.has_value());
+  EXPECT_DOUBLE_EQ(box->x, 50.5);
+  EXPECT_DOUBLE_EQ(box->y, 25.25);
+  EXPECT_DOUBLE_EQ(box->width, 19.75);
+  EXPECT_DOUBLE_EQ(box->height, 49.75);
+  // The likelihood silhouette's box is whole pixels.
+  const cv::Rect coarse = cv::boundingRect(LikelihoodSilhouette(mask, frame, options));
+  EXPECT_NE(coarse.height, box->height);
+  EXPECT_FALSE(FrameSilhouetteBox(cv::Mat(480, 640, CV_8UC1, cv::Scalar(0)), frame, options));
+  EXPECT_THROW(FrameSilhouetteBox(cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)), frame, options),
+               Error);
+}
+
+TEST_F(GroundPlacementTest, HeightPlacementReadsTheFrameBox) {
+  const Eigen::Vector3d center = camera_.CenterInWorld();
+  const Eigen::Vector3d plain = PelvisFromSilhouette(observation_, body(), pose_);
+  Observation boxed = observation_;
+  const cv::Rect2d rect(cv::boundingRect(observation_.silhouette));
+  boxed.frame_box_px = rect;
+  EXPECT_LT((PelvisFromSilhouette(boxed, body(), pose_) - plain).norm(), 1e-6);
+  // A box 4 % shorter about the same centre: the body is placed about 4 % farther.
+  const double shrink = 0.04 * rect.height;
+  boxed.frame_box_px = cv::Rect2d(rect.x, rect.y + 0.5 * shrink, rect.width, rect.height - shrink);
+  const double ratio =
+      (PelvisFromSilhouette(boxed, body(), pose_) - center).norm() / (plain - center).norm();
+  EXPECT_NEAR(ratio, 1.0 / 0.96, 0.01);
 }
 
 }  // namespace

@@ -59,5 +59,14 @@ TEST(SilhouetteCache, RefusesAnotherSizeOrType) {
   EXPECT_EQ(cv::countNonZero(cache.Silhouette(0)), 24);
 }
 
+TEST(SilhouetteCache, KeepsEachFramesFrameBox) {
+  SilhouetteCache cache;
+  cache.Add(cv::Mat(4, 6, CV_8UC1, cv::Scalar(255)));
+  cache.Add(cv::Mat(4, 6, CV_8UC1, cv::Scalar(255)), cv::Rect2d(0.25, 0.5, 5.5, 3.25));
+  EXPECT_FALSE(cache.FrameBox(0).has_value());
+  ASSERT_TRUE(cache.FrameBox(1).has_value());
+  EXPECT_EQ(*cache.FrameBox(1), cv::Rect2d(0.25, 0.5, 5.5, 3.25));
+}
+
 }  // namespace
 }  // namespace llctrack

@@ -36,6 +36,11 @@ struct ObservationOptions {
   // Distances are truncated here (likelihood pixels): one far-off pixel
   // (a missing hand, a segmentation blob) cannot dominate the chamfer cost.
   int truncation_px = 10;
+  // Whether the tracker also measures each frame's Observation::frame_box_px
+  // (the silhouette's bounding box at the frame's resolution) for the
+  // silhouette placement; `llctrack track --no-placement-frame-box` turns it
+  // off. Default: docs/decisions/track_placement_depth_scale.md.
+  bool frame_box = true;
 
   bool Check(std::string* error) const;
 };
@@ -54,6 +59,13 @@ struct Observation {
   // at this resolution and undistorted, when there is one; the likelihood
   // does not read it (the tracker's person-box term does, track/hypothesis_cost.h).
   std::optional<cv::Rect2d> person_box_px;
+  // The silhouette's bounding box measured at the frame's resolution (its
+  // undistorted silhouette) and expressed in this resolution's pixels, in
+  // cv::Rect's convention (pixel i spans [i, i + 1]): finer than the
+  // bounding box of `silhouette` by the frame-to-likelihood size ratio. Set
+  // by the caller (FrameSilhouetteBox) when asked for; the likelihood does
+  // not read it (the silhouette placement does, track/auto_init.h).
+  std::optional<cv::Rect2d> frame_box_px;
 
   int width() const { return silhouette.cols; }
   int height() const { return silhouette.rows; }
@@ -84,6 +96,14 @@ cv::Mat LikelihoodSilhouette(const cv::Mat& frame_silhouette, const Camera& fram
 // when the options fail Check() or the silhouette's size or type differs.
 Observation ObservationFromSilhouette(const cv::Mat& silhouette, const Camera& frame_camera,
                                       const ObservationOptions& options);
+
+// The bounding box of a frame-resolution silhouette (as MakeObservation
+// takes it) once undistorted, in the likelihood resolution's pixels of
+// `options` (Observation::frame_box_px); none for an empty silhouette.
+// Throws llctrack::Error as LikelihoodSilhouette does.
+std::optional<cv::Rect2d> FrameSilhouetteBox(const cv::Mat& frame_silhouette,
+                                             const Camera& frame_camera,
+                                             const ObservationOptions& options);
 
 // Parses "160x120" into width and height; throws llctrack::Error naming
 // `source` on anything else (non-numeric, zero, negative).

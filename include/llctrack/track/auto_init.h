@@ -42,7 +42,9 @@ struct AutoInitOptions {
 // heading of `pose` are replaced) project onto the silhouette's bounding
 // box: its depth along the viewing ray makes the projected body as tall as
 // the box (bisection; the projected height falls monotonically with depth),
-// and the ray is moved until the projected body is centred on the box.
+// and the ray is moved until the projected body is centred on the box. The
+// box is the observation's frame_box_px when it has one (finer), else the
+// bounding box of its likelihood-resolution silhouette.
 // Throws llctrack::Error when the observation's silhouette is empty.
 Eigen::Vector3d PelvisFromSilhouette(const Observation& observation, const BodyModel& body,
                                      const PoseState& pose);

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 namespace llctrack {
@@ -17,18 +18,22 @@ class SilhouetteCache {
   // Appends the next frame's silhouette: CV_8UC1, 0 = background, anything
   // else = person, the size of the first one added. Throws llctrack::Error
   // otherwise.
-  void Add(const cv::Mat& silhouette);
+  // `frame_box_px`: the frame's Observation::frame_box_px, kept with it.
+  void Add(const cv::Mat& silhouette, std::optional<cv::Rect2d> frame_box_px = std::nullopt);
 
   int size() const { return static_cast<int>(frames_.size()); }
   // Frame `index`'s silhouette (0 <= index < size()), CV_8UC1 0/255, a new
   // image.
   cv::Mat Silhouette(int index) const;
+  // Frame `index`'s frame box as added (0 <= index < size()).
+  const std::optional<cv::Rect2d>& FrameBox(int index) const;
   // Bytes held by the frames' bits.
   std::size_t bytes() const;
 
  private:
   cv::Size size_;
   std::vector<std::vector<std::uint8_t>> frames_;  // row-major bits, lowest bit first
+  std::vector<std::optional<cv::Rect2d>> frame_boxes_;
 };
 
 }  // namespace llctrack
