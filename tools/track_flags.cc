@@ -245,9 +245,9 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       ->capture_default_str()
       ->check(InRange(1.0, 10000.0));
   cmd->add_flag_callback(
-      "--no-placement-frame-box", [options] { options->observation.frame_box = false; },
+      "--placement-frame-box", [options] { options->observation.frame_box = true; },
       "mht: the silhouette placement (and its frame-0 depth scale) reads the silhouette's "
-      "bounding box at the likelihood's resolution; by default at the frame's, finer "
+      "bounding box at the frame's resolution (finer) instead of the likelihood's "
       "(docs/decisions/track_placement_depth_scale.md)");
   cmd->add_flag("--record-placements", placement->record,
                 "mht: write each frame's height and ground placements to track.json "

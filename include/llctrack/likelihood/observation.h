@@ -38,9 +38,10 @@ struct ObservationOptions {
   int truncation_px = 10;
   // Whether the tracker also measures each frame's Observation::frame_box_px
   // (the silhouette's bounding box at the frame's resolution) for the
-  // silhouette placement; `llctrack track --no-placement-frame-box` turns it
-  // off. Default: docs/decisions/track_placement_depth_scale.md.
-  bool frame_box = true;
+  // silhouette placement (off: the likelihood silhouette's box);
+  // `llctrack track --placement-frame-box` turns it on. Default:
+  // docs/decisions/track_placement_depth_scale.md.
+  bool frame_box = false;
 
   bool Check(std::string* error) const;
 };
