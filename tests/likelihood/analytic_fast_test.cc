@@ -8,7 +8,6 @@
 
 #include <cmath>
 #include <limits>
-#include <random>
 
 #include "likelihood_test_scene.h"
 #include "llctrack/likelihood/analytic_likelihood.h"
@@ -21,6 +20,7 @@ namespace llctrack {
 namespace {
 
 using testing::LikelihoodScene;
+using testing::SceneObservation;
 
 LikelihoodOptions FastOptions() {
   LikelihoodOptions options;
@@ -165,56 +165,18 @@ CostTerms BruteForce(const Observation& obs, const BodyGeometry& body,
   return terms;
 }
 
-Observation SceneObservation(int frame, int width) {
-  const LikelihoodScene& scene = LikelihoodScene::Get();
-  ObservationOptions options;
-  options.width = width;
-  options.height = width * 3 / 4;
-  return testing::SyntheticObservation(scene.Geometry(scene.Channels(frame)),
-                                       scene.CameraFor(frame), options);
-}
-
-void Translate(BodyGeometry* body, const Eigen::Vector3d& shift) {
-  for (TaperedCylinder& part : body->parts) {
-    part.start_mm += shift;
-    part.end_mm += shift;
-  }
-}
-
-// Perturbations from mild to gross (limbs across the torso, parts leaving the
-// image), bodies across the image border, zero radii, near the camera, one
-// part behind it, a part seen end-on.
+// AnalyticCheckHypotheses, then the true body, moved 97 % of the way to the
+// camera, with the torso's end behind the camera, and with the head seen
+// end-on.
 std::vector<BodyGeometry> Hypotheses(int frame, int count, std::uint64_t seed) {
   const LikelihoodScene& scene = LikelihoodScene::Get();
-  std::mt19937_64 rng(seed);
-  std::vector<BodyGeometry> batch;
-  const PerturbationLevel levels[] = {{4, 10}, {12, 60}, {30, 200}, {60, 600}};
-  for (const PerturbationLevel& level : levels) {
-    for (const Eigen::VectorXd& channels :
-         PerturbChannels(scene.Channels(frame), *scene.model, level, count / 4, &rng)) {
-      batch.push_back(scene.Geometry(channels));
-    }
-  }
+  std::vector<BodyGeometry> batch = testing::AnalyticCheckHypotheses(frame, count, seed);
   const BodyGeometry truth = scene.Geometry(scene.Channels(frame));
   batch.push_back(truth);
   const Camera camera = scene.CameraFor(frame);
-  const Eigen::Vector3d right = camera.R.row(0).transpose();
   const Eigen::Vector3d forward = camera.R.row(2).transpose();
-  for (double shift_mm : {-2600.0, -1900.0, 1800.0, 2500.0}) {
-    batch.push_back(truth);
-    Translate(&batch.back(), shift_mm * right);
-  }
-  BodyGeometry thin = truth;
-  for (size_t i = 0; i < thin.parts.size(); i += 2) {
-    thin.parts[i].start_radius_mm = 0.0;
-    thin.parts[i].end_radius_mm = 0.0;
-  }
-  batch.push_back(thin);
   const Eigen::Vector3d to_camera = camera.CenterInWorld() - truth.parts.front().start_mm;
-  for (double fraction : {0.9, 0.97}) {
-    batch.push_back(truth);
-    Translate(&batch.back(), fraction * to_camera + 100.0 * forward);
-  }
+  batch.push_back(testing::Translated(truth, 0.97 * to_camera + 100.0 * forward));
   BodyGeometry behind = truth;  // the torso's end behind the camera
   behind.parts[0].end_mm = camera.CenterInWorld() - 200.0 * forward;
   batch.push_back(behind);
@@ -278,10 +240,9 @@ TEST(AnalyticFast, CostsAreFiniteAndBounded) {
   BodyGeometry degenerate = scene.Geometry(scene.Channels(120));
   for (TaperedCylinder& part : degenerate.parts) part.end_mm = part.start_mm;  // no axis
   batch.push_back(degenerate);
-  BodyGeometry all_behind = scene.Geometry(scene.Channels(120));
-  Translate(&all_behind,
-            3.0 * (scene.CameraFor(120).CenterInWorld() - all_behind.parts.front().start_mm));
-  batch.push_back(all_behind);
+  const BodyGeometry truth = scene.Geometry(scene.Channels(120));
+  batch.push_back(testing::Translated(
+      truth, 3.0 * (scene.CameraFor(120).CenterInWorld() - truth.parts.front().start_mm)));
   batch.push_back(BodyGeometry());
   std::vector<CostTerms> costs;
   AnalyticLikelihood(options).Score(observation, batch, &costs);

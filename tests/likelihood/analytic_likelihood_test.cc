@@ -6,8 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <random>
-
 #include "analytic_reference.h"
 #include "likelihood_test_scene.h"
 #include "llctrack/likelihood/perturbation_study.h"
@@ -15,58 +13,9 @@
 namespace llctrack {
 namespace {
 
+using testing::AnalyticCheckHypotheses;
 using testing::LikelihoodScene;
-
-Observation SceneObservation(int frame, int width) {
-  const LikelihoodScene& scene = LikelihoodScene::Get();
-  ObservationOptions options;
-  options.width = width;
-  options.height = width * 3 / 4;
-  return testing::SyntheticObservation(scene.Geometry(scene.Channels(frame)),
-                                       scene.CameraFor(frame), options);
-}
-
-// Perturbations from mild to gross (limbs crossing the torso, parts leaving
-// the image), plus bodies shifted across the image border, one squeezed to
-// zero radii, and one pushed through the camera plane.
-std::vector<BodyGeometry> Hypotheses(int frame, int count, std::uint64_t seed) {
-  const LikelihoodScene& scene = LikelihoodScene::Get();
-  std::mt19937_64 rng(seed);
-  std::vector<BodyGeometry> batch;
-  const PerturbationLevel levels[] = {{4, 10}, {12, 60}, {30, 200}, {60, 600}};
-  for (const PerturbationLevel& level : levels) {
-    for (const Eigen::VectorXd& channels :
-         PerturbChannels(scene.Channels(frame), *scene.model, level, count / 4, &rng)) {
-      batch.push_back(scene.Geometry(channels));
-    }
-  }
-  const BodyGeometry truth = scene.Geometry(scene.Channels(frame));
-  const Camera camera = scene.CameraFor(frame);
-  const Eigen::Vector3d right = camera.R.row(0).transpose();
-  const Eigen::Vector3d forward = camera.R.row(2).transpose();
-  for (double shift_mm : {-2600.0, -1900.0, 1800.0, 2500.0}) {
-    BodyGeometry shifted = truth;
-    for (TaperedCylinder& part : shifted.parts) {
-      part.start_mm += shift_mm * right;
-      part.end_mm += shift_mm * right;
-    }
-    batch.push_back(shifted);
-  }
-  BodyGeometry thin = truth;
-  for (size_t i = 0; i < thin.parts.size(); i += 2) {
-    thin.parts[i].start_radius_mm = 0.0;
-    thin.parts[i].end_radius_mm = 0.0;
-  }
-  batch.push_back(thin);
-  BodyGeometry near = truth;
-  const Eigen::Vector3d to_camera = camera.CenterInWorld() - truth.parts.front().start_mm;
-  for (TaperedCylinder& part : near.parts) {
-    part.start_mm += 0.9 * to_camera + 100.0 * forward;
-    part.end_mm += 0.9 * to_camera + 100.0 * forward;
-  }
-  batch.push_back(near);
-  return batch;
-}
+using testing::SceneObservation;
 
 void ExpectSameTerms(const CostTerms& fast, const CostTerms& reference, size_t index) {
   EXPECT_EQ(fast.total, reference.total) << "hypothesis " << index;
@@ -96,7 +45,7 @@ void ExpectBitIdentical(const Observation& observation, const std::vector<BodyGe
 
 TEST(AnalyticLikelihood, EqualsTheReferenceBitForBit) {
   const Observation observation = SceneObservation(120, 160);
-  ExpectBitIdentical(observation, Hypotheses(120, 120, 7), LikelihoodOptions());
+  ExpectBitIdentical(observation, AnalyticCheckHypotheses(120, 120, 7), LikelihoodOptions());
 }
 
 TEST(AnalyticLikelihood, EqualsTheReferenceWithSilhouetteAndOtherSpacing) {
@@ -105,7 +54,7 @@ TEST(AnalyticLikelihood, EqualsTheReferenceWithSilhouetteAndOtherSpacing) {
   options.silhouette_weight = 10.0;
   options.sample_spacing_px = 2.5;
   options.cap_circle_samples = 9;
-  ExpectBitIdentical(observation, Hypotheses(40, 60, 11), options);
+  ExpectBitIdentical(observation, AnalyticCheckHypotheses(40, 60, 11), options);
 }
 
 // A camera with lens distortion (the observation normally has none): the
@@ -113,13 +62,13 @@ TEST(AnalyticLikelihood, EqualsTheReferenceWithSilhouetteAndOtherSpacing) {
 TEST(AnalyticLikelihood, EqualsTheReferenceWithDistortion) {
   Observation observation = SceneObservation(80, 160);
   observation.camera.distortion << -0.25, 0.08, 0.001, -0.002, 0.0;
-  ExpectBitIdentical(observation, Hypotheses(80, 40, 3), LikelihoodOptions());
+  ExpectBitIdentical(observation, AnalyticCheckHypotheses(80, 40, 3), LikelihoodOptions());
 }
 
 TEST(AnalyticLikelihood, VisibleSamplesEqualTheReference) {
   const Observation observation = SceneObservation(120, 160);
   const LikelihoodOptions options;
-  for (const BodyGeometry& body : Hypotheses(120, 20, 5)) {
+  for (const BodyGeometry& body : AnalyticCheckHypotheses(120, 20, 5)) {
     reference::AnalyticWorkspace ws;
     reference::ProjectOutlines(observation, body, options, &ws);
     reference::SampleOutlines(observation.camera, options.sample_spacing_px, &ws);
@@ -137,7 +86,7 @@ TEST(CylinderOutline, ScratchVariantEqualsTheReference) {
   const Camera camera = scene.CameraFor(10);
   CylinderOutlineScratch scratch;
   CylinderOutline outline;
-  for (const BodyGeometry& body : Hypotheses(10, 16, 9)) {
+  for (const BodyGeometry& body : AnalyticCheckHypotheses(10, 16, 9)) {
     for (const TaperedCylinder& part : body.parts) {
       for (int samples : {8, 24, 13}) {
         const CylinderOutline expected = reference::ProjectCylinderOutline(part, camera, samples);

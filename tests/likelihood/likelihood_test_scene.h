@@ -5,12 +5,16 @@
 // model), then reduced to the likelihood resolution.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
+#include <random>
+#include <vector>
 
 #include "llctrack/body/body_model.h"
 #include "llctrack/body/subject.h"
 #include "llctrack/likelihood/observation.h"
+#include "llctrack/likelihood/perturbation_study.h"
 #include "llctrack/mocap/asf_amc.h"
 #include "llctrack/render/gl_context.h"
 #include "llctrack/render/renderer.h"
@@ -71,6 +75,59 @@ inline Observation SyntheticObservation(const BodyGeometry& truth, const Camera&
   const RenderedView view =
       renderer.Render(Widened(truth, 1.08), camera, camera.width, camera.height);
   return MakeObservation(view.silhouette, camera, options);
+}
+
+// The scene's observation of `frame` at width x (3/4 width) likelihood pixels.
+inline Observation SceneObservation(int frame, int width) {
+  const LikelihoodScene& scene = LikelihoodScene::Get();
+  ObservationOptions options;
+  options.width = width;
+  options.height = width * 3 / 4;
+  return SyntheticObservation(scene.Geometry(scene.Channels(frame)), scene.CameraFor(frame),
+                              options);
+}
+
+// `body` with every part moved by `shift` (mm).
+inline BodyGeometry Translated(BodyGeometry body, const Eigen::Vector3d& shift) {
+  for (TaperedCylinder& part : body.parts) {
+    part.start_mm += shift;
+    part.end_mm += shift;
+  }
+  return body;
+}
+
+// Hypotheses for checking an analytic kernel against another computation at
+// `frame` of the scene: `count` perturbations of the true pose from mild to
+// gross (limbs across the torso, parts leaving the image), then the true body
+// shifted across the image border (4 bodies), with every other part squeezed
+// to zero radius, and moved 90 % of the way to the camera.
+inline std::vector<BodyGeometry> AnalyticCheckHypotheses(int frame, int count, std::uint64_t seed) {
+  const LikelihoodScene& scene = LikelihoodScene::Get();
+  std::mt19937_64 rng(seed);
+  std::vector<BodyGeometry> batch;
+  const PerturbationLevel levels[] = {{4, 10}, {12, 60}, {30, 200}, {60, 600}};
+  for (const PerturbationLevel& level : levels) {
+    for (const Eigen::VectorXd& channels :
+         PerturbChannels(scene.Channels(frame), *scene.model, level, count / 4, &rng)) {
+      batch.push_back(scene.Geometry(channels));
+    }
+  }
+  const BodyGeometry truth = scene.Geometry(scene.Channels(frame));
+  const Camera camera = scene.CameraFor(frame);
+  const Eigen::Vector3d right = camera.R.row(0).transpose();
+  const Eigen::Vector3d forward = camera.R.row(2).transpose();
+  for (double shift_mm : {-2600.0, -1900.0, 1800.0, 2500.0}) {
+    batch.push_back(Translated(truth, shift_mm * right));
+  }
+  BodyGeometry thin = truth;
+  for (size_t i = 0; i < thin.parts.size(); i += 2) {
+    thin.parts[i].start_radius_mm = 0.0;
+    thin.parts[i].end_radius_mm = 0.0;
+  }
+  batch.push_back(thin);
+  const Eigen::Vector3d to_camera = camera.CenterInWorld() - truth.parts.front().start_mm;
+  batch.push_back(Translated(truth, 0.9 * to_camera + 100.0 * forward));
+  return batch;
 }
 
 }  // namespace llctrack::testing
