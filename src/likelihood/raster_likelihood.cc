@@ -190,6 +190,15 @@ void RasterLikelihood::RenderPass(const Observation& observation, Pass* pass) {
   stage_seconds_.render_and_read_back += DrawPass(*renderer_, chamfer_.get(), observation, pass);
 }
 
+void RasterLikelihood::ScoreTiles(const Observation& observation, const Pass& pass, size_t begin,
+                                  size_t end, std::vector<CostTerms>* costs) const {
+  TileChamferWorkspace& workspace = workspaces_->local();
+  for (size_t r = begin; r < end; ++r) {
+    (*costs)[pass.hypothesis[r]] = ScoreMaskTile(observation, pass.atlas.Tile(static_cast<int>(r)),
+                                                 pass.requests[r].roi.tl(), options_, &workspace);
+  }
+}
+
 void RasterLikelihood::ScorePass(const Observation& observation, const Pass& pass,
                                  std::vector<CostTerms>* costs) {
   if (chamfer_) {
@@ -201,12 +210,7 @@ void RasterLikelihood::ScorePass(const Observation& observation, const Pass& pas
   }
   const auto start = std::chrono::steady_clock::now();
   parallel_->Run(pass.requests.size(), /*grain=*/4, [&](size_t begin, size_t end) {
-    TileChamferWorkspace& workspace = workspaces_->local();
-    for (size_t r = begin; r < end; ++r) {
-      (*costs)[pass.hypothesis[r]] =
-          ScoreMaskTile(observation, pass.atlas.Tile(static_cast<int>(r)),
-                        pass.requests[r].roi.tl(), options_, &workspace);
-    }
+    ScoreTiles(observation, pass, begin, end, costs);
   });
   stage_seconds_.chamfer += SecondsSince(start);
 }
@@ -253,18 +257,13 @@ void RasterLikelihood::DrawAndScoreShared(const Observation& observation,
   // slot of *costs.
   thread_passes_.resize(threads);
   auto work = [&](Renderer& renderer, Pass& pass, StageSeconds* seconds) {
-    TileChamferWorkspace& workspace = workspaces_->local();
     for (size_t begin = next.fetch_add(pass_size); begin < batch.size();
          begin = next.fetch_add(pass_size)) {
       PreparePass(observation, batch, begin, std::min(batch.size(), begin + pass_size), costs,
                   &pass);
       seconds->render_and_read_back += DrawPass(renderer, nullptr, observation, &pass);
       const auto start = std::chrono::steady_clock::now();
-      for (size_t r = 0; r < pass.requests.size(); ++r) {
-        (*costs)[pass.hypothesis[r]] =
-            ScoreMaskTile(observation, pass.atlas.Tile(static_cast<int>(r)),
-                          pass.requests[r].roi.tl(), options_, &workspace);
-      }
+      ScoreTiles(observation, pass, 0, pass.requests.size(), costs);
       seconds->chamfer += SecondsSince(start);
     }
   };

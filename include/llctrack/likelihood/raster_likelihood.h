@@ -87,6 +87,10 @@ class RasterLikelihood : public Likelihood {
   // DrawPass on this thread's renderer, timed.
   void RenderPass(const Observation& observation, Pass* pass);
   void ScorePass(const Observation& observation, const Pass& pass, std::vector<CostTerms>* costs);
+  // The costs of pass's label tiles [begin, end) (read back, kCpu), each
+  // into its hypothesis's slot of *costs, with this thread's workspace.
+  void ScoreTiles(const Observation& observation, const Pass& pass, size_t begin, size_t end,
+                  std::vector<CostTerms>* costs) const;
   // batch[begin, end) drawn by this thread's renderer, its CPU stages on the
   // pool alongside the drawing of the next pass.
   void ScoreRange(const Observation& observation, const std::vector<BodyGeometry>& batch,
