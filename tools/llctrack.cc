@@ -8,6 +8,7 @@
 #include "llctrack/util/build_info.h"
 #include "llctrack/util/error.h"
 #include "llctrack/util/signals.h"
+#include "llctrack/util/video_io.h"
 
 namespace {
 
@@ -25,6 +26,7 @@ int ReportError(const char* message) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  llctrack::QuietFfmpegLogging();  // the commands report unreadable videos themselves
   CLI::App app{
       "llctrack: track the 3-D pose of a walking person from one calibrated camera.\n"
       "Learn a latent walking model from motion capture, synthesise test videos,\n"

@@ -37,6 +37,10 @@ std::string ImageSignature(const std::string& head) {
 
 }  // namespace
 
+void QuietFfmpegLogging() {
+  ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0);  // -8: AV_LOG_QUIET
+}
+
 std::string StillImageFormat(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return "";
@@ -46,7 +50,6 @@ std::string StillImageFormat(const std::string& path) {
   head.resize(static_cast<size_t>(std::max<std::streamsize>(0, file.gcount())));
   const std::string format = ImageSignature(head);
   if (format.empty()) return "";
-  ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0);  // as OpenVideo
   cv::VideoCapture video(path, cv::CAP_FFMPEG);
   cv::Mat frame;
   if (!video.isOpened() || !video.read(frame)) return "";  // OpenVideo's error to report
@@ -58,7 +61,6 @@ cv::VideoCapture OpenVideo(const std::string& path) {
   if (!std::filesystem::exists(path, ec)) ThrowFileError(path, "no such video file");
   if (!std::filesystem::is_regular_file(path, ec)) ThrowFileError(path, "not a video file");
   if (std::filesystem::file_size(path, ec) == 0) ThrowFileError(path, "empty video file");
-  ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0);  // -8: AV_LOG_QUIET
   cv::VideoCapture video(path, cv::CAP_FFMPEG);
   if (!video.isOpened()) {
     ThrowFileError(path, "cannot decode the video (not a video FFmpeg reads, or truncated)");

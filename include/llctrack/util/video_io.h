@@ -50,6 +50,13 @@ class VideoReader {
   int frames_read_ = 0;
 };
 
+// Silences FFmpeg's own log lines (OPENCV_FFMPEG_LOGLEVEL=-8, AV_LOG_QUIET)
+// unless the environment already sets a level: a program reporting its own
+// one-line errors for unreadable videos calls it. It changes the process
+// environment, so call it once at the start of main, before any thread
+// starts and before the first video opens.
+void QuietFfmpegLogging();
+
 // Decodes the first `max_frames` frames of `path` (0: all of them) and
 // returns how many decoded; throws as VideoReader::Read does when the video
 // stops before its declared count. For commands that check a video before
