@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "llctrack/likelihood/cylinder_outline.h"
 
@@ -16,24 +20,56 @@ constexpr double kMaxSteps = 1e8;
 
 void ClearWorkspace(FastWorkspace* ws) {
   ws->num_parts = 0;
-  for (std::vector<double>* v :
-       {&ws->corner_x, &ws->corner_y, &ws->line_nx, &ws->line_ny, &ws->line_c, &ws->fill_c,
-        &ws->box_min_x, &ws->box_min_y, &ws->box_max_x, &ws->box_max_y, &ws->x, &ws->y, &ws->sx,
-        &ws->sy, &ws->seg_ax, &ws->seg_ay, &ws->seg_dx, &ws->seg_dy, &ws->seg_inv_len2}) {
-    v->clear();
+  ws->num_samples = 0;
+  ws->num_segments = 0;
+  ws->runs.clear();
+}
+
+// Grows (never shrinks) a set of buffers to at least `size` elements.
+template <typename T>
+void Reserve(size_t size, std::initializer_list<std::vector<T>*> buffers) {
+  for (std::vector<T>* v : buffers) {
+    if (v->size() < size) v->resize(size);
   }
-  ws->side.clear();
-  ws->chain_index.clear();
-  ws->chained.clear();
-  ws->visible.clear();
-  ws->part_begin.clear();
+}
+
+// A box holding every point of the hide quad {nx[k] x + ny[k] y + c[k] >= 0,
+// k = 0..3}: the box of the 4 intersections of consecutive lines when each
+// lies on the inner side of the other two lines (a bounded convex quad),
+// else the whole plane (a strongly tapered part's long sides can meet).
+void HideBox(const double* nx, const double* ny, const double* c, double* min_x, double* max_x,
+             double* min_y, double* max_y) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  *min_x = *min_y = kInf;
+  *max_x = *max_y = -kInf;
+  for (int k = 0; k < 4; ++k) {
+    const int a = (k + 3) % 4, b = k;
+    const double det = nx[a] * ny[b] - ny[a] * nx[b];
+    const double x = (-c[a] * ny[b] + c[b] * ny[a]) / det;
+    const double y = (-c[b] * nx[a] + c[a] * nx[b]) / det;
+    bool inside = std::abs(det) > 1e-9 && std::isfinite(x) && std::isfinite(y);
+    for (int o : {(k + 1) % 4, (k + 2) % 4})
+      inside = inside && nx[o] * x + ny[o] * y + c[o] >= -1e-6;
+    if (!inside) {
+      *min_x = *min_y = -kInf;
+      *max_x = *max_y = kInf;
+      return;
+    }
+    *min_x = std::min(*min_x, x), *max_x = std::max(*max_x, x);
+    *min_y = std::min(*min_y, y), *max_y = std::max(*max_y, y);
+  }
 }
 
 // Step 1: the trapezoid of each part in front of the camera, with its hide
 // quad's lines and box.
 void ProjectTrapezoids(const Camera& camera, const BodyGeometry& geometry, FastWorkspace* ws) {
+  const size_t max_parts = geometry.parts.size();
+  Reserve<double>(4 * max_parts, {&ws->corner_x, &ws->corner_y, &ws->line_nx, &ws->line_ny,
+                                  &ws->line_c, &ws->fill_c});
+  Reserve<double>(max_parts, {&ws->box_min_x, &ws->box_max_x, &ws->box_min_y, &ws->box_max_y});
   const double fx = camera.K(0, 0), skew = camera.K(0, 1), cx = camera.K(0, 2);
   const double fy = camera.K(1, 1), cy = camera.K(1, 2);
+  int p = 0;
   for (const TaperedCylinder& part : geometry.parts) {
     const Eigen::Vector3d c0 = camera.R * part.start_mm + camera.t;
     const Eigen::Vector3d c1 = camera.R * part.end_mm + camera.t;
@@ -49,12 +85,15 @@ void ProjectTrapezoids(const Camera& camera, const BodyGeometry& geometry, FastW
     const double r1 = std::max(0.0, fx * part.end_radius_mm / c1.z());
     const double ux = ax / length, uy = ay / length;
     const double nx = -uy, ny = ux;
-    const double cxs[4] = {p0x - r0 * nx, p1x - r1 * nx, p1x + r1 * nx, p0x + r0 * nx};
-    const double cys[4] = {p0y - r0 * ny, p1y - r1 * ny, p1y + r1 * ny, p0y + r0 * ny};
+    double* cxs = &ws->corner_x[4 * p];
+    double* cys = &ws->corner_y[4 * p];
+    cxs[0] = p0x - r0 * nx, cxs[1] = p1x - r1 * nx, cxs[2] = p1x + r1 * nx, cxs[3] = p0x + r0 * nx;
+    cys[0] = p0y - r0 * ny, cys[1] = p1y - r1 * ny, cys[2] = p1y + r1 * ny, cys[3] = p0y + r0 * ny;
     // Inward unit normals: perp(d) / |d| for the long sides (A->B, C->D);
     // -u at the p1 end (B->C) and +u at the p0 end (D->A), set directly so a
     // zero radius still has its line.
-    double mx[4], my[4];
+    double* mx = &ws->line_nx[4 * p];
+    double* my = &ws->line_ny[4 * p];
     for (int k : {0, 2}) {
       const double dx = cxs[(k + 1) % 4] - cxs[k], dy = cys[(k + 1) % 4] - cys[k];
       const double norm = std::sqrt(dx * dx + dy * dy);
@@ -65,22 +104,15 @@ void ProjectTrapezoids(const Camera& camera, const BodyGeometry& geometry, FastW
     mx[3] = ux, my[3] = uy;
     const double push[4] = {0.0, r1, 0.0, r0};
     for (int k = 0; k < 4; ++k) {
-      ws->corner_x.push_back(cxs[k]);
-      ws->corner_y.push_back(cys[k]);
-      ws->line_nx.push_back(mx[k]);
-      ws->line_ny.push_back(my[k]);
       const double c = -(mx[k] * cxs[k] + my[k] * cys[k]);
-      ws->fill_c.push_back(c);
-      ws->line_c.push_back(c + push[k]);
+      ws->fill_c[4 * p + k] = c;
+      ws->line_c[4 * p + k] = c + push[k];
     }
-    const double hx[4] = {cxs[0] - r0 * ux, cxs[1] + r1 * ux, cxs[2] + r1 * ux, cxs[3] - r0 * ux};
-    const double hy[4] = {cys[0] - r0 * uy, cys[1] + r1 * uy, cys[2] + r1 * uy, cys[3] - r0 * uy};
-    ws->box_min_x.push_back(*std::min_element(hx, hx + 4));
-    ws->box_max_x.push_back(*std::max_element(hx, hx + 4));
-    ws->box_min_y.push_back(*std::min_element(hy, hy + 4));
-    ws->box_max_y.push_back(*std::max_element(hy, hy + 4));
-    ++ws->num_parts;
+    HideBox(&ws->line_nx[4 * p], &ws->line_ny[4 * p], &ws->line_c[4 * p], &ws->box_min_x[p],
+            &ws->box_max_x[p], &ws->box_min_y[p], &ws->box_max_y[p]);
+    ++p;
   }
+  ws->num_parts = p;
 }
 
 // The range [lo, hi] of t in [0, 1] where start + t * delta lies in [0, limit].
@@ -96,87 +128,133 @@ void ClipRange(double start, double delta, double limit, double* lo, double* hi)
 }
 
 // Step 2: samples of every side, only over (a step beyond) the side's range
-// inside the image: samples outside it are never visible. `chained` keeps
-// the order of the whole closed chain, so skipped samples break it.
-void SampleSides(int width, int height, double step_px, FastWorkspace* ws) {
+// inside the image: samples outside it are never visible. Each side's
+// generated samples are one run of consecutive chain positions; a run links
+// to the part's next generated sample only when no sample between them was
+// skipped.
+void PlanRuns(int width, int height, double step_px, FastWorkspace* ws) {
+  std::vector<FastWorkspace::Run>& runs = ws->runs;
+  int total_samples = 0;
   for (int p = 0; p < ws->num_parts; ++p) {
-    ws->part_begin.push_back(static_cast<int>(ws->x.size()));
+    const double* cx = &ws->corner_x[4 * p];
+    const double* cy = &ws->corner_y[4 * p];
     int64_t steps[4];
     int64_t total = 0;
     for (int k = 0; k < 4; ++k) {
-      const double dx = ws->corner_x[4 * p + (k + 1) % 4] - ws->corner_x[4 * p + k];
-      const double dy = ws->corner_y[4 * p + (k + 1) % 4] - ws->corner_y[4 * p + k];
+      const double dx = cx[(k + 1) % 4] - cx[k], dy = cy[(k + 1) % 4] - cy[k];
       const double length = std::sqrt(dx * dx + dy * dy);
       steps[k] = length < 1e-12 ? 0
                                 : static_cast<int64_t>(std::min(
                                       kMaxSteps, std::max(1.0, std::ceil(length / step_px))));
       total += steps[k];
     }
-    const size_t first = ws->x.size();
-    int64_t chain_offset = 0;
+    const size_t first_run = runs.size();
+    int64_t chain_offset = 0, first_chain = 0, last_chain = 0;
     for (int k = 0; k < 4; ++k) {
       if (steps[k] == 0) continue;
-      const double x0 = ws->corner_x[4 * p + k], y0 = ws->corner_y[4 * p + k];
-      const double dx = ws->corner_x[4 * p + (k + 1) % 4] - x0;
-      const double dy = ws->corner_y[4 * p + (k + 1) % 4] - y0;
       double lo = 0.0, hi = 1.0;
-      ClipRange(x0, dx, width - 1.0, &lo, &hi);
-      ClipRange(y0, dy, height - 1.0, &lo, &hi);
+      ClipRange(cx[k], cx[(k + 1) % 4] - cx[k], width - 1.0, &lo, &hi);
+      ClipRange(cy[k], cy[(k + 1) % 4] - cy[k], height - 1.0, &lo, &hi);
       if (lo <= hi) {
         const double n = static_cast<double>(steps[k]);
         // lo, hi in [0, 1]: truncation is floor; one step beyond either end
         // (and two past hi's truncation) keeps every in-image sample.
         const int64_t s_lo = std::max<int64_t>(0, static_cast<int64_t>(lo * n) - 1);
         const int64_t s_hi = std::min<int64_t>(steps[k] - 1, static_cast<int64_t>(hi * n) + 2);
-        const double mx = ws->line_nx[4 * p + k], my = ws->line_ny[4 * p + k];
-        const double band = 0.5 * std::max(std::abs(mx), std::abs(my));
-        const size_t at = ws->x.size();
-        const size_t added = static_cast<size_t>(s_hi - s_lo + 1);
-        for (std::vector<double>* v : {&ws->x, &ws->y, &ws->sx, &ws->sy}) v->resize(at + added);
-        ws->side.resize(at + added, 4 * p + k);
-        ws->chain_index.resize(at + added);
-        double* x = ws->x.data() + at;
-        double* y = ws->y.data() + at;
-        double* sx = ws->sx.data() + at;
-        double* sy = ws->sy.data() + at;
-        int* index = ws->chain_index.data() + at;
-        const int first_step = static_cast<int>(s_lo);
-        for (int i = 0; i < static_cast<int>(added); ++i) {
-          const int step = first_step + i;
-          const double t = static_cast<double>(step) / n;
-          x[i] = x0 + t * dx;
-          y[i] = y0 + t * dy;
-          sx[i] = x[i] + band * mx;
-          sy[i] = y[i] + band * my;
-          index[i] = static_cast<int>(chain_offset) + step;
+        if (runs.size() == first_run) {
+          first_chain = chain_offset + s_lo;
+        } else {
+          runs.back().links_next = (last_chain + 1) % total == chain_offset + s_lo;
         }
+        last_chain = chain_offset + s_hi;
+        FastWorkspace::Run run;
+        run.part = p;
+        run.side = 4 * p + k;
+        run.begin = total_samples;
+        run.end = total_samples + static_cast<int>(s_hi - s_lo + 1);
+        run.first_step = static_cast<int>(s_lo);
+        run.steps = static_cast<int>(steps[k]);
+        run.next = 0;
+        run.links_next = false;
+        total_samples = run.end;
+        runs.push_back(run);
       }
       chain_offset += steps[k];
     }
-    // Each generated sample is followed on the closed chain by the next
-    // generated one (the first, after the last) only if no sample between
-    // them was skipped.
-    const size_t last = ws->x.size();
-    for (size_t i = first; i < last; ++i) {
-      const size_t next = i + 1 < last ? i + 1 : first;
-      const int64_t expected = (ws->chain_index[i] + 1) % total;
-      ws->chained.push_back(next != i && ws->chain_index[next] == expected);
+    if (runs.size() == first_run) continue;
+    // The chain is closed: the last run links to the first, unless the
+    // part's only generated sample would follow itself.
+    FastWorkspace::Run& last = runs.back();
+    last.links_next = (last_chain + 1) % total == first_chain &&
+                      !(runs.size() == first_run + 1 && last.end - last.begin == 1);
+    for (size_t r = first_run; r < runs.size(); ++r) {
+      runs[r].next = r + 1 < runs.size() ? runs[r + 1].begin : runs[first_run].begin;
     }
   }
-  ws->part_begin.push_back(static_cast<int>(ws->x.size()));
+  ws->num_samples = total_samples;
 }
 
-// Step 3. Each sample's depth inside the other parts' hide quads (the most
-// over the parts of the smallest of the 4 signed distances) is kept in
-// doubles, so that the loops over samples vectorise.
+void SampleSides(int width, int height, double step_px, FastWorkspace* ws) {
+  PlanRuns(width, height, step_px, ws);
+  const size_t count = static_cast<size_t>(ws->num_samples);
+  Reserve<double>(count, {&ws->x, &ws->y, &ws->sx, &ws->sy});
+  if (ws->visible.size() < count) ws->visible.resize(count);
+  for (const FastWorkspace::Run& run : ws->runs) {
+    const int k = run.side % 4, p = run.part;
+    const double x0 = ws->corner_x[4 * p + k], y0 = ws->corner_y[4 * p + k];
+    const double dx = ws->corner_x[4 * p + (k + 1) % 4] - x0;
+    const double dy = ws->corner_y[4 * p + (k + 1) % 4] - y0;
+    const double n = static_cast<double>(run.steps);
+    const double mx = ws->line_nx[run.side], my = ws->line_ny[run.side];
+    const double band = 0.5 * std::max(std::abs(mx), std::abs(my));
+    double* x = ws->x.data() + run.begin;
+    double* y = ws->y.data() + run.begin;
+    double* sx = ws->sx.data() + run.begin;
+    double* sy = ws->sy.data() + run.begin;
+    const int added = run.end - run.begin;
+    for (int i = 0; i < added; ++i) {
+      const double t = static_cast<double>(run.first_step + i) / n;
+      x[i] = x0 + t * dx;
+      y[i] = y0 + t * dy;
+      sx[i] = x[i] + band * mx;
+      sy[i] = y[i] + band * my;
+    }
+  }
+}
+
+// The hide-quad depth of sample s in part j: the smallest of the 4 signed
+// distances, taken in side order as (d_k < d ? d_k : d).
+double QuadDepth(const FastWorkspace& ws, int j, double x, double y) {
+  const double* nx = &ws.line_nx[4 * j];
+  const double* ny = &ws.line_ny[4 * j];
+  const double* c = &ws.line_c[4 * j];
+  double d = nx[0] * x + ny[0] * y + c[0];
+  for (int k = 1; k < 4; ++k) {
+    const double dk = nx[k] * x + ny[k] * y + c[k];
+    d = dk < d ? dk : d;
+  }
+  return d;
+}
+
+// Step 3. A sample is visible when it lies in the image and its depth
+// inside the other parts' hide quads (the most over the parts, taken as
+// (d > depth ? d : depth) from -inf, of QuadDepth) is below the margin. A run
+// is tested only against the parts whose hide-quad box meets the run's own
+// box: a sample outside that box has a negative signed distance to some
+// side. Two samples at a time with SSE2 where available, the same
+// arithmetic lane by lane (min and max return their second operand on NaN,
+// as the comparisons do).
 void MarkVisible(int width, int height, FastWorkspace* ws) {
-  const size_t count = ws->x.size();
-  ws->hidden_depth.assign(count, -std::numeric_limits<double>::infinity());
   const double* x = ws->x.data();
   const double* y = ws->y.data();
-  double* depth = ws->hidden_depth.data();
+  unsigned char* visible = ws->visible.data();
+  // The parts whose hide-quad box meets each part's trapezoid box (which
+  // holds its runs' boxes).
+  std::vector<int>& near = ws->near_parts;
+  std::vector<int>& near_begin = ws->near_begin;
+  near.clear();
+  near_begin.assign(1, 0);
   for (int i = 0; i < ws->num_parts; ++i) {
-    const int begin = ws->part_begin[i], end = ws->part_begin[i + 1];
     const double* cx = &ws->corner_x[4 * i];
     const double* cy = &ws->corner_y[4 * i];
     const double min_x = std::min({cx[0], cx[1], cx[2], cx[3]});
@@ -184,28 +262,75 @@ void MarkVisible(int width, int height, FastWorkspace* ws) {
     const double min_y = std::min({cy[0], cy[1], cy[2], cy[3]});
     const double max_y = std::max({cy[0], cy[1], cy[2], cy[3]});
     for (int j = 0; j < ws->num_parts; ++j) {
-      if (j == i || ws->box_max_x[j] < min_x || ws->box_min_x[j] > max_x ||
-          ws->box_max_y[j] < min_y || ws->box_min_y[j] > max_y) {
-        continue;
-      }
-      const double* nx = &ws->line_nx[4 * j];
-      const double* ny = &ws->line_ny[4 * j];
-      const double* c = &ws->line_c[4 * j];
-      for (int s = begin; s < end; ++s) {
-        double d = nx[0] * x[s] + ny[0] * y[s] + c[0];
-        for (int k = 1; k < 4; ++k) {
-          const double dk = nx[k] * x[s] + ny[k] * y[s] + c[k];
-          d = dk < d ? dk : d;
-        }
-        depth[s] = d > depth[s] ? d : depth[s];
+      if (j != i && !(ws->box_max_x[j] < min_x || ws->box_min_x[j] > max_x ||
+                      ws->box_max_y[j] < min_y || ws->box_min_y[j] > max_y)) {
+        near.push_back(j);
       }
     }
+    near_begin.push_back(static_cast<int>(near.size()));
   }
-  ws->visible.resize(count);
-  unsigned char* visible = ws->visible.data();
-  for (size_t s = 0; s < count; ++s) {
-    visible[s] = (x[s] >= 0.0) & (x[s] <= width - 1.0) & (y[s] >= 0.0) & (y[s] <= height - 1.0) &
-                 (depth[s] < kHideMarginPx);
+  const double right = width - 1.0, bottom = height - 1.0;
+  int tests[64];
+  for (const FastWorkspace::Run& run : ws->runs) {
+    const int begin = run.begin, end = run.end;
+    // Rounded steps are monotone along a side, so the end samples bound it.
+    const double min_x = std::min(x[begin], x[end - 1]), max_x = std::max(x[begin], x[end - 1]);
+    const double min_y = std::min(y[begin], y[end - 1]), max_y = std::max(y[begin], y[end - 1]);
+    int num_tests = 0;
+    for (int n = near_begin[run.part]; n < near_begin[run.part + 1] && num_tests < 64; ++n) {
+      const int j = near[n];
+      if (!(ws->box_max_x[j] < min_x || ws->box_min_x[j] > max_x || ws->box_max_y[j] < min_y ||
+            ws->box_min_y[j] > max_y)) {
+        tests[num_tests++] = j;
+      }
+    }
+    // More than 64 near parts: test them all (slower, the same result).
+    const bool all = near_begin[run.part + 1] - near_begin[run.part] > 64;
+    int s = begin;
+#ifdef __SSE2__
+    if (!all) {
+      const __m128d margin = _mm_set1_pd(kHideMarginPx), zero = _mm_setzero_pd();
+      const __m128d vright = _mm_set1_pd(right), vbottom = _mm_set1_pd(bottom);
+      for (; s + 2 <= end; s += 2) {
+        const __m128d vx = _mm_loadu_pd(x + s), vy = _mm_loadu_pd(y + s);
+        __m128d depth = _mm_set1_pd(-std::numeric_limits<double>::infinity());
+        for (int t = 0; t < num_tests; ++t) {
+          const int j = tests[t];
+          const double* nx = &ws->line_nx[4 * j];
+          const double* ny = &ws->line_ny[4 * j];
+          const double* c = &ws->line_c[4 * j];
+          __m128d d = _mm_add_pd(
+              _mm_add_pd(_mm_mul_pd(_mm_set1_pd(nx[0]), vx), _mm_mul_pd(_mm_set1_pd(ny[0]), vy)),
+              _mm_set1_pd(c[0]));
+          for (int k = 1; k < 4; ++k) {
+            const __m128d dk = _mm_add_pd(
+                _mm_add_pd(_mm_mul_pd(_mm_set1_pd(nx[k]), vx), _mm_mul_pd(_mm_set1_pd(ny[k]), vy)),
+                _mm_set1_pd(c[k]));
+            d = _mm_min_pd(dk, d);
+          }
+          depth = _mm_max_pd(d, depth);
+        }
+        const __m128d in =
+            _mm_and_pd(_mm_and_pd(_mm_cmpge_pd(vx, zero), _mm_cmple_pd(vx, vright)),
+                       _mm_and_pd(_mm_cmpge_pd(vy, zero), _mm_cmple_pd(vy, vbottom)));
+        const int mask = _mm_movemask_pd(_mm_and_pd(in, _mm_cmplt_pd(depth, margin)));
+        visible[s] = mask & 1;
+        visible[s + 1] = (mask >> 1) & 1;
+      }
+    }
+#endif
+    for (; s < end; ++s) {
+      double depth = -std::numeric_limits<double>::infinity();
+      const int count = all ? ws->num_parts : num_tests;
+      for (int t = 0; t < count; ++t) {
+        const int j = all ? t : tests[t];
+        if (j == run.part) continue;
+        const double d = QuadDepth(*ws, j, x[s], y[s]);
+        depth = d > depth ? d : depth;
+      }
+      visible[s] = (x[s] >= 0.0) & (x[s] <= right) & (y[s] >= 0.0) & (y[s] <= bottom) &
+                   (depth < kHideMarginPx);
+    }
   }
 }
 
@@ -215,7 +340,7 @@ double MeanModelToObservation(const Observation& observation, const FastWorkspac
   const int width = observation.width(), height = observation.height();
   double sum = 0.0;
   int count = 0;
-  for (size_t s = 0; s < ws.x.size(); ++s) {
+  for (int s = 0; s < ws.num_samples; ++s) {
     if (!ws.visible[s]) continue;
     // Visible samples lie in the image, so the scored point is at least -0.5
     // and truncation rounds to the nearest pixel.
@@ -231,33 +356,66 @@ double MeanModelToObservation(const Observation& observation, const FastWorkspac
 void AddSegment(FastWorkspace* ws, int from, int to) {
   const double dx = ws->sx[to] - ws->sx[from], dy = ws->sy[to] - ws->sy[from];
   const double len2 = dx * dx + dy * dy;
-  ws->seg_ax.push_back(ws->sx[from]);
-  ws->seg_ay.push_back(ws->sy[from]);
-  ws->seg_dx.push_back(dx);
-  ws->seg_dy.push_back(dy);
-  ws->seg_inv_len2.push_back(len2 > 0.0 ? 1.0 / len2 : 0.0);
+  const int g = ws->num_segments++;
+  ws->seg_ax[g] = ws->sx[from];
+  ws->seg_ay[g] = ws->sy[from];
+  ws->seg_dx[g] = dx;
+  ws->seg_dy[g] = dy;
+  ws->seg_inv_len2[g] = len2 > 0.0 ? 1.0 / len2 : 0.0;
 }
 
-// The visible polyline of step 4 as few segments: a run of visible samples
-// on one side is collinear, so one segment spans it; consecutive visible
-// samples on different sides are joined by their own segment.
+// The visible polyline of step 4 as few segments: a stretch of visible
+// samples in one run is collinear, so one segment spans it; a run's last
+// sample, when visible, is joined to the part's next generated sample by its
+// own segment when that sample follows it on the chain and is visible.
 void CollectSegments(FastWorkspace* ws) {
-  for (int p = 0; p < ws->num_parts; ++p) {
-    const int begin = ws->part_begin[p], end = ws->part_begin[p + 1];
-    int run_start = -1;
-    for (int i = begin; i < end; ++i) {
-      if (!ws->visible[i]) {
-        run_start = -1;
-        continue;
-      }
-      if (run_start < 0) run_start = i;
-      const int next = i + 1 < end ? i + 1 : begin;
-      const bool linked = next != i && ws->chained[i] && ws->visible[next];
-      if (linked && next == i + 1 && ws->side[next] == ws->side[i]) continue;
-      AddSegment(ws, run_start, i);
-      if (linked) AddSegment(ws, i, next);
-      run_start = -1;
+  // At most two segments per sample (its stretch's and its joint).
+  ws->num_segments = 0;
+  Reserve<double>(2 * static_cast<size_t>(ws->num_samples),
+                  {&ws->seg_ax, &ws->seg_ay, &ws->seg_dx, &ws->seg_dy, &ws->seg_inv_len2});
+  const unsigned char* visible = ws->visible.data();
+  for (const FastWorkspace::Run& run : ws->runs) {
+    for (int i = run.begin; i < run.end; ++i) {
+      if (!visible[i]) continue;
+      const int start = i;
+      while (i + 1 < run.end && visible[i + 1]) ++i;
+      AddSegment(ws, start, i);
+      if (i + 1 == run.end && run.links_next && visible[run.next]) AddSegment(ws, i, run.next);
     }
+  }
+}
+
+// min(nearest[q], squared distance from edge pixel q to the segment) over
+// q in [begin, end): t = clamp((q - a).d / |d|^2, 0, 1) with 1 / |d|^2
+// taken as 0 for a point, then |q - a - t d|^2. Two pixels at a time with
+// SSE2 where available, the same arithmetic lane by lane (max and min
+// return their second operand on NaN, as the comparisons below do).
+void NearestToSegment(const double* qx, const double* qy, int begin, int end, double ax, double ay,
+                      double dx, double dy, double inv, double* nearest) {
+  int q = begin;
+#ifdef __SSE2__
+  const __m128d vax = _mm_set1_pd(ax), vay = _mm_set1_pd(ay);
+  const __m128d vdx = _mm_set1_pd(dx), vdy = _mm_set1_pd(dy), vinv = _mm_set1_pd(inv);
+  const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+  for (; q + 2 <= end; q += 2) {
+    const __m128d ex = _mm_sub_pd(_mm_loadu_pd(qx + q), vax);
+    const __m128d ey = _mm_sub_pd(_mm_loadu_pd(qy + q), vay);
+    __m128d t = _mm_mul_pd(_mm_add_pd(_mm_mul_pd(ex, vdx), _mm_mul_pd(ey, vdy)), vinv);
+    t = _mm_min_pd(_mm_max_pd(t, zero), one);
+    const __m128d fx = _mm_sub_pd(ex, _mm_mul_pd(t, vdx));
+    const __m128d fy = _mm_sub_pd(ey, _mm_mul_pd(t, vdy));
+    const __m128d d2 = _mm_add_pd(_mm_mul_pd(fx, fx), _mm_mul_pd(fy, fy));
+    _mm_storeu_pd(nearest + q, _mm_min_pd(d2, _mm_loadu_pd(nearest + q)));
+  }
+#endif
+  for (; q < end; ++q) {
+    const double ex = qx[q] - ax, ey = qy[q] - ay;
+    double t = (ex * dx + ey * dy) * inv;
+    t = t > 0.0 ? t : 0.0;
+    t = t < 1.0 ? t : 1.0;
+    const double fx = ex - t * dx, fy = ey - t * dy;
+    const double d2 = fx * fx + fy * fy;
+    nearest[q] = d2 < nearest[q] ? d2 : nearest[q];
   }
 }
 
@@ -265,7 +423,7 @@ double MeanObservationToModel(const Observation& observation, const EdgeSubsampl
                               FastWorkspace* ws) {
   const double truncation = observation.truncation_px;
   const size_t count = edges.x.size();
-  if (count == 0 || ws->seg_ax.empty()) return truncation;
+  if (count == 0 || ws->num_segments == 0) return truncation;
   ws->nearest_d2.assign(count, std::numeric_limits<double>::infinity());
   double* nearest = ws->nearest_d2.data();
   const double* qx = edges.x.data();
@@ -274,7 +432,7 @@ double MeanObservationToModel(const Observation& observation, const EdgeSubsampl
   const auto cell = [&](double v, int cells) {
     return static_cast<int>(std::clamp(v / edges.cell_px, 0.0, cells - 1.0));
   };
-  for (size_t g = 0; g < ws->seg_ax.size(); ++g) {
+  for (int g = 0; g < ws->num_segments; ++g) {
     const double ax = ws->seg_ax[g], ay = ws->seg_ay[g];
     const double dx = ws->seg_dx[g], dy = ws->seg_dy[g], inv = ws->seg_inv_len2[g];
     const double lo_x = std::min(ax, ax + dx) - truncation,
@@ -287,18 +445,19 @@ double MeanObservationToModel(const Observation& observation, const EdgeSubsampl
     const int cx0 = cell(lo_x, edges.cols), cx1 = cell(hi_x, edges.cols);
     const int cy0 = cell(lo_y, edges.rows), cy1 = cell(hi_y, edges.rows);
     for (int cy = cy0; cy <= cy1; ++cy) {
-      const int begin = edges.cell_begin[cy * edges.cols + cx0];
-      const int end = edges.cell_begin[cy * edges.cols + cx1 + 1];
-      for (int q = begin; q < end; ++q) {
-        const double ex = qx[q] - ax, ey = qy[q] - ay;
-        // Branch-free clamps and min, so that the loop vectorises.
-        double t = (ex * dx + ey * dy) * inv;
-        t = t > 0.0 ? t : 0.0;
-        t = t < 1.0 ? t : 1.0;
-        const double fx = ex - t * dx, fy = ey - t * dy;
-        const double d2 = fx * fx + fy * fy;
-        nearest[q] = d2 < nearest[q] ? d2 : nearest[q];
+      int begin = edges.cell_begin[cy * edges.cols + cx0];
+      int end = edges.cell_begin[cy * edges.cols + cx1 + 1];
+      // An odd range takes in a neighbouring pixel, so that it goes two at
+      // a time: any pixel's distance to a model segment is a bound its
+      // minimum may take.
+      if ((end - begin) % 2 != 0) {
+        if (end < static_cast<int>(count)) {
+          ++end;
+        } else if (begin > 0) {
+          --begin;
+        }
       }
+      NearestToSegment(qx, qy, begin, end, ax, ay, dx, dy, inv, nearest);
     }
   }
   double sum = 0.0;
@@ -309,10 +468,12 @@ double MeanObservationToModel(const Observation& observation, const EdgeSubsampl
 // Step 5.
 double SilhouetteCost(const Observation& observation, int grid_px, const FastWorkspace& ws) {
   if (ws.num_parts == 0) return observation.silhouette_area_px > 0 ? 1.0 : 0.0;
-  const double min_x = *std::min_element(ws.corner_x.begin(), ws.corner_x.end());
-  const double max_x = *std::max_element(ws.corner_x.begin(), ws.corner_x.end());
-  const double min_y = *std::min_element(ws.corner_y.begin(), ws.corner_y.end());
-  const double max_y = *std::max_element(ws.corner_y.begin(), ws.corner_y.end());
+  const auto corners_x = ws.corner_x.begin(), corners_y = ws.corner_y.begin();
+  const int corners = 4 * ws.num_parts;
+  const double min_x = *std::min_element(corners_x, corners_x + corners);
+  const double max_x = *std::max_element(corners_x, corners_x + corners);
+  const double min_y = *std::min_element(corners_y, corners_y + corners);
+  const double max_y = *std::max_element(corners_y, corners_y + corners);
   const double g = grid_px;
   // Grid points on multiples of the spacing, over the union's box in the image.
   const auto first = [g](double min, int size) {
@@ -399,7 +560,7 @@ std::vector<Eigen::Vector2d> VisibleSamples(const Observation& observation,
   FastWorkspace ws;
   Prepare(observation, geometry, options, &ws);
   std::vector<Eigen::Vector2d> visible;
-  for (size_t s = 0; s < ws.x.size(); ++s) {
+  for (int s = 0; s < ws.num_samples; ++s) {
     if (ws.visible[s]) visible.emplace_back(ws.x[s], ws.y[s]);
   }
   return visible;

@@ -61,7 +61,8 @@ struct EdgeSubsample {
 void SubsampleEdges(const Observation& observation, int stride, EdgeSubsample* out);
 
 // Per-thread scratch, structure-of-arrays; reused so the hot loop does not
-// allocate once its buffers have grown.
+// allocate once its buffers have grown. Only the first num_parts parts,
+// runs.size() runs and num_samples samples are this hypothesis's.
 struct FastWorkspace {
   // Per kept part: trapezoid corners A, B, C, D (p0 - r0 n, p1 - r1 n,
   // p1 + r1 n, p0 + r0 n), hide-quad lines (inward unit normal nx, ny and
@@ -71,15 +72,27 @@ struct FastWorkspace {
   std::vector<double> line_nx, line_ny, line_c;  // 4 per part, hide quad
   std::vector<double> fill_c;                    // 4 per part, the trapezoid itself
   std::vector<double> box_min_x, box_min_y, box_max_x, box_max_y;  // hide quad
+  // Per part: the other parts whose hide-quad box meets its trapezoid's box,
+  // near_parts[near_begin[p], near_begin[p + 1]).
+  std::vector<int> near_parts, near_begin;
+  // The generated samples of one side: consecutive on the part's closed
+  // chain. links_next: the next generated sample of the part (the first of
+  // the next run, or of the part's first run after its last) follows this
+  // run's last sample on the chain.
+  struct Run {
+    int part, side;         // side: 4 * part + side index
+    int begin, end;         // samples [begin, end)
+    int first_step, steps;  // sample begin is step first_step of the side's steps
+    int next;               // the part's next generated sample after end - 1
+    bool links_next;
+  };
+  std::vector<Run> runs;  // grouped by part, in chain order
   // Per sample (grouped by part, then side, in chain order).
-  std::vector<double> x, y, sx, sy;    // on the side; scored (band-shifted)
-  std::vector<int> side;               // 4 * part + side index
-  std::vector<int> chain_index;        // position on the part's whole closed chain
-  std::vector<unsigned char> chained;  // the next sample of this part follows it on the chain
-  std::vector<double> hidden_depth;    // most depth inside another part's hide quad
+  int num_samples = 0;
+  std::vector<double> x, y, sx, sy;  // on the side; scored (band-shifted)
   std::vector<unsigned char> visible;
-  std::vector<int> part_begin;  // per part: first sample (+ one past the end)
-  // Segments of the visible polyline.
+  // Segments of the visible polyline (the first num_segments).
+  int num_segments = 0;
   std::vector<double> seg_ax, seg_ay, seg_dx, seg_dy, seg_inv_len2;
   std::vector<double> nearest_d2;  // per subsampled edge pixel
 };

@@ -166,8 +166,8 @@ CostTerms BruteForce(const Observation& obs, const BodyGeometry& body,
 }
 
 // AnalyticCheckHypotheses, then the true body, moved 97 % of the way to the
-// camera, with the torso's end behind the camera, and with the head seen
-// end-on.
+// camera, with the torso's end behind the camera, with the head seen end-on,
+// and with strongly tapered parts.
 std::vector<BodyGeometry> Hypotheses(int frame, int count, std::uint64_t seed) {
   const LikelihoodScene& scene = LikelihoodScene::Get();
   std::vector<BodyGeometry> batch = testing::AnalyticCheckHypotheses(frame, count, seed);
@@ -184,6 +184,16 @@ std::vector<BodyGeometry> Hypotheses(int frame, int count, std::uint64_t seed) {
   end_on.parts[1].end_mm = end_on.parts[1].start_mm -
                            150.0 * (camera.CenterInWorld() - end_on.parts[1].start_mm).normalized();
   batch.push_back(end_on);
+  // Strongly tapered parts: two parts widening by 3 times their length (the
+  // hide quad's long sides meet behind the end) and by 1.2 times.
+  for (double factor : {3.0, 1.2}) {
+    BodyGeometry tapered = truth;
+    for (int i : {0, 3}) {
+      TaperedCylinder& part = tapered.parts[i];
+      part.end_radius_mm = part.start_radius_mm + factor * (part.end_mm - part.start_mm).norm();
+    }
+    batch.push_back(tapered);
+  }
   return batch;
 }
 
