@@ -20,9 +20,34 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+bool GroundAdaptOptions::Check(std::string* error) const {
+  const CheckFailure fail(error, "track: ground_adapt.");
+  if (!(probe_mm >= 0 && std::isfinite(probe_mm))) return fail("probe_mm must be finite and >= 0");
+  if (!(max_step_mm > 0 && std::isfinite(max_step_mm))) {
+    return fail("max_step_mm must be finite and > 0");
+  }
+  if (!(max_offset_mm >= 0 && std::isfinite(max_offset_mm))) {
+    return fail("max_offset_mm must be finite and >= 0");
+  }
+  return true;
+}
+
+double GroundAdaptStep(double below, double at, double above, const GroundAdaptOptions& options) {
+  LLCTRACK_CHECK(options.enabled()) << "ground adaptation is off";
+  const double curvature = below - 2.0 * at + above;
+  double step = 0.0;
+  if (curvature > 0.0) {
+    step = 0.5 * options.probe_mm * (below - above) / curvature;
+  } else if (below != above) {
+    step = below < above ? -options.max_step_mm : options.max_step_mm;
+  }
+  return std::clamp(step, -options.max_step_mm, options.max_step_mm);
+}
+
 bool FrameTrackerOptions::Check(std::string* error) const {
   const CheckFailure fail(error, "track: ");
   if (!likelihood_options.Check(error)) return false;
+  if (!ground_adapt.Check(error)) return false;
   if (!person_box.Check(error)) return false;
   if (!(min_person_area_fraction >= 0 && min_person_area_fraction < 1)) {
     return fail("min_person_area_fraction must be in [0, 1)");
@@ -92,6 +117,7 @@ void FrameTracker::Initialize(const PoseState& pose) {
     cost_->Pose(initial_state_, &poses, &geometries);
     cost_->SetGround(HypothesisCost::LowestPoint(geometries.front()));
   }
+  initial_ground_y_mm_ = cost_->ground_y_mm();
   tracker_->Initialize(initial_state_, rng_);
   if (extension_) extension_->OnInitialize(initial_state_, pose);
   initialized_ = true;
@@ -104,6 +130,20 @@ PoseState FrameTracker::InitializeBySearch(const InitialSearch& search) {
   return pose;
 }
 
+void FrameTracker::AdaptGround(const Observation& observation, const Eigen::VectorXd& state) {
+  const GroundAdaptOptions& adapt = options_.ground_adapt;
+  if (!adapt.enabled() || !cost_->ground_y_mm() || !initial_ground_y_mm_) return;
+  const double ground = *cost_->ground_y_mm();
+  double costs[3];
+  for (int i = 0; i < 3; ++i) {
+    cost_->SetGround(ground + (i - 1) * adapt.probe_mm);
+    costs[i] = cost_->Evaluate(observation, state)[0];
+  }
+  const double step = GroundAdaptStep(costs[0], costs[1], costs[2], adapt);
+  cost_->SetGround(std::clamp(ground + step, *initial_ground_y_mm_ - adapt.max_offset_mm,
+                              *initial_ground_y_mm_ + adapt.max_offset_mm));
+}
+
 FrameTrackerState FrameTracker::SaveState() const {
   LLCTRACK_CHECK(initialized_) << "Initialize() first";
   FrameTrackerState state;
@@ -112,6 +152,7 @@ FrameTrackerState FrameTracker::SaveState() const {
   LLCTRACK_CHECK(state.tracker.has_value()) << tracker_->method() << " does not save its state";
   if (extension_) state.extension = extension_->SaveState();
   state.ground_y_mm = cost_->ground_y_mm();
+  state.initial_ground_y_mm = initial_ground_y_mm_;
   state.initial_state = initial_state_;
   state.initial_frame_pending = initial_frame_pending_;
   return state;
@@ -126,6 +167,7 @@ void FrameTracker::RestoreState(const FrameTrackerState& state) {
   } else {
     cost_->ClearGround();
   }
+  initial_ground_y_mm_ = state.initial_ground_y_mm;
   initial_state_ = state.initial_state;
   initial_frame_pending_ = state.initial_frame_pending;
   initialized_ = true;
@@ -167,6 +209,9 @@ FrameResult FrameTracker::Track(int frame, const Observation& observation) {
   }
   LLCTRACK_CHECK(estimate.state.allFinite()) << "tracker produced a non-finite state";
   result.pose = cost_->ToPoseState(estimate.state);
+  // The next frame's ground, from this frame's estimate (scored on the
+  // ground it was found on, above).
+  if (measurable && !result.initial) AdaptGround(observation, estimate.state);
   if (extension_) extension_->AfterEstimate(result.pose, &estimate);
   if (options_.mean_mode_pose) {
     if (std::optional<Eigen::VectorXd> mean = ModesMeanPose(estimate.summary, *decoder_)) {

@@ -9,6 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -297,6 +298,76 @@ TEST_F(FrameTrackerTest, GroundContactPutsEveryHypothesisOnTheInitialGround) {
       EXPECT_GT(script_.last_costs[1], script_.last_costs[0] + 0.01);
     }
   }
+}
+
+// The person stands 40 mm above the initial pose's ground (a floor that rises
+// along the walk): with adaptation the ground climbs to them, by at most
+// max_step_mm a frame and max_offset_mm in all; without it the ground stays.
+TEST_F(FrameTrackerTest, AnAdaptedGroundFollowsAPersonStandingHigher) {
+  PoseState lifted = pose_;
+  lifted.pelvis_mm.y() += 40.0;
+  BodyGeometry geometry;
+  body().Pose(lifted, &geometry, nullptr);
+  const Observation higher = testing::SyntheticObservation(geometry, camera_, observation_options_);
+  options_.ground_contact = true;
+  auto ground_after = [&](double probe_mm, double max_offset_mm, int frames) {
+    options_.ground_adapt.probe_mm = probe_mm;
+    options_.ground_adapt.max_step_mm = 2.0;
+    options_.ground_adapt.max_offset_mm = max_offset_mm;
+    auto engine = Engine(PelvisOffset(0, 0.0));
+    engine->Initialize(pose_);
+    const double initial = *engine->cost().ground_y_mm();
+    std::vector<double> grounds;
+    for (int f = 0; f < frames; ++f) {
+      engine->Track(f, higher);
+      grounds.push_back(*engine->cost().ground_y_mm() - initial);
+    }
+    for (size_t i = 1; i < grounds.size(); ++i) {
+      EXPECT_LE(std::abs(grounds[i] - grounds[i - 1]), 2.0 + 1e-9);
+    }
+    EXPECT_EQ(grounds[0], 0.0);  // the initial frame does not adapt
+    return grounds.back();
+  };
+  EXPECT_EQ(ground_after(0.0, 200.0, 10), 0.0);
+  const double adapted = ground_after(10.0, 200.0, 40);
+  EXPECT_GT(adapted, 25.0);
+  EXPECT_LT(adapted, 55.0);
+  EXPECT_NEAR(ground_after(10.0, 12.0, 40), 12.0, 1e-9);
+}
+
+TEST(GroundAdaptStepTest, MovesToTheParabolasVertexWithinTheLargestStep) {
+  GroundAdaptOptions options;
+  options.probe_mm = 10.0;
+  options.max_step_mm = 5.0;
+  // cost(x) = (x - 3)^2 at x = -10, 0, 10: the vertex is at +3.
+  EXPECT_NEAR(GroundAdaptStep(169.0, 9.0, 49.0, options), 3.0, 1e-12);
+  EXPECT_NEAR(GroundAdaptStep(49.0, 9.0, 169.0, options), -3.0, 1e-12);
+  // Vertex at +20: one full step.
+  EXPECT_EQ(GroundAdaptStep(900.0, 400.0, 100.0, options), 5.0);
+  EXPECT_EQ(GroundAdaptStep(1.0, 1.0, 1.0, options), 0.0);
+  // Not convex: a full step towards the cheaper probe.
+  EXPECT_EQ(GroundAdaptStep(1.0, 2.0, 1.5, options), -5.0);
+  EXPECT_EQ(GroundAdaptStep(2.0, 1.0, 0.5, options), 5.0);
+}
+
+TEST(GroundAdaptStepTest, BadOptionsFailTheirCheck) {
+  std::string error;
+  GroundAdaptOptions options;
+  EXPECT_TRUE(options.Check(&error));
+  EXPECT_FALSE(options.enabled());
+  options.probe_mm = -1.0;
+  EXPECT_FALSE(options.Check(&error));
+  EXPECT_THAT(error, HasSubstr("probe_mm"));
+  options = GroundAdaptOptions();
+  options.max_step_mm = 0.0;
+  EXPECT_FALSE(options.Check(&error));
+  EXPECT_THAT(error, HasSubstr("max_step_mm"));
+  options = GroundAdaptOptions();
+  options.max_offset_mm = -1.0;
+  EXPECT_FALSE(options.Check(&error));
+  FrameTrackerOptions frame;
+  frame.ground_adapt.probe_mm = std::nan("");
+  EXPECT_FALSE(frame.Check(&error));
 }
 
 TEST_F(FrameTrackerTest, ASearchScoresThroughTheEngineAndDrawsFromItsGenerator) {

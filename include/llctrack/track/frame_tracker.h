@@ -26,6 +26,32 @@
 
 namespace llctrack {
 
+// Ground adaptation (`track --ground-adapt MM`): with ground contact, after
+// each measured frame (not the initial one) the frame's estimate is scored
+// standing on the ground moved by -probe_mm, 0 and +probe_mm (world y), and
+// the ground the next frame's hypotheses stand on moves towards the vertex
+// of the parabola through the three costs (GroundAdaptStep), by at most
+// max_step_mm, and never farther than max_offset_mm from where it started.
+// For a floor that is not level along the walk (a slope, a tilted capture
+// floor): a ground that stays at the initial pose's height puts the
+// likelihood's depth optimum off along the viewing ray. Causal (frame t's
+// ground uses frames 0..t). Default off: docs/decisions/track_ground_adapt.md.
+struct GroundAdaptOptions {
+  double probe_mm = 0.0;       // the probes' offset, mm, >= 0; 0 turns adaptation off
+  double max_step_mm = 2.0;    // the largest change per frame, mm, > 0
+  double max_offset_mm = 200;  // the largest distance from the initial ground, mm, >= 0
+
+  bool enabled() const { return probe_mm > 0.0; }
+  bool Check(std::string* error) const;
+};
+
+// The ground's change (mm, in [-max_step_mm, max_step_mm]) from the costs of
+// one pose standing on the ground moved by -probe_mm (`below`), 0 (`at`) and
+// +probe_mm (`above`): the parabola's vertex where the three are convex,
+// else a full step towards the lower probe (0 when both probes cost as much
+// as `at` or more and are not convex, i.e. all equal). Needs options.enabled().
+double GroundAdaptStep(double below, double at, double above, const GroundAdaptOptions& options);
+
 struct FrameTrackerOptions {
   // The likelihood engine (MakeLikelihood): "raster" or "analytic".
   // Default: docs/decisions/track_likelihood_engine.md.
@@ -39,6 +65,8 @@ struct FrameTrackerOptions {
   // HorizontalGroundY): when set, with ground_contact, every hypothesis
   // stands on it instead of on the initial pose's lowest point.
   std::optional<double> ground_y_mm;
+  // With ground_contact: the ground follows the estimates (off by default).
+  GroundAdaptOptions ground_adapt;
   // "Person absent": silhouette area < this fraction of the likelihood
   // image, in [0, 1).
   double min_person_area_fraction = 0.001;
@@ -102,6 +130,7 @@ struct FrameTrackerState {
   std::any tracker;
   std::any extension;
   std::optional<double> ground_y_mm;
+  std::optional<double> initial_ground_y_mm;  // where an adapted ground started
   Eigen::VectorXd initial_state;
   bool initial_frame_pending = false;
 };
@@ -143,6 +172,9 @@ class FrameTracker {
   HypothesisCost& cost() { return *cost_; }
 
  private:
+  // options_.ground_adapt's step after a measured frame's estimate `state`.
+  void AdaptGround(const Observation& observation, const Eigen::VectorXd& state);
+
   FrameTrackerOptions options_;
   const BodyModel& body_;
   std::mt19937_64 rng_;
@@ -155,6 +187,7 @@ class FrameTracker {
   // The initial pose's tracker state, reported by the first Track() call.
   Eigen::VectorXd initial_state_;
   bool initial_frame_pending_ = false;
+  std::optional<double> initial_ground_y_mm_;  // the ground Initialize set
 };
 
 }  // namespace llctrack
