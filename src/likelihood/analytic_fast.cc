@@ -270,25 +270,24 @@ void MarkVisible(int width, int height, FastWorkspace* ws) {
     near_begin.push_back(static_cast<int>(near.size()));
   }
   const double right = width - 1.0, bottom = height - 1.0;
-  int tests[64];
+  std::vector<int>& tests = ws->run_tests;
   for (const FastWorkspace::Run& run : ws->runs) {
     const int begin = run.begin, end = run.end;
     // Rounded steps are monotone along a side, so the end samples bound it.
     const double min_x = std::min(x[begin], x[end - 1]), max_x = std::max(x[begin], x[end - 1]);
     const double min_y = std::min(y[begin], y[end - 1]), max_y = std::max(y[begin], y[end - 1]);
-    int num_tests = 0;
-    for (int n = near_begin[run.part]; n < near_begin[run.part + 1] && num_tests < 64; ++n) {
+    tests.clear();
+    for (int n = near_begin[run.part]; n < near_begin[run.part + 1]; ++n) {
       const int j = near[n];
       if (!(ws->box_max_x[j] < min_x || ws->box_min_x[j] > max_x || ws->box_max_y[j] < min_y ||
             ws->box_min_y[j] > max_y)) {
-        tests[num_tests++] = j;
+        tests.push_back(j);
       }
     }
-    // More than 64 near parts: test them all (slower, the same result).
-    const bool all = near_begin[run.part + 1] - near_begin[run.part] > 64;
+    const int num_tests = static_cast<int>(tests.size());
     int s = begin;
 #ifdef __SSE2__
-    if (!all) {
+    {
       const __m128d margin = _mm_set1_pd(kHideMarginPx), zero = _mm_setzero_pd();
       const __m128d vright = _mm_set1_pd(right), vbottom = _mm_set1_pd(bottom);
       for (; s + 2 <= end; s += 2) {
@@ -321,11 +320,8 @@ void MarkVisible(int width, int height, FastWorkspace* ws) {
 #endif
     for (; s < end; ++s) {
       double depth = -std::numeric_limits<double>::infinity();
-      const int count = all ? ws->num_parts : num_tests;
-      for (int t = 0; t < count; ++t) {
-        const int j = all ? t : tests[t];
-        if (j == run.part) continue;
-        const double d = QuadDepth(*ws, j, x[s], y[s]);
+      for (int t = 0; t < num_tests; ++t) {
+        const double d = QuadDepth(*ws, tests[t], x[s], y[s]);
         depth = d > depth ? d : depth;
       }
       visible[s] = (x[s] >= 0.0) & (x[s] <= right) & (y[s] >= 0.0) & (y[s] <= bottom) &

@@ -75,6 +75,7 @@ struct FastWorkspace {
   // Per part: the other parts whose hide-quad box meets its trapezoid's box,
   // near_parts[near_begin[p], near_begin[p + 1]).
   std::vector<int> near_parts, near_begin;
+  std::vector<int> run_tests;  // the parts one run is tested against
   // The generated samples of one side: consecutive on the part's closed
   // chain. links_next: the next generated sample of the part (the first of
   // the next run, or of the part's first run after its last) follows this
