@@ -212,6 +212,34 @@ ObservedFrame ObserveCachedFrame(const SilhouetteCache& cache, int f, const Came
   return frame;
 }
 
+// Frames [begin, end) of `cache` observed through `camera`, handed to
+// track(f, frame) in order: observed on a thread of their own ahead of the
+// tracker when PrefetchFrames, else in place (the same observations).
+template <typename Track>
+void TrackCachedFrames(const TrackOptions& options, const SilhouetteCache& cache,
+                       const Camera& camera, int begin, int end, const Track& track) {
+  if (!PrefetchFrames(options)) {
+    for (int f = begin; f < end; ++f) {
+      ThrowIfStopRequested();
+      track(f, ObserveCachedFrame(cache, f, camera, options.observation));
+    }
+    return;
+  }
+  int next = begin;  // the prefetcher thread's alone
+  Prefetcher<ObservedFrame> frames(
+      [&](ObservedFrame* frame) {
+        if (next >= end) return false;
+        *frame = ObserveCachedFrame(cache, next++, camera, options.observation);
+        return true;
+      },
+      kPrefetchedFrames);
+  ObservedFrame frame;
+  for (int f = begin; frames.Next(&frame); ++f) {
+    ThrowIfStopRequested();
+    track(f, frame);
+  }
+}
+
 // A guided pass over the frames `cache` kept from the first pass (the same
 // observations, without the video).
 TrackPass ReplayTrackPass(const TrackOptions& options, const TrackingModel& model,
@@ -226,10 +254,8 @@ TrackPass ReplayTrackPass(const TrackOptions& options, const TrackingModel& mode
   pass.guide = guided.guide.heading_rad;
   pass.keep_states = first.keep_states;
   PassTracker tracker(options, model, body, init, &guided, first.total_frames, &pass);
-  for (int f = 0; f < cache.size(); ++f) {
-    ThrowIfStopRequested();
-    tracker.Track(f, ObserveCachedFrame(cache, f, pass.camera, options.observation));
-  }
+  TrackCachedFrames(options, cache, pass.camera, 0, cache.size(),
+                    [&](int f, const ObservedFrame& frame) { tracker.Track(f, frame); });
   CheckPassTracked(pass.result, input.video_path);
   return pass;
 }
@@ -286,13 +312,12 @@ TrackPass RetrackChangedFrames(const TrackOptions& options, const TrackingModel&
   for (const auto& [begin, end] : RetrackWindows(retrack)) {
     PassTracker tracker(options, model, body, init, &guided, previous.total_frames, &pass);
     if (begin > 0) tracker.Resume(*previous.states.at(begin / kStateInterval - 1));
-    for (int f = begin; f < end; ++f) {
-      ThrowIfStopRequested();
-      std::optional<FrameResult> tracked =
-          tracker.TrackFrame(f, ObserveCachedFrame(cache, f, pass.camera, options.observation));
-      LLCTRACK_CHECK(tracked.has_value()) << "a person on every frame of a windowed pass";
-      pass.result.frames[f] = std::move(*tracked);
-    }
+    TrackCachedFrames(
+        options, cache, pass.camera, begin, end, [&](int f, const ObservedFrame& frame) {
+          std::optional<FrameResult> tracked = tracker.TrackFrame(f, frame);
+          LLCTRACK_CHECK(tracked.has_value()) << "a person on every frame of a windowed pass";
+          pass.result.frames[f] = std::move(*tracked);
+        });
   }
   CheckPassTracked(pass.result, input.video_path);
   return pass;
