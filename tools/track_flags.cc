@@ -156,19 +156,19 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
       "let hypotheses float: by default every pose stands on the camera file's ground_plane, "
       "or without one on the ground of the initial pose (its lowest point); use for stairs, "
       "slopes or running");
-  cmd->add_option("--ground-adapt", options->frame.ground_adapt.probe_mm,
-                  "with ground contact: after each measured frame the estimate is scored on the "
-                  "ground moved by -MM, 0 and +MM and the next frame's ground moves towards the "
-                  "best (a floor that is not level along the walk); 0 = off "
-                  "(docs/decisions/track_ground_adapt.md)")
+  cmd->add_option("--ground-adapt", options->methods.mht_ground_adapt.probe_mm,
+                  "mht, with ground contact: after each measured frame the estimate is scored on "
+                  "the ground moved by -MM, 0 and +MM and the next frame's ground moves towards "
+                  "the best (a floor that is not level along the walk); 0 = off; off in "
+                  "--mht-variant paper (docs/decisions/track_ground_adapt.md)")
       ->check(InRange(0.0, 1000.0))
       ->capture_default_str();
-  cmd->add_option("--ground-adapt-step", options->frame.ground_adapt.max_step_mm,
-                  "with --ground-adapt: the ground's largest change per frame, mm")
+  cmd->add_option("--ground-adapt-step", options->methods.mht_ground_adapt.max_step_mm,
+                  "mht --ground-adapt: the ground's largest change per frame, mm")
       ->check(InRange(0.01, 1000.0))
       ->capture_default_str();
-  cmd->add_option("--ground-adapt-max", options->frame.ground_adapt.max_offset_mm,
-                  "with --ground-adapt: the ground's largest distance from the initial one, mm")
+  cmd->add_option("--ground-adapt-max", options->methods.mht_ground_adapt.max_offset_mm,
+                  "mht --ground-adapt: the ground's largest distance from the initial one, mm")
       ->check(InRange(0.0, 10000.0))
       ->capture_default_str();
   cmd->add_flag_callback(

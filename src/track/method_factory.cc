@@ -104,7 +104,11 @@ MethodEngine MakeMethodEngine(const TrackOptions& options, const TrackingModel& 
   MethodEngine result;
   result.mht_redetection = redetection.get();
   result.mht = mht_tracker;
-  result.engine = std::make_unique<FrameTracker>(options.frame, body, std::move(decoder),
+  // The ground adaptation is the MHT's (TrackMethodOptions::mht_ground_adapt).
+  FrameTrackerOptions frame = options.frame;
+  frame.ground_adapt =
+      options.method == TrackMethod::kMht ? methods.mht_ground_adapt : GroundAdaptOptions();
+  result.engine = std::make_unique<FrameTracker>(frame, body, std::move(decoder),
                                                  std::move(tracker), std::move(redetection));
   return result;
 }

@@ -55,6 +55,7 @@ const double* TrackMethodOptions::NoiseScale(TrackMethod method) const {
 bool TrackMethodOptions::Check(std::string* error) const {
   const CheckFailure fail(error, "track: ");
   if (!mht.Check(error) || !redetection.Check(error)) return false;
+  if (!mht_ground_adapt.Check(error)) return false;
   // Pose dims are only known with the model; the diffusion is filled in then.
   if (pf.particles < 1 || gplvm_pf.particles < 1) {
     return fail("particles must be >= 1");
@@ -129,12 +130,13 @@ void UsePaperMht(TrackOptions* options) {
   mht.velocity_damping = 1.0;
   mht.motion_gain = 0.0;  // Sec. 4: the learned linear dynamics of the translation
   mht.mean_pelvis = false;
-  options->frame.mean_mode_pose = false;      // the heaviest mode's maximum, as published
-  mht.pace.enabled = false;                   // the learned dynamics' own pace
-  mht.ray_search.enabled = false;             // the dynamics' prior alone on the depth
-  mht.person_region = false;                  // free slots at any cluster
-  options->methods.redetection.modes = 0;     // no re-detection, turn or lost-track modes
-  options->passes.smooth_trajectory = false;  // each frame's own estimate
+  options->frame.mean_mode_pose = false;             // the heaviest mode's maximum, as published
+  mht.pace.enabled = false;                          // the learned dynamics' own pace
+  mht.ray_search.enabled = false;                    // the dynamics' prior alone on the depth
+  mht.person_region = false;                         // free slots at any cluster
+  options->methods.redetection.modes = 0;            // no re-detection, turn or lost-track modes
+  options->passes.smooth_trajectory = false;         // each frame's own estimate
+  options->methods.mht_ground_adapt.probe_mm = 0.0;  // the initial pose's ground throughout
 }
 
 bool TrackPersonOptions::Check(std::string* error) const {

@@ -90,6 +90,24 @@ TEST(TrackOptionsTest, MethodNamesRoundTripAndAnUnknownOneIsAnError) {
   }
 }
 
+// The MHT's ground adaptation: off by default, its step the one measured;
+// the engine's own (FrameTrackerOptions) is off too; bad steps are errors.
+TEST(TrackOptionsTest, TheMhtsGroundAdaptationIsOffByDefault) {
+  TrackOptions options;
+  EXPECT_FALSE(options.methods.mht_ground_adapt.enabled());
+  EXPECT_EQ(options.methods.mht_ground_adapt.max_step_mm, 1.0);
+  EXPECT_EQ(options.methods.mht_ground_adapt.max_offset_mm, 200.0);
+  EXPECT_FALSE(options.frame.ground_adapt.enabled());
+  options.methods.mht_ground_adapt.probe_mm = 10.0;
+  UsePaperMht(&options);
+  EXPECT_FALSE(options.methods.mht_ground_adapt.enabled());
+  TrackOptions bad;
+  bad.methods.mht_ground_adapt.max_step_mm = 0.0;
+  std::string error;
+  EXPECT_FALSE(bad.Check(&error));
+  EXPECT_NE(error.find("max_step_mm"), std::string::npos);
+}
+
 // The paper's MHT preset: Algorithm 2's settings, online, idempotent; the
 // variant needs the MHT; the names round trip.
 TEST(TrackOptionsTest, ThePapersMhtPresetSetsAlgorithmTwo) {
@@ -110,6 +128,7 @@ TEST(TrackOptionsTest, ThePapersMhtPresetSetsAlgorithmTwo) {
     EXPECT_FALSE(o->frame.mean_mode_pose);
     EXPECT_TRUE(TrackOptions().frame.mean_mode_pose);
     EXPECT_EQ(o->methods.redetection.modes, 0);
+    EXPECT_FALSE(o->methods.mht_ground_adapt.enabled());
     EXPECT_EQ(o->methods.mht.modes, TrackOptions().methods.mht.modes);  // unstated: kept
   }
   std::string error;

@@ -35,10 +35,11 @@ namespace llctrack {
 // For a floor that is not level along the walk (a slope, a tilted capture
 // floor): a ground that stays at the initial pose's height puts the
 // likelihood's depth optimum off along the viewing ray. Causal (frame t's
-// ground uses frames 0..t). Default off: docs/decisions/track_ground_adapt.md.
+// ground uses frames 0..t). Default off (the MHT's, TrackMethodOptions::
+// mht_ground_adapt): docs/decisions/track_ground_adapt.md.
 struct GroundAdaptOptions {
   double probe_mm = 0.0;       // the probes' offset, mm, >= 0; 0 turns adaptation off
-  double max_step_mm = 2.0;    // the largest change per frame, mm, > 0
+  double max_step_mm = 1.0;    // the largest change per frame, mm, > 0
   double max_offset_mm = 200;  // the largest distance from the initial ground, mm, >= 0
 
   bool enabled() const { return probe_mm > 0.0; }
@@ -65,7 +66,9 @@ struct FrameTrackerOptions {
   // HorizontalGroundY): when set, with ground_contact, every hypothesis
   // stands on it instead of on the initial pose's lowest point.
   std::optional<double> ground_y_mm;
-  // With ground_contact: the ground follows the estimates (off by default).
+  // With ground_contact: the ground follows the estimates (off). The track
+  // pipeline sets it: the MHT's engine gets TrackMethodOptions::
+  // mht_ground_adapt (MakeMethodEngine), the other methods' none.
   GroundAdaptOptions ground_adapt;
   // "Person absent": silhouette area < this fraction of the likelihood
   // image, in [0, 1).

@@ -44,6 +44,10 @@ struct TrackMethodOptions {
   double pf_noise_scale = 1.0;
   double apf_noise_scale = 1.0;
   double gplvm_pf_noise_scale = 1.0;
+  // The MHT's ground adaptation (GroundAdaptOptions, track/frame_tracker.h):
+  // MakeMethodEngine gives it to the MHT's engine, and the other methods'
+  // engines none. Default off: docs/decisions/track_ground_adapt.md.
+  GroundAdaptOptions mht_ground_adapt;
 
   // The noise scale of `method` (one of the fields above); nullptr for the
   // MHT, which is not a particle filter.
@@ -195,9 +199,10 @@ struct TrackOptions {
 // velocity predictor), velocity_damping 1, motion_gain 0 (the global
 // translation by the learned linear dynamics alone, Sec. 4), mean_pelvis
 // false, the training pace (MhtOptions::pace off), no re-detection
-// (MhtRedetectionOptions::modes 0) and no causal trajectory filter
-// (smooth_trajectory false). Every other setting, which the paper does not
-// state, is kept. Idempotent.
+// (MhtRedetectionOptions::modes 0), no causal trajectory filter
+// (smooth_trajectory false) and no ground adaptation (mht_ground_adapt
+// off). Every other setting, which the paper does not state, is kept.
+// Idempotent.
 void UsePaperMht(TrackOptions* options);
 
 }  // namespace llctrack
