@@ -180,6 +180,25 @@ void AddTrackOptions(CLI::App* cmd, TrackArgs* args) {
   AddPlacementSdFlags(cmd, "smooth", "mht, offline", "smoothed",
                       "docs/decisions/track_smoothing.md", &smoother->placement_along_ray_sd_mm,
                       &smoother->placement_across_ray_sd_mm);
+  cmd->add_option(
+         "--smooth-pace-change-gain", smoother->pace_change_min_gain,
+         "offline: the smoother also tries dynamics for a walker who starts from "
+         "standing (a changing pace) and keeps them when the measurements' log-likelihood gains "
+         "more than this many nats ('inf': not tried; docs/decisions/track_smoothing.md)")
+      ->capture_default_str()
+      ->check(PositiveOrInfinite());
+  cmd->add_option("--smooth-pace-change-accel", smoother->pace_change_acceleration_sd_mm_s2,
+                  "offline: the changing-pace dynamics' acceleration noise, mm/s^2")
+      ->capture_default_str()
+      ->check(InRange(1.0, 100000.0));
+  cmd->add_option("--smooth-pace-change-drift", smoother->pace_change_drift_mm_s,
+                  "offline: the changing-pace dynamics' pace random walk, mm/s per sqrt(s)")
+      ->capture_default_str()
+      ->check(InRange(0.0, 100000.0));
+  cmd->add_option("--smooth-pace-change-s", smoother->pace_change_s,
+                  "offline: the changing-pace dynamics cover the video's first this many seconds")
+      ->capture_default_str()
+      ->check(InRange(0.0, 100000.0));
   cmd->add_option("--smooth-box-sd", smoother->box_along_ray_sd_mm,
                   "offline, with --person-box: the followed box's foot point on the calibrated "
                   "ground as a measurement of the smoothed pelvis, its sd along the viewing ray, "

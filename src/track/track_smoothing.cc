@@ -61,7 +61,9 @@ void SmoothTrajectory(const TrajectorySmootherOptions& options, const GlobalDyna
                                              mean_pace,
                                              smoothed.placement_frames,
                                              smoothed.box_frames,
-                                             smoothed.gated_frames};
+                                             smoothed.gated_frames,
+                                             smoothed.pace_change,
+                                             smoothed.pace_change_gain};
 }
 
 void SmoothTrackPoses(const PoseSmootherOptions& options, const BodyModel& body,

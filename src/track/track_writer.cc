@@ -134,6 +134,13 @@ nlohmann::json SmoothingJson(const TrackResult::Smoothing& smoothing, bool perso
       {"placement_frames", smoothing.placement_frames},
       {"passes", smoothing.passes},
       {"maneuver_frames", smoothing.maneuver_frames}};
+  if (std::isfinite(o.pace_change_min_gain)) {
+    json["pace_change_min_gain"] = o.pace_change_min_gain;
+    json["pace_change_acceleration_sd_mm_s2"] = o.pace_change_acceleration_sd_mm_s2;
+    json["pace_change_drift_mm_s"] = o.pace_change_drift_mm_s;
+    json["pace_change"] = smoothing.pace_change;
+    json["pace_change_gain"] = smoothing.pace_change_gain;
+  }
   if (person_box) {
     json["box_along_ray_sd_mm"] = FiniteOrNull(o.box_along_ray_sd_mm);
     json["box_across_ray_sd_mm"] = o.box_across_ray_sd_mm;

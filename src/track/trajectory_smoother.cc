@@ -84,8 +84,14 @@ void Update(const Eigen::Matrix<double, Rows, kStateDims>& h,
   state->covariance = i_kh * state->covariance * i_kh.transpose() + gain * noise * gain.transpose();
 }
 
-void UpdatePosition(const Eigen::Vector2d& measured, const Eigen::Matrix2d& noise,
-                    Gaussian* state) {
+// Adds the measurement's log-likelihood under the prediction, log N(measured;
+// position mean, position covariance + noise), to `log_likelihood`.
+void UpdatePosition(const Eigen::Vector2d& measured, const Eigen::Matrix2d& noise, Gaussian* state,
+                    double* log_likelihood) {
+  const Eigen::Vector2d innovation = measured - state->mean.head<2>();
+  const Eigen::Matrix2d covariance = state->covariance.topLeftCorner<2, 2>() + noise;
+  *log_likelihood -= 0.5 * (innovation.dot(covariance.ldlt().solve(innovation)) +
+                            std::log(covariance.determinant()) + 2 * std::log(2 * M_PI));
   Matrix25 h = Matrix25::Zero();
   h(0, 0) = h(1, 1) = 1;
   Update<2>(h, measured, noise, state);
@@ -141,17 +147,20 @@ std::vector<bool> PelvisMeasured(const std::vector<TrackedPelvis>& frames,
 }
 
 // One forward Kalman pass and the backward Rauch-Tung-Striebel pass under
-// the per-frame acceleration sds (acceleration_sd[t]: over the step into
-// frame t) and, on the frames with a direction of travel, the pace
-// pseudo-measurement; the smoothed states.
+// the per-frame acceleration sds and pace drifts (acceleration_sd[t],
+// pace_drift[t]: over the step into frame t) and, on the frames with a direction of travel, the
+// pace pseudo-measurement; the smoothed states, and in `log_likelihood` the forward pass's
+// log-likelihood of the position measurements.
 std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
                                  const Eigen::Vector2d& camera, double dt,
                                  const TrajectoryStart& start,
                                  const TrajectorySmootherOptions& options,
                                  const std::vector<double>& acceleration_sd,
+                                 const std::vector<double>& pace_drift,
                                  const std::vector<std::optional<Eigen::Vector2d>>& directions,
-                                 const std::vector<bool>& pelvis_used) {
+                                 const std::vector<bool>& pelvis_used, double* log_likelihood) {
   const size_t n = frames.size();
+  *log_likelihood = 0;
   const Matrix5 transition = Transition(dt);
   // Forward: filtered[t] given frames 0..t, predicted[t] given 0..t-1.
   std::vector<Gaussian> filtered(n), predicted(n);
@@ -164,7 +173,7 @@ std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
     if (t > 0) {
       state.mean = transition * state.mean;
       state.covariance = transition * state.covariance * transition.transpose() +
-                         ProcessNoise(dt, acceleration_sd[t], options.pace_drift_mm_s);
+                         ProcessNoise(dt, acceleration_sd[t], pace_drift[t]);
     }
     predicted[t] = state;
     if (frames[t].measured) {
@@ -173,21 +182,21 @@ std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
         UpdatePosition(
             measured,
             MeasurementNoise(measured, camera, options.along_ray_sd_mm, options.across_ray_sd_mm),
-            &state);
+            &state, log_likelihood);
       }
       if (UsesPlacement(frames[t], options)) {
         const Eigen::Vector2d placed = Horizontal(*frames[t].placement_mm);
         UpdatePosition(placed,
                        MeasurementNoise(placed, camera, options.placement_along_ray_sd_mm,
                                         options.placement_across_ray_sd_mm),
-                       &state);
+                       &state, log_likelihood);
       }
       if (UsesBox(frames[t], options)) {
         const Eigen::Vector2d boxed = Horizontal(*frames[t].box_ground_mm);
         UpdatePosition(boxed,
                        MeasurementNoise(boxed, camera, options.box_along_ray_sd_mm,
                                         options.box_across_ray_sd_mm),
-                       &state);
+                       &state, log_likelihood);
       }
     }
     if (directions[t]) UpdatePace(*directions[t], options.speed_sd_mm_s, &state);
@@ -270,6 +279,57 @@ std::vector<bool> ManeuverFrames(const std::vector<TrackedPelvis>& frames,
   return marked;
 }
 
+// The smoothed states under the default dynamics, except over the steps
+// into frames 1..changing_frames - 1, which get the changing-pace ones: the
+// manoeuvre passes, each of pace_iterations runs; the passes run, the
+// manoeuvre frames and the last run's forward log-likelihood of the
+// position measurements.
+struct Solution {
+  std::vector<Vector5> smoothed;
+  std::vector<bool> maneuver;
+  int passes = 0;
+  double log_likelihood = 0;
+};
+
+Solution Solve(const std::vector<TrackedPelvis>& frames, const Eigen::Vector2d& camera, double dt,
+               const TrajectoryStart& start, const TrajectorySmootherOptions& options,
+               const std::vector<bool>& pelvis_used, size_t changing_frames) {
+  Solution solution;
+  solution.maneuver.assign(frames.size(), false);
+  std::vector<bool>& maneuver = solution.maneuver;
+  // No direction of travel is known before the first solution: the first
+  // run is the plain smoother.
+  std::vector<std::optional<Eigen::Vector2d>> directions(frames.size());
+  for (int pass = 0; pass < options.max_passes; ++pass) {
+    std::vector<double> acceleration_sd(frames.size()), pace_drift(frames.size());
+    for (size_t t = 0; t < frames.size(); ++t) {
+      acceleration_sd[t] =
+          maneuver[t] ? options.maneuver_acceleration_sd_mm_s2 : options.acceleration_sd_mm_s2;
+      pace_drift[t] = options.pace_drift_mm_s;
+      if (t < changing_frames) {
+        acceleration_sd[t] =
+            std::max(acceleration_sd[t], options.pace_change_acceleration_sd_mm_s2);
+        pace_drift[t] = std::max(pace_drift[t], options.pace_change_drift_mm_s);
+      }
+    }
+    const int runs = std::isinf(options.speed_sd_mm_s) ? 1 : options.pace_iterations;
+    for (int run = 0; run < runs; ++run) {
+      solution.smoothed =
+          RunSmoother(frames, camera, dt, start, options, acceleration_sd, pace_drift, directions,
+                      pelvis_used, &solution.log_likelihood);
+      directions = TravelDirections(solution.smoothed, options);
+    }
+    ++solution.passes;
+    std::vector<bool> marked =
+        ManeuverFrames(frames, pelvis_used, solution.smoothed, camera, options);
+    // Marks only grow: a frame once in a manoeuvre stays in it.
+    for (size_t t = 0; t < marked.size(); ++t) marked[t] = marked[t] || maneuver[t];
+    if (marked == maneuver || pass + 1 == options.max_passes) break;
+    maneuver = std::move(marked);
+  }
+  return solution;
+}
+
 }  // namespace
 
 bool TrajectorySmootherOptions::Check(std::string* error) const {
@@ -292,6 +352,14 @@ bool TrajectorySmootherOptions::Check(std::string* error) const {
         "pace_min_speed_mm_s finite and >= 0, pace_iterations >= 1");
   }
   if (max_passes < 1) return fail("trajectory smoother: max_passes must be >= 1");
+  if (!(pace_change_min_gain >= 0) || !positive(pace_change_acceleration_sd_mm_s2) ||
+      !(pace_change_s >= 0) || !std::isfinite(pace_change_s) || !(pace_change_drift_mm_s >= 0) ||
+      !std::isfinite(pace_change_drift_mm_s)) {
+    return fail(
+        "trajectory smoother: pace_change_min_gain must be >= 0 or infinite, "
+        "pace_change_acceleration_sd_mm_s2 positive, pace_change_s and pace_change_drift_mm_s "
+        "finite and >= 0");
+  }
   if (!(placement_along_ray_sd_mm > 0) || !positive(placement_across_ray_sd_mm)) {
     return fail(
         "trajectory smoother: placement_along_ray_sd_mm must be positive or infinite, "
@@ -319,31 +387,24 @@ SmoothedTrajectory SmoothPelvisTrajectory(const std::vector<TrackedPelvis>& fram
   if (frames.empty()) return {};
   const Eigen::Vector2d camera = Horizontal(camera_center_mm);
   const std::vector<bool> pelvis_used = PelvisMeasured(frames, camera, options);
-  std::vector<bool> maneuver(frames.size(), false);
-  // No direction of travel is known before the first solution: the first
-  // run is the plain smoother.
-  std::vector<std::optional<Eigen::Vector2d>> directions(frames.size());
-  std::vector<Vector5> smoothed;
+  Solution solution = Solve(frames, camera, frame_interval_s, start, options, pelvis_used, 0);
   SmoothedTrajectory result;
-  for (int pass = 0; pass < options.max_passes; ++pass) {
-    std::vector<double> acceleration_sd(frames.size());
-    for (size_t t = 0; t < frames.size(); ++t) {
-      acceleration_sd[t] =
-          maneuver[t] ? options.maneuver_acceleration_sd_mm_s2 : options.acceleration_sd_mm_s2;
+  if (std::isfinite(options.pace_change_min_gain)) {
+    TrajectoryStart loose = start;
+    loose.velocity_sd_mm_s = std::max(start.velocity_sd_mm_s, start.velocity_mm_s.norm());
+    const size_t changing_frames =
+        static_cast<size_t>(std::lround(options.pace_change_s / frame_interval_s)) + 1;
+    Solution alternative =
+        Solve(frames, camera, frame_interval_s, loose, options, pelvis_used, changing_frames);
+    result.pace_change_gain = alternative.log_likelihood - solution.log_likelihood;
+    if (result.pace_change_gain > options.pace_change_min_gain) {
+      solution = std::move(alternative);
+      result.pace_change = true;
     }
-    const int runs = std::isinf(options.speed_sd_mm_s) ? 1 : options.pace_iterations;
-    for (int run = 0; run < runs; ++run) {
-      smoothed = RunSmoother(frames, camera, frame_interval_s, start, options, acceleration_sd,
-                             directions, pelvis_used);
-      directions = TravelDirections(smoothed, options);
-    }
-    ++result.passes;
-    std::vector<bool> marked = ManeuverFrames(frames, pelvis_used, smoothed, camera, options);
-    // Marks only grow: a frame once in a manoeuvre stays in it.
-    for (size_t t = 0; t < marked.size(); ++t) marked[t] = marked[t] || maneuver[t];
-    if (marked == maneuver || pass + 1 == options.max_passes) break;
-    maneuver = std::move(marked);
   }
+  const std::vector<Vector5>& smoothed = solution.smoothed;
+  const std::vector<bool>& maneuver = solution.maneuver;
+  result.passes = solution.passes;
   result.pelvis_mm.resize(frames.size());
   for (size_t t = 0; t < frames.size(); ++t) {
     result.pelvis_mm[t] = frames[t].pelvis_mm;

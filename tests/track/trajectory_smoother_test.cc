@@ -529,6 +529,17 @@ TEST(TrajectorySmootherTest, EmptyTrackAndBadOptions) {
   EXPECT_FALSE(options.Check(&error));
   options.box_across_ray_sd_mm = 60;
   EXPECT_TRUE(options.Check(&error));
+  options.pace_change_min_gain = -1;
+  EXPECT_FALSE(options.Check(&error));
+  options.pace_change_min_gain = std::numeric_limits<double>::infinity();  // off
+  EXPECT_TRUE(options.Check(&error));
+  options.pace_change_acceleration_sd_mm_s2 = 0;
+  EXPECT_FALSE(options.Check(&error));
+  options.pace_change_acceleration_sd_mm_s2 = 1000;
+  options.pace_change_drift_mm_s = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(options.Check(&error));
+  options.pace_change_drift_mm_s = 1000;
+  EXPECT_TRUE(options.Check(&error));
 }
 
 }  // namespace

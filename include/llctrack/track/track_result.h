@@ -126,6 +126,10 @@ struct TrackResult {
     // tracked pelvis was left out (SmoothedTrajectory::box_frames, gated_frames).
     int box_frames = 0;
     int gated_frames = 0;
+    // Whether the changing-pace dynamics were kept, and their gain
+    // (SmoothedTrajectory::pace_change, pace_change_gain).
+    bool pace_change = false;
+    double pace_change_gain = 0;
   };
   std::optional<Smoothing> smoothing;
   // When the poses were smoothed over time (TrackPassOptions::pose_smoother).

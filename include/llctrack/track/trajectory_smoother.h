@@ -40,6 +40,20 @@
 // pace_iterations times (Gauss-Newton on the nonlinear |v| = pace); the
 // very first run has no direction and no pace measurement.
 //
+// Pace changes. A walker who starts from standing changes the
+// pace the default dynamics hold nearly constant, and the smoothed depth
+// runs ahead of the walker. When pace_change_min_gain is finite the smoother
+// therefore also runs under changing dynamics over the video's first
+// pace_change_s seconds (acceleration sd at least
+// pace_change_acceleration_sd_mm_s2, pace drift at least
+// pace_change_drift_mm_s, and the start's velocity and pace sd at least the
+// start's speed, so standing is within one sd; the default dynamics after)
+// and keeps their result when the forward Kalman pass's
+// log-likelihood of the position measurements (tracked pelvises,
+// placements, boxes: the product of their predictive densities) exceeds the
+// default dynamics' by more than pace_change_min_gain nats: a model choice
+// by the measurements' evidence, per video.
+//
 // Placements. A frame's silhouette placement (the MHT re-detection's
 // PelvisFromSilhouette times the depth scale, track/mht_redetection.h),
 // when given and placement_along_ray_sd_mm is finite, is a second
@@ -101,6 +115,17 @@ struct TrajectorySmootherOptions {
   double pace_drift_mm_s = 30.0;
   double pace_min_speed_mm_s = 300.0;
   int pace_iterations = 3;
+  // Pace changes (see above): the gain in nats (>= 0; infinity, the
+  // default: the changing dynamics are not tried) by which their
+  // log-likelihood must exceed the default dynamics'; their white
+  // acceleration noise, mm/s^2, > 0, and pace random-walk sd, mm/s per
+  // sqrt(s), >= 0. Defaults: docs/decisions/track_smoothing.md.
+  double pace_change_min_gain = std::numeric_limits<double>::infinity();
+  double pace_change_acceleration_sd_mm_s2 = 1000.0;
+  double pace_change_drift_mm_s = 1000.0;
+  // The start-up the changing dynamics cover: the first pace_change_s
+  // seconds of the video, >= 0.
+  double pace_change_s = 3.0;
   // The placements' sd along and across their horizontal viewing ray, mm, >
   // 0 (along infinite: placements are not used). Defaults:
   // docs/decisions/track_smoothing.md.
@@ -159,6 +184,10 @@ struct SmoothedTrajectory {
   int placement_frames = 0;  // measured frames whose placement was a measurement
   int box_frames = 0;        // measured frames whose box was a measurement
   int gated_frames = 0;      // of them, frames whose tracked pelvis was left out
+  // Whether the changing dynamics were kept (see "Pace changes"), and their
+  // log-likelihood gain over the default ones, nats (0 when not tried).
+  bool pace_change = false;
+  double pace_change_gain = 0;
   // The smoothed pace (mm/s) of every frame; empty when the pace is off.
   std::vector<double> pace_mm_s;
 };
