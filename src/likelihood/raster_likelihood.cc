@@ -25,8 +25,6 @@ namespace {
 
 constexpr int kRoiMarginPx = 2;
 constexpr size_t kMinTilesPerPass = 16;
-// The smallest pass of DrawAndScoreShared's schedule but a batch's last.
-constexpr size_t kMinTilesPerGuidedPass = 4;
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -247,35 +245,22 @@ void RasterLikelihood::ScoreRange(const Observation& observation,
 void RasterLikelihood::DrawAndScoreShared(const Observation& observation,
                                           const std::vector<BodyGeometry>& batch,
                                           std::vector<CostTerms>* costs) {
-  // Guided self-scheduling: each thread takes the next pass when it is done
-  // with one, a pass holding 1 / (2 x threads) of the hypotheses not yet
-  // taken (at least kMinTilesPerGuidedPass, at most max_tiles_per_pass), so
-  // that the passes shrink towards the batch's end and the threads finish
-  // close together. The split depends on the batch size alone.
+  // About 4 passes per drawing thread, so that the threads finish close
+  // together; each thread takes the next pass when it is done with one.
   const size_t threads = lanes_.size() + 1;
   const size_t max_tiles = static_cast<size_t>(options_.max_tiles_per_pass);
+  const size_t pass_size = std::clamp<size_t>((batch.size() + 4 * threads - 1) / (4 * threads),
+                                              kMinTilesPerPass, max_tiles);
   std::atomic<size_t> next{0};
-  // The next pass, [return value, *end); batch.size() when none is left.
-  auto take = [&](size_t* end) {
-    size_t begin = next.load();
-    size_t stop;
-    do {
-      if (begin >= batch.size()) return batch.size();
-      const size_t left = batch.size() - begin;
-      stop = begin + std::min(left, std::clamp<size_t>((left + 2 * threads - 1) / (2 * threads),
-                                                       kMinTilesPerGuidedPass, max_tiles));
-    } while (!next.compare_exchange_weak(begin, stop));
-    *end = stop;
-    return begin;
-  };
   // Runs on each drawing thread with its own renderer; the seconds drawing
   // and scoring took. Every hypothesis is scored by one thread into its own
   // slot of *costs.
   thread_passes_.resize(threads);
   auto work = [&](Renderer& renderer, Pass& pass, StageSeconds* seconds) {
-    size_t end = 0;
-    for (size_t begin = take(&end); begin < batch.size(); begin = take(&end)) {
-      PreparePass(observation, batch, begin, end, costs, &pass);
+    for (size_t begin = next.fetch_add(pass_size); begin < batch.size();
+         begin = next.fetch_add(pass_size)) {
+      PreparePass(observation, batch, begin, std::min(batch.size(), begin + pass_size), costs,
+                  &pass);
       seconds->render_and_read_back += DrawPass(renderer, nullptr, observation, &pass);
       const auto start = std::chrono::steady_clock::now();
       ScoreTiles(observation, pass, 0, pass.requests.size(), costs);
