@@ -10,44 +10,15 @@
 #include <random>
 
 #include "llctrack/track/trajectory_smoother.h"
+#include "smoother_test_walk.h"
 
 namespace llctrack {
 namespace {
 
-constexpr double kDt = 1.0 / 30;
-
-// A walker on a straight line at 1.4 m/s, 45 degrees to the camera's ray,
-// from 8 m away, pelvis 950 mm high.
-Eigen::Vector3d TruePelvis(int frame) {
-  const Eigen::Vector3d start(0, 950, 8000);
-  const Eigen::Vector3d velocity(1400 * std::sqrt(0.5), 0, -1400 * std::sqrt(0.5));
-  return start + frame * kDt * velocity;
-}
-
-// The truth observed with sd `along` along the horizontal ray from the
-// camera at the origin and `across` across it, and a jittered height.
-std::vector<TrackedPelvis> Observe(int frames, double along, double across, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal;
-  std::vector<TrackedPelvis> observed(frames);
-  for (int f = 0; f < frames; ++f) {
-    const Eigen::Vector3d truth = TruePelvis(f);
-    const Eigen::Vector3d ray = Eigen::Vector3d(truth.x(), 0, truth.z()).normalized();
-    const Eigen::Vector3d across_ray(-ray.z(), 0, ray.x());
-    observed[f].pelvis_mm = truth + along * normal(rng) * ray + across * normal(rng) * across_ray +
-                            Eigen::Vector3d(0, 5 * normal(rng), 0);
-  }
-  return observed;
-}
-
-TrajectoryStart KnownStart() {
-  TrajectoryStart start;
-  start.position_mm = Eigen::Vector2d(TruePelvis(0).x(), TruePelvis(0).z());
-  start.position_sd_mm = 1;
-  start.velocity_mm_s = Eigen::Vector2d(1000, -1000);  // about right, as a walking prior is
-  start.velocity_sd_mm_s = 200;
-  return start;
-}
+using testing::kDt;
+using testing::KnownStart;
+using testing::Observe;
+using testing::TruePelvis;
 
 // A walker who starts from standing: still for 0.5 s, then accelerating
 // to 1,300 mm/s over 1.5 s and walking on, observed with sd 100 mm along
