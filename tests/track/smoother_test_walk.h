@@ -49,4 +49,31 @@ inline TrajectoryStart KnownStart() {
   return start;
 }
 
+// `truth` (one pelvis a frame) observed with sd `along` along the horizontal
+// ray from the camera at the origin and `across` across it, height exact.
+inline std::vector<TrackedPelvis> ObserveTrack(const std::vector<Eigen::Vector3d>& truth,
+                                               double along, double across, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  std::vector<TrackedPelvis> observed(truth.size());
+  for (size_t f = 0; f < truth.size(); ++f) {
+    const Eigen::Vector3d ray = Eigen::Vector3d(truth[f].x(), 0, truth[f].z()).normalized();
+    const Eigen::Vector3d across_ray(-ray.z(), 0, ray.x());
+    observed[f].pelvis_mm =
+        truth[f] + along * normal(rng) * ray + across * normal(rng) * across_ray;
+  }
+  return observed;
+}
+
+// A start at `pelvis` (sd 1 mm) with a walking prior on its velocity (sd 200 mm/s).
+inline TrajectoryStart StartAt(const Eigen::Vector3d& pelvis,
+                               const Eigen::Vector2d& velocity_mm_s) {
+  TrajectoryStart start;
+  start.position_mm = Eigen::Vector2d(pelvis.x(), pelvis.z());
+  start.position_sd_mm = 1;
+  start.velocity_mm_s = velocity_mm_s;
+  start.velocity_sd_mm_s = 200;
+  return start;
+}
+
 }  // namespace llctrack::testing

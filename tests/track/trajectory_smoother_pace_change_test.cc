@@ -18,6 +18,8 @@ namespace {
 using testing::kDt;
 using testing::KnownStart;
 using testing::Observe;
+using testing::ObserveTrack;
+using testing::StartAt;
 using testing::TruePelvis;
 
 // A walker who starts from standing: still for 0.5 s, then accelerating
@@ -36,19 +38,8 @@ TEST(TrajectorySmootherTest, PaceChangeFollowsAWalkerWhoStartsFromStanding) {
     const double speed = s < 0.5 ? 0.0 : 1300 * std::min(1.0, (s - 0.5) / 1.5);
     position += kDt * speed * Eigen::Vector2d(std::sqrt(0.5), std::sqrt(0.5));
   }
-  std::mt19937_64 rng(11);
-  std::normal_distribution<double> normal;
-  std::vector<TrackedPelvis> observed(n);
-  for (int f = 0; f < n; ++f) {
-    const Eigen::Vector3d ray = Eigen::Vector3d(truth[f].x(), 0, truth[f].z()).normalized();
-    const Eigen::Vector3d across(-ray.z(), 0, ray.x());
-    observed[f].pelvis_mm = truth[f] + 100 * normal(rng) * ray + 10 * normal(rng) * across;
-  }
-  TrajectoryStart start;
-  start.position_mm = Eigen::Vector2d(truth[0].x(), truth[0].z());
-  start.position_sd_mm = 1;
-  start.velocity_mm_s = Eigen::Vector2d(900, 900);
-  start.velocity_sd_mm_s = 200;
+  const std::vector<TrackedPelvis> observed = ObserveTrack(truth, 100, 10, 11);
+  const TrajectoryStart start = StartAt(truth[0], Eigen::Vector2d(900, 900));
   TrajectorySmootherOptions steady;
   EXPECT_TRUE(std::isinf(steady.pace_change_min_gain));  // off by default
   TrajectorySmootherOptions changing = steady;

@@ -18,6 +18,8 @@ namespace {
 using testing::kDt;
 using testing::KnownStart;
 using testing::Observe;
+using testing::ObserveTrack;
+using testing::StartAt;
 using testing::TruePelvis;
 
 double MeanHorizontalError(const std::vector<Eigen::Vector3d>& estimate) {
@@ -409,19 +411,8 @@ TEST(TrajectorySmootherTest, PaceFollowsAWalkerWhoSlowsDown) {
     const double speed = 1400 - 500.0 * f / (n - 1);
     position += kDt * speed * Eigen::Vector2d(std::sqrt(0.5), std::sqrt(0.5));
   }
-  std::mt19937_64 rng(9);
-  std::normal_distribution<double> normal;
-  std::vector<TrackedPelvis> observed(n);
-  for (int f = 0; f < n; ++f) {
-    const Eigen::Vector3d ray = Eigen::Vector3d(truth[f].x(), 0, truth[f].z()).normalized();
-    const Eigen::Vector3d across(-ray.z(), 0, ray.x());
-    observed[f].pelvis_mm = truth[f] + 100 * normal(rng) * ray + 10 * normal(rng) * across;
-  }
-  TrajectoryStart start;
-  start.position_mm = Eigen::Vector2d(truth[0].x(), truth[0].z());
-  start.position_sd_mm = 1;
-  start.velocity_mm_s = Eigen::Vector2d(1000, 1000);
-  start.velocity_sd_mm_s = 200;
+  const std::vector<TrackedPelvis> observed = ObserveTrack(truth, 100, 10, 9);
+  const TrajectoryStart start = StartAt(truth[0], Eigen::Vector2d(1000, 1000));
   TrajectorySmootherOptions with_pace;
   TrajectorySmootherOptions without_pace = with_pace;
   without_pace.speed_sd_mm_s = std::numeric_limits<double>::infinity();
