@@ -76,4 +76,16 @@ inline TrajectoryStart StartAt(const Eigen::Vector3d& pelvis,
   return start;
 }
 
+// The mean horizontal (x, z) distance between `estimate` and `truth`, frame
+// by frame, mm; both of one length.
+inline double MeanHorizontalDistance(const std::vector<Eigen::Vector3d>& estimate,
+                                     const std::vector<Eigen::Vector3d>& truth) {
+  double total = 0;
+  for (size_t f = 0; f < truth.size(); ++f) {
+    const Eigen::Vector3d d = estimate[f] - truth[f];
+    total += std::hypot(d.x(), d.z());
+  }
+  return total / truth.size();
+}
+
 }  // namespace llctrack::testing

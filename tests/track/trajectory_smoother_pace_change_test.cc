@@ -17,6 +17,7 @@ namespace {
 
 using testing::kDt;
 using testing::KnownStart;
+using testing::MeanHorizontalDistance;
 using testing::Observe;
 using testing::ObserveTrack;
 using testing::StartAt;
@@ -45,12 +46,7 @@ TEST(TrajectorySmootherTest, PaceChangeFollowsAWalkerWhoStartsFromStanding) {
   TrajectorySmootherOptions changing = steady;
   changing.pace_change_min_gain = 10;
   auto mean_error = [&](const SmoothedTrajectory& smoothed) {
-    double total = 0;
-    for (int f = 0; f < n; ++f) {
-      const Eigen::Vector3d d = smoothed.pelvis_mm[f] - truth[f];
-      total += std::hypot(d.x(), d.z());
-    }
-    return total / n;
+    return MeanHorizontalDistance(smoothed.pelvis_mm, truth);
   };
   const SmoothedTrajectory followed =
       SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, start, changing);

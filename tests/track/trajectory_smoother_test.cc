@@ -17,6 +17,7 @@ namespace {
 
 using testing::kDt;
 using testing::KnownStart;
+using testing::MeanHorizontalDistance;
 using testing::Observe;
 using testing::ObserveTrack;
 using testing::StartAt;
@@ -417,12 +418,7 @@ TEST(TrajectorySmootherTest, PaceFollowsAWalkerWhoSlowsDown) {
   TrajectorySmootherOptions without_pace = with_pace;
   without_pace.speed_sd_mm_s = std::numeric_limits<double>::infinity();
   auto mean_error = [&](const SmoothedTrajectory& smoothed) {
-    double total = 0;
-    for (int f = 0; f < n; ++f) {
-      const Eigen::Vector3d d = smoothed.pelvis_mm[f] - truth[f];
-      total += std::hypot(d.x(), d.z());
-    }
-    return total / n;
+    return MeanHorizontalDistance(smoothed.pelvis_mm, truth);
   };
   const SmoothedTrajectory paced =
       SmoothPelvisTrajectory(observed, Eigen::Vector3d::Zero(), kDt, start, with_pace);
