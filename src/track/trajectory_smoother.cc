@@ -85,13 +85,16 @@ void Update(const Eigen::Matrix<double, Rows, kStateDims>& h,
 }
 
 // Adds the measurement's log-likelihood under the prediction, log N(measured;
-// position mean, position covariance + noise), to `log_likelihood`.
+// position mean, position covariance + noise), to `log_likelihood` unless it
+// is null (only the pace-change choice reads it).
 void UpdatePosition(const Eigen::Vector2d& measured, const Eigen::Matrix2d& noise, Gaussian* state,
                     double* log_likelihood) {
-  const Eigen::Vector2d innovation = measured - state->mean.head<2>();
-  const Eigen::Matrix2d covariance = state->covariance.topLeftCorner<2, 2>() + noise;
-  *log_likelihood -= 0.5 * (innovation.dot(covariance.ldlt().solve(innovation)) +
-                            std::log(covariance.determinant()) + 2 * std::log(2 * M_PI));
+  if (log_likelihood) {
+    const Eigen::Vector2d innovation = measured - state->mean.head<2>();
+    const Eigen::Matrix2d covariance = state->covariance.topLeftCorner<2, 2>() + noise;
+    *log_likelihood -= 0.5 * (innovation.dot(covariance.ldlt().solve(innovation)) +
+                              std::log(covariance.determinant()) + 2 * std::log(2 * M_PI));
+  }
   Matrix25 h = Matrix25::Zero();
   h(0, 0) = h(1, 1) = 1;
   Update<2>(h, measured, noise, state);
@@ -149,8 +152,8 @@ std::vector<bool> PelvisMeasured(const std::vector<TrackedPelvis>& frames,
 // One forward Kalman pass and the backward Rauch-Tung-Striebel pass under
 // the per-frame acceleration sds and pace drifts (acceleration_sd[t],
 // pace_drift[t]: over the step into frame t) and, on the frames with a direction of travel, the
-// pace pseudo-measurement; the smoothed states, and in `log_likelihood` the forward pass's
-// log-likelihood of the position measurements.
+// pace pseudo-measurement; the smoothed states, and in `log_likelihood` (unless null) the
+// forward pass's log-likelihood of the position measurements.
 std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
                                  const Eigen::Vector2d& camera, double dt,
                                  const TrajectoryStart& start,
@@ -160,7 +163,7 @@ std::vector<Vector5> RunSmoother(const std::vector<TrackedPelvis>& frames,
                                  const std::vector<std::optional<Eigen::Vector2d>>& directions,
                                  const std::vector<bool>& pelvis_used, double* log_likelihood) {
   const size_t n = frames.size();
-  *log_likelihood = 0;
+  if (log_likelihood) *log_likelihood = 0;
   const Matrix5 transition = Transition(dt);
   // Forward: filtered[t] given frames 0..t, predicted[t] given 0..t-1.
   std::vector<Gaussian> filtered(n), predicted(n);
@@ -282,8 +285,9 @@ std::vector<bool> ManeuverFrames(const std::vector<TrackedPelvis>& frames,
 // The smoothed states under the default dynamics, except over the steps
 // into frames 1..changing_frames - 1, which get the changing-pace ones: the
 // manoeuvre passes, each of pace_iterations runs; the passes run, the
-// manoeuvre frames and the last run's forward log-likelihood of the
-// position measurements.
+// manoeuvre frames and, when the pace change is tried (pace_change_min_gain
+// finite), the last run's forward log-likelihood of the position
+// measurements.
 struct Solution {
   std::vector<Vector5> smoothed;
   std::vector<bool> maneuver;
@@ -300,6 +304,8 @@ Solution Solve(const std::vector<TrackedPelvis>& frames, const Eigen::Vector2d& 
   // No direction of travel is known before the first solution: the first
   // run is the plain smoother.
   std::vector<std::optional<Eigen::Vector2d>> directions(frames.size());
+  double* log_likelihood =
+      std::isfinite(options.pace_change_min_gain) ? &solution.log_likelihood : nullptr;
   for (int pass = 0; pass < options.max_passes; ++pass) {
     std::vector<double> acceleration_sd(frames.size()), pace_drift(frames.size());
     for (size_t t = 0; t < frames.size(); ++t) {
@@ -314,9 +320,8 @@ Solution Solve(const std::vector<TrackedPelvis>& frames, const Eigen::Vector2d& 
     }
     const int runs = std::isinf(options.speed_sd_mm_s) ? 1 : options.pace_iterations;
     for (int run = 0; run < runs; ++run) {
-      solution.smoothed =
-          RunSmoother(frames, camera, dt, start, options, acceleration_sd, pace_drift, directions,
-                      pelvis_used, &solution.log_likelihood);
+      solution.smoothed = RunSmoother(frames, camera, dt, start, options, acceleration_sd,
+                                      pace_drift, directions, pelvis_used, log_likelihood);
       directions = TravelDirections(solution.smoothed, options);
     }
     ++solution.passes;
